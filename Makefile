@@ -1,0 +1,94 @@
+# tsim — build, test, benchmark.  See README.md.
+#
+#   make            build ./tsim, build/libtsim.a and build/tsim.so (Lua C module)
+#   make test       build and run every test; ends with "N passed, N failed"
+#   make demo       the main job (scripts/demo.lua): N=1000 tissue, sheared to γ=0.5
+#   make bench      regenerate docs/performance.md
+#   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
+#   make deps       install missing Debian packages (scripts/install-deps.sh)
+#
+# Layout: src/*.c is the core (no Lua), src/lua/*.c the Lua binding, src/main.c the
+# executable, lua/*.lua the Lua layer (embedded into the binary), tests/ the tests.
+
+BUILD   ?= build
+CC      ?= gcc
+ARCH    ?= -march=native
+OPT     ?= -O3
+# -ffp-contract=off: no silent FMA contraction, so results do not depend on -march.
+CFLAGS  ?= $(OPT) $(ARCH) -g -ffp-contract=off -fno-math-errno
+WARN    := -std=c11 -Wall -Wextra -Wshadow -Wmissing-prototypes -Wno-unused-parameter
+PKGS    := lua5.4 gsl hdf5
+PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+ALL_CFLAGS = $(WARN) $(CFLAGS) $(EXTRA_CFLAGS) -fPIC -D_POSIX_C_SOURCE=200809L \
+             -Isrc -I$(BUILD) $(PKG_CFLAGS) -MMD -MP
+LDLIBS  = $(PKG_LIBS) $(EXTRA_LDLIBS) -lreadline -lm -lpthread
+LDFLAGS ?=
+
+CORE_SRC := $(filter-out src/main.c,$(wildcard src/*.c))
+BIND_SRC := $(wildcard src/lua/*.c)
+LUA_SRC  := $(sort $(wildcard lua/*.lua))
+CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/core/%.o)
+BIND_OBJ := $(BIND_SRC:src/lua/%.c=$(BUILD)/lua/%.o) $(BUILD)/lua/embedded.o
+MAIN_OBJ := $(BUILD)/main.o
+CTEST_SRC := $(wildcard tests/c/test_*.c)
+CTEST_BIN := $(CTEST_SRC:tests/c/%.c=$(BUILD)/tests/%)
+
+VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
+
+.PHONY: all test demo bench accuracy asan deps clean ctest luatest paper paper-quick
+all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
+
+$(BUILD)/core/%.o: src/%.c | $(BUILD)/stamp
+	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
+$(BUILD)/lua/%.o: src/lua/%.c | $(BUILD)/stamp
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+$(BUILD)/lua/embedded.c: $(LUA_SRC) scripts/embed_lua.sh | $(BUILD)/stamp
+	sh scripts/embed_lua.sh $(LUA_SRC) > $@.tmp && mv $@.tmp $@
+$(BUILD)/lua/embedded.o: $(BUILD)/lua/embedded.c
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+$(BUILD)/main.o: src/main.c | $(BUILD)/stamp
+	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
+
+$(BUILD)/libtsim.a: $(CORE_OBJ)
+	rm -f $@ && ar rcs $@ $^
+$(BUILD)/tsim: $(MAIN_OBJ) $(BIND_OBJ) $(BUILD)/libtsim.a
+	$(CC) $(CFLAGS) $(EXTRA_CFLAGS) $(LDFLAGS) -o $@ $(MAIN_OBJ) $(BIND_OBJ) $(BUILD)/libtsim.a $(LDLIBS)
+# ./tsim is the default build's executable; other builds (asan) stay in their folder.
+tsim: build/tsim
+	cp build/tsim $@
+# Lua C module: `package.cpath = "build/?.so;" .. package.cpath; local tsim = require "tsim"`
+$(BUILD)/tsim.so: $(BIND_OBJ) $(CORE_OBJ)
+	$(CC) -shared $(CFLAGS) $(EXTRA_CFLAGS) $(LDFLAGS) -o $@ $^ $(filter-out -llua5.4,$(PKG_LIBS)) $(EXTRA_LDLIBS) -lm -lpthread
+
+$(BUILD)/tests/%: tests/c/%.c $(BUILD)/libtsim.a tests/c/check.h | $(BUILD)/stamp
+	$(CC) $(ALL_CFLAGS) -Itests/c -o $@ $< $(BUILD)/libtsim.a $(LDLIBS)
+
+$(BUILD)/stamp:
+	mkdir -p $(BUILD)/core $(BUILD)/lua $(BUILD)/tests && touch $@
+
+deps:
+	@sh scripts/install-deps.sh
+
+ctest: deps $(CTEST_BIN)
+test: deps all $(CTEST_BIN)
+	@sh tests/run_all.sh $(BUILD)
+
+demo: deps all
+	./tsim scripts/demo.lua
+
+bench: deps all
+	sh scripts/bench.sh
+
+accuracy: deps all
+	./tsim scripts/accuracy.lua
+
+asan:
+	$(MAKE) BUILD=build-asan OPT=-O1 ARCH= \
+	  EXTRA_CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
+	  EXTRA_LDLIBS="-fsanitize=address,undefined" test
+
+clean:
+	rm -rf build build-asan tsim
+
+-include $(wildcard $(BUILD)/core/*.d $(BUILD)/lua/*.d $(BUILD)/*.d $(BUILD)/tests/*.d)
