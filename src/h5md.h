@@ -1,0 +1,142 @@
+/* h5md — tsim's HDF5 output in the H5MD 1.1 layout, a small reader for stored runs,
+ * and plain-text frame export for OVITO and VMD (extended XYZ, LAMMPS dump).
+ *
+ * The file layout, every dataset with its unit, and the Lees–Edwards convention are
+ * described in docs/output.md.  In short:
+ *
+ *   /h5md                          version = [1, 1]; author/name; creator/name = "tsim", version
+ *   /particles/cells/position      {step, time, value[frames][n][3]}  value unit "um" (µm)
+ *   /particles/cells/image         {step, time, value[frames][n][3]}  int, optional
+ *   /particles/cells/box           dimension = 3, boundary = periodic ×3
+ *   /particles/cells/box/edges     {step, time, value[frames][3]}     unit "um"
+ *   /particles/cells/lees_edwards/ offset, direction, normal (as ESPResSo), strain (tsim)
+ *   /particles/cells/species       int[n]
+ *   /particles/cells/radius        double[n]                           unit "um"
+ *   /observables/<name>            {step, time, value[samples](...)}   unit given by caller
+ *   /parameters/...                scene parameters, one scalar dataset each (with unit)
+ *   /tsim                          attributes complete (0/1), version, created; results
+ *
+ * Errors.  Writer functions return TSIM_OK or a code; the message (naming the function,
+ * the file and the operation) is kept in the handle: tsim_h5_error(h).  HDF5's own error
+ * printing is switched off; HDF5 failures become TSIM_EIO.  After any failed write the
+ * file can no longer be closed as complete: tsim_h5_close(h, 1) then writes complete = 0
+ * and returns TSIM_EIO.
+ *
+ * Durability.  `complete` is 0 from creation on and becomes 1 only in
+ * tsim_h5_close(h, 1).  tsim_h5_flush makes every sample appended so far durable: a writer
+ * killed after a flush leaves a file readable up to that flush, reported incomplete.
+ */
+#ifndef TSIM_H5MD_H
+#define TSIM_H5MD_H
+#include "err.h"
+
+/* ---- writer ---------------------------------------------------------------------- */
+typedef struct tsim_h5 tsim_h5;
+
+/* Create path.  overwrite = 0 and the path exists -> NULL, e->code = TSIM_EEXIST.
+ * tsim_version may be NULL (then TSIM_VERSION or "unknown").  The H5MD author name is
+ * taken from the environment variable TSIM_AUTHOR, else USER, else "unknown". */
+tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_version, tsim_err *e);
+
+/* Scene parameters under /parameters.  key: names separated by '/', each of
+ * [A-Za-z0-9_.+-] (e.g. "types/A/E"); subgroups are created as needed; writing a key
+ * again replaces it.  unit NULL means dimensionless ("1"). */
+int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit);
+int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit);
+int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v);
+
+/* Static per-cell data: /particles/cells/species (int) and /particles/cells/radius (µm);
+ * box_L (µm) is the box edge at that moment, kept as /tsim/box_edge.  At most once per
+ * file; fixes n (later frames must have the same n).  radius may be NULL. */
+int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L);
+
+/* One frame: positions n×3 row-major (µm, wrapped into the box), image counts n×3
+ * (may be NULL; then never stored, and it must be NULL in every frame), box edge L (µm),
+ * Lees–Edwards offset (µm, along x for images in y), strain γ (dimensionless).  Appends
+ * to position, image, box/edges and the lees_edwards series with the same step and time.
+ * Steps need not be increasing, but readers assume they are. */
+int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, const int *image,
+                  double L, double le_offset, double strain);
+
+/* Time series /observables/<name> (name: [A-Za-z0-9_.+-], no '/'): appends one sample of
+ * ncomp doubles.  The first call fixes ncomp and unit (NULL -> "1"); later calls must
+ * match.  value shape: [samples] for ncomp = 1, [samples][ncomp] otherwise. */
+int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, double time,
+                   const double *value, int ncomp);
+
+/* A whole dataset at path, which must begin with "/tsim/" (analysis results, fits).
+ * rank 1 or 2, dims[rank]; writing the same path again replaces it (the old space is not
+ * reclaimed).  unit NULL -> "1". */
+int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data, int rank,
+                    const long *dims);
+
+/* H5Fflush: every sample appended so far is on disk. */
+int tsim_h5_flush(tsim_h5 *h);
+
+/* Set the complete attribute (1 only if complete != 0 and no write failed), close and
+ * free.  NULL-safe (returns TSIM_OK).  The handle is gone afterwards whatever the result;
+ * tsim_h5_close_e also reports the message. */
+int tsim_h5_close(tsim_h5 *h, int complete);
+int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e);
+
+/* The last error of h (code TSIM_OK and empty message if none). */
+const tsim_err *tsim_h5_error(const tsim_h5 *h);
+/* The path h writes to. */
+const char *tsim_h5_path(const tsim_h5 *h);
+/* Number of frames written so far. */
+long tsim_h5_nframes(const tsim_h5 *h);
+
+/* ---- reader ---------------------------------------------------------------------- */
+typedef struct tsim_h5r tsim_h5r;
+
+typedef struct tsim_h5r_info {
+    long nframes;       /* frames readable (the shortest of the frame datasets)         */
+    int n;              /* cells per frame (from position, else from species), 0 if none */
+    int complete;       /* the /tsim complete attribute: 1 complete, 0 incomplete        */
+    int has_image;      /* /particles/cells/image present                                */
+    int has_particles;  /* species (and maybe radius) present                            */
+    int has_radius;
+    double box_edge;    /* /tsim/box_edge (µm) or NaN                                    */
+    char version[64];   /* tsim version that wrote it                                    */
+} tsim_h5r_info;
+
+/* Open a tsim H5MD file for reading.  Files written by a killed writer open fine (up to
+ * the last flush) and have info.complete = 0.  Not a tsim file -> TSIM_EIO. */
+tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e);
+void tsim_h5r_info_get(const tsim_h5r *r, tsim_h5r_info *info);
+/* Frame k (0-based, < nframes).  pos: n×3 doubles.  Every output may be NULL; image
+ * needs has_image (else it is filled with zeros). */
+int tsim_h5r_frame(tsim_h5r *r, long k, double *pos, int *image, long *step, double *time,
+                   double *L, double *le_offset, double *strain, tsim_err *e);
+/* species (n ints) and radius (n doubles); either may be NULL. */
+int tsim_h5r_particles(tsim_h5r *r, int *species, double *radius, tsim_err *e);
+/* /observables/<name>: number of samples and components, unit (may be NULL). */
+int tsim_h5r_series_info(tsim_h5r *r, const char *name, long *nsamples, int *ncomp, char *unit,
+                         int unit_len, tsim_err *e);
+/* Read the whole series: step[ns], time[ns], value[ns*ncomp]; any may be NULL. */
+int tsim_h5r_series(tsim_h5r *r, const char *name, long *step, double *time, double *value,
+                    tsim_err *e);
+/* /parameters/<key>: a number (integer parameters are converted) and its unit. */
+int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int unit_len,
+                       tsim_err *e);
+/* /parameters/<key>: a string parameter. */
+int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_err *e);
+/* Close and free; NULL-safe. */
+void tsim_h5r_close(tsim_h5r *r);
+
+/* ---- frame export (src/xyz.c) ---------------------------------------------------- */
+/* Extended XYZ, one frame (appended when append != 0).  Columns: species x y z radius;
+ * comment line: Lattice="L 0 0 δ L 0 0 0 L" (cell vectors a, b, c: the Lees–Edwards
+ * image lattice, δ = offset wrapped into [-L/2, L/2)), Origin="0 0 0",
+ * Properties=species:I:1:pos:R:3:radius:R:1, pbc="T T T", Time (s), Step, strain and
+ * the units.  species NULL -> 0; radius NULL -> no radius column. */
+int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
+                   const int *species, const double *radius, double L, double le_offset,
+                   tsim_err *e);
+/* LAMMPS text dump, one frame: ITEM: TIME, TIMESTEP, NUMBER OF ATOMS,
+ * BOX BOUNDS xy xz yz pp pp pp (xy = δ as above), ATOMS id type x y z [radius], with
+ * id = 1..n and type = species + 1 (LAMMPS types start at 1). */
+int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
+                    const int *species, const double *radius, double L, double le_offset,
+                    tsim_err *e);
+#endif

@@ -1,0 +1,112 @@
+/* xyz — plain-text frame export that OVITO and VMD read: extended XYZ and LAMMPS text
+ * dump.  Declarations and the format in h5md.h; the conventions in docs/output.md.
+ *
+ * The Lees–Edwards box is written as the triclinic cell of its image lattice:
+ *   a = (L, 0, 0), b = (δ, L, 0), c = (0, 0, L),
+ * with δ the offset wrapped into [-L/2, L/2) (any δ + mL gives the same lattice; the
+ * smallest tilt draws best and is what LAMMPS itself accepts).  Positions are written
+ * as given (the engine keeps them in the orthogonal box [0, L)³, which tiles space with
+ * the same lattice, so periodic images and distances are right either way).
+ */
+#include "h5md.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static double wrap_tilt(double d, double L)
+{
+    double t = d - L * floor(d / L + 0.5); /* [-L/2, L/2) */
+    if (t >= 0.5 * L) t -= L;
+    if (t == 0.0) t = 0.0; /* no "-0" in the files */
+    return t;
+}
+
+static int check_args(const char *fn, const char *path, int n, const double *pos, double L,
+                      double le_offset, double time, tsim_err *e)
+{
+    if (!path || !*path) return tsim_err_set(e, TSIM_EINVAL, "%s: path must be a non-empty string", fn);
+    if (n < 0) return tsim_err_set(e, TSIM_EINVAL, "%s: n must be >= 0, got %d", fn, n);
+    if (n > 0 && !pos) return tsim_err_set(e, TSIM_EINVAL, "%s: positions are NULL", fn);
+    if (!(L > 0) || !isfinite(L))
+        return tsim_err_set(e, TSIM_EINVAL, "%s: box edge must be a finite number > 0 (um), got %g", fn, L);
+    if (!isfinite(le_offset))
+        return tsim_err_set(e, TSIM_EINVAL, "%s: Lees-Edwards offset must be finite, got %g", fn, le_offset);
+    if (!isfinite(time)) return tsim_err_set(e, TSIM_EINVAL, "%s: time must be finite, got %g", fn, time);
+    return TSIM_OK;
+}
+
+static FILE *open_out(const char *fn, const char *path, int append, tsim_err *e)
+{
+    FILE *f = fopen(path, append ? "a" : "w");
+    if (!f) tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s' for writing: %s", fn, path, strerror(errno));
+    return f;
+}
+
+static int finish(const char *fn, const char *path, FILE *f, tsim_err *e)
+{
+    int bad = ferror(f);
+    int err_no = errno;
+    if (fclose(f) != 0 && !bad) {
+        bad = 1;
+        err_no = errno;
+    }
+    if (bad) return tsim_err_set(e, TSIM_EIO, "%s: writing '%s' failed: %s", fn, path, strerror(err_no));
+    return TSIM_OK;
+}
+
+int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
+                   const int *species, const double *radius, double L, double le_offset, tsim_err *e)
+{
+    static const char *fn = "tsim_write_xyz";
+    tsim_err_clear(e);
+    int rc = check_args(fn, path, n, pos, L, le_offset, time, e);
+    if (rc) return rc;
+    FILE *f = open_out(fn, path, append, e);
+    if (!f) return TSIM_EIO;
+    double d = wrap_tilt(le_offset, L);
+    fprintf(f, "%d\n", n);
+    fprintf(f,
+            "Lattice=\"%.17g 0 0 %.17g %.17g 0 0 0 %.17g\" Origin=\"0 0 0\" "
+            "Properties=species:I:1:pos:R:3%s pbc=\"T T T\" Time=%.17g Step=%ld "
+            "lees_edwards_offset=%.17g units=\"length:um time:s\"\n",
+            L, d, L, L, radius ? ":radius:R:1" : "", time, step, le_offset);
+    for (int i = 0; i < n; i++) {
+        const double *p = pos + 3 * (size_t)i;
+        fprintf(f, "%d %.10g %.10g %.10g", species ? species[i] : 0, p[0], p[1], p[2]);
+        if (radius) fprintf(f, " %.10g", radius[i]);
+        fputc('\n', f);
+    }
+    return finish(fn, path, f, e);
+}
+
+int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
+                    const int *species, const double *radius, double L, double le_offset,
+                    tsim_err *e)
+{
+    static const char *fn = "tsim_write_dump";
+    tsim_err_clear(e);
+    int rc = check_args(fn, path, n, pos, L, le_offset, time, e);
+    if (rc) return rc;
+    FILE *f = open_out(fn, path, append, e);
+    if (!f) return TSIM_EIO;
+    double xy = wrap_tilt(le_offset, L);
+    /* LAMMPS triclinic bounds: xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy) */
+    double xlo = xy < 0 ? xy : 0.0, xhi = L + (xy > 0 ? xy : 0.0);
+    fprintf(f, "ITEM: TIME\n%.17g\n", time);
+    fprintf(f, "ITEM: TIMESTEP\n%ld\n", step);
+    fprintf(f, "ITEM: NUMBER OF ATOMS\n%d\n", n);
+    fprintf(f, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n");
+    fprintf(f, "%.17g %.17g %.17g\n", xlo, xhi, xy);
+    fprintf(f, "0 %.17g 0\n", L);
+    fprintf(f, "0 %.17g 0\n", L);
+    fprintf(f, "ITEM: ATOMS id type x y z%s\n", radius ? " radius" : "");
+    for (int i = 0; i < n; i++) {
+        const double *p = pos + 3 * (size_t)i;
+        fprintf(f, "%d %d %.10g %.10g %.10g", i + 1, (species ? species[i] : 0) + 1, p[0], p[1], p[2]);
+        if (radius) fprintf(f, " %.10g", radius[i]);
+        fputc('\n', f);
+    }
+    return finish(fn, path, f, e);
+}
