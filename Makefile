@@ -42,7 +42,7 @@ all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 $(BUILD)/core/%.o: src/%.c | $(BUILD)/stamp
 	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
 $(BUILD)/lua/%.o: src/lua/%.c | $(BUILD)/stamp
-	$(CC) $(ALL_CFLAGS) -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
 $(BUILD)/lua/embedded.c: $(LUA_SRC) scripts/embed_lua.sh | $(BUILD)/stamp
 	sh scripts/embed_lua.sh $(LUA_SRC) > $@.tmp && mv $@.tmp $@
 $(BUILD)/lua/embedded.o: $(BUILD)/lua/embedded.c
