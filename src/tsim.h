@@ -1,0 +1,193 @@
+/* tsim.h — public C interface of the tsim core (libtsim).
+ *
+ * A tissue is N soft spherical cells in a cubic periodic box of edge L with
+ * Lees–Edwards boundaries (flow x, gradient y).  Units everywhere: length µm,
+ * time s, force µN, modulus MPa (= µN/µm²), viscosity µN·s/µm².  Stress is
+ * returned in Pa (1 µN/µm² = 1e6 Pa).  Conventions are written down in
+ * docs/model.md; every function that can fail returns a TSIM_* status (err.h) and
+ * fills an optional tsim_err with a message naming the function and the field.
+ *
+ * The core knows nothing of Lua; the binding (src/lua/) sits on top of this file.
+ */
+#ifndef TSIM_H
+#define TSIM_H
+#include <stddef.h>
+#include <stdint.h>
+
+#include "err.h"
+
+#ifndef TSIM_VERSION
+#define TSIM_VERSION "0.0.0"
+#endif
+
+#define TSIM_MAX_TYPES 64
+#define TSIM_NAME_LEN 32
+
+/* ---- cell types ---------------------------------------------------------- */
+typedef struct tsim_celltype {
+    char name[TSIM_NAME_LEN];
+    double E;          /* Young's modulus, MPa, > 0                                   */
+    double nu;         /* Poisson ratio, (-1, 0.5]                                    */
+    double mu;         /* active white-noise strength, µm/√s, >= 0                    */
+    double eta;        /* medium viscosity, µN·s/µm² (paper: kg/(µm·s)), > 0          */
+    double eta_spread; /* relative half-width of per-cell uniform η variation, [0,1)  */
+    double v0;         /* active-Brownian self-propulsion speed, µm/s, >= 0           */
+    double Dr;         /* rotational diffusion of the ABP direction, 1/s, >= 0        */
+} tsim_celltype;
+
+/* Defaults: E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, spread 0, v0 = Dr = 0. */
+void tsim_celltype_default(tsim_celltype *ct);
+/* Check every field; returns TSIM_EINVAL with a message naming the field. */
+int tsim_celltype_check(const tsim_celltype *ct, const char *fn, tsim_err *e);
+
+/* ---- tissue --------------------------------------------------------------- */
+typedef struct tsim_tissue tsim_tissue;
+
+typedef struct tsim_tissue_params {
+    int n;                 /* number of cells, >= 1                                   */
+    double phi;            /* nominal packing fraction Σ(4/3)πR³/L³, (0, 1)           */
+    double radius;         /* mean radius R̄, µm (default 4.5)                         */
+    double polydispersity; /* Σ = std(d)/mean(d), [0, 0.3]; normal, truncated at ±3Σ  */
+    uint64_t seed;         /* radii, placement, per-cell η and all noise derive from it */
+    double skin;           /* neighbour-list skin, µm (default 3.0)                   */
+    tsim_celltype type;    /* initial type of every cell                              */
+} tsim_tissue_params;
+
+void tsim_tissue_params_default(tsim_tissue_params *p);
+/* Random polydisperse radii and uniform random placement at φ (overlaps remain:
+ * call tsim_relax). */
+tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e);
+/* Explicit cells: n positions (xyz, µm), radii (µm), per-cell type index into
+ * types[0..ntypes-1].  Positions are wrapped into [0, L). */
+tsim_tissue *tsim_tissue_from_cells(int n, double L, const double *xyz, const double *R,
+                                    const int *type_index, const tsim_celltype *types,
+                                    int ntypes, uint64_t seed, double skin, tsim_err *e);
+void tsim_tissue_free(tsim_tissue *t); /* NULL-safe */
+/* Deep copy (same state, same future trajectory). */
+tsim_tissue *tsim_tissue_clone(const tsim_tissue *t, tsim_err *e);
+
+int tsim_tissue_n(const tsim_tissue *t);
+double tsim_tissue_box(const tsim_tissue *t);
+double tsim_tissue_strain(const tsim_tissue *t);      /* accumulated γ, unbounded  */
+double tsim_tissue_le_offset(const tsim_tissue *t);   /* γ·L mod L, in [0, L), µm  */
+double tsim_tissue_time(const tsim_tissue *t);
+long tsim_tissue_step(const tsim_tissue *t);
+uint64_t tsim_tissue_seed(const tsim_tissue *t);
+double tsim_tissue_phi(const tsim_tissue *t);
+const char *tsim_tissue_error(const tsim_tissue *t);   /* last error message */
+
+/* Copy out per-cell data in cell order.  pos: 3n, wrapped into [0,L).
+ * unwrapped: 3n, continuous trajectories in the sheared infinite lattice
+ * (x_u = x + n_x L + n_y·γL, y_u = y + n_y L, z_u = z + n_z L). */
+void tsim_tissue_positions(const tsim_tissue *t, double *pos);
+void tsim_tissue_unwrapped(const tsim_tissue *t, double *pos);
+void tsim_tissue_images(const tsim_tissue *t, int *img);
+void tsim_tissue_radii(const tsim_tissue *t, double *R);
+void tsim_tissue_species(const tsim_tissue *t, int *species);
+int tsim_tissue_ntypes(const tsim_tissue *t);
+const tsim_celltype *tsim_tissue_type(const tsim_tissue *t, int k);
+/* Per-cell friction α_i = 6π η_i R_i (µN·s/µm). */
+void tsim_tissue_friction(const tsim_tissue *t, double *alpha);
+
+/* Move cell i to (x,y,z) (wrapped).  Invalidates the neighbour list. */
+int tsim_tissue_set_position(tsim_tissue *t, int i, const double x[3], tsim_err *e);
+/* Set the accumulated strain (the Lees–Edwards offset becomes γL mod L) without
+ * moving any cell. */
+int tsim_tissue_set_strain(tsim_tissue *t, double strain, tsim_err *e);
+/* Register (or find) a cell type; returns its species index >= 0 or -status. */
+int tsim_tissue_add_type(tsim_tissue *t, const tsim_celltype *ct, tsim_err *e);
+/* Give type ct to every cell with mask[i] != 0.  Returns the number of cells
+ * changed (>= 0) or -status. */
+int tsim_tissue_assign(tsim_tissue *t, const tsim_celltype *ct, const unsigned char *mask,
+                       tsim_err *e);
+
+/* ---- geometries (cell selectors) ------------------------------------------ */
+typedef struct tsim_geometry tsim_geometry;
+/* count >= 0 selects exactly count cells; else fraction in [0,1] of n (rounded). */
+tsim_geometry *tsim_geometry_random(long count, double fraction, uint64_t seed, int has_seed);
+/* centre NULL: the box centre at selection time.  Cells whose centre lies within
+ * radius (minimum image) are selected. */
+tsim_geometry *tsim_geometry_sphere(double radius, const double *centre);
+/* Cells with lo <= coordinate[axis] < hi (wrapped coordinates). */
+tsim_geometry *tsim_geometry_slab(int axis, double lo, double hi);
+/* Cells with r_in <= distance from centre < r_out. */
+tsim_geometry *tsim_geometry_shell(double r_in, double r_out, const double *centre);
+tsim_geometry *tsim_geometry_all(void);
+/* Combinations take references (reference counted; free each handle you own). */
+tsim_geometry *tsim_geometry_and(tsim_geometry *a, tsim_geometry *b);
+tsim_geometry *tsim_geometry_or(tsim_geometry *a, tsim_geometry *b);
+tsim_geometry *tsim_geometry_not(tsim_geometry *a);
+tsim_geometry *tsim_geometry_ref(tsim_geometry *g);
+void tsim_geometry_free(tsim_geometry *g); /* drops one reference; NULL-safe */
+/* Evaluate on t: mask[i] = 1 if selected.  Returns selected count or -status. */
+long tsim_geometry_select(const tsim_geometry *g, const tsim_tissue *t, unsigned char *mask,
+                          tsim_err *e);
+
+/* ---- forces and stress ------------------------------------------------------ */
+/* Hertz contact forces (µN) on every cell, 3n, in cell order, at the current
+ * positions and Lees–Edwards offset, via the neighbour list. */
+int tsim_forces(tsim_tissue *t, double *f, tsim_err *e);
+/* The paper's virial stress σ_ab = (1/L³) Σ_{i<j} r_ij^a F_ij^b in Pa, as
+ * {xx, yy, zz, xy, xz, yz}.  Repulsion: diagonal > 0; forward shear: σ_xy < 0. */
+int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e);
+/* O(N²·images) reference implementations (tests). */
+int tsim_forces_brute(const tsim_tissue *t, double *f, double s[6]);
+/* Hertz elastic energy Σ (2/5)·c_ij·h^{5/2} (µN·µm = pJ) */
+double tsim_energy(tsim_tissue *t);
+/* Number of contacts (pairs with h > 0). */
+long tsim_contacts(tsim_tissue *t);
+
+/* ---- dynamics --------------------------------------------------------------- */
+typedef enum { TSIM_EULER = 0, TSIM_HEUN = 1 } tsim_integrator;
+typedef enum { TSIM_STAB_SUBSTEP = 0, TSIM_STAB_ERROR = 1, TSIM_STAB_IGNORE = 2 } tsim_stab_policy;
+
+typedef struct tsim_run_params {
+    long steps;               /* steps to take (>= 0)                                   */
+    double dt;                /* s, > 0                                                 */
+    double rate;              /* shear rate γ̇, 1/s (0: no shear)                        */
+    tsim_integrator integrator;
+    tsim_stab_policy stability; /* what to do when dt exceeds the explicit limit       */
+    double stab_limit;        /* largest allowed stability number k·dt·(1/α_i+1/α_j)  */
+    int noise;                /* 0: switch off all activity (µ and v0) for this run    */
+} tsim_run_params;
+void tsim_run_params_default(tsim_run_params *p);
+
+typedef struct tsim_run_stats {
+    long steps;           /* steps taken                                              */
+    long substeps;        /* extra sub-steps taken for stability                      */
+    long rebuilds;        /* neighbour-list rebuilds                                  */
+    double max_stability; /* largest stability number met                             */
+    int worst_i, worst_j; /* the contact that set it                                  */
+} tsim_run_stats;
+
+/* Advance the tissue.  Polls tsim_interrupt_pending() every step (TSIM_EINTR);
+ * a NaN/inf stops with TSIM_EUNSTABLE naming step, cell and cause; stats may be
+ * NULL and accumulate (not reset) otherwise. */
+int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats, tsim_err *e);
+/* Largest stability number of the current contacts for step dt. */
+double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj);
+
+typedef struct tsim_relax_params {
+    long max_iter;      /* default 20000                                               */
+    double ftol;        /* stop when max |F_i| <= ftol (µN); default 1e-3 × F(h=0.1R̄) */
+    double max_step;    /* largest move per iteration, µm; default 0.05·R̄             */
+} tsim_relax_params;
+typedef struct tsim_relax_result { long iterations; double max_force; double energy; int converged; } tsim_relax_result;
+void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p);
+/* FIRE energy minimisation of the Hertz energy (no noise, no shear). */
+int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r, tsim_err *e);
+
+/* ---- neighbour list ---------------------------------------------------------- */
+typedef struct tsim_nlist_info { long pairs; long rebuilds; double skin; double cutoff; int mode; } tsim_nlist_info;
+/* mode: 0 cell list, 1 all pairs (small box), 2 all pairs with several images. */
+void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info);
+int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e);
+
+/* ---- checkpoint ---------------------------------------------------------- */
+/* Binary checkpoint of the whole state (atomic: written to path.tmp, renamed). */
+int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e);
+tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e);
+
+/* ---- interrupt ----------------------------------------------------------- */
+#include "interrupt.h"
+#endif
