@@ -1,0 +1,369 @@
+/* dynamics — g(r) and its landmarks; MSD with the affine part removed, F_s(k,t),
+ * diffusion constant, τ_α (paper Appendix E).  See analysis.h, docs/analysis.md. */
+#include "analysis.h"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_sf_bessel.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ------------------------------------------------------------------- g(r) ---- */
+
+void tsim_rdf_opts_init(tsim_rdf_opts *o, int dim)
+{
+    memset(o, 0, sizeof *o);
+    o->geom.dim = dim;
+}
+
+typedef struct rdf_ctx {
+    double *count;
+    size_t nbins;
+    double dr;
+} rdf_ctx;
+
+static int rdf_pair(size_t j, size_t i, const double *d, const double *shift, void *ctx)
+{
+    (void)shift;
+    if (i <= j) return 0; /* each unordered pair once */
+    rdf_ctx *c = ctx;
+    double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    size_t b = (size_t)(r / c->dr);
+    if (b < c->nbins) c->count[b] += 1.0;
+    return 0;
+}
+
+static double half_min_width(const tsim_geom *g)
+{
+    double Lx = g->box[0], Ly = g->box[1];
+    double o = g->offset - Lx * floor(g->offset / Lx + 0.5);
+    double w = Lx * Ly / sqrt(Ly * Ly + o * o);
+    if (Ly < w) w = Ly;
+    if (g->dim == 3 && g->box[2] < w) w = g->box[2];
+    return 0.5 * w;
+}
+
+int tsim_rdf(const double *pos, size_t n, const tsim_rdf_opts *o, double *r, double *g,
+             double *rmax_used, tsim_err *e)
+{
+    const char *fn = "tsim_rdf";
+    if (!o || !pos || !r || !g) return tsim_err_set(e, TSIM_EINVAL, "%s: pos, opts, r and g must not be NULL", fn);
+    int dim = o->geom.dim;
+    if (dim != 2 && dim != 3) return tsim_err_set(e, TSIM_EINVAL, "%s: dim must be 2 or 3, got %d", fn, dim);
+    if (n < 2) return tsim_err_set(e, TSIM_EINVAL, "%s: need at least 2 cells, got %zu", fn, n);
+    size_t nb = o->nbins ? o->nbins : 60;
+    for (size_t i = 0; i < n * (size_t)dim; i++)
+        if (!isfinite(pos[i]))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: pos[%zu] component %d must be finite, got %g", fn,
+                                i / (size_t)dim + 1, (int)(i % (size_t)dim) + 1, pos[i]);
+    double V;
+    if (o->geom.periodic) {
+        for (int a = 0; a < dim; a++)
+            if (!(o->geom.box[a] > 0) || !isfinite(o->geom.box[a]))
+                return tsim_err_set(e, TSIM_EINVAL, "%s: box[%d] must be a finite length > 0 µm, got %g", fn,
+                                    a + 1, o->geom.box[a]);
+        V = 1;
+        for (int a = 0; a < dim; a++) V *= o->geom.box[a];
+    } else if (o->volume > 0) {
+        V = o->volume;
+    } else {
+        V = 1;
+        for (int a = 0; a < dim; a++) {
+            double lo = pos[a], hi = pos[a];
+            for (size_t i = 1; i < n; i++) {
+                double x = pos[i * (size_t)dim + (size_t)a];
+                if (x < lo) lo = x;
+                if (x > hi) hi = x;
+            }
+            V *= hi - lo;
+        }
+        if (!(V > 0))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: the positions span no volume (all in a plane?); pass volume", fn);
+    }
+    double rmax = o->rmax;
+    if (!(rmax > 0)) {
+        rmax = 3.0 * pow(V / (double)n, 1.0 / dim);
+        if (o->geom.periodic) {
+            double h = half_min_width(&o->geom) * (1 - 1e-9);
+            if (rmax > h) rmax = h;
+        }
+    }
+    if (!isfinite(rmax)) return tsim_err_set(e, TSIM_EINVAL, "%s: rmax must be finite, got %g", fn, rmax);
+    if (rmax_used) *rmax_used = rmax;
+    double *cnt = calloc(nb, sizeof(double));
+    if (!cnt) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
+    rdf_ctx c = {cnt, nb, rmax / (double)nb};
+    tsim_err e2;
+    int s = tsim_neighbours_foreach(pos, n, &o->geom, rmax, rdf_pair, &c, &e2);
+    if (s) {
+        free(cnt);
+        return tsim_err_set(e, s, "%s: %s", fn, e2.msg);
+    }
+    double npairs = 0.5 * (double)n * (double)(n - 1);
+    for (size_t b = 0; b < nb; b++) {
+        double r1 = b * c.dr, r2 = (b + 1) * c.dr;
+        double shell = dim == 3 ? 4.0 / 3.0 * M_PI * (r2 * r2 * r2 - r1 * r1 * r1) : M_PI * (r2 * r2 - r1 * r1);
+        r[b] = 0.5 * (r1 + r2);
+        g[b] = cnt[b] / (npairs * shell / V);
+    }
+    free(cnt);
+    return TSIM_OK;
+}
+
+static double parabolic(const double *y, size_t i, size_t n)
+{
+    if (i == 0 || i + 1 >= n) return 0;
+    double den = y[i - 1] - 2 * y[i] + y[i + 1];
+    if (den == 0) return 0;
+    double d = 0.5 * (y[i - 1] - y[i + 1]) / den;
+    if (d > 0.5) d = 0.5;
+    if (d < -0.5) d = -0.5;
+    return d;
+}
+
+int tsim_rdf_landmarks(const double *r, const double *g, size_t nb, int smooth, double *r_peak,
+                       double *g_peak, double *r_min, tsim_err *e)
+{
+    const char *fn = "tsim_rdf_landmarks";
+    if (r_peak) *r_peak = NAN;
+    if (g_peak) *g_peak = NAN;
+    if (r_min) *r_min = NAN;
+    if (!r || !g) return tsim_err_set(e, TSIM_EINVAL, "%s: r and g must not be NULL", fn);
+    if (nb < 5) return tsim_err_set(e, TSIM_EINVAL, "%s: need at least 5 bins, got %zu", fn, nb);
+    if (smooth < 0 || smooth > 100)
+        return tsim_err_set(e, TSIM_EINVAL, "%s: smooth must be in [0, 100], got %d", fn, smooth);
+    for (size_t i = 0; i < nb; i++)
+        if (!isfinite(r[i]) || !isfinite(g[i]))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: r[%zu] and g[%zu] must be finite", fn, i + 1, i + 1);
+    double *s = malloc(2 * nb * sizeof(double));
+    if (!s) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
+    double *t = s + nb;
+    memcpy(s, g, nb * sizeof(double));
+    for (int k = 0; k < smooth; k++) {
+        t[0] = 0.75 * s[0] + 0.25 * s[1];
+        t[nb - 1] = 0.75 * s[nb - 1] + 0.25 * s[nb - 2];
+        for (size_t i = 1; i + 1 < nb; i++) t[i] = 0.25 * s[i - 1] + 0.5 * s[i] + 0.25 * s[i + 1];
+        memcpy(s, t, nb * sizeof(double));
+    }
+    size_t p = 0;
+    for (size_t i = 1; i < nb; i++)
+        if (s[i] > s[p]) p = i;
+    double h = r[1] - r[0];
+    if (!(s[p] > 1.2) || p + 2 >= nb) {
+        free(s);
+        return tsim_err_set(e, TSIM_ENOCONV,
+                            "%s: g(r) has no first peak above 1.2 inside the range (max %.3g at r = %.4g µm)",
+                            fn, g[p], r[p]);
+    }
+    if (r_peak) *r_peak = r[p] + parabolic(s, p, nb) * h;
+    if (g_peak) *g_peak = s[p];
+    size_t m = p + 1, end = nb;
+    int below = 0;
+    for (size_t i = p + 1; i < nb; i++) {
+        if (s[i] < 1) below = 1;
+        if (below && s[i] > 1) { end = i; break; }
+        if (s[i] < s[m]) m = i;
+    }
+    if (!below) { /* never below 1: first local minimum */
+        m = 0;
+        for (size_t i = p + 1; i + 1 < nb; i++)
+            if (s[i] <= s[i - 1] && s[i] < s[i + 1]) { m = i; break; }
+        if (!m) {
+            free(s);
+            return tsim_err_set(e, TSIM_ENOCONV, "%s: g(r) has no minimum after its peak at %.4g µm", fn, r[p]);
+        }
+    } else if (end == nb && m + 1 >= nb) {
+        free(s);
+        return tsim_err_set(e, TSIM_ENOCONV,
+                            "%s: g(r) keeps falling to the end of the range (%.4g µm); increase rmax", fn,
+                            r[nb - 1]);
+    }
+    if (r_min) *r_min = r[m] + parabolic(s, m, nb) * h;
+    free(s);
+    return TSIM_OK;
+}
+
+/* ------------------------------------------------------- trajectories ---- */
+
+enum { ACC_MSD = 0, ACC_ISF = 1 };
+
+static double sinc(double x)
+{
+    if (fabs(x) < 1e-4) return 1 - x * x / 6;
+    return sin(x) / x;
+}
+
+static int traj_loop(const tsim_traj *tr, const char *fn, int what, double k, int mode,
+                     double *lag_t, double *acc, double *comp, double *count, tsim_err *e)
+{
+    gsl_set_error_handler_off();
+    if (!tr || !tr->pos) return tsim_err_set(e, TSIM_EINVAL, "%s: trajectory and its positions must not be NULL", fn);
+    if (!lag_t || !acc) return tsim_err_set(e, TSIM_EINVAL, "%s: output arrays must not be NULL", fn);
+    int dim = tr->dim;
+    if (dim != 2 && dim != 3) return tsim_err_set(e, TSIM_EINVAL, "%s: dim must be 2 or 3, got %d", fn, dim);
+    size_t nf = tr->nframes, n = tr->n;
+    if (nf < 1) return tsim_err_set(e, TSIM_EINVAL, "%s: frames must not be empty", fn);
+    if (n < 1) return tsim_err_set(e, TSIM_EINVAL, "%s: frames must hold at least 1 cell", fn);
+    if (!isfinite(tr->shear_rate)) return tsim_err_set(e, TSIM_EINVAL, "%s: shear_rate must be finite, got %g", fn, tr->shear_rate);
+    for (size_t q = 0; q < nf * n * (size_t)dim; q++)
+        if (!isfinite(tr->pos[q])) {
+            size_t f = q / (n * (size_t)dim), i = (q / (size_t)dim) % n;
+            return tsim_err_set(e, TSIM_EINVAL, "%s: frames[%zu][%zu] component %d must be finite, got %g", fn,
+                                f + 1, i + 1, (int)(q % (size_t)dim) + 1, tr->pos[q]);
+        }
+    if (tr->y)
+        for (size_t q = 0; q < nf * n; q++)
+            if (!isfinite(tr->y[q]))
+                return tsim_err_set(e, TSIM_EINVAL, "%s: y[%zu][%zu] must be finite, got %g", fn, q / n + 1,
+                                    q % n + 1, tr->y[q]);
+    if (tr->t) {
+        for (size_t f = 0; f < nf; f++) {
+            if (!isfinite(tr->t[f])) return tsim_err_set(e, TSIM_EINVAL, "%s: times[%zu] must be finite", fn, f + 1);
+            if (f && !(tr->t[f] > tr->t[f - 1]))
+                return tsim_err_set(e, TSIM_EINVAL, "%s: times must increase strictly, got times[%zu] = %g after %g",
+                                    fn, f + 1, tr->t[f], tr->t[f - 1]);
+        }
+    }
+#define TIME(f) (tr->t ? tr->t[f] : (double)(f))
+    size_t stride = tr->origin_stride;
+    if (stride && nf > 2) {
+        double dt0 = TIME(1) - TIME(0);
+        for (size_t f = 2; f < nf; f++)
+            if (fabs((TIME(f) - TIME(f - 1)) - dt0) > 1e-6 * fabs(dt0))
+                return tsim_err_set(e, TSIM_EINVAL,
+                                    "%s: origins other than the first frame need equally spaced times (times[%zu] - times[%zu] = %g, first spacing %g)",
+                                    fn, f + 1, f, TIME(f) - TIME(f - 1), dt0);
+    }
+    double *I = NULL;
+    if (tr->shear_rate != 0) {
+        I = malloc(nf * n * sizeof(double));
+        if (!I) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory (%zu frames x %zu cells)", fn, nf, n);
+        for (size_t i = 0; i < n; i++) I[i] = 0;
+        for (size_t f = 1; f < nf; f++) {
+            double dt = TIME(f) - TIME(f - 1);
+            for (size_t i = 0; i < n; i++) {
+                double y0 = tr->y ? tr->y[(f - 1) * n + i] : tr->pos[((f - 1) * n + i) * (size_t)dim + 1];
+                double y1 = tr->y ? tr->y[f * n + i] : tr->pos[(f * n + i) * (size_t)dim + 1];
+                I[f * n + i] = I[(f - 1) * n + i] + 0.5 * dt * (y0 + y1);
+            }
+        }
+    }
+    for (size_t lag = 0; lag < nf; lag++) {
+        lag_t[lag] = TIME(lag) - TIME(0);
+        double sum = 0, cs[3] = {0, 0, 0}, cnt = 0;
+        size_t step = stride ? stride : nf; /* stride 0: origin 0 only */
+        for (size_t a = 0; a + lag < nf; a += step) {
+            size_t b = a + lag;
+            for (size_t i = 0; i < n; i++) {
+                const double *ra = tr->pos + (a * n + i) * (size_t)dim;
+                const double *rb = tr->pos + (b * n + i) * (size_t)dim;
+                double d[3] = {0, 0, 0};
+                for (int c = 0; c < dim; c++) d[c] = rb[c] - ra[c];
+                if (I) d[0] -= tr->shear_rate * (I[b * n + i] - I[a * n + i]);
+                if (what == ACC_MSD) {
+                    double r2 = 0;
+                    for (int c = 0; c < dim; c++) { r2 += d[c] * d[c]; cs[c] += d[c] * d[c]; }
+                    sum += r2;
+                } else if (mode == TSIM_ISF_AXES) {
+                    double v = 0;
+                    for (int c = 0; c < dim; c++) v += cos(k * d[c]);
+                    sum += v / dim;
+                } else {
+                    double rr = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    sum += dim == 3 ? sinc(k * rr) : gsl_sf_bessel_J0(k * rr);
+                }
+                cnt += 1;
+            }
+        }
+        acc[lag] = sum / cnt;
+        if (comp)
+            for (int c = 0; c < dim; c++) comp[lag * (size_t)dim + (size_t)c] = cs[c] / cnt;
+        if (count) count[lag] = cnt;
+    }
+#undef TIME
+    free(I);
+    return TSIM_OK;
+}
+
+int tsim_msd(const tsim_traj *tr, double *lag_t, double *msd, double *msd_comp, double *count,
+             tsim_err *e)
+{
+    return traj_loop(tr, "tsim_msd", ACC_MSD, 0, 0, lag_t, msd, msd_comp, count, e);
+}
+
+int tsim_isf(const tsim_traj *tr, double k, int mode, double *lag_t, double *fs, tsim_err *e)
+{
+    if (!(k > 0) || !isfinite(k))
+        return tsim_err_set(e, TSIM_EINVAL, "tsim_isf: k must be a finite wave number > 0 (1/µm), got %g", k);
+    if (mode != TSIM_ISF_SPHERE && mode != TSIM_ISF_AXES)
+        return tsim_err_set(e, TSIM_EINVAL, "tsim_isf: mode must be 0 (sphere) or 1 (axes), got %d", mode);
+    return traj_loop(tr, "tsim_isf", ACC_ISF, k, mode, lag_t, fs, NULL, NULL, e);
+}
+
+int tsim_diffusion(const double *t, const double *msd, size_t n, int dim, double t_lo,
+                   double t_hi, double *D, double *D_se, double *intercept, tsim_err *e)
+{
+    const char *fn = "tsim_diffusion";
+    if (!t || !msd || !D) return tsim_err_set(e, TSIM_EINVAL, "%s: t, msd and D must not be NULL", fn);
+    if (dim < 1 || dim > 3) return tsim_err_set(e, TSIM_EINVAL, "%s: dim must be 1, 2 or 3, got %d", fn, dim);
+    if (n < 2) return tsim_err_set(e, TSIM_EINVAL, "%s: need at least 2 points, got %zu", fn, n);
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(t[i]) || !isfinite(msd[i]))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: t[%zu] and msd[%zu] must be finite", fn, i + 1, i + 1);
+    if (isnan(t_lo)) t_lo = 0.5 * t[n - 1];
+    if (isnan(t_hi)) t_hi = t[n - 1];
+    double sx = 0, sy = 0, m = 0;
+    for (size_t i = 0; i < n; i++)
+        if (t[i] >= t_lo && t[i] <= t_hi) { sx += t[i]; sy += msd[i]; m += 1; }
+    if (m < 2)
+        return tsim_err_set(e, TSIM_EINVAL, "%s: fewer than 2 points with t in [t_min, t_max] = [%g, %g] s", fn,
+                            t_lo, t_hi);
+    double mx = sx / m, my = sy / m, sxx = 0, sxy = 0;
+    for (size_t i = 0; i < n; i++)
+        if (t[i] >= t_lo && t[i] <= t_hi) {
+            sxx += (t[i] - mx) * (t[i] - mx);
+            sxy += (t[i] - mx) * (msd[i] - my);
+        }
+    if (!(sxx > 0)) return tsim_err_set(e, TSIM_ESINGULAR, "%s: all selected times are equal", fn);
+    double slope = sxy / sxx, a = my - slope * mx, ssr = 0;
+    for (size_t i = 0; i < n; i++)
+        if (t[i] >= t_lo && t[i] <= t_hi) {
+            double r = msd[i] - a - slope * t[i];
+            ssr += r * r;
+        }
+    *D = slope / (2.0 * dim);
+    if (D_se) *D_se = m > 2 ? sqrt(ssr / (m - 2) / sxx) / (2.0 * dim) : NAN;
+    if (intercept) *intercept = a;
+    return TSIM_OK;
+}
+
+int tsim_tau_alpha(const double *t, const double *fs, size_t n, double level, double *tau,
+                   tsim_err *e)
+{
+    const char *fn = "tsim_tau_alpha";
+    if (!t || !fs || !tau) return tsim_err_set(e, TSIM_EINVAL, "%s: t, fs and tau must not be NULL", fn);
+    *tau = NAN;
+    if (n < 1) return tsim_err_set(e, TSIM_EINVAL, "%s: fs must not be empty", fn);
+    if (isnan(level)) level = exp(-1.0);
+    if (!isfinite(level)) return tsim_err_set(e, TSIM_EINVAL, "%s: level must be finite, got %g", fn, level);
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(t[i]) || !isfinite(fs[i]))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: t[%zu] and fs[%zu] must be finite", fn, i + 1, i + 1);
+        if (i && !(t[i] > t[i - 1]))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: t must increase strictly (t[%zu] = %g after %g)", fn, i + 1,
+                                t[i], t[i - 1]);
+    }
+    for (size_t i = 0; i < n; i++)
+        if (fs[i] <= level) {
+            if (i == 0) { *tau = t[0]; return TSIM_OK; }
+            double f0 = fs[i - 1], f1 = fs[i];
+            *tau = t[i - 1] + (t[i] - t[i - 1]) * (f0 - level) / (f0 - f1);
+            return TSIM_OK;
+        }
+    return tsim_err_set(e, TSIM_ENOCONV, "%s: F_s never drops to %.4g within the times given (last %g at t = %g s)",
+                        fn, level, fs[n - 1], t[n - 1]);
+}
