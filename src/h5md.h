@@ -133,9 +133,10 @@ void tsim_h5r_close(tsim_h5r *r);
 int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
                    const int *species, const double *radius, double L, double le_offset,
                    tsim_err *e);
-/* LAMMPS text dump, one frame: ITEM: TIME, TIMESTEP, NUMBER OF ATOMS,
+/* LAMMPS text dump, one frame: ITEM: TIMESTEP, NUMBER OF ATOMS,
  * BOX BOUNDS xy xz yz pp pp pp (xy = δ as above), ATOMS id type x y z [radius], with
- * id = 1..n and type = species + 1 (LAMMPS types start at 1). */
+ * id = 1..n and type = species + 1 (LAMMPS types start at 1).  time is not written
+ * (no ITEM: TIME block, which some readers reject); it is accepted for symmetry. */
 int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
                     const int *species, const double *radius, double L, double le_offset,
                     tsim_err *e);

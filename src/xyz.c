@@ -4,7 +4,8 @@
  * The Lees–Edwards box is written as the triclinic cell of its image lattice:
  *   a = (L, 0, 0), b = (δ, L, 0), c = (0, 0, L),
  * with δ the offset wrapped into [-L/2, L/2) (any δ + mL gives the same lattice; the
- * smallest tilt draws best and is what LAMMPS itself accepts).  Positions are written
+ * smallest tilt draws best and is what LAMMPS itself accepts).  The dump has no
+ * "ITEM: TIME" block: readers that expect TIMESTEP first (MDAnalysis) reject it.  Positions are written
  * as given (the engine keeps them in the orthogonal box [0, L)³, which tiles space with
  * the same lattice, so periodic images and distances are right either way).
  */
@@ -94,7 +95,6 @@ int tsim_write_dump(const char *path, int append, long step, double time, int n,
     double xy = wrap_tilt(le_offset, L);
     /* LAMMPS triclinic bounds: xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy) */
     double xlo = xy < 0 ? xy : 0.0, xhi = L + (xy > 0 ? xy : 0.0);
-    fprintf(f, "ITEM: TIME\n%.17g\n", time);
     fprintf(f, "ITEM: TIMESTEP\n%ld\n", step);
     fprintf(f, "ITEM: NUMBER OF ATOMS\n%d\n", n);
     fprintf(f, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n");

@@ -1,0 +1,433 @@
+/* test_h5md — the H5MD writer and reader, the `complete` marker, crash durability, and
+ * the XYZ / LAMMPS-dump export.  Files go to a fresh folder under $TMPDIR (or /tmp). */
+#include "check.h"
+#include "h5md.h"
+
+#include <hdf5.h>
+
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static char dir[256];
+
+static const char *tmp(const char *name)
+{
+    static char buf[4][512];
+    static int k = 0;
+    k = (k + 1) % 4;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
+
+static int same_bits(const void *a, const void *b, size_t n) { return memcmp(a, b, n) == 0; }
+
+/* Test data: N cells, two frames. */
+enum { N = 5 };
+static double pos0[N * 3], pos1[N * 3], rad[N];
+static int img0[N * 3], img1[N * 3], spe[N];
+
+static void make_data(void)
+{
+    for (int i = 0; i < N; i++) {
+        spe[i] = i % 2;
+        rad[i] = 4.5 + 0.1 * i + 1e-13 * i; /* not short decimals: bitwise check */
+        for (int c = 0; c < 3; c++) {
+            pos0[3 * i + c] = 79.1 * (0.137 * i + 0.071 * c + 0.01) / 1.7;
+            pos1[3 * i + c] = pos0[3 * i + c] + 1.0 / 3.0 + 1e-9 * c;
+            img0[3 * i + c] = 0;
+            img1[3 * i + c] = (i == 2 && c == 1) ? -1 : (i == 3 && c == 0 ? 2 : 0);
+        }
+    }
+}
+
+static int copy_file(const char *from, const char *to)
+{
+    FILE *a = fopen(from, "rb"), *b = fopen(to, "wb");
+    if (!a || !b) {
+        if (a) fclose(a);
+        if (b) fclose(b);
+        return -1;
+    }
+    char buf[8192];
+    size_t k;
+    while ((k = fread(buf, 1, sizeof buf, a)) > 0) fwrite(buf, 1, k, b);
+    fclose(a);
+    return fclose(b);
+}
+
+static int file_contains(const char *path, const char *s)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    static char buf[1 << 16];
+    size_t k = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[k] = '\0';
+    return strstr(buf, s) != NULL;
+}
+
+static int have_cmd(const char *cmd)
+{
+    char line[256];
+    snprintf(line, sizeof line, "command -v %s >/dev/null 2>&1", cmd);
+    return system(line) == 0;
+}
+
+static void test_roundtrip(void)
+{
+    tsim_err e;
+    const char *path = tmp("run.h5");
+    tsim_h5 *h = tsim_h5_create(path, 0, "9.9.9-test", &e);
+    CHECK(h != NULL, "create a new file");
+    if (!h) {
+        printf("# %s\n", e.msg);
+        return;
+    }
+    CHECK(tsim_h5_param_num(h, "phi", 0.77, NULL) == TSIM_OK, "param_num phi");
+    CHECK(tsim_h5_param_num(h, "types/A/E", 1e-3 / 3, "MPa") == TSIM_OK, "param_num nested key");
+    CHECK(tsim_h5_param_int(h, "seed", 1234567890123LL, NULL) == TSIM_OK, "param_int seed");
+    CHECK(tsim_h5_param_str(h, "integrator", "euler") == TSIM_OK, "param_str");
+    CHECK(tsim_h5_param_num(h, "phi", 0.78, NULL) == TSIM_OK, "param_num replaces a key");
+    CHECK(tsim_h5_param_num(h, "types/A", 1.0, NULL) == TSIM_EINVAL, "a parameter group cannot become a value");
+    CHECK(tsim_h5_param_num(h, "types/A/E/x", 1.0, NULL) == TSIM_EINVAL, "a value cannot become a group");
+    CHECK(tsim_h5_param_num(h, "bad key", 1.0, NULL) == TSIM_EINVAL, "key with a space rejected");
+    CHECK(tsim_h5_param_num(h, "../x", 1.0, NULL) == TSIM_EINVAL, "key with .. rejected");
+    CHECK(tsim_h5_param_num(h, "x", 1.0, "µm") == TSIM_EINVAL, "non-ASCII unit rejected");
+    CHECK(strstr(tsim_h5_error(h)->msg, "\"um\"") != NULL, "unit message says how to write µm");
+
+    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0) == TSIM_OK, "particles");
+    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0) == TSIM_EINVAL, "particles only once");
+    CHECK(tsim_h5_frame(h, 0, 0.0, N, pos0, img0, 79.0, 0.0, 0.0) == TSIM_OK, "frame 0");
+    CHECK(tsim_h5_frame(h, 10, 100.0, N, pos1, img1, 79.0, 79.0 * 1e-3 / 3, 1e-3 / 3) == TSIM_OK, "frame 1");
+    CHECK(tsim_h5_frame(h, 20, 200.0, N - 1, pos1, img1, 79.0, 0, 0) == TSIM_EINVAL, "frame with another n rejected");
+    CHECK(tsim_h5_frame(h, 20, 200.0, N, pos1, NULL, 79.0, 0, 0) == TSIM_EINVAL, "frame without image after frames with image rejected");
+    CHECK(tsim_h5_frame(h, 20, 200.0, N, pos1, img1, -1.0, 0, 0) == TSIM_EINVAL, "negative box rejected");
+    CHECK(tsim_h5_frame(h, 20, NAN, N, pos1, img1, 79.0, 0, 0) == TSIM_EINVAL, "NaN time rejected");
+    CHECK(tsim_h5_nframes(h) == 2, "two frames counted");
+
+    double s0 = -1.0 / 7, s1 = 2.0 / 7, v3[3] = {1.0 / 3, -2e5 / 3, 3e-7 / 7};
+    CHECK(tsim_h5_series(h, "shear_stress", "Pa", 0, 0.0, &s0, 1) == TSIM_OK, "series sample 1");
+    CHECK(tsim_h5_series(h, "shear_stress", "Pa", 10, 100.0, &s1, 1) == TSIM_OK, "series sample 2");
+    CHECK(tsim_h5_series(h, "stress", "Pa", 10, 100.0, v3, 3) == TSIM_OK, "vector series");
+    CHECK(tsim_h5_series(h, "stress", "Pa", 20, 200.0, v3, 2) == TSIM_EINVAL, "series ncomp mismatch rejected");
+    CHECK(tsim_h5_series(h, "stress", "MPa", 20, 200.0, v3, 3) == TSIM_EINVAL, "series unit mismatch rejected");
+    CHECK(tsim_h5_series(h, "a/b", "Pa", 20, 200.0, v3, 1) == TSIM_EINVAL, "series name with '/' rejected");
+
+    double d2[6] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+    long dims2[2] = {2, 3}, dims1[1] = {6};
+    CHECK(tsim_h5_dataset(h, "/tsim/analysis/d2min", "um^2", d2, 2, dims2) == TSIM_OK, "dataset rank 2");
+    CHECK(tsim_h5_dataset(h, "/tsim/analysis/d2min", "um^2", d2, 1, dims1) == TSIM_OK, "dataset replaced");
+    CHECK(tsim_h5_dataset(h, "/particles/x", "um", d2, 1, dims1) == TSIM_EINVAL, "dataset outside /tsim rejected");
+    CHECK(tsim_h5_flush(h) == TSIM_OK, "flush");
+
+    /* the bytes on disk while the writer is open say incomplete */
+    const char *snap = tmp("snapshot.h5");
+    CHECK(copy_file(path, snap) == 0, "copy the open file");
+    tsim_h5r *r = tsim_h5_open_read(snap, &e);
+    CHECK(r != NULL, "open the copy of an open file");
+    if (r) {
+        tsim_h5r_info in;
+        tsim_h5r_info_get(r, &in);
+        CHECK(in.complete == 0, "complete = 0 before close");
+        CHECK(in.nframes == 2, "flushed frames visible before close");
+        tsim_h5r_close(r);
+    } else {
+        printf("# %s\n", e.msg);
+    }
+    CHECK(tsim_h5_close_e(h, 1, &e) == TSIM_OK, "close complete");
+
+    r = tsim_h5_open_read(path, &e);
+    CHECK(r != NULL, "open for reading");
+    if (!r) {
+        printf("# %s\n", e.msg);
+        return;
+    }
+    tsim_h5r_info in;
+    tsim_h5r_info_get(r, &in);
+    CHECK(in.complete == 1, "complete = 1 after close(complete=1)");
+    CHECK(in.nframes == 2 && in.n == N, "two frames of N cells");
+    CHECK(in.has_image && in.has_particles && in.has_radius, "image, species, radius present");
+    CHECK(strcmp(in.version, "9.9.9-test") == 0, "tsim version stored");
+    CHECK(in.box_edge == 79.0, "box edge from particles()");
+
+    double p[N * 3], L = 0, off = -1, g = -1, t = -1;
+    int im[N * 3], sp[N];
+    double rr[N];
+    long st = -1;
+    CHECK(tsim_h5r_frame(r, 0, p, im, &st, &t, &L, &off, &g, &e) == TSIM_OK, "read frame 0");
+    CHECK(same_bits(p, pos0, sizeof p) && same_bits(im, img0, sizeof im) && st == 0 && t == 0 &&
+              L == 79.0 && off == 0 && g == 0,
+          "frame 0 bitwise equal");
+    CHECK(tsim_h5r_frame(r, 1, p, im, &st, &t, &L, &off, &g, &e) == TSIM_OK, "read frame 1");
+    double off1 = 79.0 * 1e-3 / 3, g1 = 1e-3 / 3;
+    CHECK(same_bits(p, pos1, sizeof p) && same_bits(im, img1, sizeof im) && st == 10 && t == 100.0 &&
+              L == 79.0 && same_bits(&off, &off1, 8) && same_bits(&g, &g1, 8),
+          "frame 1 bitwise equal (positions, images, offset, strain)");
+    CHECK(tsim_h5r_frame(r, 2, p, im, &st, &t, &L, &off, &g, &e) == TSIM_EINVAL, "frame 2 out of range");
+    CHECK(tsim_h5r_particles(r, sp, rr, &e) == TSIM_OK && same_bits(sp, spe, sizeof sp) &&
+              same_bits(rr, rad, sizeof rr),
+          "species and radius bitwise equal");
+
+    long ns = 0;
+    int nc = 0;
+    char unit[64];
+    CHECK(tsim_h5r_series_info(r, "shear_stress", &ns, &nc, unit, sizeof unit, &e) == TSIM_OK && ns == 2 &&
+              nc == 1 && strcmp(unit, "Pa") == 0,
+          "series info: 2 samples, 1 component, Pa");
+    long ss[2];
+    double ts[2], vs[2];
+    CHECK(tsim_h5r_series(r, "shear_stress", ss, ts, vs, &e) == TSIM_OK && ss[0] == 0 && ss[1] == 10 &&
+              ts[1] == 100.0 && same_bits(&vs[0], &s0, 8) && same_bits(&vs[1], &s1, 8),
+          "series values bitwise equal");
+    double w3[3];
+    CHECK(tsim_h5r_series_info(r, "stress", &ns, &nc, NULL, 0, &e) == TSIM_OK && ns == 1 && nc == 3 &&
+              tsim_h5r_series(r, "stress", NULL, NULL, w3, &e) == TSIM_OK && same_bits(w3, v3, sizeof w3),
+          "vector series bitwise equal");
+    CHECK(tsim_h5r_series_info(r, "nope", &ns, &nc, NULL, 0, &e) == TSIM_EINVAL, "missing series reported");
+
+    double v = 0, eA = 1e-3 / 3;
+    CHECK(tsim_h5r_param_num(r, "phi", &v, unit, sizeof unit, &e) == TSIM_OK && v == 0.78 &&
+              strcmp(unit, "1") == 0,
+          "param phi replaced, dimensionless unit \"1\"");
+    CHECK(tsim_h5r_param_num(r, "types/A/E", &v, unit, sizeof unit, &e) == TSIM_OK && same_bits(&v, &eA, 8) &&
+              strcmp(unit, "MPa") == 0,
+          "nested param with unit MPa");
+    CHECK(tsim_h5r_param_num(r, "seed", &v, NULL, 0, &e) == TSIM_OK && v == 1234567890123.0, "int param");
+    char sbuf[32];
+    CHECK(tsim_h5r_param_str(r, "integrator", sbuf, sizeof sbuf, &e) == TSIM_OK && strcmp(sbuf, "euler") == 0,
+          "string param");
+    CHECK(tsim_h5r_param_str(r, "phi", sbuf, sizeof sbuf, &e) == TSIM_EINVAL, "number read as string rejected");
+    tsim_h5r_close(r);
+
+    /* the seed is stored exactly as an integer, the dataset replaced with rank 1 */
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    long long seed = 0;
+    hid_t d = H5Dopen2(f, "/parameters/seed", H5P_DEFAULT);
+    H5Dread(d, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, &seed);
+    H5Dclose(d);
+    CHECK(seed == 1234567890123LL, "int64 param exact");
+    d = H5Dopen2(f, "/tsim/analysis/d2min", H5P_DEFAULT);
+    hid_t s = H5Dget_space(d);
+    hsize_t dd[2] = {0, 0};
+    int rk = H5Sget_simple_extent_dims(s, dd, NULL);
+    H5Sclose(s);
+    H5Dclose(d);
+    H5Fclose(f);
+    CHECK(rk == 1 && dd[0] == 6, "replaced dataset has the new shape");
+
+    if (have_cmd("h5dump")) {
+        char cmd[1024];
+        snprintf(cmd, sizeof cmd, "h5dump -H '%s' >/dev/null 2>&1", path);
+        CHECK(system(cmd) == 0, "h5dump -H reads the file");
+    } else {
+        printf("ok - h5dump -H reads the file # skip no h5dump\n");
+    }
+    if (access("scripts/check_h5md.py", R_OK) == 0 &&
+        system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") == 0) {
+        char cmd[1024];
+        snprintf(cmd, sizeof cmd, "/usr/bin/python3 scripts/check_h5md.py '%s'", path);
+        CHECK(system(cmd) == 0, "scripts/check_h5md.py accepts the file");
+        snprintf(cmd, sizeof cmd, "/usr/bin/python3 scripts/check_h5md.py '%s' >/dev/null", snap);
+        CHECK(system(cmd) != 0, "scripts/check_h5md.py rejects the incomplete snapshot");
+    } else {
+        printf("ok - scripts/check_h5md.py accepts the file # skip no h5py or not run from the repo\n");
+    }
+}
+
+static void test_exists_and_io(void)
+{
+    tsim_err e;
+    const char *path = tmp("exists.h5");
+    tsim_h5 *h = tsim_h5_create(path, 0, NULL, &e);
+    CHECK(h != NULL, "create exists.h5");
+    tsim_h5_close(h, 1);
+    h = tsim_h5_create(path, 0, NULL, &e);
+    CHECK(h == NULL && e.code == TSIM_EEXIST, "existing file without overwrite -> TSIM_EEXIST");
+    CHECK(strstr(e.msg, path) && strstr(e.msg, "overwrite = true"), "EEXIST message names the path and overwrite = true");
+    h = tsim_h5_create(path, 1, NULL, &e);
+    CHECK(h != NULL, "overwrite = 1 replaces it");
+    CHECK(tsim_h5_close(h, 0) == TSIM_OK, "close incomplete");
+    tsim_h5r *r = tsim_h5_open_read(path, &e);
+    tsim_h5r_info in = {0};
+    tsim_h5r_info_get(r, &in);
+    CHECK(r && in.complete == 0 && in.nframes == 0, "close(complete=0) leaves complete = 0");
+    tsim_h5r_close(r);
+    CHECK(tsim_h5_close(NULL, 1) == TSIM_OK, "close(NULL) is harmless");
+
+    h = tsim_h5_create("/nonexistent-tsim-dir/x/run.h5", 1, NULL, &e);
+    CHECK(h == NULL && e.code == TSIM_EIO, "unwritable path -> TSIM_EIO");
+    CHECK(strstr(e.msg, "/nonexistent-tsim-dir/x/run.h5") != NULL, "EIO message names the path");
+    printf("# %s\n", e.msg);
+    h = tsim_h5_create(dir, 1, NULL, &e);
+    CHECK(h == NULL && e.code == TSIM_EIO && strstr(e.msg, "directory"), "a directory -> TSIM_EIO");
+
+    r = tsim_h5_open_read(tmp("missing.h5"), &e);
+    CHECK(r == NULL && e.code == TSIM_EIO && strstr(e.msg, "missing.h5"), "reading a missing file -> TSIM_EIO");
+    const char *txt = tmp("not.h5");
+    FILE *f = fopen(txt, "w");
+    fputs("hello\n", f);
+    fclose(f);
+    r = tsim_h5_open_read(txt, &e);
+    CHECK(r == NULL && e.code == TSIM_EIO, "reading a non-HDF5 file -> TSIM_EIO");
+    hid_t hf = H5Fcreate(tmp("plain.h5"), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    H5Fclose(hf);
+    r = tsim_h5_open_read(tmp("plain.h5"), &e);
+    CHECK(r == NULL && e.code == TSIM_EIO && strstr(e.msg, "not a tsim file"), "an HDF5 file without /tsim is not a tsim file");
+}
+
+/* A writer killed after a flush: readable up to the flush, reported incomplete. */
+static void test_killed_writer(void)
+{
+    const char *path = tmp("killed.h5");
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0) {
+        tsim_err e;
+        tsim_h5 *h = tsim_h5_create(path, 0, NULL, &e);
+        if (!h) _exit(2);
+        if (tsim_h5_particles(h, N, spe, rad, 79.0) || tsim_h5_frame(h, 0, 0, N, pos0, NULL, 79, 0, 0) ||
+            tsim_h5_frame(h, 10, 100, N, pos1, NULL, 79, 0.5, 0.25))
+            _exit(3);
+        double s = 1.5;
+        if (tsim_h5_series(h, "shear_stress", "Pa", 10, 100, &s, 1) || tsim_h5_flush(h)) _exit(4);
+        /* more work after the flush, then die without closing */
+        tsim_h5_frame(h, 20, 200, N, pos0, NULL, 79, 1.0, 0.5);
+        _exit(0);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0, "child wrote and exited without closing");
+    tsim_err e;
+    tsim_h5r *r = tsim_h5_open_read(path, &e);
+    CHECK(r != NULL, "file of a killed writer opens");
+    if (!r) {
+        printf("# %s\n", e.msg);
+        return;
+    }
+    tsim_h5r_info in;
+    tsim_h5r_info_get(r, &in);
+    CHECK(in.complete == 0, "killed writer's file reported incomplete");
+    CHECK(in.nframes >= 2, "frames up to the last flush readable");
+    double p[N * 3], off = 0, g = 0;
+    long st = -1;
+    CHECK(tsim_h5r_frame(r, 1, p, NULL, &st, NULL, NULL, &off, &g, &e) == TSIM_OK && same_bits(p, pos1, sizeof p) &&
+              st == 10 && off == 0.5 && g == 0.25,
+          "flushed frame 1 bitwise equal");
+    long ns = 0;
+    double v = 0;
+    CHECK(tsim_h5r_series_info(r, "shear_stress", &ns, NULL, NULL, 0, &e) == TSIM_OK && ns == 1 &&
+              tsim_h5r_series(r, "shear_stress", NULL, NULL, &v, &e) == TSIM_OK && v == 1.5,
+          "flushed series sample readable");
+    tsim_h5r_close(r);
+    if (access("scripts/check_h5md.py", R_OK) == 0 &&
+        system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") == 0) {
+        char cmd[1024];
+        snprintf(cmd, sizeof cmd, "/usr/bin/python3 scripts/check_h5md.py '%s' 2>&1 | grep -q incomplete", path);
+        CHECK(system(cmd) == 0, "check_h5md.py reports the killed writer's file incomplete");
+    }
+}
+
+/* A write that fails (file size limit, like a full disk): TSIM_EIO naming the file,
+ * and close(complete=1) refuses to mark the file complete. */
+static void test_write_failure(void)
+{
+    const char *path = tmp("full.h5");
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        tsim_err e;
+        tsim_h5 *h = tsim_h5_create(path, 0, NULL, &e);
+        if (!h) _exit(10);
+        struct rlimit rl = {200000, 200000};
+        setrlimit(RLIMIT_FSIZE, &rl);
+        enum { M = 4000 };
+        static double big[M * 3];
+        int rc = TSIM_OK;
+        for (int k = 0; k < 100 && rc == TSIM_OK; k++) {
+            rc = tsim_h5_frame(h, k, k, M, big, NULL, 79, 0, 0);
+            if (rc == TSIM_OK) rc = tsim_h5_flush(h);
+        }
+        if (rc != TSIM_EIO) _exit(11);
+        const char *msg = tsim_h5_error(h)->msg;
+        if (!strstr(msg, path)) _exit(12);
+        printf("# %s\n", msg);
+        fflush(stdout);
+        rc = tsim_h5_close_e(h, 1, &e);
+        if (rc != TSIM_EIO) _exit(13);
+        _exit(0);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    int code = WIFEXITED(status) ? WEXITSTATUS(status) : 100;
+    CHECK(code == 0, "write beyond the file size limit -> TSIM_EIO with the path; close(1) -> TSIM_EIO");
+    if (code) printf("# child exit code %d\n", code);
+    tsim_err e;
+    tsim_h5r *r = tsim_h5_open_read(path, &e);
+    if (r) {
+        tsim_h5r_info in;
+        tsim_h5r_info_get(r, &in);
+        CHECK(in.complete == 0, "failed file is not marked complete");
+        tsim_h5r_close(r);
+    } else {
+        CHECK(1, "failed file is not marked complete (it does not even open)");
+    }
+}
+
+static void test_frames_export(void)
+{
+    tsim_err e;
+    const char *x = tmp("f.xyz"), *d = tmp("f.dump");
+    double L = 10.0, off = 7.0; /* tilt wraps to -3 */
+    CHECK(tsim_write_xyz(x, 0, 5, 50.0, N, pos0, spe, rad, L, off, &e) == TSIM_OK, "write xyz");
+    CHECK(tsim_write_xyz(x, 1, 6, 60.0, N, pos1, spe, rad, L, off, &e) == TSIM_OK, "append xyz");
+    CHECK(file_contains(x, "Lattice=\"10 0 0 -3 10 0 0 0 10\""), "xyz Lattice with wrapped tilt");
+    CHECK(file_contains(x, "Properties=species:I:1:pos:R:3:radius:R:1"), "xyz Properties");
+    CHECK(file_contains(x, "Step=6"), "xyz second frame appended");
+    FILE *f = fopen(x, "r");
+    int lines = 0, c;
+    while (f && (c = fgetc(f)) != EOF) lines += c == '\n';
+    if (f) fclose(f);
+    CHECK(lines == 2 * (N + 2), "xyz has two frames of N + 2 lines");
+    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, spe, rad, L, 2.0, &e) == TSIM_OK, "write dump");
+    CHECK(file_contains(d, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 12 2\n0 10 0\n0 10 0\n"), "dump triclinic bounds");
+    CHECK(file_contains(d, "ITEM: ATOMS id type x y z radius\n1 1 "), "dump atoms header, type = species + 1");
+    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, NULL, NULL, L, -2.0, &e) == TSIM_OK &&
+              file_contains(d, "\n-2 10 -2\n") && file_contains(d, "ITEM: ATOMS id type x y z\n"),
+          "dump negative tilt, no radius column");
+    CHECK(tsim_write_xyz("/nonexistent-tsim-dir/f.xyz", 0, 0, 0, N, pos0, spe, rad, L, 0, &e) == TSIM_EIO &&
+              strstr(e.msg, "/nonexistent-tsim-dir/f.xyz"),
+          "xyz to an unwritable path -> TSIM_EIO naming it");
+    CHECK(tsim_write_xyz(x, 0, 0, 0, N, pos0, spe, rad, 0.0, 0, &e) == TSIM_EINVAL, "xyz with box 0 rejected");
+}
+
+static void rm_rf(const char *d)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", d);
+    if (system(cmd) != 0) printf("# could not remove %s\n", d);
+}
+
+int main(void)
+{
+    const char *t = getenv("TMPDIR");
+    snprintf(dir, sizeof dir, "%s/tsim_h5md_XXXXXX", t && *t ? t : "/tmp");
+    if (!mkdtemp(dir)) {
+        printf("not ok - mkdtemp %s\n", dir);
+        return 1;
+    }
+    make_data();
+    test_roundtrip();
+    test_exists_and_io();
+    test_killed_writer();
+    test_write_failure();
+    test_frames_export();
+    if (check_failures_ == 0) rm_rf(dir);
+    else printf("# files kept in %s\n", dir);
+    CHECK_DONE();
+}
