@@ -348,5 +348,51 @@ int main(int argc, char **argv)
   T.ok(rc ~= 0 and err:find("bad name.lua", 1, true), "embed_lua.sh refuses a name that is no module name", err)
 end
 
+-- luaopen_tsim with an embedded tsim.init: a tsim and a tsim.so linked from this
+-- build's objects with a stand-in lua/ (init.lua, protocol.lua, a broken file)
+do
+  local objs = run("ls " .. q(B) .. "/lua/*.o " .. q(B) .. "/core/*.o 2>/dev/null | grep -v '/embedded\\.o$'")
+  objs = objs:gsub("\n", " ")
+  local d = TMP .. "/fake"
+  os.execute("mkdir -p " .. q(d .. "/lua"))
+  writefile(d .. "/lua/init.lua", [[
+local M = ...
+M.from_init = "yes"
+M.same = (require "tsim" == M)
+M.protocol = require "tsim.protocol"
+return M
+]])
+  writefile(d .. "/lua/protocol.lua", [[
+local tsim = require "tsim"
+return { v = tsim.version, args = table.concat({...}, ",") }
+]])
+  writefile(d .. "/lua/broken.lua", "local x = = 1\n")
+  local cc = os.getenv("CC") or "cc"
+  local libs = run("pkg-config --libs gsl hdf5 2>/dev/null"):gsub("\n", " ")
+  local build = "sh " .. q(ROOT .. "/scripts/embed_lua.sh") .. " " .. q(d .. "/lua/init.lua") .. " "
+    .. q(d .. "/lua/protocol.lua") .. " " .. q(d .. "/lua/broken.lua") .. " > " .. q(d .. "/emb.c")
+    .. " && " .. cc .. " -fPIC -I" .. q(ROOT .. "/src") .. " -c " .. q(d .. "/emb.c") .. " -o " .. q(d .. "/emb.o")
+    .. " && " .. cc .. " -shared -o " .. q(d .. "/tsim.so") .. " " .. objs .. " " .. q(d .. "/emb.o") .. " " .. libs
+    .. " -lm -lpthread && " .. cc .. " -o " .. q(d .. "/tsim") .. " " .. q(B .. "/main.o") .. " " .. objs .. " "
+    .. q(d .. "/emb.o") .. " " .. run("pkg-config --libs lua5.4"):gsub("\n", " ") .. " " .. libs
+    .. " -lreadline -lm -lpthread"
+  local _, err, rc = sh(build)
+  T.ok(rc == 0, "a tsim with a stand-in lua/ links", err)
+  local probe = "print(tsim.from_init, tsim.same, tsim.protocol.v, tsim.protocol.args, "
+    .. "package.loaded['tsim.init'] == tsim, package.loaded.tsim == tsim, "
+    .. "require 'tsim.protocol' == tsim.protocol, select(2, pcall(require, 'tsim.broken')))"
+  local want = "yes\ttrue\t" .. version .. "\ttsim.protocol,:preload:\ttrue\ttrue\ttrue\t"
+    .. "lua/broken.lua:1: unexpected symbol near '='\n"
+  local out
+  out, err = sh(q(d .. "/tsim") .. " -e " .. q(probe))
+  T.ok(out == want, "tsim.init gets the C table, may require 'tsim' and tsim.<file>; "
+       .. "a broken file fails only at its require, naming lua/<file>:line", out .. err)
+  if has("lua5.4") then
+    out, err = sh("cd " .. q(d) .. " && lua5.4 -e " .. q("package.cpath = './?.so;' .. package.cpath; "
+                  .. "tsim = require 'tsim'; " .. probe))
+    T.ok(out == want, "... the same through require 'tsim' in lua5.4", out .. err)
+  end
+end
+
 os.execute("rm -rf " .. q(TMP))
 T.done()
