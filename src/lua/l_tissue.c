@@ -1,3 +1,787 @@
-/* Placeholder until the tissue binding lands. */
+/* l_tissue — Lua binding of cell types, tissues and geometries (thin: argument
+ * checking and conversion only; the physics is in src/).
+ *
+ * Userdata classes: "tsim.CellType" (an immutable tsim_celltype by value),
+ * "tsim.Tissue" (owns a tsim_tissue*), "tsim.Geometry" (holds a reference to a
+ * tsim_geometry).  Misuse raises "<function>: field '<f>' ..." errors; a failure
+ * of the world (a checkpoint that cannot be written) raises too, with the path and
+ * the cause.  No Lua error is raised while C owns memory: scratch buffers are
+ * userdata on the stack.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "lua/interrupt.h"
 #include "lua/lbind.h"
-int tsimL_open_tissue(lua_State *L) { (void)L; return 0; }
+#include "tsim.h"
+
+#define CT_MT "tsim.CellType"
+#define TI_MT "tsim.Tissue"
+#define GE_MT "tsim.Geometry"
+
+typedef struct { tsim_tissue *t; } tissue_ud;
+typedef struct { tsim_geometry *g; } geom_ud;
+
+/* ---- helpers -------------------------------------------------------------- */
+static tsim_tissue *check_tissue(lua_State *L, int idx)
+{
+    tissue_ud *u = luaL_checkudata(L, idx, TI_MT);
+    if (!u->t) luaL_error(L, "tissue: this tissue has been closed");
+    return u->t;
+}
+
+static void *scratch(lua_State *L, size_t bytes)
+{
+    return lua_newuserdatauv(L, bytes ? bytes : 1, 0);
+}
+
+/* Raise for a core status (after the caller freed what it owned). */
+static int core_error(lua_State *L, int st, const tsim_err *e)
+{
+    if (st == TSIM_EINTR) return tsimL_interrupted(L);
+    luaL_where(L, 1);
+    lua_pushstring(L, e->msg[0] ? e->msg : tsim_strerror(st));
+    lua_concat(L, 2);
+    return lua_error(L);
+}
+
+static tissue_ud *push_tissue(lua_State *L)
+{
+    tissue_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
+    u->t = NULL;
+    luaL_setmetatable(L, TI_MT);
+    return u;
+}
+
+/* ---- cell types ----------------------------------------------------------- */
+static const char *const ct_keys[] = {"name", "E", "nu", "mu", "eta", "eta_spread", "v0", "Dr", NULL};
+
+static void read_celltype(lua_State *L, int idx, const char *fn, tsim_celltype *ct)
+{
+    tsimL_check_fields(L, idx, fn, ct_keys);
+    const char *name = tsimL_get_str(L, idx, fn, "name", ct->name, 0);
+    if (strlen(name) >= TSIM_NAME_LEN)
+        tsimL_field_error(L, fn, "name", "must be shorter than %d characters", TSIM_NAME_LEN);
+    char buf[TSIM_NAME_LEN];
+    snprintf(buf, sizeof buf, "%s", name);
+    memset(ct->name, 0, sizeof ct->name);
+    memcpy(ct->name, buf, strlen(buf));
+    ct->E = tsimL_get_num(L, idx, fn, "E", ct->E, 0, HUGE_VAL, TSIML_LO_OPEN);
+    ct->nu = tsimL_get_num(L, idx, fn, "nu", ct->nu, -1, 0.5, TSIML_LO_OPEN);
+    ct->mu = tsimL_get_num(L, idx, fn, "mu", ct->mu, 0, HUGE_VAL, 0);
+    ct->eta = tsimL_get_num(L, idx, fn, "eta", ct->eta, 0, HUGE_VAL, TSIML_LO_OPEN);
+    ct->eta_spread = tsimL_get_num(L, idx, fn, "eta_spread", ct->eta_spread, 0, 1, TSIML_HI_OPEN);
+    ct->v0 = tsimL_get_num(L, idx, fn, "v0", ct->v0, 0, HUGE_VAL, 0);
+    ct->Dr = tsimL_get_num(L, idx, fn, "Dr", ct->Dr, 0, HUGE_VAL, 0);
+}
+
+static tsim_celltype *push_celltype(lua_State *L, const tsim_celltype *src)
+{
+    tsim_celltype *ct = lua_newuserdatauv(L, sizeof *ct, 0);
+    *ct = *src;
+    luaL_setmetatable(L, CT_MT);
+    return ct;
+}
+
+/* tsim.celltype{ name =, E =, nu =, mu =, eta =, eta_spread =, v0 =, Dr = } */
+static int l_celltype(lua_State *L)
+{
+    tsim_celltype ct;
+    tsim_celltype_default(&ct);
+    strcpy(ct.name, "A");
+    read_celltype(L, 1, "tsim.celltype", &ct);
+    push_celltype(L, &ct);
+    return 1;
+}
+
+/* A:with{ ... } — a copy with changes */
+static int ct_with(lua_State *L)
+{
+    tsim_celltype ct = *(tsim_celltype *)luaL_checkudata(L, 1, CT_MT);
+    read_celltype(L, 2, "celltype:with", &ct);
+    push_celltype(L, &ct);
+    return 1;
+}
+
+static int ct_index(lua_State *L)
+{
+    const tsim_celltype *ct = luaL_checkudata(L, 1, CT_MT);
+    const char *k = luaL_checkstring(L, 2);
+    if (strcmp(k, "name") == 0) { lua_pushstring(L, ct->name); return 1; }
+    if (strcmp(k, "E") == 0) { lua_pushnumber(L, ct->E); return 1; }
+    if (strcmp(k, "nu") == 0) { lua_pushnumber(L, ct->nu); return 1; }
+    if (strcmp(k, "mu") == 0) { lua_pushnumber(L, ct->mu); return 1; }
+    if (strcmp(k, "eta") == 0) { lua_pushnumber(L, ct->eta); return 1; }
+    if (strcmp(k, "eta_spread") == 0) { lua_pushnumber(L, ct->eta_spread); return 1; }
+    if (strcmp(k, "v0") == 0) { lua_pushnumber(L, ct->v0); return 1; }
+    if (strcmp(k, "Dr") == 0) { lua_pushnumber(L, ct->Dr); return 1; }
+    if (strcmp(k, "with") == 0) { lua_pushcfunction(L, ct_with); return 1; }
+    return tsimL_error(L, "celltype", "no field '%s' (fields: name, E, nu, mu, eta, eta_spread, v0, Dr; method: with)", k);
+}
+
+static int ct_tostring(lua_State *L)
+{
+    const tsim_celltype *ct = luaL_checkudata(L, 1, CT_MT);
+    lua_pushfstring(L, "celltype '%s' (E = %f MPa, nu = %f, mu = %f um/s^0.5, eta = %f, eta_spread = %f, v0 = %f um/s, Dr = %f 1/s)",
+                    ct->name, ct->E, ct->nu, ct->mu, ct->eta, ct->eta_spread, ct->v0, ct->Dr);
+    return 1;
+}
+
+static int ct_eq(lua_State *L)
+{
+    const tsim_celltype *a = luaL_checkudata(L, 1, CT_MT), *b = luaL_checkudata(L, 2, CT_MT);
+    lua_pushboolean(L, memcmp(a, b, sizeof *a) == 0);
+    return 1;
+}
+
+/* ---- geometries ------------------------------------------------------------ */
+static tsim_geometry *check_geom(lua_State *L, int idx, const char *fn)
+{
+    geom_ud *u = luaL_testudata(L, idx, GE_MT);
+    if (!u) tsimL_error(L, fn, "argument %d must be a geometry (tsim.geometry.*), got %s", idx, luaL_typename(L, idx));
+    return u->g;
+}
+
+static int push_geom(lua_State *L, tsim_geometry *g)
+{
+    if (!g) return luaL_error(L, "geometry: out of memory");
+    geom_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
+    u->g = g;
+    luaL_setmetatable(L, GE_MT);
+    return 1;
+}
+
+static int geom_gc(lua_State *L)
+{
+    geom_ud *u = luaL_checkudata(L, 1, GE_MT);
+    tsim_geometry_free(u->g);
+    u->g = NULL;
+    return 0;
+}
+
+static void read_centre(lua_State *L, const char *fn, double c[3], int *has)
+{
+    *has = 0;
+    if (lua_getfield(L, 1, "centre") == LUA_TNIL) { lua_pop(L, 1); return; }
+    int dim = 3;
+    size_t n;
+    lua_createtable(L, 1, 0);
+    lua_pushvalue(L, -2);
+    lua_rawseti(L, -2, 1);
+    double *p = tsimL_check_points(L, -1, fn, "field 'centre'", &dim, &n);
+    memcpy(c, p, 3 * sizeof(double));
+    lua_pop(L, 3);
+    *has = 1;
+}
+
+/* tsim.geometry.random{ count = | fraction =, seed = } */
+static int g_random(lua_State *L)
+{
+    const char *fn = "tsim.geometry.random";
+    static const char *const keys[] = {"count", "fraction", "seed", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    lua_getfield(L, 1, "count");
+    int has_count = !lua_isnil(L, -1);
+    lua_getfield(L, 1, "fraction");
+    int has_frac = !lua_isnil(L, -1);
+    lua_pop(L, 2);
+    if (has_count == has_frac) tsimL_error(L, fn, "give exactly one of 'count' (cells) or 'fraction' (of all cells)");
+    long count = has_count ? (long)tsimL_get_int(L, 1, fn, "count", 0, 0, 100000000, 0) : -1;
+    double frac = has_frac ? tsimL_get_num(L, 1, fn, "fraction", 0, 0, 1, 0) : 0;
+    lua_getfield(L, 1, "seed");
+    int has_seed = !lua_isnil(L, -1);
+    lua_pop(L, 1);
+    long long seed = tsimL_get_int(L, 1, fn, "seed", 0, 0, 9007199254740991LL, 0);
+    return push_geom(L, tsim_geometry_random(count, frac, (uint64_t)seed, has_seed));
+}
+
+/* tsim.geometry.sphere{ radius =, centre = {x,y,z} } */
+static int g_sphere(lua_State *L)
+{
+    const char *fn = "tsim.geometry.sphere";
+    static const char *const keys[] = {"radius", "centre", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    double r = tsimL_get_num(L, 1, fn, "radius", 0, 0, HUGE_VAL, TSIML_REQUIRED);
+    double c[3];
+    int has;
+    read_centre(L, fn, c, &has);
+    return push_geom(L, tsim_geometry_sphere(r, has ? c : NULL));
+}
+
+/* tsim.geometry.shell{ inner =, outer =, centre = } */
+static int g_shell(lua_State *L)
+{
+    const char *fn = "tsim.geometry.shell";
+    static const char *const keys[] = {"inner", "outer", "centre", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    double ri = tsimL_get_num(L, 1, fn, "inner", 0, 0, HUGE_VAL, TSIML_REQUIRED);
+    double ro = tsimL_get_num(L, 1, fn, "outer", 0, ri, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+    double c[3];
+    int has;
+    read_centre(L, fn, c, &has);
+    return push_geom(L, tsim_geometry_shell(ri, ro, has ? c : NULL));
+}
+
+/* tsim.geometry.slab{ axis = "x"|"y"|"z", from =, to = } */
+static int g_slab(lua_State *L)
+{
+    const char *fn = "tsim.geometry.slab";
+    static const char *const keys[] = {"axis", "from", "to", NULL};
+    static const char *const axes[] = {"x", "y", "z", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    int axis = tsimL_get_choice(L, 1, fn, "axis", "x", axes);
+    double lo = tsimL_get_num(L, 1, fn, "from", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+    double hi = tsimL_get_num(L, 1, fn, "to", 0, lo, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+    return push_geom(L, tsim_geometry_slab(axis, lo, hi));
+}
+
+static int g_all(lua_State *L) { return push_geom(L, tsim_geometry_all()); }
+
+static int g_combine(lua_State *L, int kind, const char *fn)
+{
+    int n = lua_gettop(L);
+    if (n < (kind == 2 ? 1 : 2)) tsimL_error(L, fn, "needs %s geometries", kind == 2 ? "one" : "two or more");
+    if (kind == 2) return push_geom(L, tsim_geometry_not(check_geom(L, 1, fn)));
+    tsim_geometry *acc = tsim_geometry_ref(check_geom(L, 1, fn));
+    for (int i = 2; i <= n; i++) {
+        tsim_geometry *b = check_geom(L, i, fn);
+        tsim_geometry *c = kind == 0 ? tsim_geometry_and(acc, b) : tsim_geometry_or(acc, b);
+        tsim_geometry_free(acc);
+        acc = c;
+        if (!acc) return luaL_error(L, "geometry: out of memory");
+    }
+    return push_geom(L, acc);
+}
+static int g_and(lua_State *L) { return g_combine(L, 0, "tsim.geometry.intersection"); }
+static int g_or(lua_State *L) { return g_combine(L, 1, "tsim.geometry.union"); }
+static int g_not(lua_State *L) { lua_settop(L, 1); return g_combine(L, 2, "tsim.geometry.complement"); }
+
+/* ---- tissues ------------------------------------------------------------------ */
+static int l_tissue(lua_State *L)
+{
+    const char *fn = "tsim.tissue";
+    static const char *const keys[] = {"n", "phi", "polydispersity", "radius", "type", "seed", "skin", "box", "cells", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    tsim_tissue_params p;
+    tsim_tissue_params_default(&p);
+    strcpy(p.type.name, "A");
+    if (lua_getfield(L, 1, "type") != LUA_TNIL) {
+        tsim_celltype *ct = luaL_testudata(L, -1, CT_MT);
+        if (!ct) tsimL_field_error(L, fn, "type", "must be a cell type (tsim.celltype{...}), got %s", luaL_typename(L, -1));
+        p.type = *ct;
+    }
+    lua_pop(L, 1);
+    p.seed = (uint64_t)tsimL_get_int(L, 1, fn, "seed", 1, 0, 9007199254740991LL, 0);
+    p.skin = tsimL_get_num(L, 1, fn, "skin", p.skin, 0, 1000, TSIML_LO_OPEN);
+    tsim_err e = {0};
+    tissue_ud *u = push_tissue(L);
+    if (lua_getfield(L, 1, "cells") != LUA_TNIL) {
+        lua_pop(L, 1);
+        static const char *const bad[] = {"n", "phi", "polydispersity", "radius", NULL};
+        for (int k = 0; bad[k]; k++) {
+            lua_getfield(L, 1, bad[k]);
+            int present = !lua_isnil(L, -1);
+            lua_pop(L, 1);
+            if (present) tsimL_field_error(L, fn, bad[k], "cannot be combined with 'cells' (explicit cells give n, radii and positions)");
+        }
+        double box = tsimL_get_num(L, 1, fn, "box", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+        lua_getfield(L, 1, "cells");
+        int ci = lua_gettop(L);
+        if (!lua_istable(L, ci)) tsimL_field_error(L, fn, "cells", "must be an array of {x=, y=, z=, R=[, type=]}");
+        lua_Integer n = (lua_Integer)lua_rawlen(L, ci);
+        if (n < 1 || n > 100000000) tsimL_field_error(L, fn, "cells", "must hold between 1 and 1e8 cells, got %d", (int)n);
+        double *xyz = scratch(L, 3 * (size_t)n * sizeof(double));
+        double *R = scratch(L, (size_t)n * sizeof(double));
+        int *ti = scratch(L, (size_t)n * sizeof(int));
+        tsim_celltype *types = scratch(L, TSIM_MAX_TYPES * sizeof(tsim_celltype));
+        int ntypes = 1;
+        types[0] = p.type;
+        static const char *const ckeys[] = {"x", "y", "z", "R", "type", NULL};
+        for (lua_Integer i = 1; i <= n; i++) {
+            lua_rawgeti(L, ci, i);
+            int cidx = lua_gettop(L);
+            char what[64];
+            snprintf(what, sizeof what, "tsim.tissue: cells[%d]", (int)i);
+            tsimL_check_fields(L, cidx, what, ckeys);
+            xyz[3 * (i - 1)] = tsimL_get_num(L, cidx, what, "x", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+            xyz[3 * (i - 1) + 1] = tsimL_get_num(L, cidx, what, "y", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+            xyz[3 * (i - 1) + 2] = tsimL_get_num(L, cidx, what, "z", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+            R[i - 1] = tsimL_get_num(L, cidx, what, "R", 0, 0, box / 2, TSIML_REQUIRED | TSIML_LO_OPEN | TSIML_HI_OPEN);
+            ti[i - 1] = 0;
+            if (lua_getfield(L, cidx, "type") != LUA_TNIL) {
+                tsim_celltype *ct = luaL_testudata(L, -1, CT_MT);
+                if (!ct) tsimL_field_error(L, what, "type", "must be a cell type, got %s", luaL_typename(L, -1));
+                int k;
+                for (k = 0; k < ntypes; k++)
+                    if (memcmp(&types[k], ct, sizeof *ct) == 0) break;
+                if (k == ntypes) {
+                    if (ntypes == TSIM_MAX_TYPES) tsimL_error(L, fn, "at most %d distinct cell types", TSIM_MAX_TYPES);
+                    types[ntypes++] = *ct;
+                }
+                ti[i - 1] = k;
+            }
+            lua_pop(L, 2);
+        }
+        u->t = tsim_tissue_from_cells((int)n, box, xyz, R, ti, types, ntypes, p.seed, p.skin, &e);
+        lua_pop(L, 5); /* cells, xyz, R, ti, types */
+    } else {
+        lua_pop(L, 1);
+        lua_getfield(L, 1, "box");
+        int has_box = !lua_isnil(L, -1);
+        lua_pop(L, 1);
+        if (has_box) tsimL_field_error(L, fn, "box", "is only used with 'cells'; a random tissue's box follows from n and phi");
+        p.n = (int)tsimL_get_int(L, 1, fn, "n", 0, 1, 100000000, TSIML_REQUIRED);
+        p.phi = tsimL_get_num(L, 1, fn, "phi", 0.77, 0, 1, TSIML_LO_OPEN | TSIML_HI_OPEN);
+        p.polydispersity = tsimL_get_num(L, 1, fn, "polydispersity", p.polydispersity, 0, 0.3, 0);
+        p.radius = tsimL_get_num(L, 1, fn, "radius", p.radius, 0, HUGE_VAL, TSIML_LO_OPEN);
+        u->t = tsim_tissue_new(&p, &e);
+    }
+    if (!u->t) return core_error(L, e.code ? e.code : TSIM_ENOMEM, &e);
+    return 1;
+}
+
+static int t_gc(lua_State *L)
+{
+    tissue_ud *u = luaL_checkudata(L, 1, TI_MT);
+    tsim_tissue_free(u->t);
+    u->t = NULL;
+    return 0;
+}
+
+static int t_tostring(lua_State *L)
+{
+    tissue_ud *u = luaL_checkudata(L, 1, TI_MT);
+    if (!u->t) { lua_pushstring(L, "tissue (closed)"); return 1; }
+    tsim_tissue *t = u->t;
+    lua_pushfstring(L, "tissue: %d cells, box %f um, phi %f, %d type(s), strain %f, t = %f s, step %d",
+                    tsim_tissue_n(t), tsim_tissue_box(t), tsim_tissue_phi(t), tsim_tissue_ntypes(t),
+                    tsim_tissue_strain(t), tsim_tissue_time(t), (int)tsim_tissue_step(t));
+    return 1;
+}
+
+static unsigned char *select_mask(lua_State *L, tsim_tissue *t, int gidx, const char *fn, long *count)
+{
+    int n = tsim_tissue_n(t);
+    unsigned char *mask = scratch(L, (size_t)n);
+    if (lua_isnoneornil(L, gidx)) {
+        memset(mask, 1, (size_t)n);
+        *count = n;
+        return mask;
+    }
+    tsim_geometry *g = check_geom(L, gidx, fn);
+    tsim_err e = {0};
+    long c = tsim_geometry_select(g, t, mask, &e);
+    if (c < 0) core_error(L, -(int)c, &e);
+    *count = c;
+    return mask;
+}
+
+/* t:assign(type, geometry) -> number of cells given the type */
+static int t_assign(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    tsim_celltype *ct = luaL_testudata(L, 2, CT_MT);
+    if (!ct) tsimL_error(L, "tissue:assign", "argument 1 must be a cell type, got %s", luaL_typename(L, 2));
+    long count;
+    unsigned char *mask = select_mask(L, t, 3, "tissue:assign", &count);
+    tsim_err e = {0};
+    int r = tsim_tissue_assign(t, ct, mask, &e);
+    if (r < 0) return core_error(L, -r, &e);
+    lua_pushinteger(L, r);
+    return 1;
+}
+
+/* t:select(geometry) -> array of 1-based cell indices */
+static int t_select(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    long count;
+    unsigned char *mask = select_mask(L, t, 2, "tissue:select", &count);
+    lua_createtable(L, (int)count, 0);
+    lua_Integer k = 1;
+    for (int i = 0; i < tsim_tissue_n(t); i++)
+        if (mask[i]) { lua_pushinteger(L, i + 1); lua_rawseti(L, -2, k++); }
+    return 1;
+}
+
+/* t:relax{ max_iter =, ftol =, max_step = } */
+static int t_relax(lua_State *L)
+{
+    const char *fn = "tissue:relax";
+    tsim_tissue *t = check_tissue(L, 1);
+    tsim_relax_params p;
+    tsim_relax_params_default(t, &p);
+    if (!lua_isnoneornil(L, 2)) {
+        static const char *const keys[] = {"max_iter", "ftol", "max_step", NULL};
+        tsimL_check_fields(L, 2, fn, keys);
+        p.max_iter = (long)tsimL_get_int(L, 2, fn, "max_iter", p.max_iter, 0, 1000000000, 0);
+        p.ftol = tsimL_get_num(L, 2, fn, "ftol", p.ftol, 0, HUGE_VAL, 0);
+        p.max_step = tsimL_get_num(L, 2, fn, "max_step", p.max_step, 0, HUGE_VAL, TSIML_LO_OPEN);
+    }
+    tsim_relax_result r;
+    tsim_err e = {0};
+    int st = tsim_relax(t, &p, &r, &e);
+    if (st) return core_error(L, st, &e);
+    lua_createtable(L, 0, 5);
+    tsimL_set_int(L, "iterations", r.iterations);
+    tsimL_set_num(L, "max_force", r.max_force);
+    tsimL_set_num(L, "energy", r.energy);
+    tsimL_set_num(L, "ftol", p.ftol);
+    lua_pushboolean(L, r.converged);
+    lua_setfield(L, -2, "converged");
+    return 1;
+}
+
+/* t:advance{ steps =, dt =, rate =, integrator =, stability =, stability_limit =, noise = }
+ * The primitive under t:age and t:shear (lua/init.lua). Returns a stats table. */
+static int t_advance(lua_State *L)
+{
+    const char *fn = "tissue:advance";
+    tsim_tissue *t = check_tissue(L, 1);
+    static const char *const keys[] = {"steps", "dt", "rate", "integrator", "stability", "stability_limit", "noise", NULL};
+    static const char *const integ[] = {"euler", "heun", NULL};
+    static const char *const stab[] = {"substep", "error", "ignore", NULL};
+    tsimL_check_fields(L, 2, fn, keys);
+    tsim_run_params p;
+    tsim_run_params_default(&p);
+    p.steps = (long)tsimL_get_int(L, 2, fn, "steps", 0, 0, 1000000000000LL, TSIML_REQUIRED);
+    p.dt = tsimL_get_num(L, 2, fn, "dt", p.dt, 0, 1e9, TSIML_LO_OPEN);
+    p.rate = tsimL_get_num(L, 2, fn, "rate", 0, -1e3, 1e3, 0);
+    p.integrator = (tsim_integrator)tsimL_get_choice(L, 2, fn, "integrator", "euler", integ);
+    p.stability = (tsim_stab_policy)tsimL_get_choice(L, 2, fn, "stability", "substep", stab);
+    p.stab_limit = tsimL_get_num(L, 2, fn, "stability_limit", p.stab_limit, 0, 1e6, TSIML_LO_OPEN);
+    p.noise = tsimL_get_bool(L, 2, fn, "noise", 1);
+    tsim_run_stats s = {0};
+    tsim_err e = {0};
+    int st = tsim_advance(t, &p, &s, &e);
+    if (st) return core_error(L, st, &e);
+    lua_createtable(L, 0, 6);
+    tsimL_set_int(L, "steps", s.steps);
+    tsimL_set_int(L, "substeps", s.substeps);
+    tsimL_set_int(L, "rebuilds", s.rebuilds);
+    tsimL_set_num(L, "max_stability", s.max_stability);
+    tsimL_set_int(L, "worst_cell", s.worst_i + 1);
+    tsimL_set_int(L, "worst_partner", s.worst_j + 1);
+    return 1;
+}
+
+static int t_set_strain(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    double g = luaL_checknumber(L, 2);
+    if (!isfinite(g)) tsimL_error(L, "tissue:set_strain", "strain must be finite, got %f", g);
+    tsim_err e = {0};
+    int st = tsim_tissue_set_strain(t, g, &e);
+    if (st) return core_error(L, st, &e);
+    return 0;
+}
+
+static int t_forces(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int n = tsim_tissue_n(t);
+    double *f = scratch(L, 3 * (size_t)n * sizeof(double));
+    tsim_err e = {0};
+    int st = tsim_forces(t, f, &e);
+    if (st) return core_error(L, st, &e);
+    tsimL_push_points(L, f, (size_t)n, 3);
+    return 1;
+}
+
+static int t_stress(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    double s[6];
+    tsim_err e = {0};
+    int st = tsim_stress(t, s, &e);
+    if (st) return core_error(L, st, &e);
+    static const char *const names[6] = {"xx", "yy", "zz", "xy", "xz", "yz"};
+    lua_createtable(L, 0, 6);
+    for (int c = 0; c < 6; c++) tsimL_set_num(L, names[c], s[c]);
+    return 1;
+}
+
+static int t_positions(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int n = tsim_tissue_n(t);
+    double *p = scratch(L, 3 * (size_t)n * sizeof(double));
+    tsim_tissue_positions(t, p);
+    tsimL_push_points(L, p, (size_t)n, 3);
+    return 1;
+}
+
+static int t_unwrapped(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int n = tsim_tissue_n(t);
+    double *p = scratch(L, 3 * (size_t)n * sizeof(double));
+    tsim_tissue_unwrapped(t, p);
+    tsimL_push_points(L, p, (size_t)n, 3);
+    return 1;
+}
+
+static int t_images(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int n = tsim_tissue_n(t);
+    int *im = scratch(L, 3 * (size_t)n * sizeof(int));
+    tsim_tissue_images(t, im);
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) {
+        lua_createtable(L, 0, 3);
+        tsimL_set_int(L, "x", im[3 * i]);
+        tsimL_set_int(L, "y", im[3 * i + 1]);
+        tsimL_set_int(L, "z", im[3 * i + 2]);
+        lua_rawseti(L, -2, i + 1);
+    }
+    return 1;
+}
+
+static int t_radii(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int n = tsim_tissue_n(t);
+    double *r = scratch(L, (size_t)n * sizeof(double));
+    tsim_tissue_radii(t, r);
+    tsimL_push_numarray(L, r, (size_t)n);
+    return 1;
+}
+
+static int t_friction(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int n = tsim_tissue_n(t);
+    double *r = scratch(L, (size_t)n * sizeof(double));
+    tsim_tissue_friction(t, r);
+    tsimL_push_numarray(L, r, (size_t)n);
+    return 1;
+}
+
+/* t:species() -> per-cell type index (1-based, into t:types()) */
+static int t_species(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int n = tsim_tissue_n(t);
+    int *s = scratch(L, (size_t)n * sizeof(int));
+    tsim_tissue_species(t, s);
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) { lua_pushinteger(L, s[i] + 1); lua_rawseti(L, -2, i + 1); }
+    return 1;
+}
+
+static int t_types(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    int k = tsim_tissue_ntypes(t);
+    lua_createtable(L, k, 0);
+    for (int i = 0; i < k; i++) { push_celltype(L, tsim_tissue_type(t, i)); lua_rawseti(L, -2, i + 1); }
+    return 1;
+}
+
+#define GETTER(name, expr, push)                                   \
+    static int name(lua_State *L)                                  \
+    {                                                              \
+        tsim_tissue *t = check_tissue(L, 1);                       \
+        push(L, expr);                                             \
+        return 1;                                                  \
+    }
+GETTER(t_n, tsim_tissue_n(t), lua_pushinteger)
+GETTER(t_box, tsim_tissue_box(t), lua_pushnumber)
+GETTER(t_strain, tsim_tissue_strain(t), lua_pushnumber)
+GETTER(t_offset, tsim_tissue_le_offset(t), lua_pushnumber)
+GETTER(t_time, tsim_tissue_time(t), lua_pushnumber)
+GETTER(t_step, tsim_tissue_step(t), lua_pushinteger)
+GETTER(t_seed, (lua_Integer)tsim_tissue_seed(t), lua_pushinteger)
+GETTER(t_phi, tsim_tissue_phi(t), lua_pushnumber)
+GETTER(t_energy, tsim_energy(t), lua_pushnumber)
+GETTER(t_contacts, tsim_contacts(t), lua_pushinteger)
+
+/* t:stability(dt) -> number, cell, partner */
+static int t_stability(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    double dt = luaL_optnumber(L, 2, 10.0);
+    if (!(dt > 0 && isfinite(dt))) tsimL_error(L, "tissue:stability", "dt must be > 0 (s), got %f", dt);
+    int i, j;
+    double s = tsim_stability_number(t, dt, &i, &j);
+    lua_pushnumber(L, s);
+    lua_pushinteger(L, i + 1);
+    lua_pushinteger(L, j + 1);
+    return 3;
+}
+
+static int t_neighbour_info(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    tsim_nlist_info in;
+    tsim_err e = {0};
+    double s[6];
+    int st = tsim_stress(t, s, &e); /* make the list current */
+    if (st) return core_error(L, st, &e);
+    tsim_nlist_info_get(t, &in);
+    static const char *const modes[3] = {"cells", "all-pairs", "multi-image"};
+    lua_createtable(L, 0, 5);
+    tsimL_set_int(L, "pairs", in.pairs);
+    tsimL_set_int(L, "rebuilds", in.rebuilds);
+    tsimL_set_num(L, "skin", in.skin);
+    tsimL_set_num(L, "cutoff", in.cutoff);
+    tsimL_set_str(L, "mode", modes[in.mode]);
+    return 1;
+}
+
+static int t_set_skin(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    double s = luaL_checknumber(L, 2);
+    tsim_err e = {0};
+    int st = tsim_tissue_set_skin(t, s, &e);
+    if (st) return core_error(L, st, &e);
+    return 0;
+}
+
+static int t_set_position(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    lua_Integer i = luaL_checkinteger(L, 2);
+    if (i < 1 || i > tsim_tissue_n(t)) tsimL_error(L, "tissue:set_position", "cell index must be in [1, %d], got %d", tsim_tissue_n(t), (int)i);
+    int dim = 3;
+    size_t n;
+    lua_createtable(L, 1, 0);
+    lua_pushvalue(L, 3);
+    lua_rawseti(L, -2, 1);
+    double *p = tsimL_check_points(L, -1, "tissue:set_position", "argument 2", &dim, &n);
+    tsim_err e = {0};
+    int st = tsim_tissue_set_position(t, (int)i - 1, p, &e);
+    if (st) return core_error(L, st, &e);
+    return 0;
+}
+
+static int t_clone(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    tissue_ud *u = push_tissue(L);
+    tsim_err e = {0};
+    u->t = tsim_tissue_clone(t, &e);
+    if (!u->t) return core_error(L, TSIM_ENOMEM, &e);
+    return 1;
+}
+
+/* t:checkpoint(path) */
+static int t_checkpoint(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    const char *path = luaL_checkstring(L, 2);
+    tsim_err e = {0};
+    int st = tsim_checkpoint_write(t, path, &e);
+    if (st) return core_error(L, st, &e);
+    lua_pushstring(L, path);
+    return 1;
+}
+
+/* tsim.restore(path) -> tissue */
+static int l_restore(lua_State *L)
+{
+    const char *path = luaL_checkstring(L, 1);
+    tissue_ud *u = push_tissue(L);
+    tsim_err e = {0};
+    u->t = tsim_checkpoint_read(path, &e);
+    if (!u->t) return core_error(L, e.code ? e.code : TSIM_EIO, &e);
+    return 1;
+}
+
+/* tsim.interrupted() -> true while an interruption is pending (lets Lua loops stop) */
+static int l_interrupt_pending(lua_State *L)
+{
+    lua_pushboolean(L, tsim_interrupt_pending());
+    return 1;
+}
+
+/* tsim.clock() -> wall-clock seconds (monotonic) */
+static int l_clock(lua_State *L)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    lua_pushnumber(L, (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec);
+    return 1;
+}
+
+/* tsim.isatty(fd) -> whether file descriptor fd (default 2, stderr) is a terminal */
+static int l_isatty(lua_State *L)
+{
+    lua_pushboolean(L, isatty((int)luaL_optinteger(L, 1, 2)));
+    return 1;
+}
+
+static const luaL_Reg tissue_methods[] = {
+    {"assign", t_assign}, {"select", t_select}, {"relax", t_relax}, {"advance", t_advance},
+    {"set_strain", t_set_strain}, {"forces", t_forces}, {"stress", t_stress},
+    {"positions", t_positions}, {"unwrapped", t_unwrapped}, {"images", t_images},
+    {"radii", t_radii}, {"friction", t_friction}, {"species", t_species}, {"types", t_types},
+    {"n", t_n}, {"box", t_box}, {"strain", t_strain}, {"offset", t_offset}, {"time", t_time},
+    {"step", t_step}, {"seed", t_seed}, {"phi", t_phi}, {"energy", t_energy},
+    {"contacts", t_contacts}, {"stability", t_stability}, {"neighbour_info", t_neighbour_info},
+    {"set_skin", t_set_skin}, {"set_position", t_set_position}, {"clone", t_clone},
+    {"checkpoint", t_checkpoint}, {"close", t_gc}, {NULL, NULL}};
+
+int tsimL_open_tissue(lua_State *L)
+{
+    /* CellType */
+    luaL_newmetatable(L, CT_MT);
+    lua_pushcfunction(L, ct_index);
+    lua_setfield(L, -2, "__index");
+    lua_pushcfunction(L, ct_tostring);
+    lua_setfield(L, -2, "__tostring");
+    lua_pushcfunction(L, ct_eq);
+    lua_setfield(L, -2, "__eq");
+    lua_pop(L, 1);
+    /* Geometry */
+    luaL_newmetatable(L, GE_MT);
+    lua_pushcfunction(L, geom_gc);
+    lua_setfield(L, -2, "__gc");
+    lua_pushcfunction(L, g_and);
+    lua_setfield(L, -2, "__mul");
+    lua_pushcfunction(L, g_or);
+    lua_setfield(L, -2, "__add");
+    lua_pushcfunction(L, g_not);
+    lua_setfield(L, -2, "__unm");
+    lua_pushstring(L, "geometry");
+    lua_setfield(L, -2, "__name");
+    lua_pop(L, 1);
+    /* Tissue */
+    luaL_newmetatable(L, TI_MT);
+    luaL_newlib(L, tissue_methods);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, -4, "_Tissue"); /* module._Tissue: the Lua layer adds methods */
+    lua_setfield(L, -2, "__index");
+    lua_pushcfunction(L, t_gc);
+    lua_setfield(L, -2, "__gc");
+    lua_pushcfunction(L, t_gc);
+    lua_setfield(L, -2, "__close");
+    lua_pushcfunction(L, t_tostring);
+    lua_setfield(L, -2, "__tostring");
+    lua_pop(L, 1);
+    /* module functions */
+    lua_pushcfunction(L, l_celltype);
+    lua_setfield(L, -2, "celltype");
+    lua_pushcfunction(L, l_tissue);
+    lua_setfield(L, -2, "tissue");
+    lua_pushcfunction(L, l_restore);
+    lua_setfield(L, -2, "restore");
+    lua_pushcfunction(L, l_interrupt_pending);
+    lua_setfield(L, -2, "interrupt_pending");
+    lua_pushcfunction(L, l_clock);
+    lua_setfield(L, -2, "clock");
+    lua_pushcfunction(L, l_isatty);
+    lua_setfield(L, -2, "isatty");
+    static const luaL_Reg geoms[] = {{"random", g_random}, {"sphere", g_sphere}, {"shell", g_shell},
+                                     {"slab", g_slab}, {"all", g_all}, {"intersection", g_and},
+                                     {"union", g_or}, {"complement", g_not}, {"and", g_and},
+                                     {"or", g_or}, {"not", g_not}, {NULL, NULL}};
+    luaL_newlib(L, geoms);
+    lua_setfield(L, -2, "geometry");
+    return 0;
+}
