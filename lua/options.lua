@@ -18,8 +18,9 @@ local function distance(a, b)
   return prev[lb]
 end
 
+-- level counts from the function that called check (2 = its caller)
 local function fail(fn, msg, level)
-  error(fn .. ": " .. msg, level or 4)
+  error(fn .. ": " .. msg, level + 2)
 end
 
 local function range_text(s)
@@ -39,7 +40,7 @@ end
 --                 default = v, required = bool, min =, max =, min_open =, max_open =,
 --                 choices = {...}, unit = "s" }
 function M.check(fn, opts, spec, level)
-  level = level or 3
+  level = level or 2
   if opts == nil then opts = {} end
   if type(opts) ~= "table" then fail(fn, "expected a table of options, got " .. type(opts), level) end
   for k in pairs(opts) do

@@ -404,7 +404,7 @@ int tsim_tissue_set_strain(tsim_tissue *t, double strain, tsim_err *e)
     return TSIM_OK;
 }
 
-static int same_type(const tsim_celltype *a, const tsim_celltype *b)
+int tsim_celltype_equal(const tsim_celltype *a, const tsim_celltype *b)
 {
     return strncmp(a->name, b->name, TSIM_NAME_LEN) == 0 && a->E == b->E && a->nu == b->nu &&
            a->mu == b->mu && a->eta == b->eta && a->eta_spread == b->eta_spread &&
@@ -416,7 +416,7 @@ int tsim_tissue_add_type(tsim_tissue *t, const tsim_celltype *ct, tsim_err *e)
     int st = tsim_celltype_check(ct, "assign", e);
     if (st) return -st;
     for (int k = 0; k < t->ntypes; k++)
-        if (same_type(&t->types[k], ct)) return k;
+        if (tsim_celltype_equal(&t->types[k], ct)) return k;
     if (t->ntypes >= TSIM_MAX_TYPES)
         return -tsim_err_set(e, TSIM_EINVAL, "assign: at most %d distinct cell types per tissue", TSIM_MAX_TYPES);
     t->types[t->ntypes] = *ct;

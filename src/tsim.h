@@ -37,6 +37,8 @@ typedef struct tsim_celltype {
 
 /* Defaults: E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, spread 0, v0 = Dr = 0. */
 void tsim_celltype_default(tsim_celltype *ct);
+/* Same name and parameters (bytes after the name's NUL are ignored). */
+int tsim_celltype_equal(const tsim_celltype *a, const tsim_celltype *b);
 /* Check every field; returns TSIM_EINVAL with a message naming the field. */
 int tsim_celltype_check(const tsim_celltype *ct, const char *fn, tsim_err *e);
 

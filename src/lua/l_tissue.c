@@ -133,7 +133,7 @@ static int ct_tostring(lua_State *L)
 static int ct_eq(lua_State *L)
 {
     const tsim_celltype *a = luaL_checkudata(L, 1, CT_MT), *b = luaL_checkudata(L, 2, CT_MT);
-    lua_pushboolean(L, memcmp(a, b, sizeof *a) == 0);
+    lua_pushboolean(L, tsim_celltype_equal(a, b));
     return 1;
 }
 
@@ -316,7 +316,7 @@ static int l_tissue(lua_State *L)
                 if (!ct) tsimL_field_error(L, what, "type", "must be a cell type, got %s", luaL_typename(L, -1));
                 int k;
                 for (k = 0; k < ntypes; k++)
-                    if (memcmp(&types[k], ct, sizeof *ct) == 0) break;
+                    if (tsim_celltype_equal(&types[k], ct)) break;
                 if (k == ntypes) {
                     if (ntypes == TSIM_MAX_TYPES) tsimL_error(L, fn, "at most %d distinct cell types", TSIM_MAX_TYPES);
                     types[ntypes++] = *ct;
