@@ -453,8 +453,6 @@ static void raw_field(lua_State *L, const char *key, size_t len)
                 return;
             }
             lua_pop(L, 1);
-        } else if (!lua_isuserdata(L, -1)) {
-            break;
         }
         next_index(L);
     }
@@ -485,8 +483,6 @@ static void collect_keys(lua_State *L, int res, const char *head, const char *pr
                 }
                 lua_pop(L, 1);
             }
-        } else if (!lua_isuserdata(L, -1)) {
-            break;
         }
         next_index(L);
     }
@@ -553,17 +549,47 @@ static void completion_free(void)
     completion_list = NULL;
 }
 
+/* The quote character if the cursor is inside a string literal, else 0. */
+static int open_quote(void)
+{
+    int q = 0;
+    for (int i = 0; i < rl_point && rl_line_buffer[i] != '\0'; i++) {
+        char c = rl_line_buffer[i];
+        if (q != 0) {
+            if (c == '\\' && rl_line_buffer[i + 1] != '\0')
+                i++;
+            else if (c == q)
+                q = 0;
+        } else if (c == '"' || c == '\'') {
+            q = c;
+        } else if (c == '-' && rl_line_buffer[i + 1] == '-') {
+            break; /* a comment */
+        }
+    }
+    return q;
+}
+
+/* Words end at Lua punctuation, but inside a string only at its quote (file
+ * names contain '/', '-', '.'). */
+static char *word_break_hook(void)
+{
+    static char lua_breaks[] = " \t\n\"\\'><=;+-*/%^~#&|,()[]{}";
+    static char string_breaks[] = "\"'";
+    return open_quote() ? string_breaks : lua_breaks;
+}
+
 static char **tsim_completion(const char *text, int start, int end)
 {
     (void)end;
     lua_State *L = completion_L;
-    /* inside a string literal: let readline complete file names */
-    int quotes = 0;
-    for (int i = 0; i < start; i++)
-        if (rl_line_buffer[i] == '"' || rl_line_buffer[i] == '\'')
-            quotes++;
-    if (quotes % 2 == 1 || L == NULL)
+    (void)start;
+    /* inside a string literal: let readline complete file names (and close the
+     * quote after a file) */
+    int quote = open_quote();
+    if (quote != 0 || L == NULL) {
+        rl_completion_append_character = quote != 0 ? quote : ' ';
         return NULL;
+    }
     rl_attempted_completion_over = 1;
     rl_completion_append_character = '\0';
     completion_free();
@@ -805,7 +831,7 @@ static void doREPL(lua_State *L)
         rl_catch_signals = 0;
         rl_catch_sigwinch = 0;
         rl_attempted_completion_function = tsim_completion;
-        rl_basic_word_break_characters = " \t\n\"\\'><=;+-*/%^~#&|,()[]{}";
+        rl_completion_word_break_hook = word_break_hook;
         history_open();
     }
     prompt_sigint = prompt_sigterm = 0;
