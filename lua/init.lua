@@ -73,7 +73,7 @@ local function open_output(t, o, protocol, extra)
 end
 
 local function write_frame(f, t)
-  f:frame{ step = t:step(), time = t:time(), positions = t:positions(), images = t:images(),
+  f:frame{ step = t:step(), time = t:time(), positions = t:positions(), image = t:images(),
            box = t:box(), offset = t:offset(), strain = t:strain() }
 end
 
