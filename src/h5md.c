@@ -34,7 +34,6 @@
 /* ------------------------------------------------------------------------------ */
 /* HDF5 error helpers                                                               */
 
-static void h5_quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
 
 static herr_t walk_cb(unsigned n, const H5E_error2_t *d, void *data)
 {
@@ -61,6 +60,29 @@ static void h5_reason(char *buf)
     buf[0] = '\0';
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk_cb, buf);
     H5Eclear2(H5E_DEFAULT);
+}
+
+/* Every HDF5 API call clears the error stack, so helpers that clean up after a failure
+ * save its reason first; h5fail uses it when the stack is empty by then. */
+static _Thread_local char saved_reason[256];
+static void save_reason(void)
+{
+    char b[256];
+    h5_reason(b);
+    if (b[0]) memcpy(saved_reason, b, sizeof b);
+}
+/* At every entry point: no automatic error printing, no stale saved reason. */
+static void h5_quiet(void)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    saved_reason[0] = '\0';
+}
+
+static void take_reason(char *buf)
+{
+    h5_reason(buf);
+    if (!buf[0] && saved_reason[0]) memcpy(buf, saved_reason, sizeof saved_reason);
+    saved_reason[0] = '\0';
 }
 
 /* ------------------------------------------------------------------------------ */
@@ -116,7 +138,7 @@ static int h5fail(tsim_h5 *h, const char *fn, const char *fmt, ...)
 static int h5fail(tsim_h5 *h, const char *fn, const char *fmt, ...)
 {
     char why[256], op[256];
-    h5_reason(why);
+    take_reason(why);
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(op, sizeof op, fmt, ap);
@@ -175,6 +197,7 @@ static int attr_write(hid_t obj, const char *name, hid_t ftype, hid_t mtype, int
     if (H5Awrite(a, mtype, buf) < 0) goto out;
     rc = 0;
 out:
+    if (rc) save_reason();
     if (a >= 0) H5Aclose(a);
     if (s >= 0) H5Sclose(s);
     return rc;
@@ -209,6 +232,7 @@ static hid_t group_create(hid_t loc, const char *path)
     if (lcpl < 0) return -1;
     H5Pset_create_intermediate_group(lcpl, 1);
     hid_t g = H5Gcreate2(loc, path, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    if (g < 0) save_reason();
     H5Pclose(lcpl);
     return g;
 }
@@ -280,11 +304,13 @@ static hid_t ext_dataset(hid_t loc, const char *name, hid_t ftype, int trank, co
     if (s < 0) return -1;
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     if (dcpl < 0 || H5Pset_chunk(dcpl, trank + 1, chunk) < 0) {
+        save_reason();
         if (dcpl >= 0) H5Pclose(dcpl);
         H5Sclose(s);
         return -1;
     }
     hid_t d = H5Dcreate2(loc, name, ftype, s, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (d < 0) save_reason();
     H5Pclose(dcpl);
     H5Sclose(s);
     return d;
@@ -310,6 +336,7 @@ static int ext_append(hid_t ds, hsize_t k, int trank, const hsize_t *tdims, hid_
     if (H5Dwrite(ds, mtype, ms, fs, H5P_DEFAULT, buf) < 0) goto out;
     rc = 0;
 out:
+    if (rc) save_reason();
     if (ms >= 0) H5Sclose(ms);
     H5Sclose(fs);
     return rc;
@@ -336,6 +363,7 @@ static int ts_create(tsim_h5 *h, tseries *t, const char *fn, const char *gpath, 
     H5Gclose(g);
     return TSIM_OK;
 fail:;
+    save_reason();
     int rc = h5fail(h, fn, "creating time series %s", gpath);
     H5Gclose(g);
     ts_close(t);
@@ -493,10 +521,10 @@ tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_versio
     h->file = H5Fcreate(path, overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT,
                         fapl >= 0 ? fapl : H5P_DEFAULT);
     int err_no = errno;
+    char why[256] = "";
+    if (h->file < 0) h5_reason(why); /* before any other HDF5 call clears the stack */
     if (fapl >= 0) H5Pclose(fapl);
     if (h->file < 0) {
-        char why[256];
-        h5_reason(why);
         if (!overwrite && err_no == EEXIST)
             tsim_err_set(e, TSIM_EEXIST,
                          "%s: '%s' already exists; pass overwrite = true to replace it", fn, path);
@@ -1010,10 +1038,10 @@ tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fapl >= 0) H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
     r->file = H5Fopen(path, H5F_ACC_RDONLY, fapl >= 0 ? fapl : H5P_DEFAULT);
+    char why[256] = "";
+    if (r->file < 0) h5_reason(why);
     if (fapl >= 0) H5Pclose(fapl);
     if (r->file < 0) {
-        char why[256];
-        h5_reason(why);
         tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s' as HDF5: %s", fn, path, why[0] ? why : "HDF5 error");
         free(r->path);
         free(r);
