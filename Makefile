@@ -36,7 +36,7 @@ CTEST_BIN := $(CTEST_SRC:tests/c/%.c=$(BUILD)/tests/%)
 
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 
-.PHONY: all test demo bench accuracy asan deps clean ctest luatest paper paper-quick
+.PHONY: all test demo bench accuracy asan deps clean ctest build-tests paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 $(BUILD)/core/%.o: src/%.c | $(BUILD)/stamp
@@ -70,17 +70,26 @@ $(BUILD)/stamp:
 deps:
 	@sh scripts/install-deps.sh
 
-ctest: deps $(CTEST_BIN)
-test: deps all $(CTEST_BIN)
+# Targets that may run on a fresh machine install the packages first, then build in
+# a sub-make (pkg-config flags are read when make starts, so they must be read
+# after the install).
+build-tests: all $(CTEST_BIN)
+ctest: deps
+	@$(MAKE) --no-print-directory $(CTEST_BIN)
+test: deps
+	@$(MAKE) --no-print-directory build-tests
 	@sh tests/run_all.sh $(BUILD)
 
-demo: deps all
+demo: deps
+	@$(MAKE) --no-print-directory all
 	./tsim scripts/demo.lua
 
-bench: deps all
+bench: deps
+	@$(MAKE) --no-print-directory all
 	sh scripts/bench.sh
 
-accuracy: deps all
+accuracy: deps
+	@$(MAKE) --no-print-directory all
 	./tsim scripts/accuracy.lua
 
 asan:
