@@ -12,7 +12,10 @@ parameter /parameters/label, else the file name.  Files whose writer did not fin
 Stress: the first of these observables that the file has (or --series NAME):
   /observables/shear_stress   the shear stress −σ_xy, plotted as is
   /observables/stress_xy      σ_xy, plotted negated (−σ_xy)
-  /observables/stress         9 components (row-major xx xy xz yx ...), −σ_xy plotted
+  /observables/stress         the tensor, −σ_xy plotted: 6 components in tsim's order
+                              xx yy zz xy xz yz, or 9 row-major (xx xy xz yx ...); a
+                              "components" attribute on value (e.g. "xx yy zz xy xz yz")
+                              overrides the order
 Units are converted to Pa ("Pa", "kPa", "MPa", "uN/um^2" are understood).  For
 repulsive contacts σ_xy < 0 under forward shear, so −σ_xy is the positive shear stress
 of a stress–strain curve.
@@ -78,13 +81,20 @@ def stress_of(f, name=None):
             raise PlotError(f"/observables/{nm}: unit {unit!r} is not a stress unit "
                             f"(expected one of {', '.join(TO_PA)})")
         v = np.asarray(v, dtype=float) * TO_PA[unit]
-        if v.ndim == 2 and v.shape[1] == 9:
-            return step, -v[:, 1], f"-{nm}[xy]"
+        comps = as_str(g["value"].attrs.get("components"))
+        if v.ndim == 2 and v.shape[1] in (6, 9):
+            names = comps.split() if comps else (
+                ["xx", "yy", "zz", "xy", "xz", "yz"] if v.shape[1] == 6 else
+                ["xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"])
+            if len(names) != v.shape[1] or "xy" not in names:
+                raise PlotError(f"/observables/{nm}: components {comps!r} do not name xy "
+                                f"among {v.shape[1]} columns")
+            return step, -v[:, names.index("xy")], f"-{nm}[xy]"
         if v.ndim == 2 and v.shape[1] == 1:
             v = v[:, 0]
         if v.ndim != 1:
             raise PlotError(f"/observables/{nm}: value shape {v.shape} is neither a scalar "
-                            "series nor 9 stress components")
+                            "series nor 6 or 9 stress components")
         if nm.endswith("_xy"):
             return step, -v, f"-{nm}"
         return step, v, nm

@@ -57,7 +57,7 @@ for k = 0, 4 do
   f:series("shear_stress", "Pa", 10 * k, 100 * k, 50 * k / 3)
   f:series("strain", "1", 10 * k, 100 * k, k * gamma1)
 end
-f:series("stress", "Pa", 0, 0, { 1, -2, 0, -2, 1, 0, 0, 0, 1.5 })
+f:series("stress", "Pa", 0, 0, { 1, 1, 1.5, -2, 0, 0 }) -- xx yy zz xy xz yz, as the Lua layer writes
 f:dataset("/tsim/analysis/d2min", "um^2", { 0.5, 0.25, 0.125 })
 f:dataset("/tsim/analysis/J", "1", { { 1, 0.1, 0 }, { 0, 1, 0 }, { 0, 0, 1 } })
 f:flush()
@@ -76,7 +76,7 @@ T.raises(function() f:frame { step = 20, time = 200, positions = P0, box = L } e
 T.raises(function() f:frame { step = 20, time = 200, positions = P0, image = { { 0.5, 0, 0 }, {}, {}, {} }, box = L } end,
   { "tsim.H5File:frame", "field 'image'" }, "non-integer image raises")
 T.raises(function() f:series("stress", "Pa", 1, 1, { 1, 2 }) end,
-  { "tsim.H5File:series", "9 components", "got 2" }, "series component mismatch raises")
+  { "tsim.H5File:series", "6 components", "got 2" }, "series component mismatch raises")
 T.raises(function() f:series("shear_stress", "MPa", 1, 1, 2) end,
   { "tsim.H5File:series", "unit \"Pa\"" }, "series unit mismatch raises")
 T.raises(function() f:series("shear_stress", "Pa", 1.5, 1, 2) end,
@@ -133,7 +133,7 @@ local s = r:series("shear_stress")
 T.ok(#s.value == 5 and s.value[4] == 50 * 3 / 3 and s.step[5] == 40 and s.time[2] == 100 and s.unit == "Pa",
   "scalar series reads back")
 local sv = r:series("stress")
-T.ok(sv.ncomp == 9 and sv.value[1][2] == -2 and sv.value[1][9] == 1.5, "vector series reads back")
+T.ok(sv.ncomp == 6 and sv.value[1][4] == -2 and sv.value[1][3] == 1.5, "vector series reads back")
 local v, u = r:param("types/A/E")
 T.ok(v == 1e-3 and u == "MPa", "nested parameter with unit")
 T.ok(r:param("seed") == 1234567890123 and math.type(r:param("seed")) == "integer", "integer parameter exact")
@@ -212,7 +212,9 @@ local has_h5py = os.execute(PY .. " -c 'import h5py' >/dev/null 2>&1")
 if not has_h5py then
   print("ok - check_h5md.py accepts the file # skip " .. PY .. " lacks h5py")
   print("ok - check_h5md.py reports an incomplete file # skip " .. PY .. " lacks h5py")
-  print("ok - plot_stress.py writes a PNG # skip " .. PY .. " lacks h5py")
+  for _, name in ipairs { "writes a PNG", "plots -xy of a 6-component stress series", "explains a file without stress" } do
+    print("ok - plot_stress.py " .. name .. " # skip " .. PY .. " lacks h5py")
+  end
 else
   local okv = os.execute(PY .. " scripts/check_h5md.py " .. q(path) .. " >" .. q(tmp("v.out")) .. " 2>&1")
   T.ok(okv, "check_h5md.py accepts the file", readfile(tmp("v.out")))
@@ -226,8 +228,18 @@ else
       .. " --label a --label b --mean --out " .. q(png) .. " >" .. q(tmp("p.out")) .. " 2>&1")
     local head = (readfile(png) or ""):sub(1, 8)
     T.ok(okp2 and head == "\137PNG\r\n\26\n", "plot_stress.py writes a PNG", readfile(tmp("p.out")))
+    os.remove(png)
+    local okp3 = os.execute(PY .. " scripts/plot_stress.py " .. q(path) .. " --series stress --out " .. q(png)
+      .. " >" .. q(tmp("p.out")) .. " 2>&1")
+    T.ok(okp3 and readfile(png), "plot_stress.py plots -xy of a 6-component stress series", readfile(tmp("p.out")))
+    local okp4 = os.execute(PY .. " scripts/plot_stress.py " .. q(tmp("gc.h5")) .. " --out " .. q(png)
+      .. " >" .. q(tmp("p.out")) .. " 2>&1")
+    T.ok(not okp4 and (readfile(tmp("p.out")) or ""):find("no /observables", 1, true),
+      "plot_stress.py explains a file without stress", readfile(tmp("p.out")))
   else
-    print("ok - plot_stress.py writes a PNG # skip no matplotlib")
+    for _, name in ipairs { "writes a PNG", "plots -xy of a 6-component stress series", "explains a file without stress" } do
+      print("ok - plot_stress.py " .. name .. " # skip no matplotlib")
+    end
   end
 end
 
