@@ -214,7 +214,7 @@ typedef struct tsim_gmm_opts {
     unsigned long seed;
     int n_starts;        /* 0 -> 10 */
     int max_iter;        /* 0 -> 2000 */
-    double tol;          /* relative change of loglik; 0 -> 1e-10 */
+    double tol;          /* stop when |Δ loglik| per value < tol; 0 -> 1e-8 */
 } tsim_gmm_opts;
 void tsim_gmm_opts_init(tsim_gmm_opts *o);
 typedef struct tsim_gmm {

@@ -91,7 +91,7 @@ int tsim_gmm_fit(const double *x, size_t n, const tsim_gmm_opts *o, tsim_gmm *g,
     if (n < (size_t)(2 * k))
         return tsim_err_set(e, TSIM_EINVAL, "%s: data must have at least 2k = %d values, got %zu", fn, 2 * k, n);
     int starts = o->n_starts > 0 ? o->n_starts : 10, maxit = o->max_iter > 0 ? o->max_iter : 2000;
-    double tol = o->tol > 0 ? o->tol : 1e-10;
+    double tol = o->tol > 0 ? o->tol : 1e-8;
     if (o->n_starts < 0 || o->max_iter < 0 || !(o->tol >= 0))
         return tsim_err_set(e, TSIM_EINVAL, "%s: starts, max_iter and tol must be >= 0", fn);
     for (size_t i = 0; i < n; i++) {
@@ -134,7 +134,7 @@ int tsim_gmm_fit(const double *x, size_t n, const tsim_gmm_opts *o, tsim_gmm *g,
         int it, conv = 0;
         for (it = 0; it < maxit; it++) {
             ll = estep(z, n, k, &q, N, S1, S2);
-            if (it > 0 && fabs(ll - prev) <= tol * fabs(ll)) { conv = 1; break; }
+            if (it > 0 && fabs(ll - prev) <= tol * (double)n) { conv = 1; break; }
             prev = ll;
             for (int c = 0; c < k; c++) {
                 if (N[c] < 1e-8 * (double)n) { /* dead component: restart it at a random point */
