@@ -147,7 +147,9 @@ end
 if has("python3") then
   writefile(TMP .. "/pty_repl.py", [==[
 import os, pty, select, signal, sys, time
-tsim, histfile, script = sys.argv[1], sys.argv[2], sys.argv[3:]
+tsim, histfile = sys.argv[1], sys.argv[2]
+# steps: ("w", text) writes; ("e", text) waits (up to 5 s) until text appears in
+# the output since the last write; ("sig", n) sends a signal; ("sleep", s).
 def session(steps):
     pid, fd = pty.fork()
     if pid == 0:
@@ -167,22 +169,22 @@ def session(steps):
                 if not d:
                     return
                 out += d
-    def wait_for(s, t=5.0):
+    def wait_for(s, mark, t=5.0):
         end = time.time() + t
-        while s.encode() not in out and time.time() < end:
-            drain(0.05)
-    wait_for("> ")
+        while s.encode() not in out[mark:].replace(b"\r\n", b"\n") and time.time() < end:
+            drain(0.02)
+    mark = 0
+    wait_for("> ", 0)
     for kind, x in steps:
-        mark = len(out)
         if kind == "w":
+            mark = len(out)
             os.write(fd, x.encode())
-            drain(0.15)
+        elif kind == "e":
+            wait_for(x, mark)
         elif kind == "sig":
             os.kill(pid, x)
-            drain(0.3)
         elif kind == "sleep":
             drain(x)
-    drain(0.3)
     deadline = time.time() + 5
     while True:
         p, st = os.waitpid(pid, os.WNOHANG)
@@ -192,17 +194,21 @@ def session(steps):
             os.kill(pid, signal.SIGKILL)
             p, st = os.waitpid(pid, 0)
             break
-        drain(0.05)
+        drain(0.02)
+    drain(0.1)
     code = os.WEXITSTATUS(st) if os.WIFEXITED(st) else 128 + os.WTERMSIG(st)
     return out.decode("utf-8", "replace").replace("\r\n", "\n"), code
 w = lambda s: ("w", s)
-out, code = session([w("1+2\n"), w("for i = 1, 2 do\n"), w("print(i * 10)\n"), w("end\n"),
-                     w("half a line"), w("\x03"), w("=7\n"),
-                     w("for i = 1, 2 do\n"), w("\x03"), w("=70\n"),
-                     w("while true do end\n"), ("sleep", 0.3), ("sig", signal.SIGINT),
-                     w("=8\n"), w("tsim.vers\t\n"), w("\x04")])
+e = lambda s: ("e", s)
+out, code = session([w("1+2\n"), e("3\n> "),
+                     w("for i = 1, 2 do\n"), e(">> "), w("print(i * 10)\n"), e(">> "),
+                     w("end\n"), e("20\n> "),
+                     w("half a line"), e("line"), w("\x03"), e("> "), w("=7\n"), e("7\n> "),
+                     w("for i = 1, 2 do\n"), e(">> "), w("\x03"), e("> "), w("=70\n"), e("70\n> "),
+                     w("while true do end\n"), e("end\n"), ("sleep", 0.3), ("sig", signal.SIGINT),
+                     e("> "), w("=8\n"), e("8\n> "), w("tsim.vers\t\n"), e("\n> "), w("\x04")])
 sys.stdout.write(out + "\n<status %d>\n" % code)
-out, code = session([w("x = 1\n"), ("sig", signal.SIGTERM)])
+out, code = session([w("x = 1\n"), e("> "), ("sig", signal.SIGTERM)])
 sys.stdout.write(out + "\n<status %d>\n" % code)
 ]==])
   local hist = TMP .. "/history"
@@ -231,19 +237,27 @@ end
 
 -- signals -------------------------------------------------------------------------
 do
-  -- start tsim in the background, send the signal after 0.4 s, report status and ms
+  -- start tsim in the background; once it has written the file $MARK (it runs),
+  -- send the signal; report the exit status and the milliseconds it took.  A
+  -- watchdog kills it after 20 s.
+  local mark = TMP .. "/running"
   local function signal_run(args, sig)
-    local cmd = q(TSIM) .. " " .. args .. " & pid=$!; sleep 0.4; t0=$(date +%s%N); kill -" .. sig
-             .. " $pid; wait $pid; rc=$?; t1=$(date +%s%N); echo \"$rc $(( (t1 - t0) / 1000000 ))\""
+    os.remove(mark)
+    local cmd = "MARK=" .. q(mark) .. " " .. q(TSIM) .. " " .. args .. " & pid=$!; "
+      .. "( sleep 20; kill -KILL $pid ) 2>/dev/null & wd=$!; "
+      .. "i=0; while [ ! -f " .. q(mark) .. " ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i+1)); done; "
+      .. "sleep 0.1; t0=$(date +%s%N); kill -" .. sig .. " $pid; wait $pid; rc=$?; "
+      .. "t1=$(date +%s%N); kill $wd 2>/dev/null; echo \"$rc $(( (t1 - t0) / 1000000 ))\""
     local out, err = sh(cmd)
     local rc, ms = out:match("(%d+) (%d+)")
     return tonumber(rc), tonumber(ms), err
   end
-  local rc, ms, err = signal_run("-e 'while true do end'", "INT")
+  local ready = "io.open(os.getenv('MARK'), 'w'):close() "
+  local rc, ms, err = signal_run("-e " .. q(ready .. "while true do end"), "INT")
   T.ok(rc == 130, "SIGINT during a Lua loop: exit status 130", tostring(rc) .. " " .. err)
   T.ok(err:find("interrupted", 1, true), "SIGINT: the message says 'interrupted'", err)
   T.ok(ms and ms < 2000, "SIGINT: tsim stops promptly", tostring(ms) .. " ms")
-  writefile(TMP .. "/cleanup.lua", [[
+  writefile(TMP .. "/cleanup.lua", ready .. "\n" .. [[
 local closer <close> = setmetatable({}, {__close = function() io.stderr:write("closed\n") end})
 held = setmetatable({}, {__gc = function() io.stderr:write("collected\n") end})
 local n = 0
@@ -251,7 +265,7 @@ while true do n = n + 1 end
 ]])
   rc, ms, err = signal_run(q(TMP .. "/cleanup.lua"), "TERM")
   T.ok(rc == 143, "SIGTERM during a script: exit status 143", tostring(rc) .. " " .. err)
-  T.ok(err:find("cleanup.lua:4: interrupted", 1, true), "SIGTERM: 'file:line: interrupted'", err)
+  T.ok(err:find("cleanup.lua:5: interrupted", 1, true), "SIGTERM: 'file:line: interrupted'", err)
   T.ok(err:find("closed", 1, true) and err:find("collected", 1, true),
        "SIGTERM: __close and __gc handlers run (files get closed)", err)
   rc, ms, err = signal_run(q(TMP .. "/cleanup.lua"), "INT")
