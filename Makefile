@@ -4,6 +4,7 @@
 #   make test       build and run every test; ends with "N passed, N failed"
 #   make demo       the main job (scripts/demo.lua): N=1000 tissue, sheared to γ=0.5
 #   make bench      regenerate docs/performance.md
+#   make robustness regenerate docs/robustness.md (hard cases)
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #
@@ -36,7 +37,7 @@ CTEST_BIN := $(CTEST_SRC:tests/c/%.c=$(BUILD)/tests/%)
 
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 
-.PHONY: all test demo bench accuracy asan deps clean ctest build-tests paper paper-quick
+.PHONY: all test demo bench accuracy asan deps clean ctest build-tests robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 $(BUILD)/core/%.o: src/%.c | $(BUILD)/stamp
@@ -87,6 +88,10 @@ demo: deps
 bench: deps
 	@$(MAKE) --no-print-directory all
 	sh scripts/bench.sh
+
+robustness: deps
+	@$(MAKE) --no-print-directory all
+	./tsim scripts/robustness.lua
 
 accuracy: deps
 	@$(MAKE) --no-print-directory all
