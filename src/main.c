@@ -69,8 +69,20 @@ static void on_prompt_signal(int sig)
     }
 }
 
+/* SIGTERM and SIGHUP ignored when tsim started (nohup, a parent's choice) stay
+ * ignored.  SIGINT is always handled, as lua.c does. */
+static int term_ignored = 0, hup_ignored = 0;
+
+static int signal_ignored(int sig)
+{
+    struct sigaction old;
+    return sigaction(sig, NULL, &old) == 0 && old.sa_handler == SIG_IGN;
+}
+
 static void set_signal(int sig, void (*handler)(int), int flags)
 {
+    if ((sig == SIGTERM && term_ignored) || (sig == SIGHUP && hup_ignored))
+        return;
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = handler;
@@ -931,6 +943,8 @@ int main(int argc, char **argv)
         argc = 1;
         argv = no_args;
     }
+    term_ignored = signal_ignored(SIGTERM);
+    hup_ignored = signal_ignored(SIGHUP);
     lua_State *L = luaL_newstate();
     if (L == NULL) {
         l_message("cannot create the Lua state: not enough memory");

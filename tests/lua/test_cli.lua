@@ -270,6 +270,12 @@ while true do n = n + 1 end
        "SIGTERM: __close and __gc handlers run (files get closed)", err)
   rc, ms, err = signal_run(q(TMP .. "/cleanup.lua"), "INT")
   T.ok(rc == 130 and err:find("closed", 1, true), "SIGINT: __close runs, status 130", err)
+  local out
+  out, err = sh("trap '' TERM; MARK=" .. q(mark) .. " " .. q(TSIM) .. " -e " .. q(ready
+    .. "local t = os.clock() while os.clock() < t + 1 do end print('survived')")
+    .. " & pid=$!; i=0; while [ ! -f " .. q(mark) .. " ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i+1)); done; "
+    .. "kill -TERM $pid; wait $pid; echo \"rc=$?\"")
+  T.ok(out == "survived\nrc=0\n", "a SIGTERM ignored by the parent (nohup-like) stays ignored", out .. err)
 end
 
 -- the Lua module from a stock lua5.4 ------------------------------------------------
