@@ -79,45 +79,55 @@ static int signal_ignored(int sig)
     return sigaction(sig, NULL, &old) == 0 && old.sa_handler == SIG_IGN;
 }
 
-static void set_signal(int sig, void (*handler)(int), int flags)
+static void set_signal(int sig, void (*handler)(int), int flags, struct sigaction *old)
 {
-    if ((sig == SIGTERM && term_ignored) || (sig == SIGHUP && hup_ignored))
+    if ((sig == SIGTERM && term_ignored) || (sig == SIGHUP && hup_ignored)) {
+        if (old != NULL)
+            sigaction(sig, NULL, old);
         return;
+    }
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = handler;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = flags;
-    sigaction(sig, &sa, NULL);
+    sigaction(sig, &sa, old);
 }
 
+static const int stop_signals[3] = {SIGINT, SIGTERM, SIGHUP};
+static struct sigaction saved_actions[3];
+
 /* While a chunk runs: the first signal interrupts it, a second one (the
- * handler resets itself) kills the process, for a C loop that does not poll. */
+ * handler resets itself) kills the process, for a C loop that does not poll.
+ * signals_restore() puts back what was there before (default or prompt). */
 static void signals_running(lua_State *L)
 {
     running_L = L;
-    set_signal(SIGINT, on_run_signal, SA_RESETHAND);
-    set_signal(SIGTERM, on_run_signal, SA_RESETHAND);
-    set_signal(SIGHUP, on_run_signal, SA_RESETHAND);
+    for (int i = 0; i < 3; i++)
+        set_signal(stop_signals[i], on_run_signal, SA_RESETHAND, &saved_actions[i]);
+}
+
+static void signals_restore(void)
+{
+    for (int i = 0; i < 3; i++)
+        sigaction(stop_signals[i], &saved_actions[i], NULL);
+    running_L = NULL;
 }
 
 static void signals_default(void)
 {
-    running_L = NULL;
-    set_signal(SIGINT, SIG_DFL, 0);
-    set_signal(SIGTERM, SIG_DFL, 0);
-    set_signal(SIGHUP, SIG_DFL, 0);
+    for (int i = 0; i < 3; i++)
+        set_signal(stop_signals[i], SIG_DFL, 0, NULL);
+    set_signal(SIGWINCH, SIG_DFL, 0, NULL);
 }
 
 /* At the prompt: Ctrl-C clears the line, SIGTERM/SIGHUP end the session. */
 static void signals_prompt(int with_winch)
 {
-    running_L = NULL;
-    set_signal(SIGINT, on_prompt_signal, 0);
-    set_signal(SIGTERM, on_prompt_signal, 0);
-    set_signal(SIGHUP, on_prompt_signal, 0);
+    for (int i = 0; i < 3; i++)
+        set_signal(stop_signals[i], on_prompt_signal, 0, NULL);
     if (with_winch)
-        set_signal(SIGWINCH, on_prompt_signal, 0);
+        set_signal(SIGWINCH, on_prompt_signal, 0, NULL);
 }
 
 /* --------------------------------------------------------------- messages -- */
@@ -162,7 +172,7 @@ static int docall(lua_State *L, int narg, int nres)
     tsimL_interrupt_reset(L);
     signals_running(L);
     int status = lua_pcall(L, narg, nres, base);
-    signals_default();
+    signals_restore();
     tsimL_interrupt_reset(L);
     lua_remove(L, base);
     return status;
@@ -847,10 +857,12 @@ static void doREPL(lua_State *L)
         history_open();
     }
     prompt_sigint = prompt_sigterm = 0;
+    if (caught_signal == SIGINT)
+        caught_signal = 0; /* a script run before (-i) was interrupted and went on */
+    signals_prompt(tty);
     int status;
     for (;;) {
         lua_settop(L, 0);
-        signals_prompt(tty);
         status = loadline(L, tty);
         if (status < 0)
             break;
