@@ -329,6 +329,8 @@ static void test_killed_writer(void)
         char cmd[1024];
         snprintf(cmd, sizeof cmd, "/usr/bin/python3 scripts/check_h5md.py '%s' 2>&1 | grep -q incomplete", path);
         CHECK(system(cmd) == 0, "check_h5md.py reports the killed writer's file incomplete");
+        snprintf(cmd, sizeof cmd, "/usr/bin/python3 scripts/check_h5md.py --allow-incomplete '%s' >/dev/null 2>&1", path);
+        CHECK(system(cmd) == 0, "check_h5md.py --allow-incomplete accepts its structure");
     }
 }
 
