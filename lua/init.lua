@@ -3,9 +3,37 @@
 -- Run by luaopen_tsim with the C module table; adds its functions to it.
 local M = ...
 local options = require "tsim.options"
+local serialize = require "tsim.serialize"
 local T = M._Tissue
 
 M.options = options
+M.serialize = serialize
+
+-- ---------------------------------------------------------------- restart
+-- tsim.restore(path) returns the tissue and the protocol state saved with it (if
+-- any); a protocol called next with the same options continues from that state.
+local c_restore = M.restore
+local pending = setmetatable({}, { __mode = "k" })
+function M.restore(path)
+  local t, blob = c_restore(path)
+  local state = blob and serialize.load(blob, "=" .. path) or nil
+  if state then pending[t] = state end
+  return t, state
+end
+
+--- tsim.resumable(path, build) -> tissue, resumed
+-- If the checkpoint `path` exists, restore it (a protocol run with the same
+-- options then continues where the checkpoint was written); else call build().
+function M.resumable(path, build)
+  if type(path) ~= "string" then error("tsim.resumable: argument 1 must be a checkpoint path", 2) end
+  if type(build) ~= "function" then error("tsim.resumable: argument 2 must be a function that builds the tissue", 2) end
+  local f = io.open(path, "rb")
+  if f then
+    f:close()
+    return M.restore(path), true
+  end
+  return build(), false
+end
 
 -- ---------------------------------------------------------------- helpers
 local function progress_line(enabled)
@@ -76,6 +104,36 @@ local function write_frame(f, t)
   f:frame{ step = t:step(), time = t:time(), positions = t:positions(), image = t:images(),
            box = t:box(), offset = t:offset(), strain = t:strain() }
 end
+
+local function write_sample(f, r, k)
+  local s = r.sigma[k]
+  f:series("stress", "Pa", r.step[k], r.time[k], { s.xx, s.yy, s.zz, s.xy, s.xz, s.yz })
+  f:series("shear_stress", "Pa", r.step[k], r.time[k], r.stress[k])
+  f:series("strain", "1", r.step[k], r.time[k], r.strain[k])
+end
+
+-- On resume, the output is written anew: the series of every sample up to the
+-- checkpoint (from the saved results) and the frames written by then, copied from
+-- the interrupted file (flushed at every sample, so it holds them).
+local function resume_output(t, o, protocol, extra, r, nframes)
+  local old = o.output .. ".interrupted"
+  local had = os.rename(o.output, old)
+  local f = open_output(t, setmetatable({ overwrite = true }, { __index = o }), protocol, extra)
+  for k = 1, #r.strain do write_sample(f, r, k) end
+  if nframes > 0 then
+    if not had then error(("tissue:shear: cannot resume the frames of '%s': the file is gone"):format(o.output), 3) end
+    local rd <close> = M.h5.open(old)
+    for k = 1, nframes do
+      local fr = rd:frame(k)
+      f:frame{ step = fr.step, time = fr.time, positions = fr.positions, image = fr.image,
+               box = fr.box, offset = fr.offset, strain = fr.strain }
+    end
+  end
+  f:flush()
+  if had then os.remove(old) end
+  return f
+end
+
 
 local function merge_stats(acc, s)
   acc.steps = acc.steps + s.steps
@@ -192,14 +250,33 @@ function T:shear(opts)
   local observers = o.observers or {}
   if o.observe then observers[#observers + 1] = o.observe end
   local show, done = progress_line(want_progress(o.progress, nsteps * self:n()))
-  local f <close> = open_output(self, o, "shear", {
-    rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } })
+  local extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } }
+  -- resuming from a checkpoint written by this protocol with the same options
+  local signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
+                                    o.stability_limit, o.noise, o.frames or 0, o.output or "" }
+  local resume = pending[self]
+  pending[self] = nil
+  if resume and resume.protocol == "shear" and resume.signature ~= signature then
+    error("tissue:shear: this tissue was restored from a checkpoint of a shear with other options; " ..
+          "call shear with the same options to continue it, or use a fresh tissue", 2)
+  end
+  if resume and resume.protocol ~= "shear" then resume = nil end
+  local f <close> = (resume and o.output) and resume_output(self, o, "shear", extra, resume.r, resume.nframes)
+                    or open_output(self, o, "shear", extra)
   local gamma0 = self:strain()
   local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, rate = o.rate, dt = o.dt,
               units = { strain = "1", stress = "Pa", time = "s" } }
   local stats = { steps = 0, substeps = 0, rebuilds = 0, max_stability = 0 }
   local wall0 = M.clock()
-  local nsample, taken = 0, 0
+  local nsample, taken, nframes = 0, 0, 0
+  if resume then
+    r, stats, gamma0 = resume.r, resume.stats, resume.gamma0
+    nsample, taken, nframes = resume.nsample, resume.taken, resume.nframes
+  end
+  local function save_checkpoint()
+    self:checkpoint(o.checkpoint, serialize.dump{ protocol = "shear", signature = signature, r = r,
+      stats = stats, gamma0 = gamma0, nsample = nsample, taken = taken, nframes = nframes })
+  end
   local function sample()
     local s = self:stress()
     local g = taken * o.rate * o.dt -- nominal strain since the start (no rounding drift)
@@ -207,14 +284,12 @@ function T:shear(opts)
     nsample = nsample + 1
     for _, obs in ipairs(observers) do obs(self, { index = nsample, strain = g, time = self:time(), stress = -s.xy, sigma = s }) end
     if f then
-      f:series("stress", "Pa", self:step(), self:time(), { s.xx, s.yy, s.zz, s.xy, s.xz, s.yz })
-      f:series("shear_stress", "Pa", self:step(), self:time(), -s.xy)
-      f:series("strain", "1", self:step(), self:time(), g)
-      if o.frames and (nsample - 1) % o.frames == 0 then write_frame(f, self) end
+      write_sample(f, r, #r.strain)
+      if o.frames and (nsample - 1) % o.frames == 0 then write_frame(f, self); nframes = nframes + 1 end
       f:flush()
     end
   end
-  sample()
+  if nsample == 0 then sample() end
   while taken < nsteps do
     local n = math.min(per, nsteps - taken)
     merge_stats(stats, self:advance{ steps = n, dt = o.dt, rate = o.rate, integrator = o.integrator,
@@ -222,9 +297,7 @@ function T:shear(opts)
                                      noise = o.noise })
     taken = taken + n
     sample()
-    if o.checkpoint and o.checkpoint_every and (taken // per) % o.checkpoint_every == 0 then
-      self:checkpoint(o.checkpoint)
-    end
+    if o.checkpoint and (nsample - 1) % (o.checkpoint_every or 10) == 0 then save_checkpoint() end
     show(taken / nsteps, ("strain %.4f/%g"):format(self:strain() - gamma0, o.strain))
   end
   done()

@@ -3,7 +3,8 @@
  * generator state is needed; the neighbour-list schedule and the sub-step count
  * are saved too).  Written to "<path>.tmp", flushed, fsync'ed, then renamed over
  * path: a crash leaves either the old or the new checkpoint, never half of one.
- * Layout: magic "TSIMCKP1", then fields in order (little-endian host), then a
+ * Layout: magic "TSIMCKP1", version (2), then fields in order (host byte order),
+ * an optional opaque blob (the Lua layer stores its protocol state there), then a
  * 64-bit FNV-1a checksum of everything before it.
  */
 #include <errno.h>
@@ -41,6 +42,12 @@ static int get(wr *w, void *p, size_t n)
 
 int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e)
 {
+    return tsim_checkpoint_write_ex(t, path, NULL, 0, e);
+}
+
+int tsim_checkpoint_write_ex(const tsim_tissue *t, const char *path, const char *blob, size_t blob_len,
+                             tsim_err *e)
+{
     char tmp[4096];
     if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
         return tsim_err_set(e, TSIM_EINVAL, "checkpoint: path too long");
@@ -48,7 +55,7 @@ int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e)
     if (!f) return tsim_err_set(e, TSIM_EIO, "checkpoint: cannot create '%s': %s", tmp, strerror(errno));
     wr w = {f, 14695981039346656037ULL, 0};
     size_t n = (size_t)t->n;
-    int32_t ver = 1, nn = t->n, nt = t->ntypes, has_orient = t->orient != NULL, valid = t->nl.valid;
+    int32_t ver = 2, nn = t->n, nt = t->ntypes, has_orient = t->orient != NULL, valid = t->nl.valid;
     put(&w, MAGIC, 8);
     put(&w, &ver, sizeof ver);
     put(&w, &nn, sizeof nn);
@@ -77,6 +84,9 @@ int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e)
     put(&w, &rebuilds, sizeof rebuilds);
     put(&w, &has_orient, sizeof has_orient);
     if (has_orient) put(&w, t->orient, 3 * n * sizeof(double));
+    uint64_t blen = blob ? (uint64_t)blob_len : 0;
+    put(&w, &blen, sizeof blen);
+    if (blen) put(&w, blob, (size_t)blen);
     uint64_t h = w.h;
     if (!w.bad && fwrite(&h, sizeof h, 1, f) != 1) w.bad = 1;
     if (fflush(f) != 0) w.bad = 1;
@@ -97,6 +107,14 @@ int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e)
 
 tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e)
 {
+    return tsim_checkpoint_read_ex(path, NULL, NULL, e);
+}
+
+tsim_tissue *tsim_checkpoint_read_ex(const char *path, char **blob, size_t *blob_len, tsim_err *e)
+{
+    char *b = NULL;
+    if (blob) *blob = NULL;
+    if (blob_len) *blob_len = 0;
     FILE *f = fopen(path, "rb");
     if (!f) { tsim_err_set(e, TSIM_EIO, "restore: cannot open '%s': %s", path, strerror(errno)); return NULL; }
     wr r = {f, 14695981039346656037ULL, 0};
@@ -109,7 +127,7 @@ tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e)
     }
     get(&r, &ver, sizeof ver);
     get(&r, &nn, sizeof nn);
-    if (r.bad || ver != 1 || nn < 1 || nn > 100000000) {
+    if (r.bad || (ver != 1 && ver != 2) || nn < 1 || nn > 100000000) {
         tsim_err_set(e, TSIM_EIO, "restore: '%s': unsupported version %d or bad cell count %d", path, ver, nn);
         goto fail;
     }
@@ -156,6 +174,17 @@ tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e)
         if (!t->orient) goto oom;
         get(&r, t->orient, 3 * n * sizeof(double));
     }
+    uint64_t blen = 0;
+    if (ver >= 2) {
+        get(&r, &blen, sizeof blen);
+        if (r.bad || blen > ((uint64_t)1 << 34)) { tsim_err_set(e, TSIM_EIO, "restore: '%s' is truncated or corrupt", path); goto fail; }
+        if (blen) {
+            b = malloc((size_t)blen + 1);
+            if (!b) goto oom;
+            get(&r, b, (size_t)blen);
+            b[blen] = '\0';
+        }
+    }
     uint64_t want = r.h, got = 0;
     if (r.bad || fread(&got, sizeof got, 1, f) != 1 || got != want) {
         tsim_err_set(e, TSIM_EIO, "restore: '%s' is truncated or corrupt (checksum mismatch)", path);
@@ -181,10 +210,13 @@ tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e)
     if (valid) {
         if (tsim_nlist_resume_(t, e)) goto fail;
     }
+    if (blob) { *blob = b; if (blob_len) *blob_len = (size_t)blen; }
+    else free(b);
     return t;
 oom:
     tsim_err_set(e, TSIM_ENOMEM, "restore: out of memory");
 fail:
+    free(b);
     if (f) fclose(f);
     tsim_tissue_free(t);
     return NULL;

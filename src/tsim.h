@@ -189,6 +189,11 @@ int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e);
 /* Binary checkpoint of the whole state (atomic: written to path.tmp, renamed). */
 int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e);
 tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e);
+/* The same with an opaque blob (e.g. a protocol's progress) saved atomically with
+ * the state; read_ex returns it malloc'd and NUL-terminated (free it), or NULL. */
+int tsim_checkpoint_write_ex(const tsim_tissue *t, const char *path, const char *blob, size_t blob_len,
+                             tsim_err *e);
+tsim_tissue *tsim_checkpoint_read_ex(const char *path, char **blob, size_t *blob_len, tsim_err *e);
 
 /* ---- interrupt ----------------------------------------------------------- */
 #include "interrupt.h"

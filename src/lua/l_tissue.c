@@ -670,27 +670,51 @@ static int t_clone(lua_State *L)
     return 1;
 }
 
-/* t:checkpoint(path) */
+/* t:checkpoint(path[, blob]) — blob: an opaque string stored with the state */
 static int t_checkpoint(lua_State *L)
 {
     tsim_tissue *t = check_tissue(L, 1);
     const char *path = luaL_checkstring(L, 2);
+    size_t blen = 0;
+    const char *blob = luaL_optlstring(L, 3, NULL, &blen);
     tsim_err e = {0};
-    int st = tsim_checkpoint_write(t, path, &e);
+    int st = tsim_checkpoint_write_ex(t, path, blob, blen, &e);
     if (st) return core_error(L, st, &e);
     lua_pushstring(L, path);
     return 1;
 }
 
-/* tsim.restore(path) -> tissue */
+static int blob_gc(lua_State *L)
+{
+    char **box = lua_touserdata(L, 1);
+    free(*box);
+    *box = NULL;
+    return 0;
+}
+
+/* tsim.restore(path) -> tissue, blob (the string given to t:checkpoint, or nil) */
 static int l_restore(lua_State *L)
 {
     const char *path = luaL_checkstring(L, 1);
     tissue_ud *u = push_tissue(L);
+    /* the blob is malloc'd by the core: hold it in a box whose __gc frees it, so a
+     * memory error while copying it into a Lua string cannot leak it */
+    char **box = lua_newuserdatauv(L, sizeof(char *), 0);
+    *box = NULL;
+    luaL_setmetatable(L, "tsim.Blob");
     tsim_err e = {0};
-    u->t = tsim_checkpoint_read(path, &e);
+    size_t blen = 0;
+    u->t = tsim_checkpoint_read_ex(path, box, &blen, &e);
     if (!u->t) return core_error(L, e.code ? e.code : TSIM_EIO, &e);
-    return 1;
+    if (*box) {
+        lua_pushlstring(L, *box, blen);
+        free(*box);
+        *box = NULL;
+    } else {
+        lua_pushnil(L);
+    }
+    lua_remove(L, -2); /* the box */
+    return 2;
 }
 
 /* tsim.interrupted() -> true while an interruption is pending (lets Lua loops stop) */
@@ -750,6 +774,10 @@ int tsimL_open_tissue(lua_State *L)
     lua_setfield(L, -2, "__unm");
     lua_pushstring(L, "geometry");
     lua_setfield(L, -2, "__name");
+    lua_pop(L, 1);
+    luaL_newmetatable(L, "tsim.Blob");
+    lua_pushcfunction(L, blob_gc);
+    lua_setfield(L, -2, "__gc");
     lua_pop(L, 1);
     /* Tissue */
     luaL_newmetatable(L, TI_MT);

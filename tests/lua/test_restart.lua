@@ -1,0 +1,44 @@
+-- A shear killed with SIGKILL and restarted from its last checkpoint gives results
+-- bitwise identical to the uninterrupted run: stress series, final positions, and
+-- the HDF5 output (series and frames).
+local T = require "check"
+local build = os.getenv("TSIM_TEST_BUILD") or "build"
+local dir = os.tmpname()
+os.remove(dir)
+os.execute("mkdir -p " .. dir)
+local function run(tag, kill)
+  local cmd = ("%s/tsim tests/lua/restart_scene.lua %s/%s.ckpt %s/%s.h5 %s 2>&1"):format(build, dir, tag, dir, tag, kill or "")
+  local p = io.popen(cmd)
+  local out = p:read("a")
+  local ok, how, code = p:close()
+  return out, ok, code
+end
+local ref, ok_ref = run("ref")
+T.ok(ok_ref and ref:find("^return"), "uninterrupted run completes", ref)
+local _, ok_killed, code = run("cut", 23)
+T.ok(not ok_killed, "the victim run was killed (status " .. tostring(code) .. ")")
+local f = io.open(dir .. "/cut.ckpt", "rb")
+T.ok(f ~= nil, "the killed run left a checkpoint")
+if f then f:close() end
+local info = tsim.h5.open(dir .. "/cut.h5"):info()
+T.ok(info.complete == false or info.complete == 0, "the killed run's file is marked incomplete")
+local res, ok_res = run("cut")
+T.ok(ok_res and res == ref, "restarted run prints bitwise identical stress, strain and positions", res:sub(1, 200))
+local a, b = tsim.h5.open(dir .. "/ref.h5"), tsim.h5.open(dir .. "/cut.h5")
+local sa, sb = a:series("shear_stress"), b:series("shear_stress")
+local same = #sa.value == #sb.value
+for k = 1, #sa.value do if sa.value[k] ~= sb.value[k] or sa.step[k] ~= sb.step[k] then same = false end end
+T.ok(same and #sa.value == 41, "restarted file has the same shear-stress series (" .. #sb.value .. " samples)")
+local ia, ib = a:info(), b:info()
+T.ok(ia.nframes == ib.nframes and ia.nframes == 11, "restarted file has the same number of frames (" .. ib.nframes .. ")")
+local fa, fb = a:frame(ia.nframes), b:frame(ib.nframes)
+local same_frame = true
+for i = 1, #fa.positions do
+  if fa.positions[i].x ~= fb.positions[i].x or fa.positions[i].y ~= fb.positions[i].y then same_frame = false end
+end
+T.ok(same_frame and fa.step == fb.step, "restarted file's last frame is bitwise identical")
+local fa3, fb3 = a:frame(3), b:frame(3)
+T.ok(fa3.positions[5].z == fb3.positions[5].z and fa3.step == fb3.step, "frames from before the kill were carried over")
+T.ok(ib.complete == true or ib.complete == 1, "restarted file is marked complete")
+os.execute("rm -rf " .. dir)
+T.done()
