@@ -43,6 +43,20 @@ end
 local function tsim(args, input) return sh(q(TSIM) .. " " .. args, input) end
 local function has(cmd) return os.execute("command -v " .. cmd .. " >/dev/null 2>&1") end
 
+-- A sanitizer build (make asan): lua5.4 must preload the sanitizer runtimes to load
+-- tsim.so, and whatever we link from the build's objects needs -fsanitize.
+local SAN_PRELOAD, SAN_FLAGS = "", ""
+do
+  local libs = {}
+  for path in run("ldd " .. q(TSIM) .. " 2>/dev/null"):gmatch("=> (%S*lib[a-z]*san%.so[.%d]*)") do
+    libs[#libs + 1] = path
+  end
+  if #libs > 0 then
+    SAN_PRELOAD = "ASAN_OPTIONS=detect_leaks=0 LD_PRELOAD=" .. q(table.concat(libs, " ")) .. " "
+    SAN_FLAGS = " -fsanitize=address,undefined"
+  end
+end
+
 -- version and help ----------------------------------------------------------
 local version = readfile(ROOT .. "/VERSION")
 version = version and version:match("^%s*(%S+)") or "0.0.0"
@@ -284,7 +298,7 @@ do
   local keys = "local t = {} for k in pairs(tsim) do t[#t + 1] = k end table.sort(t) "
             .. "io.write(tsim.version, ' ', table.concat(t, ','))"
   if has("lua5.4") then
-    local out, err, rc = sh("cd " .. q(TMP) .. " && lua5.4 -e " .. q("package.cpath = "
+    local out, err, rc = sh("cd " .. q(TMP) .. " && " .. SAN_PRELOAD .. "lua5.4 -e " .. q("package.cpath = "
       .. string.format("%q", so:gsub("tsim%.so$", "?.so")) .. " .. ';' .. package.cpath; "
       .. "tsim = require 'tsim'; " .. keys))
     local mine = tsim("-e " .. q(keys))
@@ -392,8 +406,8 @@ return { v = tsim.version, args = table.concat({...}, ",") }
   local build = "sh " .. q(ROOT .. "/scripts/embed_lua.sh") .. " " .. q(d .. "/lua/init.lua") .. " "
     .. q(d .. "/lua/protocol.lua") .. " " .. q(d .. "/lua/broken.lua") .. " > " .. q(d .. "/emb.c")
     .. " && " .. cc .. " -fPIC -I" .. q(ROOT .. "/src") .. " -c " .. q(d .. "/emb.c") .. " -o " .. q(d .. "/emb.o")
-    .. " && " .. cc .. " -shared -o " .. q(d .. "/tsim.so") .. " " .. objs .. " " .. q(d .. "/emb.o") .. " " .. libs
-    .. " -lm -lpthread && " .. cc .. " -o " .. q(d .. "/tsim") .. " " .. q(B .. "/main.o") .. " " .. objs .. " "
+    .. " && " .. cc .. SAN_FLAGS .. " -shared -o " .. q(d .. "/tsim.so") .. " " .. objs .. " " .. q(d .. "/emb.o") .. " " .. libs
+    .. " -lm -lpthread && " .. cc .. SAN_FLAGS .. " -o " .. q(d .. "/tsim") .. " " .. q(B .. "/main.o") .. " " .. objs .. " "
     .. q(d .. "/emb.o") .. " " .. run("pkg-config --libs lua5.4"):gsub("\n", " ") .. " " .. libs
     .. " -lreadline -lm -lpthread"
   local _, err, rc = sh(build)
@@ -408,7 +422,7 @@ return { v = tsim.version, args = table.concat({...}, ",") }
   T.ok(out == want, "tsim.init gets the C table, may require 'tsim' and tsim.<file>; "
        .. "a broken file fails only at its require, naming lua/<file>:line", out .. err)
   if has("lua5.4") then
-    out, err = sh("cd " .. q(d) .. " && lua5.4 -e " .. q("package.cpath = './?.so;' .. package.cpath; "
+    out, err = sh("cd " .. q(d) .. " && " .. SAN_PRELOAD .. "lua5.4 -e " .. q("package.cpath = './?.so;' .. package.cpath; "
                   .. "tsim = require 'tsim'; " .. probe))
     T.ok(out == want, "... the same through require 'tsim' in lua5.4", out .. err)
   end
