@@ -1,3 +1,1007 @@
-/* Placeholder until the analysis binding lands. */
+/* l_analysis — Lua binding of the analyses (src/analysis.h) and fits (src/fit.h):
+ * tsim.analysis.* and tsim.fit.*.  Thin: argument checking (lbind), tables <-> arrays,
+ * core errors raised as Lua errors.  Reference: docs/analysis.md. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis.h"
+#include "fit.h"
 #include "lua/lbind.h"
-int tsimL_open_analysis(lua_State *L) { (void)L; return 0; }
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ------------------------------------------------------------------ helpers ---- */
+
+/* Raise "<fn>: <core message without its 'tsim_xxx: ' prefix>". */
+static int raise_core(lua_State *L, const char *fn, const tsim_err *e)
+{
+    const char *m = e->msg;
+    if (strncmp(m, "tsim_", 5) == 0) {
+        const char *c = strstr(m, ": ");
+        if (c) m = c + 2;
+    }
+    return tsimL_error(L, fn, "%s", m);
+}
+
+/* Numeric array field (copied into a userdata left on the stack); NULL if absent and
+ * not required. */
+static double *get_array(lua_State *L, int idx, const char *fn, const char *field, int required,
+                         size_t minlen, size_t *n)
+{
+    lua_getfield(L, idx, field);
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        if (required) tsimL_field_error(L, fn, field, "is required (an array of numbers)");
+        *n = 0;
+        return NULL;
+    }
+    char what[80];
+    snprintf(what, sizeof what, "field '%s'", field);
+    double *v = tsimL_check_numarray(L, -1, fn, what, minlen, n);
+    lua_remove(L, -2);
+    return v;
+}
+
+/* Like tsimL_check_numarray for the value at arr, but NaN entries are allowed: they
+ * mark invalid cells in D²min fields (d.d2min).  ±inf and non-numbers are refused. */
+static double *check_numarray_nan(lua_State *L, int arr, const char *fn, const char *what, size_t *n)
+{
+    arr = lua_absindex(L, arr);
+    if (lua_type(L, arr) != LUA_TTABLE)
+        tsimL_error(L, fn, "%s must be an array of numbers (NaN = invalid cell), got %s", what, luaL_typename(L, arr));
+    size_t len = (size_t)lua_rawlen(L, arr);
+    if (len == 0) tsimL_error(L, fn, "%s must not be empty", what);
+    double *v = lua_newuserdatauv(L, len * sizeof(double), 0);
+    for (size_t i = 0; i < len; i++) {
+        if (lua_rawgeti(L, arr, (lua_Integer)i + 1) != LUA_TNUMBER) {
+            const char *tn = luaL_typename(L, -1);
+            tsimL_error(L, fn, "%s[%zu] must be a number, got %s", what, i + 1, tn);
+        }
+        v[i] = lua_tonumber(L, -1);
+        lua_pop(L, 1);
+        if (isinf(v[i])) tsimL_error(L, fn, "%s[%zu] must be finite or NaN, got %g", what, i + 1, v[i]);
+    }
+    *n = len;
+    return v;
+}
+
+static void same_len(lua_State *L, const char *fn, const char *f1, size_t n1, const char *f2, size_t n2)
+{
+    if (n1 != n2)
+        tsimL_error(L, fn, "field '%s' has %zu entries but field '%s' has %zu (they must match)", f1, n1, f2, n2);
+}
+
+/* box: a number (cube) or an array of dim edge lengths, µm.  Returns 1 if present. */
+static int get_box(lua_State *L, int idx, const char *fn, int dim, double box[3])
+{
+    int t = lua_getfield(L, idx, "box");
+    if (t == LUA_TNIL) { lua_pop(L, 1); return 0; }
+    if (t == LUA_TNUMBER) {
+        lua_pop(L, 1);
+        double b = tsimL_get_num(L, idx, fn, "box", 0, 0, HUGE_VAL, TSIML_LO_OPEN);
+        box[0] = box[1] = box[2] = b;
+        return 1;
+    }
+    if (t != LUA_TTABLE) {
+        const char *tn = luaL_typename(L, -1);
+        lua_pop(L, 1);
+        tsimL_field_error(L, fn, "box", "must be an edge length > 0 (µm) or an array of %d lengths, got %s", dim, tn);
+    }
+    size_t n;
+    double *v = tsimL_check_numarray(L, -1, fn, "field 'box'", 1, &n);
+    if (n != (size_t)dim) tsimL_field_error(L, fn, "box", "must have %d entries (one per dimension), got %zu", dim, n);
+    for (int a = 0; a < dim; a++) {
+        if (!(v[a] > 0)) tsimL_field_error(L, fn, "box", "entries must be > 0 (µm), got %g at [%d]", v[a], a + 1);
+        box[a] = v[a];
+    }
+    box[2] = dim == 3 ? v[2] : 1.0;
+    lua_pop(L, 2);
+    return 1;
+}
+
+static double *get_points(lua_State *L, int idx, const char *fn, const char *field, int *dim, size_t *n)
+{
+    lua_getfield(L, idx, field);
+    if (lua_isnil(L, -1)) tsimL_field_error(L, fn, field, "is required (an array of points {x=, y=[, z=]})");
+    char what[80];
+    snprintf(what, sizeof what, "field '%s'", field);
+    double *v = tsimL_check_points(L, -1, fn, what, dim, n);
+    lua_remove(L, -2);
+    return v;
+}
+
+static void push_bools(lua_State *L, const int *v, size_t n)
+{
+    lua_createtable(L, (int)n, 0);
+    for (size_t i = 0; i < n; i++) {
+        lua_pushboolean(L, v[i]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+}
+
+static void push_ints(lua_State *L, const int *v, size_t n)
+{
+    lua_createtable(L, (int)n, 0);
+    for (size_t i = 0; i < n; i++) {
+        lua_pushinteger(L, v[i]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+}
+
+static void set_bool(lua_State *L, const char *k, int v)
+{
+    lua_pushboolean(L, v);
+    lua_setfield(L, -2, k);
+}
+
+/* ------------------------------------------------------------------- D²min ---- */
+
+static int l_d2min(lua_State *L)
+{
+    const char *fn = "tsim.analysis.d2min";
+    static const char *const keys[] = {"ref", "cur", "cutoff", "box", "dim", "offset", "strain",
+                                       "min_neighbours", "max_cond", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    int dim = (int)tsimL_get_int(L, 1, fn, "dim", 0, 2, 3, 0);
+    size_t n, n2;
+    double *ref = get_points(L, 1, fn, "ref", &dim, &n);
+    double *cur = get_points(L, 1, fn, "cur", &dim, &n2);
+    same_len(L, fn, "cur", n2, "ref", n);
+    tsim_d2min_opts o;
+    tsim_d2min_opts_init(&o, dim);
+    o.cutoff = tsimL_get_num(L, 1, fn, "cutoff", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
+    o.geom.periodic = get_box(L, 1, fn, dim, o.geom.box);
+    o.geom.offset = tsimL_get_num(L, 1, fn, "offset", 0, -HUGE_VAL, HUGE_VAL, 0);
+    o.strain = tsimL_get_num(L, 1, fn, "strain", 0, -HUGE_VAL, HUGE_VAL, 0);
+    if (!o.geom.periodic && (o.geom.offset != 0 || o.strain != 0))
+        tsimL_error(L, fn, "fields 'offset' and 'strain' need a periodic 'box'");
+    o.min_neighbours = (int)tsimL_get_int(L, 1, fn, "min_neighbours", dim + 1, dim, 1000000, 0);
+    o.max_cond = tsimL_get_num(L, 1, fn, "max_cond", 1e8, 1, HUGE_VAL, 0);
+    size_t dd = (size_t)dim;
+    double *d2 = lua_newuserdatauv(L, n * sizeof(double), 0);
+    double *J = lua_newuserdatauv(L, n * dd * dd * sizeof(double), 0);
+    double *na = lua_newuserdatauv(L, n * dd * sizeof(double), 0);
+    int *valid = lua_newuserdatauv(L, n * sizeof(int), 0);
+    int *nb = lua_newuserdatauv(L, n * sizeof(int), 0);
+    tsim_d2min_out out = {d2, J, na, valid, nb, 0, 0, 0};
+    tsim_err e;
+    if (tsim_d2min(ref, cur, n, &o, &out, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 16);
+    tsimL_push_numarray(L, d2, n);
+    lua_setfield(L, -2, "d2min");
+    lua_createtable(L, (int)n, 0);
+    for (size_t i = 0; i < n; i++) {
+        lua_createtable(L, dim, 0);
+        for (int a = 0; a < dim; a++) {
+            tsimL_push_numarray(L, J + i * dd * dd + (size_t)a * dd, dd);
+            lua_rawseti(L, -2, a + 1);
+        }
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+    lua_setfield(L, -2, "J");
+    tsimL_push_points(L, na, n, dim);
+    lua_setfield(L, -2, "nonaffine");
+    push_bools(L, valid, n);
+    lua_setfield(L, -2, "valid");
+    push_ints(L, nb, n);
+    lua_setfield(L, -2, "neighbours");
+    /* packed over the valid cells: D²min values and non-affine components */
+    static const char *const comp[3] = {"na_x", "na_y", "na_z"};
+    lua_createtable(L, (int)out.n_valid, 0);
+    for (size_t i = 0, k = 0; i < n; i++)
+        if (valid[i]) { lua_pushnumber(L, d2[i]); lua_rawseti(L, -2, (lua_Integer)++k); }
+    lua_setfield(L, -2, "values");
+    for (int a = 0; a < dim; a++) {
+        lua_createtable(L, (int)out.n_valid, 0);
+        for (size_t i = 0, k = 0; i < n; i++)
+            if (valid[i]) { lua_pushnumber(L, na[i * dd + (size_t)a]); lua_rawseti(L, -2, (lua_Integer)++k); }
+        lua_setfield(L, -2, comp[a]);
+    }
+    tsimL_set_num(L, "cutoff", out.cutoff);
+    set_bool(L, "cutoff_from_rdf", out.cutoff_from_rdf);
+    tsimL_set_int(L, "n_valid", (long long)out.n_valid);
+    tsimL_set_int(L, "n", (long long)n);
+    tsimL_set_int(L, "dim", dim);
+    tsimL_set_str(L, "kind", "d2min");
+    return 1;
+}
+
+/* --------------------------------------------------------------- histogram ---- */
+
+static int l_histogram(lua_State *L)
+{
+    const char *fn = "tsim.analysis.histogram";
+    static const char *const keys[] = {"data", "bins", "log", "min", "max", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n;
+    double *x = get_array(L, 1, fn, "data", 1, 1, &n);
+    tsim_hist_opts o;
+    o.nbins = (size_t)tsimL_get_int(L, 1, fn, "bins", 50, 1, 10000000, 0);
+    o.log = tsimL_get_bool(L, 1, fn, "log", 0);
+    o.lo = tsimL_get_num(L, 1, fn, "min", NAN, o.log ? 0 : -HUGE_VAL, HUGE_VAL, o.log ? TSIML_LO_OPEN : 0);
+    o.hi = tsimL_get_num(L, 1, fn, "max", NAN, o.log ? 0 : -HUGE_VAL, HUGE_VAL, o.log ? TSIML_LO_OPEN : 0);
+    size_t nb = o.nbins;
+    double *buf = lua_newuserdatauv(L, (4 * nb + 1) * sizeof(double), 0);
+    tsim_hist h = {buf, buf + nb + 1, buf + 2 * nb + 1, buf + 3 * nb + 1, 0, 0, 0};
+    tsim_err e;
+    if (tsim_histogram(x, n, &o, &h, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 10);
+    tsimL_push_numarray(L, h.centres, nb);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, -3, "centers");
+    lua_setfield(L, -2, "centres");
+    tsimL_push_numarray(L, h.edges, nb + 1);
+    lua_setfield(L, -2, "edges");
+    tsimL_push_numarray(L, h.density, nb);
+    lua_setfield(L, -2, "density");
+    lua_createtable(L, (int)nb, 0);
+    for (size_t k = 0; k < nb; k++) {
+        lua_pushinteger(L, (lua_Integer)h.counts[k]);
+        lua_rawseti(L, -2, (lua_Integer)k + 1);
+    }
+    lua_setfield(L, -2, "counts");
+    tsimL_set_num(L, "peak", h.peak);
+    tsimL_set_num(L, "peak_at", h.peak_at);
+    tsimL_set_int(L, "outside", (long long)h.outside);
+    tsimL_set_int(L, "n", (long long)n);
+    set_bool(L, "log", o.log);
+    return 1;
+}
+
+/* --------------------------------------------------------------- Q and χ4 ---- */
+
+/* a D²min field: an array (NaN = invalid) or a d2min result (its .d2min) */
+static double *get_field(lua_State *L, int v, const char *fn, const char *what, size_t *n)
+{
+    v = lua_absindex(L, v);
+    if (lua_type(L, v) == LUA_TTABLE && lua_getfield(L, v, "d2min") == LUA_TTABLE) {
+        double *r = check_numarray_nan(L, -1, fn, what, n);
+        lua_remove(L, -2);
+        return r;
+    }
+    if (lua_type(L, v) == LUA_TTABLE) lua_pop(L, 1);
+    return check_numarray_nan(L, v, fn, what, n);
+}
+
+static int l_overlap(lua_State *L)
+{
+    const char *fn = "tsim.analysis.overlap";
+    static const char *const keys[] = {"d2min", "cutoff", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    double dc2 = tsimL_get_num(L, 1, fn, "cutoff", 20.0, 0, HUGE_VAL, 0);
+    if (lua_getfield(L, 1, "d2min") == LUA_TNIL)
+        tsimL_field_error(L, fn, "d2min", "is required (an array of D²min values, µm², or a d2min result)");
+    size_t n;
+    double *d = get_field(L, -1, fn, "field 'd2min'", &n);
+    double q;
+    size_t used;
+    tsim_err e;
+    if (tsim_overlap(d, n, dc2, &q, &used, &e)) return raise_core(L, fn, &e);
+    lua_pushnumber(L, q);
+    lua_pushinteger(L, (lua_Integer)used);
+    return 2;
+}
+
+static int l_chi4(lua_State *L)
+{
+    const char *fn = "tsim.analysis.chi4";
+    static const char *const keys[] = {"fields", "cutoff", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    double dc2 = tsimL_get_num(L, 1, fn, "cutoff", 20.0, 0, HUGE_VAL, 0);
+    if (lua_getfield(L, 1, "fields") != LUA_TTABLE)
+        tsimL_field_error(L, fn, "fields", "is required (an array of D²min fields)");
+    int ft = lua_gettop(L);
+    size_t m = (size_t)lua_rawlen(L, ft);
+    if (m < 1) tsimL_field_error(L, fn, "fields", "must hold at least 1 field");
+    size_t *off = lua_newuserdatauv(L, 2 * m * sizeof(size_t), 0), *len = off + m, tot = 0;
+    for (size_t f = 0; f < m; f++) { /* first pass: lengths */
+        lua_rawgeti(L, ft, (lua_Integer)f + 1);
+        char what[64];
+        snprintf(what, sizeof what, "field 'fields'[%zu]", f + 1);
+        size_t n;
+        get_field(L, -1, fn, what, &n);
+        lua_pop(L, 2);
+        off[f] = tot;
+        len[f] = n;
+        tot += n;
+    }
+    double *data = lua_newuserdatauv(L, tot * sizeof(double), 0);
+    for (size_t f = 0; f < m; f++) {
+        lua_rawgeti(L, ft, (lua_Integer)f + 1);
+        size_t n;
+        double *v = get_field(L, -1, fn, "field 'fields'", &n);
+        memcpy(data + off[f], v, n * sizeof(double));
+        lua_pop(L, 2);
+    }
+    double *qe = lua_newuserdatauv(L, m * sizeof(double), 0);
+    double qm, chi;
+    tsim_err e;
+    if (tsim_chi4(data, off, len, m, dc2, &qm, &chi, qe, &e)) return raise_core(L, fn, &e);
+    double nbar = 0;
+    for (size_t f = 0; f < m; f++) {
+        size_t u = 0;
+        for (size_t i = 0; i < len[f]; i++) u += !isnan(data[off[f] + i]);
+        nbar += (double)u / (double)m;
+    }
+    lua_createtable(L, 0, 6);
+    tsimL_set_num(L, "Q", qm);
+    tsimL_set_num(L, "chi4", chi);
+    tsimL_push_numarray(L, qe, m);
+    lua_setfield(L, -2, "q");
+    tsimL_set_num(L, "n", nbar);
+    tsimL_set_int(L, "m", (long long)m);
+    tsimL_set_num(L, "cutoff", dc2);
+    return 1;
+}
+
+/* ---------------------------------------------------------- trajectories ---- */
+
+/* Read frames, times/dt, rate, y, origins from the options table at 1 into tr.
+ * Buffers are userdata left on the stack. */
+static void get_traj(lua_State *L, const char *fn, tsim_traj *tr)
+{
+    memset(tr, 0, sizeof *tr);
+    int dim = (int)tsimL_get_int(L, 1, fn, "dim", 0, 2, 3, 0);
+    if (lua_getfield(L, 1, "frames") != LUA_TTABLE)
+        tsimL_field_error(L, fn, "frames", "is required (an array of frames, each an array of points)");
+    int ft = lua_gettop(L);
+    size_t nf = (size_t)lua_rawlen(L, ft);
+    if (nf < 1) tsimL_field_error(L, fn, "frames", "must hold at least 1 frame");
+    lua_rawgeti(L, ft, 1);
+    size_t n = lua_type(L, -1) == LUA_TTABLE ? (size_t)lua_rawlen(L, -1) : 0;
+    lua_pop(L, 1);
+    double *pos = lua_newuserdatauv(L, (nf * n * 3 + 1) * sizeof(double), 0); /* stays on the stack */
+    for (size_t f = 0; f < nf; f++) {
+        lua_rawgeti(L, ft, (lua_Integer)f + 1);
+        char what[64];
+        snprintf(what, sizeof what, "field 'frames'[%zu]", f + 1);
+        size_t nn;
+        double *p = tsimL_check_points(L, -1, fn, what, &dim, &nn);
+        if (nn != n)
+            tsimL_error(L, fn, "field 'frames'[%zu] has %zu cells but frames[1] has %zu (they must match)", f + 1, nn, n);
+        memcpy(pos + f * n * (size_t)dim, p, n * (size_t)dim * sizeof(double));
+        lua_pop(L, 2);
+    }
+    tr->pos = pos;
+    tr->nframes = nf;
+    tr->n = n;
+    tr->dim = dim;
+    size_t nt;
+    double *t = get_array(L, 1, fn, "times", 0, 1, &nt);
+    double dt = tsimL_get_num(L, 1, fn, "dt", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
+    if (t && !isnan(dt)) tsimL_error(L, fn, "give either field 'times' or field 'dt', not both");
+    if (t) {
+        same_len(L, fn, "times", nt, "frames", nf);
+        tr->t = t;
+    } else if (!isnan(dt)) {
+        double *tt = lua_newuserdatauv(L, nf * sizeof(double), 0);
+        for (size_t f = 0; f < nf; f++) tt[f] = dt * (double)f;
+        tr->t = tt;
+    }
+    tr->shear_rate = tsimL_get_num(L, 1, fn, "rate", 0, -HUGE_VAL, HUGE_VAL, 0);
+    if (lua_getfield(L, 1, "y") != LUA_TNIL) {
+        int yt = lua_gettop(L);
+        if (lua_type(L, yt) != LUA_TTABLE) tsimL_field_error(L, fn, "y", "must be an array (frames) of arrays (cells)");
+        size_t ny = (size_t)lua_rawlen(L, yt);
+        same_len(L, fn, "y", ny, "frames", nf);
+        double *y = lua_newuserdatauv(L, nf * n * sizeof(double), 0);
+        for (size_t f = 0; f < nf; f++) {
+            lua_rawgeti(L, yt, (lua_Integer)f + 1);
+            char what[64];
+            snprintf(what, sizeof what, "field 'y'[%zu]", f + 1);
+            size_t m;
+            double *v = tsimL_check_numarray(L, -1, fn, what, 1, &m);
+            if (m != n) tsimL_error(L, fn, "field 'y'[%zu] has %zu entries but the frames have %zu cells", f + 1, m, n);
+            memcpy(y + f * n, v, n * sizeof(double));
+            lua_pop(L, 2);
+        }
+        tr->y = y;
+    } else {
+        lua_pop(L, 1);
+    }
+    int ot = lua_getfield(L, 1, "origins");
+    lua_pop(L, 1);
+    if (ot == LUA_TSTRING) {
+        static const char *const ch[] = {"first", "all", NULL};
+        tr->origin_stride = tsimL_get_choice(L, 1, fn, "origins", "first", ch) == 1 ? 1 : 0;
+    } else {
+        tr->origin_stride = (size_t)tsimL_get_int(L, 1, fn, "origins", 0, 0, 1000000000, 0);
+    }
+}
+
+static int l_msd(lua_State *L)
+{
+    const char *fn = "tsim.analysis.msd";
+    static const char *const keys[] = {"frames", "times", "dt", "rate", "y", "origins", "dim", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    tsim_traj tr;
+    get_traj(L, fn, &tr);
+    size_t nf = tr.nframes, d = (size_t)tr.dim;
+    double *buf = lua_newuserdatauv(L, nf * (3 + d) * sizeof(double), 0);
+    double *lag = buf, *msd = buf + nf, *cnt = buf + 2 * nf, *comp = buf + 3 * nf;
+    tsim_err e;
+    if (tsim_msd(&tr, lag, msd, comp, cnt, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 8);
+    tsimL_push_numarray(L, lag, nf);
+    lua_setfield(L, -2, "t");
+    tsimL_push_numarray(L, msd, nf);
+    lua_setfield(L, -2, "msd");
+    static const char *const cn[3] = {"x", "y", "z"};
+    for (size_t c = 0; c < d; c++) {
+        lua_createtable(L, (int)nf, 0);
+        for (size_t f = 0; f < nf; f++) {
+            lua_pushnumber(L, comp[f * d + c]);
+            lua_rawseti(L, -2, (lua_Integer)f + 1);
+        }
+        lua_setfield(L, -2, cn[c]);
+    }
+    tsimL_push_numarray(L, cnt, nf);
+    lua_setfield(L, -2, "count");
+    tsimL_set_int(L, "dim", tr.dim);
+    tsimL_set_str(L, "kind", "msd");
+    return 1;
+}
+
+static int l_isf(lua_State *L)
+{
+    const char *fn = "tsim.analysis.isf";
+    static const char *const keys[] = {"frames", "times", "dt", "rate", "y", "origins", "dim", "k", "r_max", "mode", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    double k = tsimL_get_num(L, 1, fn, "k", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
+    double rmax = tsimL_get_num(L, 1, fn, "r_max", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
+    if (isnan(k) && isnan(rmax))
+        tsimL_error(L, fn, "give field 'k' (1/µm) or field 'r_max' (µm, the first peak of g(r); k = 2π/r_max)");
+    if (!isnan(k) && !isnan(rmax)) tsimL_error(L, fn, "give either field 'k' or field 'r_max', not both");
+    if (isnan(k)) k = 2 * M_PI / rmax;
+    static const char *const modes[] = {"sphere", "axes", NULL};
+    int mode = tsimL_get_choice(L, 1, fn, "mode", "sphere", modes);
+    tsim_traj tr;
+    get_traj(L, fn, &tr);
+    size_t nf = tr.nframes;
+    double *buf = lua_newuserdatauv(L, 2 * nf * sizeof(double), 0);
+    tsim_err e;
+    if (tsim_isf(&tr, k, mode, buf, buf + nf, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 5);
+    tsimL_push_numarray(L, buf, nf);
+    lua_setfield(L, -2, "t");
+    tsimL_push_numarray(L, buf + nf, nf);
+    lua_setfield(L, -2, "fs");
+    tsimL_set_num(L, "k", k);
+    tsimL_set_str(L, "mode", modes[mode]);
+    tsimL_set_str(L, "kind", "isf");
+    return 1;
+}
+
+/* tau_alpha{t=, fs=, level=} or tau_alpha(isf_result[, level]) */
+static int l_tau_alpha(lua_State *L)
+{
+    const char *fn = "tsim.analysis.tau_alpha";
+    double level = NAN;
+    int isres = 0;
+    if (lua_type(L, 1) == LUA_TTABLE) {
+        lua_getfield(L, 1, "kind");
+        isres = lua_type(L, -1) == LUA_TSTRING && strcmp(lua_tostring(L, -1), "isf") == 0;
+        lua_pop(L, 1);
+    }
+    if (isres) {
+        if (!lua_isnoneornil(L, 2)) {
+            level = luaL_checknumber(L, 2);
+            if (!isfinite(level)) tsimL_error(L, fn, "argument 2 (level) must be finite");
+        }
+    } else {
+        static const char *const keys[] = {"t", "fs", "level", NULL};
+        tsimL_check_fields(L, 1, fn, keys);
+        level = tsimL_get_num(L, 1, fn, "level", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    }
+    size_t nt, nfs;
+    double *t = get_array(L, 1, fn, "t", 1, 1, &nt);
+    double *fs = get_array(L, 1, fn, "fs", 1, 1, &nfs);
+    same_len(L, fn, "fs", nfs, "t", nt);
+    double tau;
+    tsim_err e;
+    int s = tsim_tau_alpha(t, fs, nt, level, &tau, &e);
+    if (s == TSIM_ENOCONV) {
+        lua_pushnil(L);
+        const char *m = strstr(e.msg, ": ");
+        lua_pushstring(L, m ? m + 2 : e.msg);
+        return 2;
+    }
+    if (s) return raise_core(L, fn, &e);
+    lua_pushnumber(L, tau);
+    return 1;
+}
+
+/* diffusion{t=, msd=, dim=, from=, to=} or diffusion(msd_result[, {from=, to=}]) */
+static int l_diffusion(lua_State *L)
+{
+    const char *fn = "tsim.analysis.diffusion";
+    int isres = 0, dim = 3, oi = 1;
+    if (lua_type(L, 1) == LUA_TTABLE) {
+        lua_getfield(L, 1, "kind");
+        isres = lua_type(L, -1) == LUA_TSTRING && strcmp(lua_tostring(L, -1), "msd") == 0;
+        lua_pop(L, 1);
+    }
+    if (isres) {
+        lua_getfield(L, 1, "dim");
+        dim = (int)luaL_optinteger(L, -1, 3);
+        lua_pop(L, 1);
+        if (lua_isnoneornil(L, 2)) { lua_newtable(L); lua_replace(L, 2); }
+        oi = 2;
+        static const char *const k2[] = {"from", "to", NULL};
+        tsimL_check_fields(L, 2, fn, k2);
+    } else {
+        static const char *const keys[] = {"t", "msd", "dim", "from", "to", NULL};
+        tsimL_check_fields(L, 1, fn, keys);
+        dim = (int)tsimL_get_int(L, 1, fn, "dim", 3, 1, 3, 0);
+    }
+    double lo = tsimL_get_num(L, oi, fn, "from", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    double hi = tsimL_get_num(L, oi, fn, "to", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    size_t nt, nm;
+    double *t = get_array(L, 1, fn, "t", 1, 2, &nt);
+    double *m = get_array(L, 1, fn, "msd", 1, 2, &nm);
+    same_len(L, fn, "msd", nm, "t", nt);
+    double D, se, a;
+    tsim_err e;
+    if (tsim_diffusion(t, m, nt, dim, lo, hi, &D, &se, &a, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 3);
+    tsimL_set_num(L, "D", D);
+    tsimL_set_num(L, "se", se);
+    tsimL_set_num(L, "intercept", a);
+    return 1;
+}
+
+static int l_rdf(lua_State *L)
+{
+    const char *fn = "tsim.analysis.rdf";
+    static const char *const keys[] = {"pos", "box", "dim", "range", "bins", "volume", "offset", "smooth", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    int dim = (int)tsimL_get_int(L, 1, fn, "dim", 0, 2, 3, 0);
+    size_t n;
+    double *pos = get_points(L, 1, fn, "pos", &dim, &n);
+    tsim_rdf_opts o;
+    tsim_rdf_opts_init(&o, dim);
+    o.geom.periodic = get_box(L, 1, fn, dim, o.geom.box);
+    o.geom.offset = tsimL_get_num(L, 1, fn, "offset", 0, -HUGE_VAL, HUGE_VAL, 0);
+    o.rmax = tsimL_get_num(L, 1, fn, "range", 0, 0, HUGE_VAL, TSIML_LO_OPEN);
+    o.nbins = (size_t)tsimL_get_int(L, 1, fn, "bins", 60, 5, 10000000, 0);
+    o.volume = tsimL_get_num(L, 1, fn, "volume", 0, 0, HUGE_VAL, TSIML_LO_OPEN);
+    int smooth = (int)tsimL_get_int(L, 1, fn, "smooth", 1, 0, 100, 0);
+    double *buf = lua_newuserdatauv(L, 2 * o.nbins * sizeof(double), 0), used;
+    tsim_err e;
+    if (tsim_rdf(pos, n, &o, buf, buf + o.nbins, &used, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 8);
+    tsimL_push_numarray(L, buf, o.nbins);
+    lua_setfield(L, -2, "r");
+    tsimL_push_numarray(L, buf + o.nbins, o.nbins);
+    lua_setfield(L, -2, "g");
+    tsimL_set_num(L, "range", used);
+    double rp, gp, rm;
+    if (tsim_rdf_landmarks(buf, buf + o.nbins, o.nbins, smooth, &rp, &gp, &rm, &e) == TSIM_OK) {
+        tsimL_set_num(L, "r_max", rp);
+        tsimL_set_num(L, "g_max", gp);
+        tsimL_set_num(L, "first_min", rm);
+    } else {
+        const char *m = strstr(e.msg, ": ");
+        tsimL_set_str(L, "landmarks_error", m ? m + 2 : e.msg);
+    }
+    return 1;
+}
+
+/* ------------------------------------------------------------- rheology ---- */
+
+static int l_yield(lua_State *L)
+{
+    const char *fn = "tsim.analysis.yield";
+    static const char *const keys[] = {"strain", "stress", "smooth", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2;
+    double *g = get_array(L, 1, fn, "strain", 1, 1, &n);
+    double *s = get_array(L, 1, fn, "stress", 1, 1, &n2);
+    same_len(L, fn, "stress", n2, "strain", n);
+    long long w = tsimL_get_int(L, 1, fn, "smooth", 1, 1, 1000001, 0);
+    if (w % 2 == 0) tsimL_field_error(L, fn, "smooth", "must be an odd number of samples (1 = none), got %lld", w);
+    double *sm = lua_newuserdatauv(L, n * sizeof(double), 0), sp, gp;
+    size_t idx;
+    tsim_err e;
+    if (tsim_yield(g, s, n, (size_t)w, &sp, &gp, &idx, sm, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 5);
+    tsimL_set_num(L, "sigma_p", sp);
+    tsimL_set_num(L, "strain_p", gp);
+    tsimL_set_int(L, "index", (long long)idx + 1);
+    tsimL_set_int(L, "smooth", w);
+    tsimL_push_numarray(L, sm, n);
+    lua_setfield(L, -2, "smoothed");
+    return 1;
+}
+
+static int l_steady_state(lua_State *L)
+{
+    const char *fn = "tsim.analysis.steady_state";
+    static const char *const keys[] = {"strain", "stress", "from", "to", "blocks", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2;
+    double *g = get_array(L, 1, fn, "strain", 1, 1, &n);
+    double *s = get_array(L, 1, fn, "stress", 1, 1, &n2);
+    same_len(L, fn, "stress", n2, "strain", n);
+    double lo = tsimL_get_num(L, 1, fn, "from", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    double hi = tsimL_get_num(L, 1, fn, "to", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    size_t nb = (size_t)tsimL_get_int(L, 1, fn, "blocks", 5, 2, 1000000, 0);
+    tsim_steady st;
+    tsim_err e;
+    if (tsim_steady_state(g, s, n, lo, hi, nb, &st, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 7);
+    tsimL_set_num(L, "mean", st.mean);
+    tsimL_set_num(L, "sd", st.sd);
+    tsimL_set_num(L, "sem", st.sem);
+    tsimL_set_num(L, "sem_block", st.sem_block);
+    tsimL_set_int(L, "n", (long long)st.n);
+    tsimL_set_num(L, "from", st.x_lo);
+    tsimL_set_num(L, "to", st.x_hi);
+    return 1;
+}
+
+static int l_viscosity(lua_State *L)
+{
+    const char *fn = "tsim.analysis.viscosity";
+    static const char *const keys[] = {"stress", "rate", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    double rate = tsimL_get_num(L, 1, fn, "rate", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+    int t = lua_getfield(L, 1, "stress");
+    lua_pop(L, 1);
+    if (t == LUA_TNUMBER) {
+        double s = tsimL_get_num(L, 1, fn, "stress", 0, -HUGE_VAL, HUGE_VAL, 0);
+        lua_pushnumber(L, s / rate);
+        return 1;
+    }
+    size_t n;
+    double *s = get_array(L, 1, fn, "stress", 1, 1, &n);
+    double *eta = lua_newuserdatauv(L, n * sizeof(double), 0);
+    tsim_err e;
+    if (tsim_viscosity(s, n, rate, eta, &e)) return raise_core(L, fn, &e);
+    tsimL_push_numarray(L, eta, n);
+    return 1;
+}
+
+/* ---------------------------------------------------------------- tracks ---- */
+
+static int tracks_gc(lua_State *L)
+{
+    tsim_tracks *t = lua_touserdata(L, 1);
+    tsim_tracks_free(t);
+    return 0;
+}
+
+static int l_track_pair(lua_State *L);
+
+static int l_read_tracks(lua_State *L)
+{
+    const char *fn = "tsim.analysis.read_tracks";
+    if (lua_type(L, 1) != LUA_TSTRING) tsimL_error(L, fn, "argument 1 (path) must be a string, got %s", luaL_typename(L, 1));
+    const char *path = lua_tostring(L, 1);
+    /* the C struct lives in a userdata whose __gc frees it, so a Lua error while the
+     * tables are built leaks nothing */
+    tsim_tracks *t = lua_newuserdatauv(L, sizeof *t, 0);
+    memset(t, 0, sizeof *t);
+    if (luaL_newmetatable(L, "tsim.TracksBuffer")) {
+        lua_pushcfunction(L, tracks_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    tsim_err e;
+    if (tsim_tracks_read(path, t, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 6);
+    tsimL_set_int(L, "dim", t->dim);
+    tsimL_set_int(L, "n_records", (long long)t->nrec);
+    tsimL_set_str(L, "path", path);
+    lua_createtable(L, (int)t->nframes, 0); /* frames: frame numbers */
+    for (size_t k = 0; k < t->nframes; k++) {
+        lua_pushinteger(L, t->frames[k]);
+        lua_rawseti(L, -2, (lua_Integer)k + 1);
+    }
+    lua_setfield(L, -2, "frames");
+    lua_createtable(L, (int)t->nframes, 0); /* frame[k] = {frame=, ids=, points=} */
+    lua_createtable(L, 0, (int)t->nframes); /* index[frame number] = k */
+    for (size_t k = 0; k < t->nframes; k++) {
+        size_t a = t->frame_start[k], b = t->frame_start[k + 1];
+        lua_createtable(L, 0, 3);
+        lua_pushinteger(L, t->frames[k]);
+        lua_setfield(L, -2, "frame");
+        lua_createtable(L, (int)(b - a), 0);
+        for (size_t i = a; i < b; i++) {
+            lua_pushinteger(L, t->id[i]);
+            lua_rawseti(L, -2, (lua_Integer)(i - a + 1));
+        }
+        lua_setfield(L, -2, "ids");
+        tsimL_push_points(L, t->pos + a * (size_t)t->dim, b - a, t->dim);
+        lua_setfield(L, -2, "points");
+        lua_rawseti(L, -3, (lua_Integer)k + 1);
+        lua_pushinteger(L, (lua_Integer)k + 1);
+        lua_rawseti(L, -2, t->frames[k]);
+    }
+    lua_setfield(L, -3, "index");
+    lua_setfield(L, -2, "frame");
+    /* t:pair(f0, f1) */
+    lua_createtable(L, 0, 1);
+    lua_createtable(L, 0, 1);
+    lua_pushcfunction(L, l_track_pair);
+    lua_setfield(L, -2, "pair");
+    lua_setfield(L, -2, "__index");
+    lua_setmetatable(L, -2);
+    return 1;
+}
+
+/* track_pair(tracks, f0, f1) -> ref, cur, ids: cells present in both frame numbers */
+static int l_track_pair(lua_State *L)
+{
+    const char *fn = "tsim.analysis.track_pair";
+    if (lua_type(L, 1) != LUA_TTABLE) tsimL_error(L, fn, "argument 1 must be a tracks table from read_tracks, got %s", luaL_typename(L, 1));
+    lua_Integer f[2];
+    for (int a = 0; a < 2; a++) {
+        int isint = 0;
+        f[a] = lua_tointegerx(L, 2 + a, &isint);
+        if (!isint) tsimL_error(L, fn, "argument %d (frame number) must be an integer, got %s", 2 + a, luaL_typename(L, 2 + a));
+    }
+    lua_getfield(L, 1, "dim");
+    int dim = (int)lua_tointeger(L, -1);
+    lua_getfield(L, 1, "index");
+    lua_getfield(L, 1, "frame");
+    if (lua_type(L, -1) != LUA_TTABLE || lua_type(L, -2) != LUA_TTABLE || (dim != 2 && dim != 3))
+        tsimL_error(L, fn, "argument 1 must be a tracks table from read_tracks");
+    int idx = lua_gettop(L) - 1, fr = lua_gettop(L);
+    int ids[2], pts[2], len[2];
+    for (int a = 0; a < 2; a++) {
+        lua_rawgeti(L, idx, f[a]);
+        if (!lua_isinteger(L, -1)) tsimL_error(L, fn, "frame %lld is not in the tracks", (long long)f[a]);
+        lua_Integer k = lua_tointeger(L, -1);
+        lua_pop(L, 1);
+        lua_rawgeti(L, fr, k);
+        lua_getfield(L, -1, "ids");
+        ids[a] = lua_gettop(L);
+        lua_getfield(L, -2, "points");
+        pts[a] = lua_gettop(L);
+        len[a] = (int)lua_rawlen(L, ids[a]);
+    }
+    lua_newtable(L);
+    int rref = lua_gettop(L);
+    lua_newtable(L);
+    lua_newtable(L);
+    int i = 1, j = 1, c = 0;
+    while (i <= len[0] && j <= len[1]) {
+        lua_rawgeti(L, ids[0], i);
+        lua_rawgeti(L, ids[1], j);
+        lua_Integer a = lua_tointeger(L, -2), b = lua_tointeger(L, -1);
+        lua_pop(L, 2);
+        if (a < b) i++;
+        else if (a > b) j++;
+        else {
+            c++;
+            lua_rawgeti(L, pts[0], i);
+            lua_rawseti(L, rref, c);
+            lua_rawgeti(L, pts[1], j);
+            lua_rawseti(L, rref + 1, c);
+            lua_pushinteger(L, a);
+            lua_rawseti(L, rref + 2, c);
+            i++;
+            j++;
+        }
+    }
+    (void)dim;
+    return 3;
+}
+
+/* ------------------------------------------------------------------- fits ---- */
+
+static int fit_eval(lua_State *L)
+{
+    const tsim_fit *r = lua_touserdata(L, lua_upvalueindex(1));
+    int a = (lua_type(L, 1) == LUA_TTABLE && lua_gettop(L) >= 2) ? 2 : 1; /* f(x) or obj:f(x) */
+    if (lua_type(L, a) == LUA_TNUMBER) {
+        lua_pushnumber(L, tsim_fit_eval(r, lua_tonumber(L, a)));
+        return 1;
+    }
+    size_t n;
+    double *x = tsimL_check_numarray(L, a, "eval", "argument x", 0, &n);
+    for (size_t i = 0; i < n; i++) x[i] = tsim_fit_eval(r, x[i]);
+    tsimL_push_numarray(L, x, n);
+    return 1;
+}
+
+static void push_fit(lua_State *L, const tsim_fit *r)
+{
+    lua_createtable(L, 0, 20);
+    lua_createtable(L, 0, r->np + 1);
+    lua_createtable(L, 0, r->np);
+    for (int k = 0; k < r->np; k++) {
+        lua_pushnumber(L, r->p[k]);
+        lua_setfield(L, -4, r->name[k]);
+        lua_pushnumber(L, r->se[k]);
+        lua_setfield(L, -3, r->name[k]);
+        lua_pushboolean(L, r->fixed[k]);
+        lua_setfield(L, -2, r->name[k]);
+    }
+    lua_setfield(L, -3, "fixed");
+    if (r->model == TSIM_FIT_HERSCHEL_BULKLEY) {
+        lua_pushnumber(L, r->tau_c_se);
+        lua_setfield(L, -2, "tau_c");
+    }
+    lua_setfield(L, -2, "se");
+    if (r->model == TSIM_FIT_HERSCHEL_BULKLEY) {
+        tsimL_set_num(L, "tau_c", r->tau_c);
+        tsimL_set_num(L, "tau_c_se", r->tau_c_se);
+    }
+    tsimL_set_str(L, "model", tsim_fit_model_name(r->model));
+    tsimL_set_num(L, "chi2", r->chi2);
+    tsimL_set_num(L, "dof", r->dof);
+    tsimL_set_num(L, "chi2_dof", r->chi2_dof);
+    tsimL_set_num(L, "r2", r->r2);
+    tsimL_set_int(L, "npoints", (long long)r->n); /* not "n": that is the HB exponent */
+    tsimL_set_int(L, "iterations", r->iterations);
+    set_bool(L, "log", r->logspace);
+    set_bool(L, "weighted", r->weighted);
+    set_bool(L, "linear", r->linear);
+    tsim_fit *u = lua_newuserdatauv(L, sizeof *u, 0);
+    *u = *r;
+    lua_pushcclosure(L, fit_eval, 1);
+    lua_setfield(L, -2, "eval");
+}
+
+typedef int (*fit_fn)(const double *, const double *, size_t, const tsim_fit_opts *, tsim_fit *, tsim_err *);
+
+/* shared driver: xname/yname the data fields (yalt an accepted alias for yname),
+ * fixname the fixable parameter's field (or NULL), required: it must be given */
+static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, const char *yname,
+                   const char *yalt, const char *fixname, int fix_required, double fix_lo, int fix_open)
+{
+    const char *keys[16];
+    int nk = 0;
+    keys[nk++] = xname;
+    keys[nk++] = yname;
+    if (yalt) keys[nk++] = yalt;
+    if (fixname) keys[nk++] = fixname;
+    static const char *const common[] = {"sigma", "log", "xmin", "xmax", "drop_zeros", "max_iter", NULL};
+    for (int i = 0; common[i]; i++) keys[nk++] = common[i];
+    keys[nk] = NULL;
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, ny, ns;
+    double *x = get_array(L, 1, fn, xname, 1, 1, &n);
+    const char *yn = yname;
+    if (yalt) {
+        lua_getfield(L, 1, yname);
+        int has = !lua_isnil(L, -1);
+        lua_pop(L, 1);
+        if (!has) {
+            lua_getfield(L, 1, yalt);
+            if (!lua_isnil(L, -1)) yn = yalt;
+            lua_pop(L, 1);
+        }
+    }
+    double *y = get_array(L, 1, fn, yn, 1, 1, &ny);
+    same_len(L, fn, yn, ny, xname, n);
+    tsim_fit_opts o;
+    tsim_fit_opts_init(&o);
+    o.sigma = get_array(L, 1, fn, "sigma", 0, 1, &ns);
+    if (o.sigma) same_len(L, fn, "sigma", ns, xname, n);
+    o.logspace = tsimL_get_bool(L, 1, fn, "log", 0);
+    o.xmin = tsimL_get_num(L, 1, fn, "xmin", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    o.xmax = tsimL_get_num(L, 1, fn, "xmax", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    o.drop_nonpositive = tsimL_get_bool(L, 1, fn, "drop_zeros", 0);
+    o.max_iter = (int)tsimL_get_int(L, 1, fn, "max_iter", 500, 1, 1000000, 0);
+    if (fixname)
+        o.fixed = tsimL_get_num(L, 1, fn, fixname, NAN, fix_lo, HUGE_VAL,
+                                (fix_required ? TSIML_REQUIRED : 0) | (fix_open ? TSIML_LO_OPEN : 0));
+    tsim_fit r;
+    tsim_err e;
+    if (f(x, y, n, &o, &r, &e)) return raise_core(L, fn, &e);
+    push_fit(L, &r);
+    return 1;
+}
+
+static int l_fit_line(lua_State *L)
+{
+    return run_fit(L, "tsim.fit.line", tsim_fit_line, "x", "y", NULL, NULL, 0, 0, 0);
+}
+static int l_fit_power_law(lua_State *L)
+{
+    return run_fit(L, "tsim.fit.power_law", tsim_fit_power_law, "x", "y", NULL, "beta", 0, -HUGE_VAL, 0);
+}
+static int l_fit_hb(lua_State *L)
+{
+    return run_fit(L, "tsim.fit.herschel_bulkley", tsim_fit_herschel_bulkley, "rate", "stress", NULL, "n", 0, 0, 1);
+}
+static int l_fit_gaussian(lua_State *L)
+{
+    return run_fit(L, "tsim.fit.gaussian", tsim_fit_gaussian, "x", "y", NULL, NULL, 0, 0, 0);
+}
+static int l_fit_stretched(lua_State *L)
+{
+    return run_fit(L, "tsim.fit.stretched_exp", tsim_fit_stretched_exp, "x", "p", "y", "alpha", 0, 0, 1);
+}
+static int l_fit_d2min_small(lua_State *L)
+{
+    return run_fit(L, "tsim.fit.d2min_small", tsim_fit_d2min_small, "x", "p", "y", "Ng", 0, 0, 1);
+}
+static int l_fit_d2min_large(lua_State *L)
+{
+    return run_fit(L, "tsim.fit.d2min_large", tsim_fit_d2min_large, "x", "p", "y", "alpha", 1, 0, 1);
+}
+
+static int gmm_density(lua_State *L)
+{
+    const tsim_gmm *g = lua_touserdata(L, lua_upvalueindex(1));
+    int a = (lua_type(L, 1) == LUA_TTABLE && lua_gettop(L) >= 2) ? 2 : 1; /* g.density(x) or g:density(x) */
+    if (lua_type(L, a) == LUA_TNUMBER) {
+        lua_pushnumber(L, tsim_gmm_density(g, lua_tonumber(L, a)));
+        return 1;
+    }
+    size_t n;
+    double *x = tsimL_check_numarray(L, a, "density", "argument x", 0, &n);
+    for (size_t i = 0; i < n; i++) x[i] = tsim_gmm_density(g, x[i]);
+    tsimL_push_numarray(L, x, n);
+    return 1;
+}
+
+static int l_fit_gmm(lua_State *L)
+{
+    const char *fn = "tsim.fit.gmm";
+    static const char *const keys[] = {"data", "k", "log", "seed", "starts", "max_iter", "tol", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n;
+    double *x = get_array(L, 1, fn, "data", 1, 1, &n);
+    tsim_gmm_opts o;
+    tsim_gmm_opts_init(&o);
+    o.k = (int)tsimL_get_int(L, 1, fn, "k", 2, 1, TSIM_GMM_MAXK, 0);
+    o.log = tsimL_get_bool(L, 1, fn, "log", 0);
+    o.seed = (unsigned long)tsimL_get_int(L, 1, fn, "seed", 1, 0, 4294967295LL, 0);
+    o.n_starts = (int)tsimL_get_int(L, 1, fn, "starts", 10, 1, 100000, 0);
+    o.max_iter = (int)tsimL_get_int(L, 1, fn, "max_iter", 2000, 1, 100000000, 0);
+    o.tol = tsimL_get_num(L, 1, fn, "tol", 1e-8, 0, HUGE_VAL, TSIML_LO_OPEN);
+    tsim_gmm *g = lua_newuserdatauv(L, sizeof *g, 0);
+    tsim_err e;
+    if (tsim_gmm_fit(x, n, &o, g, &e)) return raise_core(L, fn, &e);
+    int gi = lua_gettop(L);
+    lua_createtable(L, 0, 14);
+    tsimL_push_numarray(L, g->weights, (size_t)g->k);
+    lua_setfield(L, -2, "weights");
+    tsimL_push_numarray(L, g->means, (size_t)g->k);
+    lua_setfield(L, -2, "means");
+    tsimL_push_numarray(L, g->sds, (size_t)g->k);
+    lua_setfield(L, -2, "sds");
+    tsimL_set_num(L, "loglik", g->loglik);
+    tsimL_set_num(L, "loglik_data", g->loglik_data);
+    tsimL_set_num(L, "bic", g->bic);
+    tsimL_set_num(L, "aic", g->aic);
+    tsimL_set_int(L, "k", g->k);
+    tsimL_set_int(L, "n", (long long)g->n);
+    set_bool(L, "log", g->log);
+    set_bool(L, "converged", g->converged);
+    tsimL_set_int(L, "iterations", g->iterations);
+    lua_pushvalue(L, gi);
+    lua_pushcclosure(L, gmm_density, 1);
+    lua_setfield(L, -2, "density");
+    return 1;
+}
+
+/* ------------------------------------------------------------------ opener ---- */
+
+int tsimL_open_analysis(lua_State *L)
+{
+    static const luaL_Reg analysis[] = {
+        {"d2min", l_d2min},         {"histogram", l_histogram},       {"overlap", l_overlap},
+        {"chi4", l_chi4},           {"msd", l_msd},                   {"isf", l_isf},
+        {"tau_alpha", l_tau_alpha}, {"diffusion", l_diffusion},       {"rdf", l_rdf},
+        {"yield", l_yield},         {"steady_state", l_steady_state}, {"viscosity", l_viscosity},
+        {"read_tracks", l_read_tracks}, {"track_pair", l_track_pair}, {NULL, NULL}};
+    static const luaL_Reg fit[] = {
+        {"line", l_fit_line},           {"power_law", l_fit_power_law},     {"herschel_bulkley", l_fit_hb},
+        {"gaussian", l_fit_gaussian},   {"stretched_exp", l_fit_stretched}, {"d2min_small", l_fit_d2min_small},
+        {"d2min_large", l_fit_d2min_large}, {"gmm", l_fit_gmm},             {NULL, NULL}};
+    int m = lua_gettop(L);
+    luaL_newlib(L, analysis);
+    lua_setfield(L, m, "analysis");
+    luaL_newlib(L, fit);
+    lua_setfield(L, m, "fit");
+    return 0;
+}
