@@ -314,4 +314,15 @@ function T:shear(opts)
   return r
 end
 
+-- ---------------------------------------------------------------- extensions
+-- Modules of the Lua layer that add functions to the module table: each returns a
+-- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
+-- lua/observe.lua: analysis observers).
+for _, name in ipairs{ "tsim.sweep", "tsim.ensemble", "tsim.observe" } do
+  if package.preload[name] then
+    local install = require(name)
+    if type(install) == "function" then install(M) end
+  end
+end
+
 return M
