@@ -122,8 +122,9 @@ static double two_cell_h(double dt, double T, double *h_exact)
     tsim_advance(t, &rp, NULL, &e);
     double p[6];
     tsim_tissue_positions(t, p);
-    double alpha;
-    tsim_tissue_friction(t, &alpha);
+    double alpha2[2];
+    tsim_tissue_friction(t, alpha2);
+    double alpha = alpha2[0];
     double kappa = (1 - ct.nu * ct.nu) / ct.E;
     double pref = 1.0 / (0.75 * 2 * kappa) / sqrt(2.0 / R);
     double c = 2.0 / alpha * pref;
