@@ -528,7 +528,8 @@ static int l_diffusion(lua_State *L)
         lua_getfield(L, 1, "dim");
         dim = (int)luaL_optinteger(L, -1, 3);
         lua_pop(L, 1);
-        if (lua_isnoneornil(L, 2)) { lua_newtable(L); lua_replace(L, 2); }
+        lua_settop(L, 2);
+        if (lua_isnil(L, 2)) { lua_newtable(L); lua_replace(L, 2); }
         oi = 2;
         static const char *const k2[] = {"from", "to", NULL};
         tsimL_check_fields(L, 2, fn, k2);
