@@ -1,0 +1,146 @@
+/* Robustness of state files and random streams: a checkpoint that cannot be
+ * written (disk full, simulated with RLIMIT_FSIZE) leaves the previous checkpoint
+ * intact; truncated or corrupt checkpoints are refused; streams of different seeds,
+ * cells and steps are uncorrelated. */
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "check.h"
+#include "rng.h"
+#include "tsim.h"
+
+static tsim_tissue *small_tissue(void)
+{
+    tsim_tissue_params p;
+    tsim_tissue_params_default(&p);
+    p.n = 500;
+    p.phi = 0.7;
+    tsim_err e;
+    return tsim_tissue_new(&p, &e);
+}
+
+static void test_full_disk(void)
+{
+    char path[] = "/tmp/tsim_ckpt_XXXXXX";
+    int fd = mkstemp(path);
+    close(fd);
+    tsim_tissue *t = small_tissue();
+    tsim_err e;
+    CHECK(tsim_checkpoint_write(t, path, &e) == TSIM_OK, "checkpoint written");
+    pid_t pid = fork();
+    if (pid == 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        struct rlimit rl = {4096, 4096}; /* the checkpoint is ~60 kB */
+        setrlimit(RLIMIT_FSIZE, &rl);
+        tsim_run_params rp;
+        tsim_run_params_default(&rp);
+        rp.steps = 5;
+        tsim_advance(t, &rp, NULL, &e);
+        int st = tsim_checkpoint_write(t, path, &e);
+        _exit(st == TSIM_EIO && strstr(e.msg, "tmp") ? 0 : 1);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0, "a checkpoint that hits the size limit fails with TSIM_EIO naming the file");
+    tsim_tissue *r = tsim_checkpoint_read(path, &e);
+    CHECK(r != NULL, "the previous checkpoint survives a failed write");
+    if (r) {
+        int n = tsim_tissue_n(t);
+        double *a = malloc(3 * (size_t)n * sizeof(double)), *b = malloc(3 * (size_t)n * sizeof(double));
+        tsim_tissue_positions(t, a);
+        tsim_tissue_positions(r, b);
+        CHECK(memcmp(a, b, 3 * (size_t)n * sizeof(double)) == 0 && tsim_tissue_step(r) == 0,
+              "the surviving checkpoint holds the earlier state");
+        free(a);
+        free(b);
+        tsim_tissue_free(r);
+    }
+    char tmp[64];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    CHECK(access(tmp, F_OK) != 0, "no half-written temporary file is left behind");
+    /* truncate: refused */
+    FILE *f = fopen(path, "rb");
+    fseek(f, 0, SEEK_END);
+    long size = ftell(f);
+    fclose(f);
+    CHECK(truncate(path, size - 9) == 0, "truncate the checkpoint");
+    r = tsim_checkpoint_read(path, &e);
+    CHECK(r == NULL && strstr(e.msg, "truncated or corrupt"), "a truncated checkpoint is refused");
+    tsim_tissue_free(r);
+    /* flip one byte in the middle: refused by the checksum */
+    tsim_checkpoint_write(t, path, &e);
+    f = fopen(path, "r+b");
+    fseek(f, size / 2, SEEK_SET);
+    int c = fgetc(f);
+    fseek(f, size / 2, SEEK_SET);
+    fputc(c ^ 0x10, f);
+    fclose(f);
+    r = tsim_checkpoint_read(path, &e);
+    CHECK(r == NULL && strstr(e.msg, "checksum"), "a corrupted checkpoint is refused by its checksum");
+    tsim_tissue_free(r);
+    remove(path);
+    tsim_tissue_free(t);
+}
+
+/* Pearson correlation of two streams of standard normals. */
+static double corr(const double *a, const double *b, int n)
+{
+    double sa = 0, sb = 0, sab = 0, saa = 0, sbb = 0;
+    for (int i = 0; i < n; i++) { sa += a[i]; sb += b[i]; }
+    sa /= n; sb /= n;
+    for (int i = 0; i < n; i++) {
+        sab += (a[i] - sa) * (b[i] - sb);
+        saa += (a[i] - sa) * (a[i] - sa);
+        sbb += (b[i] - sb) * (b[i] - sb);
+    }
+    return sab / sqrt(saa * sbb);
+}
+
+static void test_streams(void)
+{
+    const int n = 200000;
+    double *g[6];
+    for (int k = 0; k < 6; k++) g[k] = malloc((size_t)n * sizeof(double));
+    for (int i = 0; i < n; i++) {
+        uint32_t cell = (uint32_t)(i % 1000), step = (uint32_t)(i / 1000);
+        double x[3];
+        tsim_gauss3_(1, cell, step, TSIM_STREAM_NOISE, 0, x);
+        g[0][i] = x[0];
+        g[3][i] = x[1];
+        tsim_gauss3_(2, cell, step, TSIM_STREAM_NOISE, 0, x); /* adjacent seed */
+        g[1][i] = x[0];
+        tsim_gauss3_(1, cell + 1, step, TSIM_STREAM_NOISE, 0, x); /* next cell */
+        g[2][i] = x[0];
+        tsim_gauss3_(1, cell, step + 1, TSIM_STREAM_NOISE, 0, x); /* next step */
+        g[4][i] = x[0];
+        tsim_gauss3_(1, cell, step, TSIM_STREAM_NOISE, 1, x); /* next sub-step */
+        g[5][i] = x[0];
+    }
+    double lim = 4.5 / sqrt((double)n);
+    const char *names[6] = {"", "seeds 1 and 2", "cells i and i+1", "components x and y", "steps s and s+1", "sub-steps 0 and 1"};
+    for (int k = 1; k < 6; k++) {
+        double c = corr(g[0], g[k], n);
+        char name[128];
+        snprintf(name, sizeof name, "noise of %s uncorrelated (|r| = %.2g < %.2g)", names[k], fabs(c), lim);
+        check_report_(fabs(c) < lim, name, "r = %g", c);
+    }
+    double m = 0, v = 0;
+    for (int i = 0; i < n; i++) m += g[1][i];
+    m /= n;
+    for (int i = 0; i < n; i++) v += (g[1][i] - m) * (g[1][i] - m);
+    v /= n - 1;
+    CHECK_ABS(m, 0.0, lim, "seed 2 noise has mean 0");
+    CHECK_ABS(v, 1.0, 4.5 * sqrt(2.0 / n), "seed 2 noise has variance 1");
+    for (int k = 0; k < 6; k++) free(g[k]);
+}
+
+int main(void)
+{
+    test_full_disk();
+    test_streams();
+    CHECK_DONE();
+}
