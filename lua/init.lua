@@ -247,8 +247,32 @@ function T:shear(opts)
     error(("tissue:shear: strain %g at rate %g 1/s and dt %g s is less than one step"):format(o.strain, o.rate, o.dt), 2)
   end
   local per = math.max(1, math.floor(o.every / (o.rate * o.dt) + 0.5))
-  local observers = o.observers or {}
+  -- observers: functions are called at every sample; observer objects
+  -- (tsim.observe.*) plan the steps they need (plan) and are called there (at)
+  local observers, events = {}, {}
+  local ev_obs = {}
+  for i, ob in ipairs(o.observers or {}) do
+    if type(ob) == "function" then observers[#observers + 1] = ob
+    elseif type(ob) == "table" and type(ob.plan) == "function" and type(ob.at) == "function" then
+      ev_obs[#ev_obs + 1] = ob
+    else
+      error(("tissue:shear: observers[%d] must be a function(t, sample) or an observer (tsim.observe.*), got %s"):format(i, type(ob)), 2)
+    end
+  end
   if o.observe then observers[#observers + 1] = o.observe end
+  local plan_info = { rate = o.rate, dt = o.dt, steps = nsteps, every = o.every, box = self:box(), n = self:n() }
+  for _, ob in ipairs(ev_obs) do
+    for _, k in ipairs(ob:plan(plan_info)) do
+      if math.type(k) ~= "integer" then error("tissue:shear: an observer planned a non-integer step", 2) end
+      if k >= 0 and k <= nsteps then
+        events[k] = events[k] or {}
+        table.insert(events[k], ob)
+      end
+    end
+  end
+  local ev_steps = {}
+  for k in pairs(events) do ev_steps[#ev_steps + 1] = k end
+  table.sort(ev_steps)
   local show, done = progress_line(want_progress(o.progress, nsteps * self:n()))
   local extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } }
   -- resuming from a checkpoint written by this protocol with the same options
@@ -261,6 +285,10 @@ function T:shear(opts)
           "call shear with the same options to continue it, or use a fresh tissue", 2)
   end
   if resume and resume.protocol ~= "shear" then resume = nil end
+  if resume and #ev_obs > 0 then
+    error("tissue:shear: observer objects cannot be resumed from a checkpoint (their stored frames are not saved); " ..
+          "resume without them or rerun from the start", 2)
+  end
   local f <close> = (resume and o.output) and resume_output(self, o, "shear", extra, resume.r, resume.nframes)
                     or open_output(self, o, "shear", extra)
   local gamma0 = self:strain()
@@ -289,15 +317,29 @@ function T:shear(opts)
       f:flush()
     end
   end
-  if nsample == 0 then sample() end
+  local function fire(k)
+    for _, ob in ipairs(events[k] or {}) do
+      ob:at(self, { offset = k, strain = k * o.rate * o.dt, time = self:time(), step = self:step() })
+    end
+  end
+  if nsample == 0 then
+    fire(0)
+    sample()
+  end
+  local ei = 1
   while taken < nsteps do
-    local n = math.min(per, nsteps - taken)
-    merge_stats(stats, self:advance{ steps = n, dt = o.dt, rate = o.rate, integrator = o.integrator,
+    local target = math.min((taken // per + 1) * per, nsteps)
+    while ev_steps[ei] and ev_steps[ei] <= taken do ei = ei + 1 end
+    if ev_steps[ei] and ev_steps[ei] < target then target = ev_steps[ei] end
+    merge_stats(stats, self:advance{ steps = target - taken, dt = o.dt, rate = o.rate, integrator = o.integrator,
                                      stability = o.stability, stability_limit = o.stability_limit,
                                      noise = o.noise })
-    taken = taken + n
-    sample()
-    if o.checkpoint and (nsample - 1) % (o.checkpoint_every or 10) == 0 then save_checkpoint() end
+    taken = target
+    fire(taken)
+    if taken % per == 0 or taken == nsteps then
+      sample()
+      if o.checkpoint and (nsample - 1) % (o.checkpoint_every or 10) == 0 then save_checkpoint() end
+    end
     show(taken / nsteps, ("strain %.4f/%g"):format(self:strain() - gamma0, o.strain))
   end
   done()
