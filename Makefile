@@ -5,6 +5,7 @@
 #   make demo       the main job (scripts/demo.lua): N=1000 tissue, sheared to γ=0.5
 #   make bench      regenerate docs/performance.md
 #   make robustness regenerate docs/robustness.md (hard cases)
+#   make paper      every figure family of the paper (full; hours); paper-quick: CI-sized
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #
@@ -88,6 +89,14 @@ demo: deps
 bench: deps
 	@$(MAKE) --no-print-directory all
 	sh scripts/bench.sh
+
+paper-quick: deps
+	@$(MAKE) --no-print-directory all
+	sh scripts/paper/run.sh --quick out/paper-quick
+
+paper: deps
+	@$(MAKE) --no-print-directory all
+	sh scripts/paper/run.sh --full out/paper
 
 robustness: deps
 	@$(MAKE) --no-print-directory all
