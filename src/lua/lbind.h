@@ -80,4 +80,5 @@ void tsimL_set_str(lua_State *L, const char *key, const char *v);
 int tsimL_open_tissue(lua_State *L);
 int tsimL_open_analysis(lua_State *L);
 int tsimL_open_io(lua_State *L);
+int tsimL_open_proc(lua_State *L);     /* tsim.proc (and tsim.mpi in MPI=1 builds) */
 #endif

@@ -68,6 +68,8 @@ int luaopen_tsim(lua_State *L)
     lua_settop(L, m);
     tsimL_open_io(L);
     lua_settop(L, m);
+    tsimL_open_proc(L);
+    lua_settop(L, m);
     lua_pushliteral(L, TSIM_VERSION);
     lua_setfield(L, m, "version");
 
