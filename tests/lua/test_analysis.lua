@@ -354,6 +354,53 @@ do
   T.raises(function() A.read_tracks("/nonexistent/t.csv") end, { "read_tracks", "cannot open" }, "read_tracks error: missing file")
 end
 
+-- ----------------------------------------------- with the engine's shear
+if tsim.tissue then
+  -- tiny cells (no contacts) carried by the engine's Lees–Edwards shear
+  local L, cells = 40, {}
+  for i = 1, 300 do cells[i] = { x = L * math.random(), y = L * math.random(), z = L * math.random(), R = 0.05 } end
+  local t = tsim.tissue{ box = L, cells = cells, type = tsim.celltype{ mu = 0 }, seed = 3 }
+  local frames, times = {}, {}
+  t:advance{ steps = 40, dt = 10, rate = 1e-3 }
+  local P0, g0, o0 = t:unwrapped(), t:strain(), t:offset()
+  for f = 1, 6 do
+    frames[f], times[f] = t:unwrapped(), t:time()
+    t:advance{ steps = 30, dt = 10, rate = 1e-3 }
+  end
+  local P1, g1 = t:unwrapped(), t:strain()
+  local d = A.d2min{ ref = P0, cur = P1, cutoff = 8, box = L, offset = o0, strain = g1 - g0 }
+  T.ok(g1 - g0 > 1.5 and d.n_valid > 250, "engine shear: strain increment > 1.5, cells valid")
+  T.near(maxabs(d.d2min, function(v) return v == v and v or 0 end), 0, 1e-10, "engine shear (no noise): D2min = 0 from t:unwrapped()")
+  T.close(d.J[1][1][2], g1 - g0, 1e-9, "engine shear: J_xy = strain increment")
+  local m = A.msd{ frames = frames, times = times, rate = 1e-3 }
+  T.near(maxabs(m.msd), 0, 1e-16, "engine shear (no noise): non-affine MSD = 0 with the trapezoid correction")
+  -- with noise: D²min does not depend on how the reference is represented (wrapped
+  -- t:positions() or unwrapped t:unwrapped()) when the LE offset of the reference is
+  -- given; the wrapped representative's continuation moves with its sheared image.
+  local tn = tsim.tissue{ box = L, cells = cells, type = tsim.celltype{ mu = 0.05 }, seed = 4 }
+  tn:advance{ steps = 60, dt = 10, rate = 1e-3 }
+  local U0, W0, h0, off0 = tn:unwrapped(), tn:positions(), tn:strain(), tn:offset()
+  tn:advance{ steps = 100, dt = 10, rate = 1e-3 }
+  local U1, dg = tn:unwrapped(), tn:strain() - h0
+  local W1, nw = {}, 0
+  for i = 1, #U0 do
+    local ny = math.floor((U0[i].y - W0[i].y) / L + 0.5)
+    if ny ~= 0 then nw = nw + 1 end
+    W1[i] = { x = W0[i].x + U1[i].x - U0[i].x - ny * dg * L, y = W0[i].y + U1[i].y - U0[i].y, z = W0[i].z + U1[i].z - U0[i].z }
+  end
+  local du = A.d2min{ ref = U0, cur = U1, cutoff = 8, box = L, offset = off0, strain = dg }
+  local dw = A.d2min{ ref = W0, cur = W1, cutoff = 8, box = L, offset = off0, strain = dg }
+  local dx = A.d2min{ ref = W0, cur = W1, cutoff = 8, box = L, strain = dg }
+  local diff, bad = 0, 0
+  for i = 1, #U0 do
+    if du.valid[i] then diff = math.max(diff, math.abs(du.d2min[i] - dw.d2min[i])) end
+    if du.valid[i] and dx.valid[i] then bad = math.max(bad, math.abs(du.d2min[i] - dx.d2min[i])) end
+  end
+  T.ok(nw > 0, "engine noise: some cells have crossed the gradient boundary (" .. nw .. ")")
+  T.near(diff, 0, 1e-9, "engine noise: D2min(wrapped ref) = D2min(unwrapped ref) with the LE offset")
+  T.ok(bad > 1, "engine noise: without the offset the wrapped reference pairs wrong images (the check can fail)")
+end
+
 -- -------------------------------------------------------------- bad input
 local P3 = {}
 for i = 1, 3 do P3[i] = { x = i, y = 0 } end
