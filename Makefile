@@ -6,6 +6,7 @@
 #   make bench      regenerate docs/performance.md
 #   make robustness regenerate docs/robustness.md (hard cases)
 #   make paper      every figure family of the paper (full; hours); paper-quick: CI-sized
+#   make valgrind   memcheck on a short scenario (build-vg/, no AVX-512)
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #
@@ -38,7 +39,7 @@ CTEST_BIN := $(CTEST_SRC:tests/c/%.c=$(BUILD)/tests/%)
 
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 
-.PHONY: all test demo bench accuracy asan deps clean ctest build-tests robustness paper paper-quick
+.PHONY: all test demo bench accuracy asan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 $(BUILD)/core/%.o: src/%.c | $(BUILD)/stamp
@@ -80,7 +81,15 @@ ctest: deps
 	@$(MAKE) --no-print-directory $(CTEST_BIN)
 test: deps
 	@$(MAKE) --no-print-directory build-tests
+	@[ "$(BUILD)" != build ] || $(MAKE) --no-print-directory valgrind-build >/dev/null
 	@sh tests/run_all.sh $(BUILD)
+
+# A build without AVX-512 (valgrind 3.19 cannot run it) for the memcheck test.
+valgrind-build:
+	@$(MAKE) --no-print-directory BUILD=build-vg OPT=-O1 ARCH=-march=x86-64-v2 build-vg/tsim
+valgrind: deps valgrind-build
+	valgrind --error-exitcode=3 --leak-check=full --show-leak-kinds=definite \
+	  --errors-for-leak-kinds=definite build-vg/tsim tests/lua/valgrind_scene.lua /tmp/tsim-valgrind.h5
 
 demo: deps
 	@$(MAKE) --no-print-directory all
@@ -112,6 +121,6 @@ asan:
 	  EXTRA_LDLIBS="-fsanitize=address,undefined" test
 
 clean:
-	rm -rf build build-asan tsim
+	rm -rf build build-asan build-vg tsim
 
 -include $(wildcard $(BUILD)/core/*.d $(BUILD)/lua/*.d $(BUILD)/*.d $(BUILD)/tests/*.d)
