@@ -105,6 +105,14 @@ local function write_frame(f, t)
            box = t:box(), offset = t:offset(), strain = t:strain() }
 end
 
+-- Extended-XYZ frame (OVITO, VMD, ASE): appended to path; species are 0-based.
+local function write_xyz_frame(path, t, append)
+  local sp = t:species()
+  for i = 1, #sp do sp[i] = sp[i] - 1 end
+  M.write_xyz{ path = path, positions = t:positions(), species = sp, radius = t:radii(), box = t:box(),
+               offset = t:offset(), step = t:step(), time = t:time(), append = append }
+end
+
 local function write_sample(f, r, k)
   local s = r.sigma[k]
   f:series("stress", "Pa", r.step[k], r.time[k], { s.xx, s.yy, s.zz, s.xy, s.xz, s.yz })
@@ -229,6 +237,7 @@ local shear_spec = {
   output = { kind = "string" },
   overwrite = { kind = "boolean", default = false },
   frames = { kind = "integer", min = 1 },
+  xyz = { kind = "string" },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
   checkpoint = { kind = "string" },
@@ -277,7 +286,8 @@ function T:shear(opts)
   local extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } }
   -- resuming from a checkpoint written by this protocol with the same options
   local signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
-                                    o.stability_limit, o.noise, o.frames or 0, o.output or "" }
+                                    o.stability_limit, o.noise, o.frames or 0, o.output or "", o.xyz or "" }
+  if o.xyz and not o.frames then error("tissue:shear: field 'xyz' needs 'frames' (write a frame every that many samples)", 2) end
   local resume = pending[self]
   pending[self] = nil
   if resume and resume.protocol == "shear" and resume.signature ~= signature then
@@ -300,6 +310,20 @@ function T:shear(opts)
   if resume then
     r, stats, gamma0 = resume.r, resume.stats, resume.gamma0
     nsample, taken, nframes = resume.nsample, resume.taken, resume.nframes
+    if o.xyz then -- keep only the frames written by the checkpoint
+      local keep, lines = nframes * (self:n() + 2), {}
+      local fin = io.open(o.xyz, "r")
+      if fin then
+        for line in fin:lines() do
+          if #lines >= keep then break end
+          lines[#lines + 1] = line
+        end
+        fin:close()
+      end
+      local fout = assert(io.open(o.xyz, "w"))
+      if #lines > 0 then fout:write(table.concat(lines, "\n"), "\n") end
+      fout:close()
+    end
   end
   local function save_checkpoint()
     self:checkpoint(o.checkpoint, serialize.dump{ protocol = "shear", signature = signature, r = r,
@@ -311,9 +335,13 @@ function T:shear(opts)
     sample_record(r, self, g, s)
     nsample = nsample + 1
     for _, obs in ipairs(observers) do obs(self, { index = nsample, strain = g, time = self:time(), stress = -s.xy, sigma = s }) end
+    if o.frames and (nsample - 1) % o.frames == 0 then
+      if f then write_frame(f, self) end
+      if o.xyz then write_xyz_frame(o.xyz, self, nframes > 0) end
+      nframes = nframes + 1
+    end
     if f then
       write_sample(f, r, #r.strain)
-      if o.frames and (nsample - 1) % o.frames == 0 then write_frame(f, self); nframes = nframes + 1 end
       f:flush()
     end
   end

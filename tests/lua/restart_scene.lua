@@ -8,7 +8,7 @@ local t = tsim.resumable(ckpt, function()
   return t
 end)
 local r = t:shear{ rate = 1e-4, strain = 0.4, dt = 10, every = 0.01, output = out, overwrite = true,
-                   frames = 4, checkpoint = ckpt, checkpoint_every = 5,
+                   frames = 4, xyz = out .. ".xyz", checkpoint = ckpt, checkpoint_every = 5,
                    observe = function(_, s)
                      if kill_at and s.index == kill_at then os.execute("kill -9 $PPID") end
                    end }

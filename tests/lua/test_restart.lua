@@ -40,5 +40,8 @@ T.ok(same_frame and fa.step == fb.step, "restarted file's last frame is bitwise 
 local fa3, fb3 = a:frame(3), b:frame(3)
 T.ok(fa3.positions[5].z == fb3.positions[5].z and fa3.step == fb3.step, "frames from before the kill were carried over")
 T.ok(ib.complete == true or ib.complete == 1, "restarted file is marked complete")
+local function slurp(p) local f = io.open(p, "rb"); local s = f and f:read("a"); if f then f:close() end; return s end
+local xa, xb = slurp(dir .. "/ref.h5.xyz"), slurp(dir .. "/cut.h5.xyz")
+T.ok(xa and xa == xb, "restarted XYZ frame file is byte-identical to the uninterrupted one")
 os.execute("rm -rf " .. dir)
 T.done()
