@@ -102,7 +102,7 @@ static void test_forces_vs_brute(void)
 
 /* Two equal cells, no noise: dh/dt = -c h^{3/2}, c = (2/α)·pref, so
  * h(t) = h0 / (1 + c sqrt(h0) t / 2)². */
-static double two_cell_h(double dt, double T, double *h_exact)
+static double two_cell_h_int(double dt, double T, double *h_exact, tsim_integrator integ)
 {
     tsim_celltype ct;
     tsim_celltype_default(&ct);
@@ -119,6 +119,7 @@ static double two_cell_h(double dt, double T, double *h_exact)
     rp.steps = (long)llround(T / dt);
     rp.noise = 0;
     rp.stability = TSIM_STAB_IGNORE;
+    rp.integrator = integ;
     tsim_advance(t, &rp, NULL, &e);
     double p[6];
     tsim_tissue_positions(t, p);
@@ -134,6 +135,11 @@ static double two_cell_h(double dt, double T, double *h_exact)
     return 2 * R - (p[3] - p[0]);
 }
 
+static double two_cell_h(double dt, double T, double *h_exact)
+{
+    return two_cell_h_int(dt, T, h_exact, TSIM_EULER);
+}
+
 static void test_two_cells(void)
 {
     double T = 2000, he, errs[3], dts[3] = {40, 20, 10};
@@ -147,6 +153,14 @@ static void test_two_cells(void)
     char name[128];
     snprintf(name, sizeof name, "Euler–Maruyama order on the two-cell closed form: %.3f, %.3f", o1, o2);
     check_report_(fabs(o1 - 1) < 0.1 && fabs(o2 - 1) < 0.1, name, "orders %g %g (errors %g %g %g)", o1, o2, errs[0], errs[1], errs[2]);
+    for (int k = 0; k < 3; k++) {
+        double h = two_cell_h_int(dts[k], T, &he, TSIM_HEUN);
+        errs[k] = fabs(h - he);
+    }
+    o1 = log(errs[0] / errs[1]) / log(2);
+    o2 = log(errs[1] / errs[2]) / log(2);
+    snprintf(name, sizeof name, "stochastic Heun order on the two-cell closed form: %.3f, %.3f", o1, o2);
+    check_report_(fabs(o1 - 2) < 0.15 && fabs(o2 - 2) < 0.15, name, "orders %g %g (errors %g %g %g)", o1, o2, errs[0], errs[1], errs[2]);
 }
 
 /* A free cell advected by the flow across the x boundary many times. */
