@@ -381,13 +381,14 @@ static int t_tostring(lua_State *L)
 static unsigned char *select_mask(lua_State *L, tsim_tissue *t, int gidx, const char *fn, long *count)
 {
     int n = tsim_tissue_n(t);
+    /* check the argument before pushing anything (gidx may be the next free slot) */
+    tsim_geometry *g = lua_isnoneornil(L, gidx) ? NULL : check_geom(L, gidx, fn);
     unsigned char *mask = scratch(L, (size_t)n);
-    if (lua_isnoneornil(L, gidx)) {
+    if (!g) {
         memset(mask, 1, (size_t)n);
         *count = n;
         return mask;
     }
-    tsim_geometry *g = check_geom(L, gidx, fn);
     tsim_err e = {0};
     long c = tsim_geometry_select(g, t, mask, &e);
     if (c < 0) core_error(L, -(int)c, &e);

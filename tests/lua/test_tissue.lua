@@ -42,6 +42,8 @@ local both = #t:select(s1 * slab)
 local either = #t:select(s1 + slab)
 T.ok(both + either == #t:select(s1) + #t:select(slab), "and/or combinations: |A∩B| + |A∪B| = |A| + |B|")
 T.ok(#t:select(-s1) == t:n() - #t:select(s1), "not: complement")
+T.ok(t:assign(A) == t:n() and #t:select() == t:n(), "assign/select without a geometry take every cell")
+t:assign(B, tsim.geometry.random{ count = 50, seed = 2 })
 
 local r = t:relax()
 T.ok(r.converged, "relax converges (max force " .. r.max_force .. " µN)")
