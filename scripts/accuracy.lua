@@ -1,0 +1,213 @@
+-- Speed against error (issue 4): integrators × time steps on the paper's workload.
+--   tsim scripts/accuracy.lua [--quick] [--out DIR]   (make accuracy: full, writes docs/accuracy.md)
+-- (i)   strong error of the deterministic (µ = 0) stress–strain curve vs a dt → 0 reference
+-- (ii)  weak error of the ensemble-mean curve and of σ_P with µ = 0.045, with error bars
+-- (iii) convergence order on the two-cell closed form
+-- (iv)  largest stable dt (stability = "ignore") on the uniform tissue, the stiff sphere
+--       (5 E0 inside R_s = 0.3 L in 0.5 E0) and a 50 E0 sphere
+local quick, outdir = false, "out/accuracy"
+local i = 1
+while arg[i] do
+  if arg[i] == "--quick" then quick = true
+  elseif arg[i] == "--out" then i = i + 1; outdir = arg[i]
+  else error("accuracy.lua: unknown argument " .. arg[i]) end
+  i = i + 1
+end
+os.execute("mkdir -p '" .. outdir .. "'")
+local N = quick and 100 or 500
+local R = quick and 3 or 24                   -- replicas for the weak error
+local dts = quick and { 2, 10, 50 } or { 1, 2, 5, 10, 20, 50, 100 }
+local integrators = { "euler", "heun" }
+local rate, strain, every = 1e-5, quick and 0.02 or 0.05, 0.005
+local E0 = 1e-3
+local rows, csv = {}, {}
+local function log(...) print(string.format(...)); io.stdout:flush() end
+
+local function prepared(seed, types)
+  local t = tsim.tissue{ n = N, phi = 0.77, seed = seed }
+  if types then types(t) end
+  t:relax()
+  t:age{ time = quick and 2e3 or 2e4, dt = 10 }
+  return t
+end
+
+local function run(t, integ, dt, noise, policy)
+  local c = t:clone()
+  local w0 = tsim.clock()
+  local r = c:shear{ rate = rate, strain = strain, dt = dt, every = every, integrator = integ,
+                     noise = noise, stability = policy or "substep" }
+  r.cost = tsim.clock() - w0
+  r.evals = (r.stats.steps + r.stats.substeps) * (integ == "heun" and 2 or 1)
+  return r
+end
+
+local function maxdev(a, b)
+  local d, s = 0, 0
+  for k = 1, #b.stress do
+    d = math.max(d, math.abs(a[k] - b.stress[k]))
+    s = math.max(s, math.abs(b.stress[k]))
+  end
+  return d, s
+end
+
+-- (i) strong error, deterministic
+log("(i) strong error, µ = 0, N = %d, strain %g at %g 1/s", N, strain, rate)
+local base = prepared(1)
+local ref = run(base, "heun", 0.25, false)
+for _, integ in ipairs(integrators) do
+  for _, dt in ipairs(dts) do
+    local r = run(base, integ, dt, false)
+    local d, s = maxdev(r.stress, ref)
+    rows[#rows + 1] = { kind = "strong", integ = integ, dt = dt, err = d / s, cost = r.cost, evals = r.evals, sub = r.stats.substeps }
+    log("  %-5s dt %5g s: max |Δσ|/max σ = %.3e  cost %.3f s  force evals %d  sub-steps %d", integ, dt, d / s, r.cost, r.evals, r.stats.substeps)
+  end
+end
+
+-- (ii) weak error with noise: ensemble mean over R replicas (same R initial states for every dt)
+log("(ii) weak error, µ = 0.045, %d replicas", R)
+local states = {}
+for k = 1, R do states[k] = prepared(100 + k) end
+local function ensemble(integ, dt)
+  local sum, sum2, peaks, cost, evals = {}, {}, {}, 0, 0
+  for k = 1, R do
+    local r = run(states[k], integ, dt, true)
+    cost, evals = cost + r.cost, evals + r.evals
+    for j, v in ipairs(r.stress) do sum[j] = (sum[j] or 0) + v; sum2[j] = (sum2[j] or 0) + v * v end
+  end
+  local mean, se = {}, {}
+  for j = 1, #sum do
+    mean[j] = sum[j] / R
+    se[j] = math.sqrt(math.max(0, sum2[j] / R - mean[j] ^ 2) / math.max(1, R - 1))
+  end
+  local best = -math.huge
+  for _, v in ipairs(mean) do best = math.max(best, v) end
+  return { mean = mean, se = se, peak = best, cost = cost, evals = evals }
+end
+local wref = ensemble("heun", 1)
+for _, integ in ipairs(integrators) do
+  for _, dt in ipairs(dts) do
+    local e = ensemble(integ, dt)
+    local d, s, bar = 0, 0, 0
+    for j = 1, #e.mean do
+      local dj = math.abs(e.mean[j] - wref.mean[j])
+      if dj > d then d, bar = dj, math.sqrt(e.se[j] ^ 2 + wref.se[j] ^ 2) end
+      s = math.max(s, math.abs(wref.mean[j]))
+    end
+    rows[#rows + 1] = { kind = "weak", integ = integ, dt = dt, err = d / s, bar = bar / s, cost = e.cost, evals = e.evals,
+                        peak = e.peak, peak_ref = wref.peak }
+    log("  %-5s dt %5g s: max |Δ<σ>|/max <σ> = %.3e ± %.1e   σ_P %.4g vs %.4g Pa   cost %.2f s", integ, dt, d / s, bar / s, e.peak, wref.peak, e.cost)
+  end
+end
+
+-- (iii) order on the two-cell closed form
+log("(iii) order on the two-cell closed form")
+local function two_cell(integ, dt)
+  local A = tsim.celltype{ mu = 0 }
+  local Rc, h0, T = 5, 2, 2000
+  local t = tsim.tissue{ box = 100, cells = { { x = 50 - (Rc - h0 / 2), y = 50, z = 50, R = Rc, type = A },
+                                              { x = 50 + (Rc - h0 / 2), y = 50, z = 50, R = Rc, type = A } } }
+  t:advance{ steps = math.floor(T / dt + 0.5), dt = dt, integrator = integ, noise = false, stability = "ignore" }
+  local alpha = t:friction()[1]
+  local kappa = (1 - 0.25) / A.E
+  local pref = 1 / (0.75 * 2 * kappa) / math.sqrt(2 / Rc)
+  local c = 2 / alpha * pref
+  local he = h0 / (1 + c * math.sqrt(h0) * T / 2) ^ 2
+  local p = t:positions()
+  return math.abs(2 * Rc - (p[2].x - p[1].x) - he)
+end
+local orders = {}
+for _, integ in ipairs(integrators) do
+  local e1, e2, e3 = two_cell(integ, 40), two_cell(integ, 20), two_cell(integ, 10)
+  orders[integ] = { math.log(e1 / e2, 2), math.log(e2 / e3, 2) }
+  log("  %-5s orders %.3f %.3f", integ, orders[integ][1], orders[integ][2])
+end
+
+-- (iv) largest stable dt (no sub-stepping)
+log("(iv) largest stable dt, stability = \"ignore\"")
+local scenes = {
+  { name = "uniform E0", build = function(seed) return prepared(seed) end },
+  { name = "stiff sphere 5 E0 in 0.5 E0", build = function(seed)
+      return prepared(seed, function(t)
+        local soft = tsim.celltype{ name = "soft", E = 0.5 * E0 }
+        t:assign(soft)
+        t:assign(soft:with{ name = "stiff", E = 5 * E0 }, tsim.geometry.sphere{ radius = 0.3 * t:box() })
+      end) end },
+  { name = "stiff sphere 50 E0 in 0.5 E0", build = function(seed)
+      return prepared(seed, function(t)
+        local soft = tsim.celltype{ name = "soft", E = 0.5 * E0 }
+        t:assign(soft)
+        t:assign(soft:with{ name = "stiff", E = 50 * E0 }, tsim.geometry.sphere{ radius = 0.3 * t:box() })
+      end) end },
+}
+local trial = quick and { 5, 10, 20, 50, 100 } or { 2, 5, 10, 15, 20, 30, 50, 75, 100, 150, 200 }
+local stable = {}
+for _, sc in ipairs(scenes) do
+  local t0 = sc.build(7)
+  local s10 = t0:stability(10)
+  stable[sc.name] = { s10 = s10 }
+  -- a kick (one noisy step of 50 s: ~0.3 µm per component) followed by 100 noise-free
+  -- steps at dt: a stable integrator relaxes the kick (the elastic energy falls),
+  -- an unstable one amplifies it
+  local kicked = t0:clone()
+  kicked:advance{ steps = 1, dt = 50, stability = "ignore" }
+  local ekick = kicked:energy()
+  local function max_move(t, dt, integ)
+    local a = t:unwrapped()
+    t:advance{ steps = 1, dt = dt, rate = 0, integrator = integ, noise = false, stability = "ignore" }
+    local b, m = t:unwrapped(), 0
+    for i = 1, #a do
+      m = math.max(m, math.abs(b[i].x - a[i].x), math.abs(b[i].y - a[i].y), math.abs(b[i].z - a[i].z))
+    end
+    return m
+  end
+  for _, integ in ipairs(integrators) do
+    local best = 0
+    for _, dt in ipairs(trial) do
+      local c = kicked:clone()
+      local ok, first, last = pcall(function()
+        local m1 = max_move(c, dt, integ)
+        c:advance{ steps = 100, dt = dt, rate = 0, integrator = integ, noise = false, stability = "ignore" }
+        return m1, max_move(c, dt, integ)
+      end)
+      -- stable: the relaxation of the kick slows down (moves shrink) instead of
+      -- settling into step-to-step jumps
+      if ok and last == last and last < 0.5 * first then best = dt else break end
+    end
+    stable[sc.name][integ] = best
+    log("  %-30s %-5s largest stable dt %g s (stability number at dt = 10 s: %.3g)", sc.name, integ, best, s10)
+  end
+end
+
+-- write the CSV, the figure and the report
+local f = assert(io.open(outdir .. "/accuracy.csv", "w"))
+f:write("kind,integrator,dt,error,errbar,cost_s,force_evals\n")
+for _, r in ipairs(rows) do
+  f:write(("%s,%s,%g,%.6e,%.6e,%.6f,%d\n"):format(r.kind, r.integ, r.dt, r.err, r.bar or 0, r.cost, r.evals))
+end
+f:close()
+local png = quick and (outdir .. "/accuracy.png") or "docs/accuracy.png"
+os.execute(("/usr/bin/python3 scripts/plot_accuracy.py %s/accuracy.csv --out %s"):format(outdir, png))
+if not quick then
+  local md = assert(io.open("docs/accuracy.md", "w"))
+  md:write("# Speed against error\n\n")
+  md:write(("Generated by `make accuracy` (`./tsim scripts/accuracy.lua`) on %s, tsim %s, on this project's 2-core machine (one core per run). N = %d, φ = 0.77, Σ = 8.5 %%, E0 = 1e-3 MPa, η = 0.005, sheared at %g 1/s to γ = %g, samples every %g. Cost is the wall time of the shear (noisy machine: compare within a column) and the number of force evaluations (exact). Sub-stepping (`stability = \"substep\"`, the default) is on in (i) and (ii): a step above the stability limit is split, which the force-evaluation count includes.\n\n"):format(os.date("!%%Y-%%m-%%d"), tsim.version, N, rate, strain, every))
+  md:write("![error vs cost](accuracy.png)\n\n")
+  md:write("## (i) Strong error, deterministic (µ = 0)\n\nmax_k |σ(γ_k) − σ_ref(γ_k)| / max |σ_ref|, reference: Heun at dt = 0.25 s.\n\n| integrator | dt (s) | error | cost (s) | force evaluations | extra sub-steps |\n|---|---|---|---|---|---|\n")
+  for _, r in ipairs(rows) do
+    if r.kind == "strong" then md:write(("| %s | %g | %.2e | %.3f | %d | %d |\n"):format(r.integ, r.dt, r.err, r.cost, r.evals, r.sub)) end
+  end
+  md:write(("\n## (ii) Weak error, µ = 0.045\n\nEnsemble mean of %d replicas (the same %d prepared states at every dt; noise streams differ), against Heun at dt = 1 s; the bar is the combined standard error of the two means at the sample where the deviation is largest.\n\n| integrator | dt (s) | error ± bar | σ_P (Pa) | σ_P ref (Pa) | cost (s) | force evaluations |\n|---|---|---|---|---|---|---|\n"):format(R, R))
+  for _, r in ipairs(rows) do
+    if r.kind == "weak" then md:write(("| %s | %g | %.2e ± %.1e | %.4g | %.4g | %.2f | %d |\n"):format(r.integ, r.dt, r.err, r.bar, r.peak, r.peak_ref, r.cost, r.evals)) end
+  end
+  md:write("\n## (iii) Order on the two-cell closed form\n\ndh/dt = −c h^{3/2}, h(T) exact; dt = 40, 20, 10 s (also a test in tests/c/test_core.c).\n\n| integrator | order (40→20) | order (20→10) |\n|---|---|---|\n")
+  for _, integ in ipairs(integrators) do md:write(("| %s | %.3f | %.3f |\n"):format(integ, orders[integ][1], orders[integ][2])) end
+  md:write("\n## (iv) Largest stable dt\n\n`stability = \"ignore\"`: the prepared tissue gets a kick (one noisy step of 50 s, ~0.3 µm per component), then 100 noise-free steps at dt; stable when the largest one-step move of any cell after them is below half the largest move of the first step (the kick relaxes instead of turning into step-to-step jumps). The largest dt of the trial list that passes is given (trial list: 2 … 200 s). The stability number (docs/model.md) at dt = 10 s is the Gershgorin bound on dt·λmax (≤ 2 guarantees linear stability).\n\n| scene | stability number at 10 s | Euler | Heun |\n|---|---|---|---|\n")
+  for _, sc in ipairs(scenes) do
+    local s = stable[sc.name]
+    md:write(("| %s | %.3g | %g s | %g s |\n"):format(sc.name, s.s10, s.euler, s.heun))
+  end
+  md:write("\n## Recommendation\n\nSee the closing section, written from these numbers.\n")
+  md:close()
+  print("wrote docs/accuracy.md and " .. png)
+end
