@@ -204,6 +204,10 @@ static void print_usage(FILE *out)
         "  -E             ignore environment variables (LUA_INIT, LUA_PATH, LUA_CPATH)\n"
         "  -h, --help     print this help\n"
         "  --             stop handling options\n"
+        "  --merge out.h5 slice.h5...  combine the slices of a sweep (docs/sweeps.md)\n"
+        "\n"
+        "After the script: --task I --tasks N runs slice I of N of its sweeps (job\n"
+        "arrays); they are removed from `arg` and set tsim.slice = {task = I, tasks = N}.\n"
         "\n"
         "The engine is the global table `tsim` (also `require \"tsim\"`); its Lua layer\n"
         "is built in, so tsim runs from any directory.  At the prompt an expression\n"
@@ -285,7 +289,7 @@ static int handle_script(lua_State *L, char **argv)
 
 /* ----------------------------------------------------------- command line -- */
 
-enum { HAS_ERROR = 1, HAS_I = 2, HAS_V = 4, HAS_E = 8, HAS_BIG_E = 16, HAS_H = 32 };
+enum { HAS_ERROR = 1, HAS_I = 2, HAS_V = 4, HAS_E = 8, HAS_BIG_E = 16, HAS_H = 32, HAS_MERGE = 64 };
 
 /* Scan the options; *first is the index of the script name (argc if none).
  * Checks only the syntax; -e and -l are run later, in order, by runargs. */
@@ -301,6 +305,10 @@ static int collectargs(char **argv, int *first)
         if (strcmp(a, "--") == 0) {
             *first = i + 1;
             return args;
+        }
+        if (strcmp(a, "--merge") == 0) { /* the rest are file names */
+            *first = i;
+            return args | HAS_MERGE;
         }
         if (strcmp(a, "--version") == 0) {
             args |= HAS_V;
@@ -361,6 +369,90 @@ static void createargtable(lua_State *L, char **argv, int argc, int script)
         lua_rawseti(L, -2, i - script);
     }
     lua_setglobal(L, "arg");
+}
+
+/* Sweep slices: "--task I" and "--tasks N" (or --task=I, --tasks=N) among the
+ * script's arguments are removed from arg and set tsim.slice = {task = I, tasks = N}
+ * (lua/sweep.lua).  Returns 0 after printing an error. */
+static int slice_args(lua_State *L)
+{
+    if (lua_getglobal(L, "arg") != LUA_TTABLE) {
+        lua_pop(L, 1);
+        return 1;
+    }
+    int n = (int)luaL_len(L, -1), out = 1;
+    lua_Integer val[2] = {0, 0};
+    int seen[2] = {0, 0};
+    for (int i = 1; i <= n; i++) {
+        lua_rawgeti(L, -1, i);
+        const char *a = lua_tostring(L, -1);
+        int which = -1;
+        const char *v = NULL;
+        if (a != NULL && (strcmp(a, "--task") == 0 || strcmp(a, "--tasks") == 0)) {
+            which = a[6] == 's';
+            if (i < n) {
+                lua_rawgeti(L, -2, ++i);
+                lua_replace(L, -2);
+                v = lua_tostring(L, -1);
+            }
+        } else if (a != NULL && (strncmp(a, "--task=", 7) == 0 || strncmp(a, "--tasks=", 8) == 0)) {
+            which = a[6] == 's';
+            v = a + (which ? 8 : 7);
+        }
+        if (which < 0) {
+            lua_rawseti(L, -2, out++);
+            continue;
+        }
+        char *end = NULL;
+        long long x = v != NULL ? strtoll(v, &end, 10) : 0;
+        if (v == NULL || *v == '\0' || *end != '\0' || x < 1 || x > 1000000000) {
+            fprintf(stderr, "%s: %s needs a whole number >= 1, got '%s'\n", PROGNAME,
+                    which ? "--tasks" : "--task", v != NULL ? v : "");
+            return 0;
+        }
+        val[which] = (lua_Integer)x;
+        seen[which] = 1;
+        lua_pop(L, 1);
+    }
+    for (int i = out; i <= n; i++) {
+        lua_pushnil(L);
+        lua_rawseti(L, -2, i);
+    }
+    lua_pop(L, 1);
+    if (!seen[0] && !seen[1])
+        return 1;
+    if (!seen[0] || !seen[1] || val[0] > val[1]) {
+        fprintf(stderr, "%s: give --task I and --tasks N together, with 1 <= I <= N\n", PROGNAME);
+        return 0;
+    }
+    lua_getglobal(L, "tsim");
+    lua_createtable(L, 0, 2);
+    lua_pushinteger(L, val[0]);
+    lua_setfield(L, -2, "task");
+    lua_pushinteger(L, val[1]);
+    lua_setfield(L, -2, "tasks");
+    lua_setfield(L, -2, "slice");
+    lua_pop(L, 1);
+    return 1;
+}
+
+/* --merge out.h5 slice.h5...: tsim.merge(out, slices...) (lua/sweep.lua). */
+static int handle_merge(lua_State *L, char **argv)
+{
+    int n = 0;
+    while (argv[n] != NULL)
+        n++;
+    if (n < 2) {
+        fprintf(stderr, "%s: usage: %s --merge out.h5 slice1.h5 slice2.h5 ...\n", PROGNAME, PROGNAME);
+        return LUA_ERRRUN;
+    }
+    lua_getglobal(L, "tsim");
+    lua_getfield(L, -1, "merge");
+    lua_remove(L, -2);
+    luaL_checkstack(L, n, "too many files to merge");
+    for (int i = 0; i < n; i++)
+        lua_pushstring(L, argv[i]);
+    return report(L, docall(L, n, 0));
 }
 
 static int handle_luainit(lua_State *L)
@@ -924,12 +1016,20 @@ static int pmain(lua_State *L)
     luaL_requiref(L, "tsim", luaopen_tsim, 1);
     lua_pop(L, 1);
     createargtable(L, argv, argc, script);
+    if (!(args & HAS_MERGE) && !slice_args(L))
+        return 0;
     lua_gc(L, LUA_GCRESTART);
     lua_gc(L, LUA_GCGEN, 0, 0);
     if (!(args & HAS_BIG_E) && handle_luainit(L) != LUA_OK)
         return 0;
     if (!runargs(L, argv, script))
         return 0;
+    if (args & HAS_MERGE) {
+        if (handle_merge(L, argv + script + 1) != LUA_OK)
+            return 0;
+        lua_pushboolean(L, 1);
+        return 1;
+    }
     if (script < argc && handle_script(L, argv + script) != LUA_OK)
         return 0;
     if (args & HAS_I) {
