@@ -23,13 +23,16 @@ local t = tsim.tissue{ n = n, phi = 0.77, polydispersity = 0.085, type = A, seed
 local rel = t:relax()
 print(("prepared: %d cells, box %.2f µm, FIRE %d iterations, max force %.2e µN"):format(
   t:n(), t:box(), rel.iterations, rel.max_force))
-t:age{ time = age_time, dt = 10 }
+t:age{ time = age_time, dt = 10, progress = tsim.isatty(2) }
 print(("aged %.0f s"):format(age_time))
 local h5 = outdir .. "/demo.h5"
 local r = t:shear{ rate = 1e-5, strain = strain, dt = 10, every = quick and 0.005 or 0.005,
-                   output = h5, overwrite = true, frames = quick and 2 or 10 }
+                   output = h5, overwrite = true, frames = quick and 2 or 10, progress = tsim.isatty(2) }
 local wall = tsim.clock() - wall0
-print(("sigma_P = %.4g Pa at strain %.4g"):format(r.peak.stress, r.peak.strain))
+print(("sigma_P = %.4g Pa at strain %.4g (largest sample of the curve)"):format(r.peak.stress, r.peak.strain))
+local y = tsim.analysis.yield{ strain = r.strain, stress = r.stress, smooth = 9 }
+print(("         %.4g Pa at strain %.4g (running mean over %d samples, %.3g of strain)"):format(
+  y.sigma_p, y.strain_p, y.smooth, y.smooth * 0.005))
 print(("shear: %d steps (%d extra sub-steps), %d neighbour-list rebuilds, largest stability number %.3g"):format(
   r.stats.steps, r.stats.substeps, r.stats.rebuilds, r.stats.max_stability))
 print(("wall time %.2f s (shear %.2f s); output %s"):format(wall, r.wall, h5))
