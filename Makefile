@@ -13,6 +13,14 @@
 # Layout: src/*.c is the core (no Lua), src/lua/*.c the Lua binding, src/main.c the
 # executable, lua/*.lua the Lua layer (embedded into the binary), tests/ the tests.
 
+# make MPI=1: the MPI build for sweeps under mpirun (Open MPI: sh scripts/install-deps.sh
+# --mpi), in build-mpi/ unless BUILD is given: mpicc, -DTSIM_MPI (src/lua/l_mpi.c adds
+# tsim.mpi; docs/sweeps.md).  The default build is unchanged by this block.
+ifeq ($(MPI),1)
+BUILD   ?= build-mpi
+CC      := mpicc
+override EXTRA_CFLAGS += -DTSIM_MPI
+endif
 BUILD   ?= build
 CC      ?= gcc
 ARCH    ?= -march=native
