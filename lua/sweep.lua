@@ -438,7 +438,7 @@ return function(M)
     end
   end
 
-  local function run_local(fn, ctx, run, todo, nworkers, on_record, progress)
+  local function run_local(fn, ctx, run, todo, nworkers, on_record, progress, quiet)
     if nworkers <= 0 then
       for _, k in ipairs(todo) do
         on_record(exec_task(ctx, run, k, true))
@@ -506,7 +506,7 @@ return function(M)
             if not retried[k] then
               retried[k] = true
               queue[#queue + 1] = k
-              warn(fn, ("task %d: the worker was %s; trying the task once more"):format(k, why))
+              if not quiet then warn(fn, ("task %d: the worker was %s; trying the task once more"):format(k, why)) end
             else
               left = left - 1
               on_record{ k = k, ok = false, error = ("the worker running this task was %s (twice)"):format(why),
@@ -705,7 +705,7 @@ return function(M)
     f:param("sweep/tasks", T, "1")
     f:param("sweep/names", table.concat(ctx.names, ","))
     f:param("sweep/seed_rule", "task k = (point - 1) * replicas + replica; seed_k = splitmix64 output k of the sweep seed >> 12")
-    f:param("sweep/failed", #s.failed, "1")
+    f:param("sweep/nfailed", #s.failed, "1")
     f:param("tsim_version", M.version or "?")
     if s.slice then
       f:param("sweep/slice/task", s.slice.task, "1")
@@ -881,8 +881,8 @@ return function(M)
         byk[rec.k] = rec
         if journal then journal:add(rec) end
         state.done = state.done + 1
-        if not rec.ok then
-          state.failed = state.failed + 1
+        if not rec.ok then state.failed = state.failed + 1 end
+        if not rec.ok and not o.quiet then
           local t = task_of(ctx, rec.k)
           local where = #ctx.names > 0 and (params_text(ctx.names, t.params) .. ", ") or ""
           if want then io.stderr:write("\n") end
@@ -896,7 +896,7 @@ return function(M)
         local nw = o.workers
         if nw == nil then nw = P and P.ncpu() or 0 end
         if not P then nw = 0 end
-        run_local(fn, ctx, o.run, todo, math.min(nw, #todo), on_record, progress)
+        run_local(fn, ctx, o.run, todo, math.min(nw, #todo), on_record, progress, o.quiet)
       end
       done()
       if journal then journal:close() end
