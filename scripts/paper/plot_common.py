@@ -92,3 +92,10 @@ def sci(x):
 def die(msg):
     print("plot: " + msg, file=sys.stderr)
     sys.exit(1)
+
+
+def pos(p):
+    """p with non-positive entries as NaN (empty histogram bins on log axes)"""
+    p = np.asarray(p, dtype=float).copy()
+    p[p <= 0] = np.nan
+    return p

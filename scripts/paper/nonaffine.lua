@@ -1,0 +1,260 @@
+-- Figure family 2 — non-affine displacements of the uniform tissue (paper Fig. D2minProps a–i).
+--
+--   (a–c) D²min(t, Δt) maps in an xy slab at γ = 0.2 for three Δt (γ̇ = 1e-5)
+--   (d)   ⟨D²min(0, Δt)⟩(γ) against the unstrained state for γ̇ = 1e-4 … 1e-6, with line
+--         fits after the plateau for the fastest and slowest rate
+--   (e,f) Q(γ) (D_c² = 20 µm²) and χ4(γ) = N(⟨Q²⟩ − ⟨Q⟩²) over the ensemble of replicas
+--   (g)   the strain at the χ4 maximum and at the stress peak vs γ̇, and against each other
+--   (h,i) P(D²min) at five strains (γ̇ = 1e-5) and the collapse of P(D²min/⟨D²min⟩) with a
+--         two-component GMM of ln(D²min/⟨D²min⟩)
+--
+-- Usage: tsim scripts/paper/nonaffine.lua [--quick|--medium|--full] [--out DIR] [--workers K]
+-- Writes DIR/nonaffine.h5, DIR/nonaffine.json and DIR/nonaffine_*.png.
+local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
+package.path = here .. "/?.lua;" .. package.path
+local C = require "common"
+local opt = C.args(arg, "nonaffine")
+local R = C.results("nonaffine", opt)
+local S = R.summary
+
+local M = C.pick(opt, {
+  quick = { scene = { n = 200, age_time = 5e3 }, replicas = 4, rates = { 1e-4, 3e-5, 1e-5 },
+            strain = 0.3, dstrain = 0.02, lags = { 100, 1000, 5000 }, map_rate = 1e-5, map_strain = 0.2 },
+  medium = { scene = {}, replicas = 4, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
+             strain = 0.5, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
+  full = { scene = {}, replicas = 8, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
+           strain = 0.5, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
+})
+local DC2 = 20          -- µm², the paper's D_c²
+local PD_STRAINS = { 0.05, 0.1, 0.2, 0.3, 0.5 }
+local PD_RATE = 1e-5
+for i = #PD_STRAINS, 1, -1 do if PD_STRAINS[i] > M.strain + 1e-9 then table.remove(PD_STRAINS, i) end end
+local strains = C.range(M.dstrain, M.strain, M.dstrain)
+for _, g in ipairs(PD_STRAINS) do      -- the P(D²min) strains are on the grid too
+  local have = false
+  for _, x in ipairs(strains) do if math.abs(x - g) < 1e-9 then have = true end end
+  if not have then strains[#strains + 1] = g end
+end
+table.sort(strains)
+S.settings = { replicas = M.replicas, rates = M.rates, strain = M.strain, dstrain = M.dstrain, lags = M.lags,
+               Dc2 = DC2, pd_strains = PD_STRAINS, pd_rate = PD_RATE, n = M.scene.n or C.defaults.n,
+               reference = "D2min(0, dt): against the unstrained configuration at the start of the shear" }
+
+local function every_for(rate) return rate >= 1e-5 and 0.005 or 0.002 end
+local function near(a, b) return math.abs(a - b) < 1e-9 end
+
+-- ------------------------------------------------------------------ (d–i): ensemble over rates
+local t0 = tsim.clock()
+local res = C.ensemble{ replicas = M.replicas, seed = 1, run = function(seed, i)
+  local t = C.prepare(C.merge(M.scene, { seed = seed }))
+  local out = { rates = {} }
+  for k, rate in ipairs(M.rates) do
+    local u = t:clone()
+    local obs = tsim.observe.d2min{ strains = strains, keep = false }
+    local r = u:shear{ rate = rate, strain = M.strain, every = every_for(rate), observers = { obs } }
+    local e = { strain = r.strain, stress = r.stress, mean = {}, Q = {}, nvalid = {}, cutoff = obs.results[1].cutoff }
+    for m, d in ipairs(obs.results) do
+      e.mean[m] = d.mean
+      local q, nu = tsim.analysis.overlap{ d2min = d.d2min, cutoff = DC2 }
+      e.Q[m], e.nvalid[m] = q, nu
+    end
+    if near(rate, PD_RATE) then
+      e.pd = {}
+      for m, d in ipairs(obs.results) do
+        for j, g in ipairs(PD_STRAINS) do if near(d.strain, g) then e.pd[j] = d.values end end
+      end
+    end
+    out.rates[k] = e
+    u:close()
+  end
+  t:close()
+  return out
+end }
+S.time_rates_s = tsim.clock() - t0
+C.log("rate ensemble: %d replicas in %.1f s", #res, S.time_rates_s)
+
+R:put("strains", strains, "1")
+R:put("nrates", #M.rates, "1")
+S.rates = {}
+local gchi, gsig, rr = {}, {}, {}
+for k, rate in ipairs(M.rates) do
+  local g = ("rate/%d/"):format(k)
+  -- ⟨D²min⟩(γ): mean over replicas of the per-replica mean, with its standard error
+  local md, mse, Qm, chi = {}, {}, {}, {}
+  for m = 1, #strains do
+    local xs, qs, ns = {}, {}, {}
+    for i, rep in ipairs(res) do
+      xs[i] = rep.rates[k].mean[m]; qs[i] = rep.rates[k].Q[m]; ns[i] = rep.rates[k].nvalid[m]
+    end
+    local mu, _, se = C.stats(xs)
+    md[m], mse[m] = mu, C.finite(se) and se or 0
+    -- χ4 = N̄ (⟨Q²⟩ − ⟨Q⟩²), population variance over the M replicas (docs/analysis.md)
+    local q1, q2 = 0, 0
+    for _, q in ipairs(qs) do q1, q2 = q1 + q, q2 + q * q end
+    q1, q2 = q1 / #qs, q2 / #qs
+    Qm[m], chi[m] = q1, C.mean(ns) * (q2 - q1 * q1)
+  end
+  -- stress peak (for g)
+  local curves = {}
+  for i, rep in ipairs(res) do curves[i] = { strain = rep.rates[k].strain, stress = rep.rates[k].stress } end
+  local pk = C.peak(curves, { window = 0.03, seed = 77 + k })
+  -- χ4 maximum, with a bootstrap over replicas
+  local function chi_peak(pick)
+    local best, at = -math.huge, nil
+    for m = 1, #strains do
+      local q1, q2, nn = 0, 0, 0
+      for _, i in ipairs(pick) do
+        local q = res[i].rates[k].Q[m]
+        q1, q2, nn = q1 + q, q2 + q * q, nn + res[i].rates[k].nvalid[m]
+      end
+      q1, q2, nn = q1 / #pick, q2 / #pick, nn / #pick
+      local c = nn * (q2 - q1 * q1)
+      if c > best then best, at = c, strains[m] end
+    end
+    return at, best
+  end
+  local all = {}
+  for i = 1, #res do all[i] = i end
+  local gmax, cmax = chi_peak(all)
+  math.randomseed(500 + k)
+  local bs = {}
+  for b = 1, 200 do
+    local pick = {}
+    for i = 1, #res do pick[i] = math.random(#res) end
+    bs[b] = chi_peak(pick)
+  end
+  local _, gmax_se = C.stats(bs)
+  C.put_curve(R, g .. "stress", pk)
+  R:put(g .. "rate", rate, "1/s")
+  R:put(g .. "d2min_mean", md, "um^2"); R:put(g .. "d2min_se", mse, "um^2")
+  R:put(g .. "Q", Qm, "1"); R:put(g .. "chi4", chi, "1")
+  R:put(g .. "chi4_max", cmax, "1"); R:put(g .. "strain_chi4_max", gmax, "1")
+  R:put(g .. "strain_chi4_max_se", C.finite(gmax_se) and gmax_se or 0, "1")
+  -- linear growth after the plateau: line over γ ≥ 0.5 γ_max
+  local lx, ly = {}, {}
+  for m, gam in ipairs(strains) do if gam >= 0.5 * M.strain - 1e-9 then lx[#lx + 1], ly[#ly + 1] = gam, md[m] end end
+  local okl, lf = pcall(tsim.fit.line, { x = lx, y = ly })
+  if okl then R:put(g .. "line/a", lf.a, "um^2"); R:put(g .. "line/b", lf.b, "um^2") end
+  S.rates[k] = { rate = rate, d2min_end = md[#md], d2min_end_se = mse[#mse],
+                 Q_end = Qm[#Qm], chi4_max = cmax, strain_chi4_max = gmax, strain_chi4_max_se = gmax_se,
+                 sigma_p = pk.sigma_p, sigma_p_se = pk.se, strain_p = pk.strain_p, strain_p_se = pk.strain_se,
+                 line_slope = okl and lf.b or nil, d2min_cutoff_um = res[1].rates[k].cutoff }
+  gchi[k], gsig[k], rr[k] = gmax, pk.strain_p, rate
+  C.log("rate %.0e: <D2min>(γ=%.2f) = %s ± %s µm², Q = %.3f, chi4 max %.3g at γ = %s ± %s; stress peak %s Pa at γ = %s",
+        rate, M.strain, C.fmt(md[#md]), C.fmt(mse[#mse], 2), Qm[#Qm], cmax, C.fmt(gmax, 3), C.fmt(gmax_se, 2),
+        C.fmt(pk.sigma_p), C.fmt(pk.strain_p, 3))
+end
+-- (g) inset: γ at χ4 max against γ at the stress peak
+R:put("peaks/rate", rr, "1/s"); R:put("peaks/strain_chi4", gchi, "1"); R:put("peaks/strain_sigma", gsig, "1")
+do
+  local okl, lf = pcall(tsim.fit.line, { x = gsig, y = gchi })
+  if okl then
+    S.chi4_vs_sigma_line = C.fit_table(lf, { "a", "b" })
+    R:put("peaks/line/a", lf.a, "1"); R:put("peaks/line/b", lf.b, "1")
+    C.log("strain(chi4 max) = %s + %s strain(sigma peak), r2 = %s", C.fmt(lf.a), C.fmt(lf.b), C.fmt(lf.r2, 3))
+  end
+end
+
+-- (h,i) P(D²min) at five strains and the scaled collapse with a GMM
+do
+  local kpd
+  for k, rate in ipairs(M.rates) do if near(rate, PD_RATE) then kpd = k end end
+  S.pd = { strains = PD_STRAINS, mean = {}, peak = {}, width_log = {} }
+  local scaled = {}
+  local lo, hi = math.huge, -math.huge
+  local pooled = {}
+  for j, gam in ipairs(PD_STRAINS) do
+    local lists = {}
+    for i, rep in ipairs(res) do lists[i] = rep.rates[kpd].pd[j] end
+    pooled[j] = C.pool(lists)
+    for _, v in ipairs(pooled[j]) do if v > 0 then lo, hi = math.min(lo, v), math.max(hi, v) end end
+  end
+  for j, gam in ipairs(PD_STRAINS) do
+    local v = {}
+    for _, x in ipairs(pooled[j]) do if x > 0 then v[#v + 1] = x end end
+    local mu = C.mean(v)
+    local h = C.hist(v, { bins = 40, log = true, min = lo, max = hi })
+    local sc = {}
+    for i, x in ipairs(v) do sc[i] = x / mu; scaled[#scaled + 1] = x / mu end
+    local hs = C.hist(sc, { bins = 40, log = true })
+    -- spread of ln D²min (a scale-free width)
+    local lv = {}
+    for i, x in ipairs(v) do lv[i] = math.log(x) end
+    local _, sdl = C.stats(lv)
+    local g = ("pd/%d/"):format(j)
+    R:put(g .. "strain", gam, "1"); R:put(g .. "mean", mu, "um^2")
+    R:put(g .. "x", h.x, "um^2"); R:put(g .. "p", h.p, "um^-2")
+    R:put(g .. "xs", hs.x, "1"); R:put(g .. "ps", hs.p, "1")
+    S.pd.mean[j], S.pd.peak[j], S.pd.width_log[j] = mu, h.peak, sdl
+    C.log("P(D2min) at γ = %.2f: <D2min> = %s µm², peak density %s /µm², sd(ln D2min) = %.3f (%d values)",
+          gam, C.fmt(mu), C.fmt(h.peak), sdl, #v)
+  end
+  R:put("npd", #PD_STRAINS, "1")
+  local ok, gm = pcall(tsim.fit.gmm, { data = scaled, k = 2, log = true, seed = 1 })
+  if ok then
+    local xs = C.logspace(1e-3, 1e2, 200)
+    local dens = {}
+    for i, x in ipairs(xs) do dens[i] = gm.density(x) end
+    R:put("gmm/x", xs, "1"); R:put("gmm/p", dens, "1")
+    R:put("gmm/weights", gm.weights, "1"); R:put("gmm/means", gm.means, "1"); R:put("gmm/sds", gm.sds, "1")
+    S.gmm_scaled = { weights = gm.weights, means_ln = gm.means, sds_ln = gm.sds, bic = gm.bic, n = gm.n }
+    C.log("GMM of ln(D2min/<D2min>): weights %s, means %s, sds %s", C.json(gm.weights), C.json(gm.means), C.json(gm.sds))
+    -- collapse quality: KS-like max |CDF_j − CDF_all| of the scaled data
+    local ks = {}
+    local allsorted = {}
+    for i, x in ipairs(scaled) do allsorted[i] = x end
+    table.sort(allsorted)
+    for j = 1, #PD_STRAINS do
+      local v = {}
+      for _, x in ipairs(pooled[j]) do if x > 0 then v[#v + 1] = x end end
+      local mu = C.mean(v)
+      for i = 1, #v do v[i] = v[i] / mu end
+      table.sort(v)
+      local dmax, ia = 0, 1
+      for i, x in ipairs(v) do
+        while ia <= #allsorted and allsorted[ia] <= x do ia = ia + 1 end
+        dmax = math.max(dmax, math.abs(i / #v - (ia - 1) / #allsorted))
+      end
+      ks[j] = dmax
+    end
+    S.collapse_ks = ks
+    R:put("collapse_ks", ks, "1")
+  else
+    C.log("GMM failed: %s", tostring(gm))
+  end
+end
+
+-- ------------------------------------------------------------------ (a–c): maps at γ = 0.2 for three Δt
+local t1 = tsim.clock()
+do
+  local t = C.prepare(C.merge(M.scene, { seed = tsim.task_seed and tsim.task_seed(1, 1) or 1 }))
+  local obs = {}
+  for k, lag in ipairs(M.lags) do obs[k] = tsim.observe.d2min{ strains = { M.map_strain }, lag = lag, keep = false } end
+  local pos
+  local function grab(tt, s) if near(s.strain, M.map_strain) then pos = tt:positions() end end
+  local r = t:shear{ rate = M.map_rate, strain = M.map_strain, every = 0.005, observers = { grab, table.unpack(obs) } }
+  local L = t:box()
+  local rad = t:radii()
+  R:put("map/box", L, "um"); R:put("map/nlag", #M.lags, "1")
+  S.maps = { strain = M.map_strain, rate = M.map_rate, lags = M.lags, mean = {} }
+  for k, lag in ipairs(M.lags) do
+    local d = obs[k].results[1]
+    local x, y, z, rr2, dv = {}, {}, {}, {}, {}
+    for i = 1, #pos do
+      if d.valid[i] then
+        x[#x + 1], y[#y + 1], z[#z + 1], rr2[#rr2 + 1], dv[#dv + 1] = pos[i].x, pos[i].y, pos[i].z, rad[i], d.d2min[i]
+      end
+    end
+    local g = ("map/%d/"):format(k)
+    R:put(g .. "lag", lag, "s"); R:put(g .. "x", x, "um"); R:put(g .. "y", y, "um"); R:put(g .. "z", z, "um")
+    R:put(g .. "R", rr2, "um"); R:put(g .. "d2min", dv, "um^2")
+    S.maps.mean[k] = d.mean
+    C.log("map: γ = %.2f, Δt = %g s: <D2min> = %s µm² (cutoff %.2f µm)", M.map_strain, lag, C.fmt(d.mean), d.cutoff)
+  end
+  t:close()
+end
+S.time_maps_s = tsim.clock() - t1
+
+R:write()
+C.plot(opt, "plot_nonaffine.py")
+C.log("nonaffine done")
