@@ -1,0 +1,325 @@
+-- hetero_common.lua — shared code of the heterogeneous-tissue figure families of the
+-- paper (issue 7, families 4–6): scripts/paper/random_subset.lua, stiff_sphere.lua,
+-- slow_sphere.lua.  Builds on scripts/paper/common.lua (read-only: arguments, the
+-- prepared-tissue cache, ensembles via tsim.ensemble, σ_P with bootstrap errors, the
+-- HDF5 + JSON results writer).
+--
+--   local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
+--   package.path = here .. "/?.lua;" .. package.path
+--   local H = require "hetero_common"
+--   local opt = H.args(arg, "random_subset")
+--
+-- What every family does (a *condition* = a set of cell types on a geometry):
+--   1. replica i prepares one tissue of uniform normal cells (E = E0, µ = 0.045):
+--      random placement at φ, FIRE relax, ageing without shear for `age_time`
+--      (common.lua: 1e5 s in full mode; the paper does not state it), cached in
+--      OUT/cache and shared with every script that asks for the same scene and seed;
+--   2. every condition of the family runs on a clone of that tissue (common random
+--      numbers: conditions differ only by their types): assign the condition's types,
+--      age `reage` seconds more *with the final types* (forces relax to the new
+--      stiffnesses and the activities act), then shear at γ̇ with a D²min observer at
+--      γ = 0.2 with lag Δt = 100 s (tsim.observe.d2min);
+--   3. D²min is split by cell *type* (the class a cell was given before the shear),
+--      not by re-evaluating the geometry at γ = 0.2 (sheared cells drift across a
+--      sphere's surface; the observer's `select` would re-evaluate it).
+-- Sub-stepping (docs/model.md) stays on (stability = "substep"); the extra sub-steps
+-- of every run are recorded and reported.
+--
+-- Error bars: σ_P — peak of the ensemble-mean stress–strain curve after a centred
+-- moving average over Δγ = 0.03, bootstrap over replicas (common.lua C.peak);
+-- peak of P(D²min) — histogram of the D²min of all replicas pooled, jackknife over
+-- replicas; ⟨D²min⟩ — mean over all cells of all replicas, error = sem of the
+-- replica means.
+local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "scripts/paper"
+package.path = here .. "/?.lua;" .. package.path
+local C = require "common"
+
+local H = { C = C }
+H.E0 = C.E0 -- 1e-3 MPa
+H.scene = {
+  phi = 0.77, polydispersity = 0.085, radius = 4.5, rate = 1e-5, dt = 10,
+  d2min_strain = 0.2, lag = 100,
+  -- D²min neighbour cutoff (µm), fixed for every condition so that it does not vary
+  -- with the scene: the first minimum of g(r) of these tissues is 11.8 µm (default
+  -- rule of tsim.analysis.d2min on an N = 1000 tissue at φ = 0.77).
+  cutoff = 12.0,
+}
+H.window = 0.03 -- strain window of the moving average before taking σ_P
+
+local function nan() return 0 / 0 end
+H.nan = nan
+H.finite = C.finite
+
+-- ----------------------------------------------------------------- arguments
+--- H.args(arg, name) -> common.lua's options plus `replicas` (--replicas R) and `n` (--n N)
+function H.args(argv, name)
+  local rest, extra = {}, {}
+  local i = 1
+  while argv and argv[i] do
+    local a = argv[i]
+    if a == "--replicas" or a == "--n" then
+      local v = math.tointeger(tonumber(argv[i + 1]))
+      if not v or v < 1 then error(("%s.lua: %s needs a positive integer"):format(name, a), 0) end
+      extra[a:sub(3)] = v
+      i = i + 2
+    else
+      rest[#rest + 1] = a
+      i = i + 1
+    end
+  end
+  local o = C.args(rest, name)
+  o.replicas, o.n = extra.replicas, extra.n
+  return o
+end
+
+-- ----------------------------------------------------------------- small stats
+H.mean = function(x) return (C.mean(x)) end
+function H.sem(x) local _, _, se = C.stats(x) return se end
+
+--- pooled values of one class over runs (runs[i].d2[class] arrays)
+function H.pool(runs, class)
+  local v = {}
+  for _, r in ipairs(runs) do for _, x in ipairs(r.d2[class] or {}) do v[#v + 1] = x end end
+  return v
+end
+
+--- jackknife: est = f(all), se = sqrt((R-1)/R Σ (f(-i) − mean)²)
+function H.jackknife(items, f)
+  local est = f(items)
+  local R = #items
+  if R < 2 then return est, nan() end
+  local th = {}
+  for i = 1, R do
+    local sub = {}
+    for j = 1, R do if j ~= i then sub[#sub + 1] = items[j] end end
+    th[i] = f(sub)
+  end
+  local m = H.mean(th)
+  local s = 0
+  for _, v in ipairs(th) do s = s + (v - m) ^ 2 end
+  return est, math.sqrt((R - 1) / R * s)
+end
+
+-- P(D²min): linear bins of fixed width on [0, H.hist_max] µm², the same for every
+-- condition of every family, so peak heights compare; density = counts/(n·width)
+-- with n all values (values beyond the range count in n): a pdf in µm⁻².
+H.hist_max, H.hist_bins = 8.0, 80
+function H.histogram(values)
+  if #values == 0 then return nil end
+  return tsim.analysis.histogram{ data = values, bins = H.hist_bins, min = 0, max = H.hist_max }
+end
+function H.hist_centres()
+  local c = {}
+  for k = 1, H.hist_bins do c[k] = H.hist_max * (k - 0.5) / H.hist_bins end
+  return c
+end
+
+--- peak of P(D²min) of the pooled values, jackknife over replicas
+function H.hist_peak(runs, class)
+  return H.jackknife(runs, function(sub)
+    local h = H.histogram(H.pool(sub, class))
+    return h and h.peak or nan()
+  end)
+end
+
+--- ⟨D²min⟩ over all cells of a class in all replicas; error: sem of the replica means
+function H.d2_mean(runs, class)
+  local per = {}
+  for i, r in ipairs(runs) do per[i] = H.mean(r.d2[class] or {}) end
+  return H.mean(H.pool(runs, class)), H.sem(per)
+end
+
+--- slope of y against x, weighted by 1/se² when every se is finite and > 0 (tsim.fit.line)
+function H.slope(x, y, se)
+  local ok = se ~= nil
+  for k = 1, #x do if not (se and C.finite(se[k]) and se[k] > 0) then ok = false end end
+  if #x < 2 then return nan(), nan() end
+  if #x == 2 then
+    local b = (y[2] - y[1]) / (x[2] - x[1])
+    local e = ok and math.sqrt(se[1] ^ 2 + se[2] ^ 2) / math.abs(x[2] - x[1]) or nan()
+    return b, e
+  end
+  local f = tsim.fit.line{ x = x, y = y, sigma = ok and se or nil }
+  return f.b, f.se.b
+end
+
+function H.pm(v, e, fmt)
+  fmt = fmt or "%.3g"
+  if not C.finite(v) then return tostring(v) end
+  if not C.finite(e) then return (fmt .. " ± ?"):format(v) end
+  return (fmt .. " ± %.2g"):format(v, e)
+end
+
+-- ----------------------------------------------------------------- scenes
+--- H.prepare{ n, seed, age_time } -> a relaxed and aged tissue of uniform normal cells
+-- (common.lua C.prepare: cached in OUT/cache), info (numbers only)
+function H.prepare(o)
+  local t, info = C.prepare{ n = o.n, phi = H.scene.phi, polydispersity = H.scene.polydispersity,
+                             radius = H.scene.radius, seed = o.seed, age_time = o.age_time }
+  return t, { cached = info.cached and 1 or 0, wall = info.wall or 0,
+              relax_iterations = info.relax and info.relax.iterations or -1,
+              relax_converged = info.relax and (info.relax.converged and 1 or 0) or -1 }
+end
+
+--- H.run_condition(base, setup, o) -> run record (numbers, arrays and tables only:
+-- results cross tsim.ensemble's worker processes).
+-- base: a prepared tissue (not modified); setup(t): assigns the condition's types;
+-- o = { reage (s), strain, classes = {"name1", "name2"}, keep_config }.
+function H.run_condition(base, setup, o)
+  local sc = H.scene
+  local c0 = tsim.clock()
+  local t <close> = base:clone()
+  setup(t)
+  local a = t:age{ time = o.reage, dt = sc.dt }
+  local sp, types = t:species(), t:types()
+  local code = {}
+  for k, ct in ipairs(types) do
+    code[k] = 0
+    for j, name in ipairs(o.classes) do if ct.name == name then code[k] = j end end
+  end
+  local config
+  if o.keep_config then
+    local x, y, z, cls = {}, {}, {}, {}
+    for i, q in ipairs(t:positions()) do x[i], y[i], z[i], cls[i] = q.x, q.y, q.z, code[sp[i]] end
+    config = { x = x, y = y, z = z, radius = t:radii(), class = cls, box = t:box() }
+  end
+  local obs = tsim.observe.d2min{ strains = { sc.d2min_strain }, lag = sc.lag, cutoff = sc.cutoff, keep = false }
+  local r = t:shear{ rate = sc.rate, strain = o.strain, dt = sc.dt, observers = { obs } }
+  local res = obs.results[1]
+  local d2, counts = { all = {} }, { all = #sp }
+  for _, name in ipairs(o.classes) do d2[name], counts[name] = {}, 0 end
+  for i = 1, #sp do
+    local name = o.classes[code[sp[i]]]
+    if name then counts[name] = counts[name] + 1 end
+    if res.valid[i] then
+      local v = res.d2min[i]
+      d2.all[#d2.all + 1] = v
+      if name then table.insert(d2[name], v) end
+    end
+  end
+  return {
+    strain = r.strain, stress = r.stress, peak_stress = r.peak.stress, peak_strain = r.peak.strain,
+    counts = counts, d2 = d2, n_valid = res.n_valid, cutoff = res.cutoff,
+    steps = r.stats.steps, substeps = r.stats.substeps, max_stability = r.stats.max_stability,
+    reage_steps = a.stats.steps, reage_substeps = a.stats.substeps,
+    shear_wall = r.wall, wall = tsim.clock() - c0, box = t:box(),
+    config = config,
+  }
+end
+
+--- H.run_all{ n, age_time, reage, seed, conditions = { {key, setup(t, i), strain,
+---            replicas, classes, keep_config}, ... }, log = fn } -> runs[key] = {run, ...}, preps
+-- Replica i prepares (or reads from the cache) one tissue and runs on clones of it
+-- every condition that asks for at least i replicas.  Replicas are tsim.ensemble tasks
+-- (common.lua C.ensemble: --workers K processes).
+function H.run_all(o)
+  local rmax = 0
+  for _, c in ipairs(o.conditions) do rmax = math.max(rmax, c.replicas) end
+  local log = o.log or print
+  local per = C.ensemble{ replicas = rmax, seed = o.seed, run = function(seed, i)
+    local base, info = H.prepare{ n = o.n, seed = seed, age_time = o.age_time }
+    log(("replica %d (seed %d): N = %d, box %.2f um, %s in %.1f s"):format(i, seed, base:n(), base:box(),
+        info.cached == 1 and "prepared tissue read from the cache"
+          or ("prepared (FIRE %d iterations%s, aged %g s)"):format(info.relax_iterations,
+               info.relax_converged == 0 and ", NOT converged" or "", o.age_time), info.wall))
+    local out = { prep = info, seed = seed }
+    for _, c in ipairs(o.conditions) do
+      if i <= c.replicas then
+        local r = H.run_condition(base, function(t) c.setup(t, i) end,
+                                  { reage = o.reage, strain = c.strain, classes = c.classes,
+                                    keep_config = c.keep_config and i == 1 })
+        log(("  %-10s replica %d: sigma_P(run) %6.3f Pa at %.3f, <D2min> %.3f um^2, %d steps + %d sub-steps (max s %.2f), %.1f s")
+            :format(c.key, i, r.peak_stress, r.peak_strain, H.mean(r.d2.all), r.steps, r.substeps,
+                    r.max_stability, r.wall))
+        out[c.key] = r
+      end
+    end
+    base:close()
+    return out
+  end }
+  local runs, preps = {}, {}
+  for _, c in ipairs(o.conditions) do runs[c.key] = {} end
+  for i, rep in ipairs(per) do
+    preps[i] = rep.prep
+    for _, c in ipairs(o.conditions) do
+      if rep[c.key] then table.insert(runs[c.key], rep[c.key]) end
+    end
+  end
+  return runs, preps
+end
+
+-- ----------------------------------------------------------------- results
+--- H.condition(R, path, runs, classes) -> summary table S; puts under `path`: the mean
+-- stress curve (sem, smoothed), σ_P, the pooled D²min and replica index per class,
+-- P(D²min) per class, its peak and ⟨D²min⟩ with errors, the sub-step counts.
+function H.condition(R, path, runs, classes)
+  local curves = {}
+  for i, r in ipairs(runs) do curves[i] = { strain = r.strain, stress = r.stress } end
+  local pk = C.peak(curves, { window = H.window, seed = 4242 })
+  C.put_curve(R, path, pk)
+  local S = { sigma_p = pk.sigma_p, sigma_p_se = pk.se, strain_p = pk.strain_p, strain_p_se = pk.strain_se,
+              replicas = #runs, classes = {} }
+  local sub, steps, mx, wall, shear_wall = 0, 0, 0, 0, 0
+  for _, r in ipairs(runs) do
+    sub, steps = sub + r.substeps, steps + r.steps
+    mx = math.max(mx, r.max_stability)
+    wall, shear_wall = wall + r.wall, shear_wall + r.shear_wall
+  end
+  S.substeps, S.steps, S.substeps_per_step, S.max_stability = sub, steps, sub / steps, mx
+  S.wall, S.shear_wall, S.cutoff = wall, shear_wall, runs[1].cutoff
+  R:put(path .. "/substeps", sub, "1")
+  R:put(path .. "/steps", steps, "1")
+  R:put(path .. "/max_stability", mx, "1")
+  R:put(path .. "/wall", wall, "s")
+  for _, c in ipairs(classes) do
+    local vals = H.pool(runs, c)
+    if #vals > 0 then
+      local idx = {}
+      for i, r in ipairs(runs) do for _ = 1, #(r.d2[c] or {}) do idx[#idx + 1] = i end end
+      R:put(path .. "/d2min/" .. c, vals, "um^2")
+      R:put(path .. "/d2min_replica/" .. c, idx, "1")
+      local h = H.histogram(vals)
+      R:put(path .. "/pdf/" .. c, h.density, "1/um^2")
+      local p, pe = H.hist_peak(runs, c)
+      local m, me = H.d2_mean(runs, c)
+      R:put(path .. "/pdf_peak/" .. c, p, "1/um^2")
+      R:put(path .. "/pdf_peak_se/" .. c, C.finite(pe) and pe or 0, "1/um^2")
+      R:put(path .. "/d2min_mean/" .. c, m, "um^2")
+      R:put(path .. "/d2min_mean_se/" .. c, C.finite(me) and me or 0, "um^2")
+      S.classes[c] = { peak = p, peak_se = pe, peak_at = h.peak_at, mean = m, mean_se = me, n = #vals,
+                       cells = runs[1].counts[c] }
+    end
+  end
+  return S
+end
+
+--- H.config(R, path, cfg, names): a configuration for a cross-section panel
+function H.config(R, path, cfg, names)
+  R:put(path .. "/x", cfg.x, "um"); R:put(path .. "/y", cfg.y, "um"); R:put(path .. "/z", cfg.z, "um")
+  R:put(path .. "/radius", cfg.radius, "um")
+  R:put(path .. "/class", cfg.class, "1")
+  R:put(path .. "/box", cfg.box, "um")
+  R.summary.config_classes = names
+end
+
+--- for the JSON summary: NaN -> nil (JSON null)
+function H.clean(v) if C.finite(v) then return v end return nil end
+
+--- a plain-text report: printed and written to OUT/<name>_summary.txt
+function H.reporter(path)
+  local f = assert(io.open(path, "w"))
+  local function say(fmt, ...)
+    local s = select("#", ...) > 0 and fmt:format(...) or fmt
+    print(s); f:write(s, "\n"); f:flush()
+  end
+  return say, f
+end
+
+--- sum of the replicas' preparation walls and how many came from the cache
+function H.prep_report(preps)
+  local w, cached = 0, 0
+  for _, p in ipairs(preps) do w = w + p.wall; cached = cached + p.cached end
+  return w, cached
+end
+
+return H
