@@ -361,12 +361,27 @@ return function(M)
 
   local Journal = {}
   Journal.__index = Journal
+  -- A record is written at once (write(2): it survives a SIGKILL of the sweep) and
+  -- fsync'ed if the last fsync is 0.1 s old, else at the next record or at close (a
+  -- machine crash loses at most the last 0.1 s of records; a torn one is detected).
+  function Journal:sync()
+    if self.dirty then
+      check(P.fsync(self.fd), nil, "tsim.sweep: fsync of the journal '" .. self.path .. "'")
+      self.dirty, self.synced = false, clock()
+    end
+  end
   function Journal:add(rec)
     check(P.write(self.fd, encode_record(rec)), nil, "tsim.sweep: writing the journal '" .. self.path .. "'")
-    check(P.fsync(self.fd), nil, "tsim.sweep: fsync of the journal '" .. self.path .. "'")
+    self.dirty = true
+    if clock() - (self.synced or -1) >= 0.1 then self:sync() end
   end
   function Journal:close()
-    if self.fd then P.close(self.fd); self.fd = nil end
+    if self.fd then
+      local ok, err = pcall(self.sync, self)
+      P.close(self.fd)
+      self.fd = nil
+      if not ok then error(err, 0) end
+    end
   end
   Journal.__close = Journal.close
 
