@@ -4,7 +4,7 @@
 -- keys: log=FILE (append "k rank pid" per run), kill=K (task K SIGKILLs the sweep's
 -- process), fail=K (task K raises an error), crash=K (task K kills its own worker, once
 -- if crashonce=FILE marks it), n=cells, steps=, replicas=, spin=seconds (busy work per
--- task instead of a tissue, for throughput), progress=1
+-- task instead of a tissue, for throughput), progress=1, fresh=1 (resume = false), quiet=1
 local out, workers = arg[1], tonumber(arg[2])
 local o = {}
 for i = 3, #arg do
@@ -31,7 +31,7 @@ local s = tsim.sweep{
   params = { phi = { 0.55, 0.65 }, mu = { 0.02, 0.05 } },
   replicas = replicas, seed = 11, workers = workers, output = out, overwrite = true,
   units = { stress = "Pa", curve = "Pa", phi = "1", mu = "um/s^0.5" },
-  progress = o.progress == "1",
+  progress = o.progress == "1", resume = o.fresh ~= "1",
   run = function(p, seed, i)
     local k = task_index(p, i)
     if o.log then
