@@ -30,7 +30,8 @@ C.E0 = 1e-3
 --- C.args(arg, name) -> { mode = "quick"|"medium"|"full", out = DIR, workers = k, cache = bool, name = name }
 -- --quick: CI-sized (seconds); --medium: reduced full (minutes); --full: the paper's
 -- sizes (default).  --out DIR (default out/paper), --workers K (ensemble workers, 1),
--- --no-cache (do not reuse prepared tissues from DIR/cache), --no-plot.
+-- --no-cache (do not reuse prepared tissues from DIR/cache), --no-plot, --only a,b (run
+-- only those parts of a script that has parts; see C.want).
 function C.args(argv, name)
   local o = { mode = "full", out = "out/paper", workers = 1, cache = true, plot = true, name = name }
   local i = 1
@@ -43,8 +44,12 @@ function C.args(argv, name)
     elseif a == "--workers" then i = i + 1; o.workers = assert(math.tointeger(tonumber(argv[i])), "--workers needs an integer")
     elseif a == "--no-cache" then o.cache = false
     elseif a == "--no-plot" then o.plot = false
+    elseif a == "--only" then
+      i = i + 1
+      o.only = {}
+      for w in assert(argv[i], "--only needs a comma-separated list of parts"):gmatch("[^,]+") do o.only[w] = true end
     else
-      error(("%s.lua: unknown argument '%s' (use --quick | --medium | --full, --out DIR, --workers K, --no-cache, --no-plot)"):format(name, a), 0)
+      error(("%s.lua: unknown argument '%s' (use --quick | --medium | --full, --out DIR, --workers K, --no-cache, --no-plot, --only PARTS)"):format(name, a), 0)
     end
     i = i + 1
   end
@@ -55,6 +60,9 @@ function C.args(argv, name)
   C.opt = o
   return o
 end
+
+--- C.want(opt, part) -> whether to run that part (all parts unless --only was given)
+function C.want(opt, part) return opt.only == nil or opt.only[part] == true end
 
 --- C.pick(opt, {quick = a, medium = b, full = c}) -> the value for the mode (medium falls back to full)
 function C.pick(opt, t)
@@ -390,7 +398,8 @@ function C.results(name, opt)
   function R:write()
     local h5 = self.opt.out .. "/" .. self.name .. ".h5"
     local f <close> = tsim.h5.create{ path = h5, overwrite = true }
-    f:param("script", "scripts/paper/" .. self.name .. ".lua")
+    f:param("script", "scripts/paper/" .. (self.opt.name or self.name) .. ".lua")
+    f:param("results", self.name)
     f:param("mode", self.opt.mode)
     f:param("tsim_version", tostring(tsim.version))
     for _, path in ipairs(self.order) do
