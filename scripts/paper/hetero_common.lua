@@ -100,10 +100,10 @@ function H.jackknife(items, f)
   return est, math.sqrt((R - 1) / R * s)
 end
 
--- P(D²min): linear bins of fixed width on [0, H.hist_max] µm², the same for every
+-- P(D²min): linear bins of fixed width (0.05 µm²) on [0, H.hist_max] µm², the same for every
 -- condition of every family, so peak heights compare; density = counts/(n·width)
 -- with n all values (values beyond the range count in n): a pdf in µm⁻².
-H.hist_max, H.hist_bins = 8.0, 80
+H.hist_max, H.hist_bins = 8.0, 160
 function H.histogram(values)
   if #values == 0 then return nil end
   return tsim.analysis.histogram{ data = values, bins = H.hist_bins, min = 0, max = H.hist_max }
@@ -304,6 +304,79 @@ end
 
 --- for the JSON summary: NaN -> nil (JSON null)
 function H.clean(v) if C.finite(v) then return v end return nil end
+
+--- R:put of a list with NaN written as 0 (error bars: 0 = unknown)
+function H.put_list(R, name, v, unit)
+  local o = {}
+  for k, x in ipairs(v) do o[k] = C.finite(x) and x or 0 end
+  R:put(name, o, unit)
+end
+
+--- the sphere families' R_s series: conditions rs_1 … rs_K (classes core, surr);
+-- prints the table, puts rs/* and the per-condition data, fills R.summary.rs and
+-- R.summary.trend_rs.  rs: R_s as stated (full box), act: as used (scaled).
+function H.rs_series(R, say, runs, rs, act, strain, what)
+  local S = R.summary
+  say("\n## over R_s (%s), shear to %g", what, strain)
+  say("%6s %7s %6s %16s %14s %18s %18s %18s %18s %9s %6s", "R_s", "actual", "N_core", "sigma_P (Pa)", "gamma_P",
+      "<D2min> all um^2", "<D2min> core", "<D2min> surr", "peak P all 1/um^2", "subst/st", "max s")
+  local sp, sps, dm, dms, pk, pks = {}, {}, {}, {}, {}, {}
+  S.rs = {}
+  for k, r_s in ipairs(rs) do
+    local key = ("rs_%d"):format(k)
+    local Sc = H.condition(R, key, runs[key], { "all", "core", "surr" })
+    local a, c_, s_ = Sc.classes.all, Sc.classes.core, Sc.classes.surr
+    local ncore = runs[key][1].counts.core or 0
+    say("%6.1f %7.2f %6d %16s %14s %18s %18s %18s %18s %9.2f %6.2f", r_s, act[k], ncore,
+        H.pm(Sc.sigma_p, Sc.sigma_p_se), H.pm(Sc.strain_p, Sc.strain_p_se), H.pm(a.mean, a.mean_se),
+        c_ and H.pm(c_.mean, c_.mean_se) or "-", s_ and H.pm(s_.mean, s_.mean_se) or "-", H.pm(a.peak, a.peak_se),
+        Sc.substeps_per_step, Sc.max_stability)
+    sp[k], sps[k], dm[k], dms[k], pk[k], pks[k] = Sc.sigma_p, Sc.sigma_p_se, a.mean, a.mean_se, a.peak, a.peak_se
+    S.rs[k] = { rs = r_s, rs_actual = act[k], n_core = ncore, sigma_p = H.clean(Sc.sigma_p),
+                sigma_p_se = H.clean(Sc.sigma_p_se), strain_p = Sc.strain_p, d2min_mean = H.clean(a.mean),
+                d2min_mean_se = H.clean(a.mean_se), d2min_mean_core = c_ and H.clean(c_.mean),
+                d2min_mean_core_se = c_ and H.clean(c_.mean_se),
+                d2min_mean_surr = s_ and H.clean(s_.mean), d2min_mean_surr_se = s_ and H.clean(s_.mean_se),
+                pdf_peak = H.clean(a.peak), pdf_peak_se = H.clean(a.peak_se),
+                pdf_peak_core = c_ and H.clean(c_.peak), pdf_peak_core_se = c_ and H.clean(c_.peak_se),
+                pdf_peak_surr = s_ and H.clean(s_.peak), pdf_peak_surr_se = s_ and H.clean(s_.peak_se),
+                replicas = Sc.replicas, substeps = Sc.substeps, steps = Sc.steps, max_stability = Sc.max_stability,
+                wall = Sc.wall }
+  end
+  H.put_list(R, "rs/sigma_p", sp, "Pa"); H.put_list(R, "rs/sigma_p_se", sps, "Pa")
+  H.put_list(R, "rs/d2min_mean", dm, "um^2"); H.put_list(R, "rs/d2min_mean_se", dms, "um^2")
+  H.put_list(R, "rs/pdf_peak", pk, "1/um^2"); H.put_list(R, "rs/pdf_peak_se", pks, "1/um^2")
+  local b1, e1 = H.slope(rs, sp, sps)
+  local b2, e2 = H.slope(rs, dm, dms)
+  local b3, e3 = H.slope(rs, pk, pks)
+  S.trend_rs = { dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1), dd2min = H.clean(b2), dd2min_se = H.clean(e2),
+                 dpeak = H.clean(b3), dpeak_se = H.clean(e3) }
+  say("trend, weighted line over R_s (stated um): d sigma_P/dR_s = %s Pa/um; d<D2min>/dR_s = %s um; d peak/dR_s = %s um^-3",
+      H.pm(b1, e1), H.pm(b2, e2), H.pm(b3, e3))
+  local last, first = S.rs[#S.rs], S.rs[1]
+  local function v(x) return x or 0 / 0 end
+  say("largest R_s: peak P core %s, surr %s, all %s; R_s = 0 all %s (1/um^2)",
+      H.pm(v(last.pdf_peak_core), v(last.pdf_peak_core_se)), H.pm(v(last.pdf_peak_surr), v(last.pdf_peak_surr_se)),
+      H.pm(v(last.pdf_peak), v(last.pdf_peak_se)), H.pm(v(first.pdf_peak), v(first.pdf_peak_se)))
+  say("largest R_s: <D2min> core %s, surr %s; R_s = 0 all %s (um^2)",
+      H.pm(v(last.d2min_mean_core), v(last.d2min_mean_core_se)), H.pm(v(last.d2min_mean_surr), v(last.d2min_mean_surr_se)),
+      H.pm(v(first.d2min_mean), v(first.d2min_mean_se)))
+end
+
+--- sub-steps over every run of a family -> R.summary.substeps, printed
+function H.substep_report(R, say, runs, preps)
+  local tsub, tsteps, smax = 0, 0, 0
+  for _, list in pairs(runs) do for _, r in ipairs(list) do
+    tsub, tsteps = tsub + r.substeps, tsteps + r.steps
+    smax = math.max(smax, r.max_stability)
+  end end
+  R.summary.substeps = { extra = tsub, steps = tsteps, per_step = tsub / tsteps, max_stability = smax }
+  say("\nshear steps %d, extra sub-steps %d (%.2f per step), largest stability number %.2f (limit 1.8)",
+      tsteps, tsub, tsub / tsteps, smax)
+  local w, cached = H.prep_report(preps)
+  R.summary.prep = { wall = w, cached = cached, replicas = #preps }
+  say("preparation: %d replicas, %d read from the cache, %.1f s", #preps, cached, w)
+end
 
 --- a plain-text report: printed and written to OUT/<name>_summary.txt
 function H.reporter(path)

@@ -166,7 +166,7 @@ def trends(f, out, name, x, xlabel, prefix, note):
                           (r"$\sigma_P$ (Pa)", r"$\langle D^2_{min}\rangle$ ($\mu$m$^2$)",
                            r"max $P(D^2_{min})$ ($\mu$m$^{-2}$)")):
         y, e = arr(f, prefix + "/" + q), arr(f, prefix + "/" + q + "_se")
-        ax.errorbar(x, y, yerr=np.where(e > 0, e, np.nan), marker="o", capsize=3)
+        ax.errorbar(x, y, yerr=e, marker="o", capsize=3)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(lab)
     fig.suptitle(note, fontsize=8)
@@ -245,7 +245,7 @@ def sphere_common(f, out, name, core_lab, surr_lab):
     ax.set_title(r"(d) $P(D^2_{min})$ vs $R_s$ ($\gamma$=0.2, $\Delta t$=100 s); " + note, fontsize=7)
     ins = ax.inset_axes([0.6, 0.3, 0.35, 0.3])
     y, e = arr(f, "rs/d2min_mean"), arr(f, "rs/d2min_mean_se")
-    ins.errorbar(rs, y, yerr=np.where(e > 0, e, np.nan), marker="o", ms=3, capsize=2)
+    ins.errorbar(rs, y, yerr=e, marker="o", ms=3, capsize=2)
     ins.set_xlabel(r"$R_s$ ($\mu$m)", fontsize=7)
     ins.set_ylabel(r"$\langle D^2_{min}\rangle$", fontsize=7)
     ins.tick_params(labelsize=6)

@@ -77,7 +77,6 @@ end
 
 local runs, preps = H.run_all{ n = N, age_time = M.age_time, reage = M.reage, seed = 1, conditions = conditions,
                                log = function(s) say("%s", s) end }
-local prep_wall, prep_cached = H.prep_report(preps)
 
 S.settings = { n = N, age_time = M.age_time, reage = M.reage, strain = M.strain, strain_pd = M.strain_pd,
                replicas = M.replicas, pd_replicas = M.pd_replicas, np_pd = kpd, mu_grid = M.mu_grid,
@@ -110,14 +109,9 @@ for _, k in ipairs(np_list) do
                       pdf_peak = H.clean(a.peak), pdf_peak_se = H.clean(a.peak_se), replicas = Sc.replicas,
                       substeps = Sc.substeps, steps = Sc.steps, max_stability = Sc.max_stability, wall = Sc.wall }
 end
-local function put_list(name, v, unit)
-  local o = {}
-  for k, x in ipairs(v) do o[k] = C.finite(x) and x or 0 end
-  R:put(name, o, unit)
-end
-put_list("np/sigma_p", sp, "Pa"); put_list("np/sigma_p_se", sps, "Pa")
-put_list("np/d2min_mean", dm, "um^2"); put_list("np/d2min_mean_se", dms, "um^2")
-put_list("np/pdf_peak", pk, "1/um^2"); put_list("np/pdf_peak_se", pks, "1/um^2")
+H.put_list(R, "np/sigma_p", sp, "Pa"); H.put_list(R, "np/sigma_p_se", sps, "Pa")
+H.put_list(R, "np/d2min_mean", dm, "um^2"); H.put_list(R, "np/d2min_mean_se", dms, "um^2")
+H.put_list(R, "np/pdf_peak", pk, "1/um^2"); H.put_list(R, "np/pdf_peak_se", pks, "1/um^2")
 local b1, e1 = H.slope(xs, sp, sps)
 local b2, e2 = H.slope(xs, dm, dms)
 local b3, e3 = H.slope(xs, pk, pks)
@@ -186,17 +180,7 @@ for _, p in ipairs(panels) do
 end
 R:put("panels", pl, "1")
 
--- sub-steps over the whole family
-local tsub, tsteps, smax = 0, 0, 0
-for _, list in pairs(runs) do for _, r in ipairs(list) do
-  tsub, tsteps = tsub + r.substeps, tsteps + r.steps
-  smax = math.max(smax, r.max_stability)
-end end
-S.substeps = { extra = tsub, steps = tsteps, per_step = tsub / tsteps, max_stability = smax }
-S.prep = { wall = prep_wall, cached = prep_cached, replicas = #preps }
-say("\nshear steps %d, extra sub-steps %d (%.2f per step), largest stability number %.2f (limit 1.8)",
-    tsteps, tsub, tsub / tsteps, smax)
-say("preparation: %d replicas, %d read from the cache, %.1f s", #preps, prep_cached, prep_wall)
+H.substep_report(R, say, runs, preps)
 local h5 = R:write()
 say("wall time %.1f s (mode %s, workers %d); output %s", S.wall_s, opt.mode, opt.workers, h5)
 sumfile:close()
