@@ -140,6 +140,23 @@ do
   T.ok(n == 2, "2 workers: tasks ran in 2 processes (" .. n .. ")")
 end
 
+-- dynamic scheduling: a task 100x longer than the others does not hold them back
+local function dynamic_ok(log)
+  local pid_of = {}
+  for _, l in ipairs(lines_of(log)) do
+    local k, pid = l:match("^(%d+) (%d+)")
+    pid_of[tonumber(k)] = pid
+  end
+  local ok = pid_of[1] ~= nil
+  for k = 2, 8 do if not pid_of[k] or pid_of[k] == pid_of[1] then ok = false end end
+  return ok
+end
+do
+  local log = path("dyn.log")
+  local o, ok = sh(("%s tests/lua/sweep_dynamic.lua %s 2"):format(TSIM, log))
+  T.ok(ok and dynamic_ok(log), "dynamic scheduling: while one worker runs a 100x task the other runs the rest", o)
+end
+
 -- ------------------------------------------------------------------ the HDF5 layout
 do
   local o3 = sh(("h5ls -r %s"):format(ref))
@@ -271,6 +288,10 @@ do
            ("mpirun -np %d: tasks spread over %d worker ranks, the same file as a local run"):format(np, np - 1),
            (first or "") .. o14:sub(1, 400) .. diff)
     end
+    local dlog = path("mpidyn.log")
+    local o16, ok16 = sh(("%s timeout 120 %s -np 3 --oversubscribe %s/tsim tests/lua/sweep_dynamic.lua %s 0"):format(
+      env, mpirun, mpibuild, dlog))
+    T.ok(ok16 and dynamic_ok(dlog), "mpirun -np 3: rank 0 hands out tasks as ranks ask (a 100x task holds nothing back)", o16)
     local o15, ok15 = sh(("%s timeout 120 %s -np 2 --oversubscribe %s %s 2"):format(env, mpirun, TSIM, SCENE .. " " .. path("nompi.h5")))
     if build ~= mpibuild and not TSIM:find("mpi") then
       T.ok(not ok15 and o15:find("built without MPI", 1, true), "a non-MPI tsim under mpirun refuses to run the sweep on every rank", o15)
