@@ -513,6 +513,7 @@ return function(M)
           P.close(fd)
           byfd[fd] = nil
           for i, x in ipairs(live) do if x == w then table.remove(live, i) break end end
+          P.kill(w.pid, "KILL") -- (a garbled message from a live worker: end it too)
           local how, code, name = P.wait(w.pid)
           local why = how == "signaled" and ("killed by %s (signal %d)"):format(name, code)
                       or ("exited with status %s"):format(tostring(code))
