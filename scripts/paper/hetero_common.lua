@@ -363,6 +363,33 @@ function H.rs_series(R, say, runs, rs, act, strain, what)
       H.pm(v(first.d2min_mean), v(first.d2min_mean_se)))
 end
 
+--- the phase grids also in tsim.phase_diagram's layout (/tsim/phase/<field>/{x, y, mean,
+-- se, n}, axis names under /parameters/phase/<field>/), so scripts/plot_phase.py draws
+-- them: OUT/<name>_phase.h5.  fields = { {name, mean = M[j][i], se = M[j][i], unit} },
+-- mask[j][i] = 0 marks a grid point not run (n = 0: left blank).
+function H.phase_file(path, o)
+  local f <close> = tsim.h5.create{ path = path, overwrite = true }
+  f:param("tsim_version", tostring(tsim.version))
+  for _, fd in ipairs(o.fields) do
+    local n = {}
+    for j, row in ipairs(o.mask) do
+      n[j] = {}
+      for i, m in ipairs(row) do n[j][i] = m > 0 and o.replicas or 0 end
+    end
+    local b = "/tsim/phase/" .. fd.name
+    f:param("phase/" .. fd.name .. "/field", fd.name)
+    f:param("phase/" .. fd.name .. "/x", o.xname)
+    f:param("phase/" .. fd.name .. "/y", o.yname)
+    f:dataset(b .. "/x", "um/s^0.5", o.x)
+    f:dataset(b .. "/y", "um/s^0.5", o.y)
+    f:dataset(b .. "/mean", fd.unit, fd.mean)
+    f:dataset(b .. "/se", fd.unit, fd.se)
+    f:dataset(b .. "/n", "1", n)
+  end
+  f:close{ complete = true }
+  return path
+end
+
 --- sub-steps over every run of a family -> R.summary.substeps, printed
 function H.substep_report(R, say, runs, preps)
   local tsub, tsteps, smax = 0, 0, 0

@@ -154,6 +154,9 @@ R:put("phase/mu", M.mu_grid, "um/s^0.5")
 R:put("phase/mask", mask, "1")
 R:put("phase/sigma_p", Ms, "Pa"); R:put("phase/sigma_p_se", Mse, "Pa")
 R:put("phase/pdf_peak", Mp, "1/um^2"); R:put("phase/pdf_peak_se", Mpe, "1/um^2")
+H.phase_file(opt.out .. "/random_subset_phase.h5", { x = M.mu_grid, y = M.mu_grid, xname = "mu_Np", yname = "mu_rest",
+  mask = mask, replicas = M.pd_replicas,
+  fields = { { name = "sigma_p", mean = Ms, se = Mse, unit = "Pa" }, { name = "pdf_peak", mean = Mp, se = Mpe, unit = "1/um^2" } } })
 S.trend_phase = {}
 for j, mr in ipairs(M.mu_grid) do
   local x, y1, s1, y2, s2 = {}, {}, {}, {}, {}

@@ -132,6 +132,9 @@ R:put("phase/mu", M.mu_grid, "um/s^0.5")
 R:put("phase/mask", mask, "1")
 R:put("phase/sigma_p", Ms, "Pa"); R:put("phase/sigma_p_se", Mse, "Pa")
 R:put("phase/pdf_peak", Mp, "1/um^2"); R:put("phase/pdf_peak_se", Mpe, "1/um^2")
+H.phase_file(opt.out .. "/stiff_sphere_phase.h5", { x = M.mu_grid, y = M.mu_grid, xname = "mu_core", yname = "mu_surr",
+  mask = mask, replicas = M.pd_replicas,
+  fields = { { name = "sigma_p", mean = Ms, se = Mse, unit = "Pa" }, { name = "pdf_peak", mean = Mp, se = Mpe, unit = "1/um^2" } } })
 S.trend_phase = {}
 for j, ms in ipairs(M.mu_grid) do
   local x, y1, s1, y2, s2 = {}, {}, {}, {}, {}
