@@ -257,6 +257,9 @@ function H.condition(R, path, runs, classes)
   for i, r in ipairs(runs) do curves[i] = { strain = r.strain, stress = r.stress } end
   local pk = C.peak(curves, { window = H.window, seed = 4242 })
   C.put_curve(R, path, pk)
+  local rows = {}
+  for i, r in ipairs(runs) do rows[i] = r.stress end
+  R:put(path .. "/stress_runs", rows, "Pa") -- one row per replica, at `strain`
   local S = { sigma_p = pk.sigma_p, sigma_p_se = pk.se, strain_p = pk.strain_p, strain_p_se = pk.strain_se,
               replicas = #runs, classes = {} }
   local sub, steps, mx, wall, shear_wall = 0, 0, 0, 0, 0
