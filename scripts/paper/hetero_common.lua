@@ -45,6 +45,7 @@ H.scene = {
   cutoff = 12.0,
 }
 H.window = 0.03 -- strain window of the moving average before taking σ_P
+H.stress_window = { 0.15, 0.25 } -- strain range of the mean stress σ_w (no peak taken)
 
 local function nan() return 0 / 0 end
 H.nan = nan
@@ -262,6 +263,18 @@ function H.condition(R, path, runs, classes)
   R:put(path .. "/stress_runs", rows, "Pa") -- one row per replica, at `strain`
   local S = { sigma_p = pk.sigma_p, sigma_p_se = pk.se, strain_p = pk.strain_p, strain_p_se = pk.strain_se,
               replicas = #runs, classes = {} }
+  -- a second, peak-free measure: the mean stress over γ in H.stress_window (each
+  -- replica's mean, then mean ± sem over replicas) — for curves without an overshoot
+  local wm = {}
+  for i, r in ipairs(runs) do
+    local s, n = 0, 0
+    for k, g in ipairs(r.strain) do
+      if g >= H.stress_window[1] - 1e-9 and g <= H.stress_window[2] + 1e-9 then s, n = s + r.stress[k], n + 1 end
+    end
+    wm[i] = n > 0 and s / n or nan()
+  end
+  S.sigma_w, S.sigma_w_se = H.mean(wm), H.sem(wm)
+  R:put(path .. "/sigma_window", { S.sigma_w, C.finite(S.sigma_w_se) and S.sigma_w_se or 0 }, "Pa")
   local sub, steps, mx, wall, shear_wall = 0, 0, 0, 0, 0
   for _, r in ipairs(runs) do
     sub, steps = sub + r.substeps, steps + r.steps
@@ -321,22 +334,25 @@ end
 function H.rs_series(R, say, runs, rs, act, strain, what)
   local S = R.summary
   say("\n## over R_s (%s), shear to %g", what, strain)
-  say("%6s %7s %6s %16s %14s %18s %18s %18s %18s %9s %6s", "R_s", "actual", "N_core", "sigma_P (Pa)", "gamma_P",
-      "<D2min> all um^2", "<D2min> core", "<D2min> surr", "peak P all 1/um^2", "subst/st", "max s")
-  local sp, sps, dm, dms, pk, pks = {}, {}, {}, {}, {}, {}
+  say("%6s %7s %6s %16s %14s %16s %18s %18s %18s %18s %9s %6s", "R_s", "actual", "N_core", "sigma_P (Pa)", "gamma_P",
+      "sigma_w (Pa)", "<D2min> all um^2", "<D2min> core", "<D2min> surr", "peak P all 1/um^2", "subst/st", "max s")
+  local sp, sps, dm, dms, pk, pks, sw, sws = {}, {}, {}, {}, {}, {}, {}, {}
   S.rs = {}
   for k, r_s in ipairs(rs) do
     local key = ("rs_%d"):format(k)
     local Sc = H.condition(R, key, runs[key], { "all", "core", "surr" })
     local a, c_, s_ = Sc.classes.all, Sc.classes.core, Sc.classes.surr
     local ncore = runs[key][1].counts.core or 0
-    say("%6.1f %7.2f %6d %16s %14s %18s %18s %18s %18s %9.2f %6.2f", r_s, act[k], ncore,
-        H.pm(Sc.sigma_p, Sc.sigma_p_se), H.pm(Sc.strain_p, Sc.strain_p_se), H.pm(a.mean, a.mean_se),
+    say("%6.1f %7.2f %6d %16s %14s %16s %18s %18s %18s %18s %9.2f %6.2f", r_s, act[k], ncore,
+        H.pm(Sc.sigma_p, Sc.sigma_p_se), H.pm(Sc.strain_p, Sc.strain_p_se), H.pm(Sc.sigma_w, Sc.sigma_w_se),
+        H.pm(a.mean, a.mean_se),
         c_ and H.pm(c_.mean, c_.mean_se) or "-", s_ and H.pm(s_.mean, s_.mean_se) or "-", H.pm(a.peak, a.peak_se),
         Sc.substeps_per_step, Sc.max_stability)
     sp[k], sps[k], dm[k], dms[k], pk[k], pks[k] = Sc.sigma_p, Sc.sigma_p_se, a.mean, a.mean_se, a.peak, a.peak_se
+    sw[k], sws[k] = Sc.sigma_w, Sc.sigma_w_se
     S.rs[k] = { rs = r_s, rs_actual = act[k], n_core = ncore, sigma_p = H.clean(Sc.sigma_p),
-                sigma_p_se = H.clean(Sc.sigma_p_se), strain_p = Sc.strain_p, d2min_mean = H.clean(a.mean),
+                sigma_p_se = H.clean(Sc.sigma_p_se), strain_p = Sc.strain_p,
+                sigma_w = H.clean(Sc.sigma_w), sigma_w_se = H.clean(Sc.sigma_w_se), d2min_mean = H.clean(a.mean),
                 d2min_mean_se = H.clean(a.mean_se), d2min_mean_core = c_ and H.clean(c_.mean),
                 d2min_mean_core_se = c_ and H.clean(c_.mean_se),
                 d2min_mean_surr = s_ and H.clean(s_.mean), d2min_mean_surr_se = s_ and H.clean(s_.mean_se),
@@ -352,7 +368,10 @@ function H.rs_series(R, say, runs, rs, act, strain, what)
   local b1, e1 = H.slope(rs, sp, sps)
   local b2, e2 = H.slope(rs, dm, dms)
   local b3, e3 = H.slope(rs, pk, pks)
-  S.trend_rs = { dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1), dd2min = H.clean(b2), dd2min_se = H.clean(e2),
+  local b4, e4 = H.slope(rs, sw, sws)
+  say("trend, weighted line over R_s: d sigma_w/dR_s = %s Pa/um (sigma_w: mean stress over gamma %g-%g)", H.pm(b4, e4),
+      H.stress_window[1], H.stress_window[2])
+  S.trend_rs = { dsigma_w = H.clean(b4), dsigma_w_se = H.clean(e4), dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1), dd2min = H.clean(b2), dd2min_se = H.clean(e2),
                  dpeak = H.clean(b3), dpeak_se = H.clean(e3) }
   say("trend, weighted line over R_s (stated um): d sigma_P/dR_s = %s Pa/um; d<D2min>/dR_s = %s um; d peak/dR_s = %s um^-3",
       H.pm(b1, e1), H.pm(b2, e2), H.pm(b3, e3))

@@ -90,20 +90,22 @@ R:put("np_pd", kpd, "1")
 
 -- (b–d) over N_p
 say("\n## over N_p (mu_Np = 0.07, mu_rest = 0.045), shear to %g", M.strain)
-say("%6s %16s %14s %18s %18s %18s %18s %10s %7s", "N_p", "sigma_P (Pa)", "gamma_P", "<D2min> all um^2",
+say("%6s %16s %14s %16s %18s %18s %18s %18s %10s %7s", "N_p", "sigma_P (Pa)", "gamma_P", "sigma_w (Pa)", "<D2min> all um^2",
     "<D2min> Np", "<D2min> rest", "peak P all 1/um^2", "substep/st", "max s")
-local xs, sp, sps, dm, dms, pk, pks = {}, {}, {}, {}, {}, {}, {}
+local xs, sp, sps, dm, dms, pk, pks, sw, sws = {}, {}, {}, {}, {}, {}, {}, {}, {}
 S.np = {}
 for _, k in ipairs(np_list) do
   local key = ("np_%d"):format(k)
   local Sc = H.condition(R, key, runs[key], { "all", "Np", "rest" })
   local a, n_, r_ = Sc.classes.all, Sc.classes.Np, Sc.classes.rest
-  say("%6d %16s %14s %18s %18s %18s %18s %10.2f %7.2f", k, H.pm(Sc.sigma_p, Sc.sigma_p_se),
-      H.pm(Sc.strain_p, Sc.strain_p_se), H.pm(a.mean, a.mean_se), n_ and H.pm(n_.mean, n_.mean_se) or "-",
+  say("%6d %16s %14s %16s %18s %18s %18s %18s %10.2f %7.2f", k, H.pm(Sc.sigma_p, Sc.sigma_p_se),
+      H.pm(Sc.strain_p, Sc.strain_p_se), H.pm(Sc.sigma_w, Sc.sigma_w_se), H.pm(a.mean, a.mean_se), n_ and H.pm(n_.mean, n_.mean_se) or "-",
       r_ and H.pm(r_.mean, r_.mean_se) or "-", H.pm(a.peak, a.peak_se), Sc.substeps_per_step, Sc.max_stability)
   xs[#xs + 1], sp[#sp + 1], sps[#sps + 1] = k, Sc.sigma_p, Sc.sigma_p_se
+  sw[#sw + 1], sws[#sws + 1] = Sc.sigma_w, Sc.sigma_w_se
   dm[#dm + 1], dms[#dms + 1], pk[#pk + 1], pks[#pks + 1] = a.mean, a.mean_se, a.peak, a.peak_se
   S.np[#S.np + 1] = { np = k, sigma_p = H.clean(Sc.sigma_p), sigma_p_se = H.clean(Sc.sigma_p_se),
+                      sigma_w = H.clean(Sc.sigma_w), sigma_w_se = H.clean(Sc.sigma_w_se),
                       strain_p = Sc.strain_p, d2min_mean = H.clean(a.mean), d2min_mean_se = H.clean(a.mean_se),
                       d2min_mean_np = n_ and H.clean(n_.mean), d2min_mean_rest = r_ and H.clean(r_.mean),
                       pdf_peak = H.clean(a.peak), pdf_peak_se = H.clean(a.peak_se), replicas = Sc.replicas,
@@ -115,7 +117,10 @@ H.put_list(R, "np/pdf_peak", pk, "1/um^2"); H.put_list(R, "np/pdf_peak_se", pks,
 local b1, e1 = H.slope(xs, sp, sps)
 local b2, e2 = H.slope(xs, dm, dms)
 local b3, e3 = H.slope(xs, pk, pks)
-S.trend_np = { dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1), dd2min = H.clean(b2), dd2min_se = H.clean(e2),
+local b4, e4 = H.slope(xs, sw, sws)
+say("trend, weighted line over N_p: d sigma_w/dN_p = %s Pa/cell (sigma_w: mean stress over gamma %g-%g)", H.pm(b4, e4),
+    H.stress_window[1], H.stress_window[2])
+S.trend_np = { dsigma_w = H.clean(b4), dsigma_w_se = H.clean(e4), dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1), dd2min = H.clean(b2), dd2min_se = H.clean(e2),
                dpeak = H.clean(b3), dpeak_se = H.clean(e3) }
 say("trend, weighted line over N_p: d sigma_P/dN_p = %s Pa/cell; d<D2min>/dN_p = %s um^2/cell; d peak/dN_p = %s um^-2/cell",
     H.pm(b1, e1), H.pm(b2, e2), H.pm(b3, e3))
@@ -141,6 +146,7 @@ for _, g in ipairs(grid) do
   Ms[g.j][g.i], Mse[g.j][g.i] = Sc.sigma_p, C.finite(Sc.sigma_p_se) and Sc.sigma_p_se or 0
   Mp[g.j][g.i], Mpe[g.j][g.i] = a.peak, C.finite(a.peak_se) and a.peak_se or 0
   S.phase[#S.phase + 1] = { mu_np = g.mu_np, mu_rest = g.mu_rest, sigma_p = H.clean(Sc.sigma_p),
+                            sigma_w = H.clean(Sc.sigma_w), sigma_w_se = H.clean(Sc.sigma_w_se),
                             sigma_p_se = H.clean(Sc.sigma_p_se), pdf_peak = H.clean(a.peak),
                             pdf_peak_se = H.clean(a.peak_se), pdf_peak_np = H.clean(n_.peak),
                             pdf_peak_rest = H.clean(r_.peak), d2min_mean = H.clean(a.mean),

@@ -122,6 +122,7 @@ for _, g in ipairs(grid) do
   Ms[g.j][g.i], Mse[g.j][g.i] = Sc.sigma_p, C.finite(Sc.sigma_p_se) and Sc.sigma_p_se or 0
   Mp[g.j][g.i], Mpe[g.j][g.i] = a.peak, C.finite(a.peak_se) and a.peak_se or 0
   S.phase[#S.phase + 1] = { mu_core = g.mu_core, mu_surr = g.mu_surr, sigma_p = H.clean(Sc.sigma_p),
+                            sigma_w = H.clean(Sc.sigma_w), sigma_w_se = H.clean(Sc.sigma_w_se),
                             sigma_p_se = H.clean(Sc.sigma_p_se), pdf_peak = H.clean(a.peak),
                             pdf_peak_se = H.clean(a.peak_se), pdf_peak_core = H.clean(c_.peak),
                             pdf_peak_surr = H.clean(s_.peak), d2min_mean = H.clean(a.mean),
