@@ -3,42 +3,151 @@
  * F_ij = c_ij h^{3/2} / sqrt(1/R_i + 1/R_j) along r̂_ij (from j to i), with
  * h = max(0, R_i + R_j − |r_ij|) and c_ij = 1/(¾((1−ν_i²)/E_i + (1−ν_j²)/E_j))
  * (paper, Methods).  Stress σ_ab = (1/L³) Σ_{i<j} r_ij^a F_ij^b, converted to Pa.
+ *
+ * The force kernel runs over the sliced list (nlist_impl.h) 8 rows at a time: lane
+ * l of each AVX-512 register carries row l, so each row's contacts are added one
+ * by one in increasing partner id, exactly as the scalar kernel does; both give
+ * the same bits (every operation is an IEEE-rounded add, mul, div or sqrt in the
+ * same order, no FMA).  Per entry: the minimum image (branch-free, LE shift
+ * first), r², the contact test r < R_i + R_j, then for every lane
+ * F/r = pref·h·√h / r — computed for all 8 lanes and added under the contact mask,
+ * so there is no data-dependent branch.  The kernel can also accumulate the
+ * stability number's Σ_j k_ij in the same pass (integrate.c uses it every step).
  */
 #include <stdlib.h>
 #include <string.h>
 
-#include "tissue_impl.h"
+#include "nlist_impl.h"
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define TSIM_HAVE_AVX512 1
+#endif
 
 #define PA_PER_MPA 1e6 /* 1 µN/µm² = 1 MPa = 1e6 Pa */
 
-/* Forces through the Verlet list (modes 0, 1). pos has stride 4 (x, y, z, R). */
-static void forces_list(const tsim_tissue *t, const double *pos, double delta, double *f)
+/* ---- slice kernels ------------------------------------------------------ */
+
+typedef struct { double best; int bid; } stab_acc;
+
+static inline void stab_take(stab_acc *a, double s, int id)
 {
-    const tsim_nlist *nl = &t->nl;
+    if (s > a->best || (s == a->best && s > 0 && id < a->bid)) { a->best = s; a->bid = id; }
+}
+
+/* One slice, scalar: the reference semantics of the SIMD kernel. */
+static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
+                         double *f, double stab_c, stab_acc *sa)
+{
     const double L = t->L, invL = t->invL;
-    const int *start = nl->start, *nbr = nl->nbr;
-    const double *pref = nl->pref;
-    for (int i = 0; i < t->n; i++) {
+    const int32_t *E = d->gent[g];
+    const double *P = d->gpref[g];
+    for (int l = 0; l < TSIM_SLICE; l++) {
+        int r = g * TSIM_SLICE + l, i = d->rowid[r];
+        if (i < 0) continue;
         const double xi = pos[4 * i], yi = pos[4 * i + 1], zi = pos[4 * i + 2], Ri = pos[4 * i + 3];
-        double fx = 0, fy = 0, fz = 0;
-        for (int k = start[i]; k < start[i + 1]; k++) {
-            const int j = nbr[k];
+        double fx = 0, fy = 0, fz = 0, ks = 0;
+        for (int k = 0; k < d->rlen[r]; k++) {
+            const int j = E[TSIM_SLICE * k + l];
             double dx = xi - pos[4 * j], dy = yi - pos[4 * j + 1], dz = zi - pos[4 * j + 2];
             tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
             const double r2 = dx * dx + dy * dy + dz * dz, s = Ri + pos[4 * j + 3];
             if (r2 < s * s) {
-                const double r = sqrt(r2), h = s - r;
-                const double fr = pref[k] * h * sqrt(h) / r;
+                const double rr = sqrt(r2), h = s - rr, sh = sqrt(h), pf = P[TSIM_SLICE * k + l];
+                const double fr = pf * h * sh / rr;
                 fx += fr * dx;
                 fy += fr * dy;
                 fz += fr * dz;
+                ks += 1.5 * pf * sh;
             }
         }
         f[3 * i] = fx;
         f[3 * i + 1] = fy;
         f[3 * i + 2] = fz;
+        if (stab_c > 0) stab_take(sa, stab_c * t->inv_alpha[i] * ks, i);
     }
 }
+
+#ifdef TSIM_HAVE_AVX512
+/* x, y, z, R of the 8 cells idx[0..7] (rows of pos, stride 4) as four vectors. */
+static inline void load8(const double *pos, const int32_t *idx, __m512d *X, __m512d *Y, __m512d *Z, __m512d *R)
+{
+    __m512d z0 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[0])),
+                                    _mm256_loadu_pd(pos + 4 * (long)idx[4]), 1);
+    __m512d z1 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[1])),
+                                    _mm256_loadu_pd(pos + 4 * (long)idx[5]), 1);
+    __m512d z2 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[2])),
+                                    _mm256_loadu_pd(pos + 4 * (long)idx[6]), 1);
+    __m512d z3 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[3])),
+                                    _mm256_loadu_pd(pos + 4 * (long)idx[7]), 1);
+    __m512d t0 = _mm512_unpacklo_pd(z0, z1), t1 = _mm512_unpackhi_pd(z0, z1);
+    __m512d t2 = _mm512_unpacklo_pd(z2, z3), t3 = _mm512_unpackhi_pd(z2, z3);
+    const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+    *X = _mm512_permutex2var_pd(t0, lo, t2);
+    *Z = _mm512_permutex2var_pd(t0, hi, t2);
+    *Y = _mm512_permutex2var_pd(t1, lo, t3);
+    *R = _mm512_permutex2var_pd(t1, hi, t3);
+}
+
+#define RND(v) _mm512_roundscale_pd((v), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)
+
+static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
+                         double *f, double stab_c, stab_acc *sa)
+{
+    const int32_t *E = d->gent[g];
+    const double *P = d->gpref[g];
+    const int w = d->gw[g];
+    int32_t ids[8];
+    for (int l = 0; l < 8; l++) {
+        int i = d->rowid[g * TSIM_SLICE + l];
+        ids[l] = i < 0 ? 0 : i;
+    }
+    __m512d xi, yi, zi, Ri;
+    load8(pos, ids, &xi, &yi, &zi, &Ri);
+    const __m256i len = _mm256_loadu_si256((const __m256i *)(d->rlen + g * TSIM_SLICE));
+    const __m512d vL = _mm512_set1_pd(t->L), vinvL = _mm512_set1_pd(t->invL), vdel = _mm512_set1_pd(delta);
+    const __m512d c15 = _mm512_set1_pd(1.5);
+    __m512d fx = _mm512_setzero_pd(), fy = _mm512_setzero_pd(), fz = _mm512_setzero_pd(), ks = _mm512_setzero_pd();
+    for (int k = 0; k < w; k++) {
+        const int32_t *ej = E + TSIM_SLICE * k;
+        __mmask8 m = _mm256_cmpgt_epi32_mask(len, _mm256_set1_epi32(k));
+        __m512d xj, yj, zj, Rj;
+        load8(pos, ej, &xj, &yj, &zj, &Rj);
+        __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj), dz = _mm512_sub_pd(zi, zj);
+        __m512d ny = RND(_mm512_mul_pd(dy, vinvL));
+        dy = _mm512_sub_pd(dy, _mm512_mul_pd(ny, vL));
+        dx = _mm512_sub_pd(dx, _mm512_mul_pd(ny, vdel));
+        dx = _mm512_sub_pd(dx, _mm512_mul_pd(RND(_mm512_mul_pd(dx, vinvL)), vL));
+        dz = _mm512_sub_pd(dz, _mm512_mul_pd(RND(_mm512_mul_pd(dz, vinvL)), vL));
+        __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+        __m512d s = _mm512_add_pd(Ri, Rj);
+        __mmask8 c = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(s, s), _CMP_LT_OQ);
+        if (!c) continue;
+        __m512d pf = _mm512_loadu_pd(P + TSIM_SLICE * k);
+        __m512d rr = _mm512_maskz_sqrt_pd(c, r2);
+        __m512d h = _mm512_sub_pd(s, rr);
+        __m512d sh = _mm512_maskz_sqrt_pd(c, h);
+        __m512d fr = _mm512_maskz_div_pd(c, _mm512_mul_pd(_mm512_mul_pd(pf, h), sh), rr);
+        fx = _mm512_mask_add_pd(fx, c, fx, _mm512_mul_pd(fr, dx));
+        fy = _mm512_mask_add_pd(fy, c, fy, _mm512_mul_pd(fr, dy));
+        fz = _mm512_mask_add_pd(fz, c, fz, _mm512_mul_pd(fr, dz));
+        if (stab_c > 0) ks = _mm512_mask_add_pd(ks, c, ks, _mm512_mul_pd(_mm512_mul_pd(c15, pf), sh));
+    }
+    double ax[8], ay[8], az[8], ak[8];
+    _mm512_storeu_pd(ax, fx);
+    _mm512_storeu_pd(ay, fy);
+    _mm512_storeu_pd(az, fz);
+    _mm512_storeu_pd(ak, ks);
+    for (int l = 0; l < 8; l++) {
+        int i = d->rowid[g * TSIM_SLICE + l];
+        if (i < 0) continue;
+        f[3 * i] = ax[l];
+        f[3 * i + 1] = ay[l];
+        f[3 * i + 2] = az[l];
+        if (stab_c > 0) stab_take(sa, stab_c * t->inv_alpha[i] * ak[l], i);
+    }
+}
+#endif
 
 /* Visit every contact (i < j, every image) of a small box by brute force.
  * kind: 0 forces (f), 1 stress (s, in MPa units before scaling), 2 energy. */
@@ -84,10 +193,107 @@ static double brute(const tsim_tissue *t, const double *pos, double delta, doubl
     return energy;
 }
 
+/* Stability number in the multi-image mode (all j, minimum image: an
+ * approximation there, as documented in integrate.c). */
+static double stab_mode2(const tsim_tissue *t, const double *pos, double delta, double dt, int *imax)
+{
+    const double L = t->L, invL = t->invL;
+    stab_acc sa = {0, -1};
+    for (int i = 0; i < t->n; i++) {
+        double ksum = 0;
+        for (int j = 0; j < t->n; j++) {
+            if (j == i) continue;
+            double dx = pos[4 * i] - pos[4 * j], dy = pos[4 * i + 1] - pos[4 * j + 1], dz = pos[4 * i + 2] - pos[4 * j + 2];
+            tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
+            double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
+            if (r2 >= s * s) continue;
+            double h = s - sqrt(r2);
+            double pref = t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]] /
+                          sqrt(1 / pos[4 * i + 3] + 1 / pos[4 * j + 3]);
+            ksum += 1.5 * pref * sqrt(h);
+        }
+        stab_take(&sa, dt * 2.0 * t->inv_alpha[i] * ksum, i);
+    }
+    *imax = sa.bid;
+    return sa.best;
+}
+
+typedef struct {
+    const tsim_tissue *t;
+    const tsim_nldata *d;
+    const double *pos;
+    double delta, stab_c;
+    double *f;
+    stab_acc acc[256];
+} force_ctx;
+
+static void force_chunk(void *arg, int c, int k)
+{
+    force_ctx *x = arg;
+    long g0, g1;
+    tsim_par_range_(x->d->ngroups, c, k, &g0, &g1);
+    stab_acc sa = {0, -1};
+    for (long g = g0; g < g1; g++) {
+#ifdef TSIM_HAVE_AVX512
+        if (tsim_simd_enabled_) { slice_avx512(x->t, x->d, (int)g, x->pos, x->delta, x->f, x->stab_c, &sa); continue; }
+#endif
+        slice_scalar(x->t, x->d, (int)g, x->pos, x->delta, x->f, x->stab_c, &sa);
+    }
+    x->acc[c] = sa;
+}
+
+double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double *f, double stab_dt, int *imax)
+{
+    int dummy;
+    if (!imax) imax = &dummy;
+    *imax = -1;
+    if (t->nl.mode == 2) {
+        if (f) brute(t, pos, delta, f, NULL);
+        return stab_dt > 0 ? stab_mode2(t, pos, delta, stab_dt, imax) : 0.0;
+    }
+    force_ctx x;
+    x.t = t;
+    x.d = t->nl.d;
+    x.pos = pos;
+    x.delta = delta;
+    x.stab_c = stab_dt > 0 ? stab_dt * 2.0 : 0.0;
+    x.f = f;
+    int nth = tsim_nthreads_(t->n);
+    tsim_par_run_(nth, force_chunk, &x);
+    stab_acc tot = {0, -1};
+    for (int c = 0; c < nth; c++) stab_take(&tot, x.acc[c].best, x.acc[c].bid);
+    *imax = tot.bid;
+    return tot.best;
+}
+
 void tsim_compute_forces_(tsim_tissue *t, const double *pos, double delta, double *f)
 {
-    if (t->nl.mode == 2) brute(t, pos, delta, f, NULL);
-    else forces_list(t, pos, delta, f);
+    tsim_forces_stab_(t, pos, delta, f, 0.0, NULL);
+}
+
+int tsim_stiffest_partner_(tsim_tissue *t, int i)
+{
+    if (i < 0 || i >= t->n) return -1;
+    const double L = t->L, invL = t->invL, delta = tsim_le_offset_(t);
+    const double *pos = t->pos;
+    double kmax = 0;
+    int jmax = -1;
+    const tsim_nldata *d = t->nl.d;
+    int listed = t->nl.mode != 2 && d;
+    int r = listed ? d->rowof[i] : 0, g = r / TSIM_SLICE, l = r % TSIM_SLICE;
+    int kn = listed ? d->rlen[r] : t->n;
+    for (int k = 0; k < kn; k++) {
+        int j = listed ? d->gent[g][TSIM_SLICE * k + l] : k;
+        if (j == i) continue;
+        double dx = pos[4 * i] - pos[4 * j], dy = pos[4 * i + 1] - pos[4 * j + 1], dz = pos[4 * i + 2] - pos[4 * j + 2];
+        tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
+        double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
+        if (r2 >= s * s) continue;
+        double pref = t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]] / sqrt(1 / pos[4 * i + 3] + 1 / pos[4 * j + 3]);
+        double k1 = 1.5 * pref * sqrt(s - sqrt(r2));
+        if (k1 > kmax) { kmax = k1; jmax = j; }
+    }
+    return jmax;
 }
 
 int tsim_forces(tsim_tissue *t, double *f, tsim_err *e)
@@ -111,34 +317,77 @@ int tsim_forces_brute(const tsim_tissue *t, double *f, double s[6])
     return TSIM_OK;
 }
 
-/* Visit each contact once through the full list (pairs i < j); accumulate the
- * virial stress (sx) and the energy. */
+typedef struct {
+    const tsim_tissue *t;
+    const tsim_nldata *d;
+    const double *pos;
+    double L, invL, delta;
+    double *part;
+} pairs_ctx;
+
+/* Per-row stress, energy and contact count of rows of slices in chunk c. */
+static void pairs_chunk(void *arg, int c, int nk)
+{
+    const pairs_ctx *x = arg;
+    const tsim_nldata *d = x->d;
+    const double *pos = x->pos, L = x->L, invL = x->invL, delta = x->delta;
+    long g0, g1;
+    tsim_par_range_(d->ngroups, c, nk, &g0, &g1);
+    for (long g = g0; g < g1; g++) {
+        const int32_t *E = d->gent[g];
+        const double *P = d->gpref[g];
+        for (int l = 0; l < TSIM_SLICE; l++) {
+            int r = (int)g * TSIM_SLICE + l, i = d->rowid[r];
+            if (i < 0) continue;
+            const double xi = pos[4 * i], yi = pos[4 * i + 1], zi = pos[4 * i + 2], Ri = pos[4 * i + 3];
+            double si[6] = {0, 0, 0, 0, 0, 0}, en = 0;
+            long nc = 0;
+            for (int k = 0; k < d->rlen[r]; k++) {
+                const int j = E[TSIM_SLICE * k + l];
+                if (j < i) continue;
+                double dx = xi - pos[4 * j], dy = yi - pos[4 * j + 1], dz = zi - pos[4 * j + 2];
+                tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
+                const double r2 = dx * dx + dy * dy + dz * dz, sum = Ri + pos[4 * j + 3];
+                if (r2 >= sum * sum) continue;
+                const double pf = P[TSIM_SLICE * k + l];
+                const double rr = sqrt(r2), h = sum - rr, F = pf * h * sqrt(h);
+                const double fx = F * dx / rr, fy = F * dy / rr, fz = F * dz / rr;
+                si[0] += dx * fx; si[1] += dy * fy; si[2] += dz * fz;
+                si[3] += dx * fy; si[4] += dx * fz; si[5] += dy * fz;
+                en += 0.4 * pf * h * h * sqrt(h);
+                nc++;
+            }
+            double *pp = x->part + 8 * (size_t)i;
+            for (int q = 0; q < 6; q++) pp[q] = si[q];
+            pp[6] = en;
+            pp[7] = (double)nc;
+        }
+    }
+}
+
+/* Visit each contact once through the full list (pairs i < j); the virial stress
+ * (sx), the energy and the contact count.  Per-row partials are stored by cell id
+ * and added in id order, so the result does not depend on the traversal order. */
 static double list_pairs(tsim_tissue *t, double *sx, long *ncontact)
 {
-    const tsim_nlist *nl = &t->nl;
+    tsim_nldata *d = t->nl.d;
     const double L = t->L, invL = t->invL, delta = tsim_le_offset_(t);
     const double *pos = t->pos;
-    double energy = 0;
+    const int n = t->n;
+    if (!d->part) {
+        d->part = malloc(8 * (size_t)n * sizeof(double));
+        if (!d->part) return NAN;
+    }
+    double *part = d->part;
+    pairs_ctx x = {t, d, pos, L, invL, delta, part};
+    tsim_par_run_(tsim_nthreads_(n), pairs_chunk, &x);
+    double s[6] = {0, 0, 0, 0, 0, 0}, energy = 0;
     long nc = 0;
-    double s[6] = {0, 0, 0, 0, 0, 0};
-    for (int i = 0; i < t->n; i++) {
-        const double xi = pos[4 * i], yi = pos[4 * i + 1], zi = pos[4 * i + 2], Ri = pos[4 * i + 3];
-        double si[6] = {0, 0, 0, 0, 0, 0};
-        for (int k = nl->start[i]; k < nl->start[i + 1]; k++) {
-            const int j = nl->nbr[k];
-            if (j < i) continue;
-            double dx = xi - pos[4 * j], dy = yi - pos[4 * j + 1], dz = zi - pos[4 * j + 2];
-            tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-            const double r2 = dx * dx + dy * dy + dz * dz, sum = Ri + pos[4 * j + 3];
-            if (r2 >= sum * sum) continue;
-            const double r = sqrt(r2), h = sum - r, F = nl->pref[k] * h * sqrt(h);
-            const double fx = F * dx / r, fy = F * dy / r, fz = F * dz / r;
-            si[0] += dx * fx; si[1] += dy * fy; si[2] += dz * fz;
-            si[3] += dx * fy; si[4] += dx * fz; si[5] += dy * fz;
-            energy += 0.4 * nl->pref[k] * h * h * sqrt(h);
-            nc++;
-        }
-        for (int c = 0; c < 6; c++) s[c] += si[c];
+    for (int i = 0; i < n; i++) {
+        const double *pp = part + 8 * (size_t)i;
+        for (int c = 0; c < 6; c++) s[c] += pp[c];
+        energy += pp[6];
+        nc += (long)pp[7];
     }
     if (sx) memcpy(sx, s, sizeof s);
     if (ncontact) *ncontact = nc;
@@ -150,7 +399,7 @@ int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e)
     int st = tsim_nlist_ensure_(t, e);
     if (st) return st;
     if (t->nl.mode == 2) brute(t, t->pos, tsim_le_offset_(t), NULL, s);
-    else list_pairs(t, s, NULL);
+    else if (isnan(list_pairs(t, s, NULL))) return tsim_err_set(e, TSIM_ENOMEM, "stress: out of memory");
     scale_stress(t, s);
     return TSIM_OK;
 }
@@ -186,6 +435,6 @@ long tsim_contacts(tsim_tissue *t)
         return nc;
     }
     long nc;
-    list_pairs(t, NULL, &nc);
+    if (isnan(list_pairs(t, NULL, &nc))) return -1;
     return nc;
 }

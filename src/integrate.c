@@ -5,23 +5,35 @@
  *
  * One step of length dt, in order:
  *   1. make the neighbour list valid for the current positions (rebuild criterion
- *      in neighbour.c); after a rebuild, recompute the stability number and the
- *      number of sub-steps m it asks for (policy in tsim_run_params);
- *   2. m sub-steps of h = dt/m, each: forces at (r, δ(t)); move with the noise
- *      increment µ√h ξ, ξ keyed by (seed, cell, step, sub-step) — Heun uses the
- *      same ξ in predictor and corrector; advance γ by γ̇h; wrap cells with the
- *      Lees–Edwards rule at the new offset δ(t+h);
- *   3. check every coordinate is finite (else stop: step, cell, cause).
+ *      in neighbour.c; the max |Δu| it needs comes from the previous update loop);
+ *   2. forces at (r, δ(t)) and, in the same pass, the stability number, which sets
+ *      the number of sub-steps m of this step (policy in tsim_run_params).  It is
+ *      evaluated at every step, from the state alone, so the sub-step schedule does
+ *      not depend on the skin, on when the list was rebuilt or on how a run is cut
+ *      into calls;
+ *   3. m sub-steps of h = dt/m, each: forces at (r, δ(t)) (those of step 2 for the
+ *      first); move with the noise increment µ√h ξ, ξ keyed by (seed, cell, step,
+ *      sub-step) — Heun uses the same ξ in predictor and corrector; advance γ by
+ *      γ̇h; wrap cells with the Lees–Edwards rule at the new offset δ(t+h);
+ *   4. check every coordinate is finite (else stop: step, cell, cause).
  * Stability number (Gershgorin bound on dt·λmax of the linearised dynamics):
  *   s = h · max_i 2 (1/α_i) Σ_j k_ij,  k_ij = dF_ij/dh = (3/2) c_ij h_ij^{1/2}/√(1/R_i+1/R_j);
  * explicit Euler is linearly stable for s <= 2.
+ *
+ * Speed: the update runs over blocks of 64 cells; the noise of a block is drawn in
+ * one vectorised pass (rng.h), the update loop has no call and no data-dependent
+ * branch (cells that leave the box are wrapped in a second, scalar pass), and it
+ * also returns max |Δu|² for the next rebuild test.  Blocks are split statically
+ * between threads (parallel.h); every cell's update depends on that cell only and
+ * the reductions (max, or) are exact, so the result does not depend on the thread
+ * count.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "nlist_impl.h"
 #include "rng.h"
-#include "tissue_impl.h"
 
 #define NONFINITE (-1) /* internal: a coordinate became NaN/inf; message made by the caller */
 
@@ -40,36 +52,17 @@ void tsim_run_params_default(tsim_run_params *p)
 double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj)
 {
     if (tsim_nlist_ensure_(t, NULL)) return NAN;
-    const double L = t->L, invL = t->invL, delta = tsim_le_offset_(t);
-    const double *pos = t->pos;
-    double best = 0;
-    int bi = -1, bj = -1;
-    for (int i = 0; i < t->n; i++) {
-        double ksum = 0, kmax = 0;
-        int jmax = -1;
-        int k0 = 0, k1 = t->n; /* mode 2: all j (minimum image is an approximation there) */
-        if (t->nl.mode != 2) { k0 = t->nl.start[i]; k1 = t->nl.start[i + 1]; }
-        for (int k = k0; k < k1; k++) {
-            int j = t->nl.mode != 2 ? t->nl.nbr[k] : k;
-            if (j == i) continue;
-            double dx = pos[4 * i] - pos[4 * j], dy = pos[4 * i + 1] - pos[4 * j + 1], dz = pos[4 * i + 2] - pos[4 * j + 2];
-            tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-            double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
-            if (r2 >= s * s) continue;
-            double h = s - sqrt(r2);
-            double pref = t->nl.mode != 2 ? t->nl.pref[k]
-                                          : t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]] /
-                                                sqrt(1 / pos[4 * i + 3] + 1 / pos[4 * j + 3]);
-            double kij = 1.5 * pref * sqrt(h);
-            ksum += kij;
-            if (kij > kmax) { kmax = kij; jmax = j; }
-        }
-        double si = dt * 2.0 * t->inv_alpha[i] * ksum;
-        if (si > best) { best = si; bi = i; bj = jmax; }
+    double *f = NULL;
+    if (t->nl.mode != 2) {
+        tsim_nldata *d = t->nl.d;
+        if (!d->fscratch && !(d->fscratch = malloc(3 * (size_t)t->n * sizeof(double)))) return NAN;
+        f = d->fscratch;
     }
-    if (ci) *ci = bi;
-    if (cj) *cj = bj;
-    return best;
+    int i = -1;
+    double s = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f, dt, &i);
+    if (ci) *ci = i;
+    if (cj) *cj = tsim_stiffest_partner_(t, i);
+    return s;
 }
 
 static int check_params(const tsim_run_params *p, tsim_err *e)
@@ -101,20 +94,53 @@ static void coeffs(const tsim_tissue *t, const tsim_run_params *p, double h, ste
     }
 }
 
+#define BLK 64
+
+typedef struct {
+    tsim_tissue *t;
+    const tsim_run_params *p;
+    const step_coeffs *c;
+    double h;
+    uint32_t sub;
+    long step;
+    double m2[256], m2b[256];
+    int bad[256];
+} upd_ctx;
+
 /* Rotate ABP directions: e += √(2 D_r h) ξ × e, renormalised. */
+static void rotate_chunk(void *arg, int ch, int k)
+{
+    upd_ctx *x = arg;
+    tsim_tissue *t = x->t;
+    const int n = t->n, nb = (n + BLK - 1) / BLK;
+    long b0, b1;
+    tsim_par_range_(nb, ch, k, &b0, &b1);
+    for (long b = b0; b < b1; b++) {
+        int i0 = (int)b * BLK, cnt = n - i0 < BLK ? n - i0 : BLK;
+        double gx[BLK], gy[BLK], gz[BLK];
+        tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)x->step, TSIM_STREAM_ORIENT, x->sub, gx, gy, gz);
+        for (int l = 0; l < cnt; l++) {
+            int i = i0 + l;
+            double a = x->c->rot[t->species[i]];
+            if (a == 0) continue;
+            double *e = &t->orient[3 * i];
+            double nx = e[0] + a * (gy[l] * e[2] - gz[l] * e[1]);
+            double ny = e[1] + a * (gz[l] * e[0] - gx[l] * e[2]);
+            double nz = e[2] + a * (gx[l] * e[1] - gy[l] * e[0]);
+            double inv = 1.0 / sqrt(nx * nx + ny * ny + nz * nz);
+            e[0] = nx * inv; e[1] = ny * inv; e[2] = nz * inv;
+        }
+    }
+}
+
 static void rotate_orient(tsim_tissue *t, const step_coeffs *c, long step, uint32_t sub)
 {
-    for (int i = 0; i < t->n; i++) {
-        double a = c->rot[t->species[i]];
-        if (a == 0) continue;
-        double g[3], *e = &t->orient[3 * i];
-        tsim_gauss3_(t->seed, (uint32_t)i, (uint64_t)step, TSIM_STREAM_ORIENT, sub, g);
-        double nx = e[0] + a * (g[1] * e[2] - g[2] * e[1]);
-        double ny = e[1] + a * (g[2] * e[0] - g[0] * e[2]);
-        double nz = e[2] + a * (g[0] * e[1] - g[1] * e[0]);
-        double inv = 1.0 / sqrt(nx * nx + ny * ny + nz * nz);
-        e[0] = nx * inv; e[1] = ny * inv; e[2] = nz * inv;
-    }
+    upd_ctx x;
+    x.t = t;
+    x.c = c;
+    x.step = step;
+    x.sub = sub;
+    tsim_par_run_(tsim_nthreads_(t->n), rotate_chunk, &x);
 }
 
 static int report_nonfinite(tsim_tissue *t, tsim_err *e)
@@ -134,34 +160,107 @@ static int report_nonfinite(tsim_tissue *t, tsim_err *e)
     return tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: non-finite value at step %ld", t->step);
 }
 
-static int euler_sub(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, uint32_t sub)
+/* Noise and self-propulsion displacement of cells i0 .. i0+cnt-1 over h into
+ * (nx, ny, nz): µ√h ξ for types with µ > 0 (else 0), plus v0 e h for ABP types. */
+static void block_noise(const tsim_tissue *t, const step_coeffs *c, double h, uint32_t sub, int i0, int cnt,
+                        double *nx, double *ny, double *nz)
 {
-    tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), t->force);
-    const double rate = p->rate;
-    t->strain += rate * h; /* positions below are at t + h: wrap with δ(t+h) */
-    int bad = 0;
-    for (int i = 0; i < t->n; i++) {
-        double *x = &t->pos[4 * i], *d = &t->disp[3 * i];
-        const double ia = t->inv_alpha[i];
-        double ux = t->force[3 * i] * ia * h, uy = t->force[3 * i + 1] * ia * h, uz = t->force[3 * i + 2] * ia * h;
-        const int sp = t->species[i];
-        if (c->any_noise && c->amp[sp] > 0) {
-            double g[3];
-            tsim_gauss3_(t->seed, (uint32_t)i, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, g);
-            ux += c->amp[sp] * g[0]; uy += c->amp[sp] * g[1]; uz += c->amp[sp] * g[2];
+    if (c->any_noise) {
+        tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, nx, ny, nz);
+        for (int l = 0; l < cnt; l++) {
+            double a = c->amp[t->species[i0 + l]];
+            nx[l] = a > 0 ? a * nx[l] : 0.0;
+            ny[l] = a > 0 ? a * ny[l] : 0.0;
+            nz[l] = a > 0 ? a * nz[l] : 0.0;
         }
-        if (c->abp && c->v0[sp] > 0) {
-            const double *o = &t->orient[3 * i];
-            ux += c->v0[sp] * o[0] * h; uy += c->v0[sp] * o[1] * h; uz += c->v0[sp] * o[2] * h;
-        }
-        x[0] += ux + rate * x[1] * h;
-        x[1] += uy;
-        x[2] += uz;
-        d[0] += ux; d[1] += uy; d[2] += uz;
-        if (!(fabs(x[0]) + fabs(x[1]) + fabs(x[2]) < 1e300)) bad = 1;
-        else if (x[0] < 0 || x[0] >= t->L || x[1] < 0 || x[1] >= t->L || x[2] < 0 || x[2] >= t->L)
-            tsim_wrap_cell_(t, i);
+    } else {
+        for (int l = 0; l < cnt; l++) nx[l] = ny[l] = nz[l] = 0.0;
     }
+    if (c->abp) {
+        for (int l = 0; l < cnt; l++) {
+            int i = i0 + l;
+            double v0 = c->v0[t->species[i]];
+            if (v0 > 0) {
+                const double *o = &t->orient[3 * i];
+                nx[l] += v0 * o[0] * h; ny[l] += v0 * o[1] * h; nz[l] += v0 * o[2] * h;
+            }
+        }
+    }
+}
+
+/* Wrap the flagged cells of a block; returns 1 if one is not finite. */
+static int block_wrap(tsim_tissue *t, int i0, int cnt, const unsigned char *flag)
+{
+    int bad = 0;
+    for (int l = 0; l < cnt; l++) {
+        if (flag[l] == 2) bad = 1;
+        else if (flag[l] == 1) tsim_wrap_cell_(t, i0 + l);
+    }
+    return bad;
+}
+
+static inline unsigned char cell_flag(const double *x, double L)
+{
+    if (!(fabs(x[0]) + fabs(x[1]) + fabs(x[2]) < 1e300)) return 2;
+    return (x[0] < 0 || x[0] >= L || x[1] < 0 || x[1] >= L || x[2] < 0 || x[2] >= L) ? 1 : 0;
+}
+
+/* Euler–Maruyama update with the forces in t->force. */
+static void euler_chunk(void *arg, int ch, int k)
+{
+    upd_ctx *x = arg;
+    tsim_tissue *t = x->t;
+    const double rate = x->p->rate, L = t->L, h = x->h;
+    const int n = t->n, nb = (n + BLK - 1) / BLK;
+    long b0, b1;
+    tsim_par_range_(nb, ch, k, &b0, &b1);
+    double m2 = 0;
+    int bad = 0;
+    for (long b = b0; b < b1; b++) {
+        int i0 = (int)b * BLK, cnt = n - i0 < BLK ? n - i0 : BLK;
+        double nx[BLK], ny[BLK], nz[BLK];
+        unsigned char flag[BLK];
+        block_noise(t, x->c, h, x->sub, i0, cnt, nx, ny, nz);
+        double *restrict pos = t->pos + 4 * (size_t)i0, *restrict disp = t->disp + 3 * (size_t)i0;
+        const double *restrict f = t->force + 3 * (size_t)i0, *restrict ia = t->inv_alpha + i0;
+        double bm = 0;
+        for (int l = 0; l < cnt; l++) {
+            double *xp = pos + 4 * l, *d = disp + 3 * l;
+            const double ux = f[3 * l] * ia[l] * h + nx[l], uy = f[3 * l + 1] * ia[l] * h + ny[l];
+            const double uz = f[3 * l + 2] * ia[l] * h + nz[l];
+            xp[0] += ux + rate * xp[1] * h;
+            xp[1] += uy;
+            xp[2] += uz;
+            d[0] += ux; d[1] += uy; d[2] += uz;
+            double s = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            bm = s > bm ? s : bm;
+            flag[l] = cell_flag(xp, L);
+        }
+        m2 = bm > m2 ? bm : m2;
+        bad |= block_wrap(t, i0, cnt, flag);
+    }
+    x->m2[ch] = m2;
+    x->bad[ch] = bad;
+}
+
+static int euler_update(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, uint32_t sub,
+                        double *maxd2)
+{
+    t->strain += p->rate * h; /* positions below are at t + h: wrap with δ(t+h) */
+    upd_ctx x;
+    x.t = t;
+    x.p = p;
+    x.c = c;
+    x.h = h;
+    x.sub = sub;
+    int nth = tsim_nthreads_(t->n), bad = 0;
+    tsim_par_run_(nth, euler_chunk, &x);
+    double m2 = 0;
+    for (int k = 0; k < nth; k++) {
+        m2 = x.m2[k] > m2 ? x.m2[k] : m2;
+        bad |= x.bad[k];
+    }
+    *maxd2 = m2;
     if (bad) return NONFINITE;
     if (c->abp) rotate_orient(t, c, t->step, sub);
     t->time += h;
@@ -177,73 +276,122 @@ static int ensure_heun_scratch(tsim_tissue *t, tsim_err *e)
     return TSIM_OK;
 }
 
-static int heun_sub(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, uint32_t sub,
-                    tsim_err *e)
+/* Stochastic Heun: predictor (noise terms into force2, predicted positions into
+ * pos2) and corrector, each over chunks of blocks. */
+static void heun_pred_chunk(void *arg, int ch, int k)
+{
+    upd_ctx *x = arg;
+    tsim_tissue *t = x->t;
+    const double rate = x->p->rate, h = x->h;
+    const int n = t->n, nb = (n + BLK - 1) / BLK;
+    double *q = t->pos2, *noise = t->force2;
+    const double *f0 = t->force;
+    long b0, b1;
+    tsim_par_range_(nb, ch, k, &b0, &b1);
+    double mdu = 0, mu = 0;
+    for (long b = b0; b < b1; b++) {
+        int i0 = (int)b * BLK, cnt = n - i0 < BLK ? n - i0 : BLK;
+        double nx[BLK], ny[BLK], nz[BLK];
+        block_noise(t, x->c, h, x->sub, i0, cnt, nx, ny, nz);
+        for (int l = 0; l < cnt; l++) {
+            int i = i0 + l;
+            const double *xp = &t->pos[4 * i];
+            const double ia = t->inv_alpha[i];
+            noise[3 * i] = nx[l]; noise[3 * i + 1] = ny[l]; noise[3 * i + 2] = nz[l];
+            double ux = f0[3 * i] * ia * h + nx[l], uy = f0[3 * i + 1] * ia * h + ny[l], uz = f0[3 * i + 2] * ia * h + nz[l];
+            q[4 * i] = xp[0] + ux + rate * xp[1] * h;
+            q[4 * i + 1] = xp[1] + uy;
+            q[4 * i + 2] = xp[2] + uz;
+            q[4 * i + 3] = xp[3];
+            const double *d = &t->disp[3 * i];
+            double ex = d[0] + ux, ey = d[1] + uy, ez = d[2] + uz;
+            double s = ex * ex + ey * ey + ez * ez, s0 = ux * ux + uy * uy + uz * uz;
+            mdu = s > mdu ? s : mdu;
+            mu = s0 > mu ? s0 : mu;
+        }
+    }
+    x->m2[ch] = mdu;
+    x->m2b[ch] = mu;
+}
+
+static void heun_corr_chunk(void *arg, int ch, int k)
+{
+    upd_ctx *x = arg;
+    tsim_tissue *t = x->t;
+    const double rate = x->p->rate, L = t->L, h = x->h;
+    const int n = t->n, nb = (n + BLK - 1) / BLK;
+    const double *q = t->pos2, *noise = t->force2, *f0 = t->force, *f1buf = t->force2 + 3 * (size_t)n;
+    long b0, b1;
+    tsim_par_range_(nb, ch, k, &b0, &b1);
+    double m2 = 0;
+    int bad = 0;
+    for (long b = b0; b < b1; b++) {
+        int i0 = (int)b * BLK, cnt = n - i0 < BLK ? n - i0 : BLK;
+        unsigned char flag[BLK];
+        for (int l = 0; l < cnt; l++) {
+            int i = i0 + l;
+            double *xp = &t->pos[4 * i], *d = &t->disp[3 * i];
+            const double ia = t->inv_alpha[i];
+            double ux = 0.5 * (f0[3 * i] + f1buf[3 * i]) * ia * h + noise[3 * i];
+            double uy = 0.5 * (f0[3 * i + 1] + f1buf[3 * i + 1]) * ia * h + noise[3 * i + 1];
+            double uz = 0.5 * (f0[3 * i + 2] + f1buf[3 * i + 2]) * ia * h + noise[3 * i + 2];
+            xp[0] += ux + 0.5 * rate * (xp[1] + q[4 * i + 1]) * h;
+            xp[1] += uy;
+            xp[2] += uz;
+            d[0] += ux; d[1] += uy; d[2] += uz;
+            double s = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            m2 = s > m2 ? s : m2;
+            flag[l] = cell_flag(xp, L);
+        }
+        bad |= block_wrap(t, i0, cnt, flag);
+    }
+    x->m2[ch] = m2;
+    x->bad[ch] = bad;
+}
+
+/* Stochastic Heun with the predictor forces in t->force. */
+static int heun_update(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, uint32_t sub,
+                       double *maxd2, tsim_err *e)
 {
     const double rate = p->rate;
     const int n = t->n;
-    double *q = t->pos2, *noise = t->force2; /* force2: ξ terms (3n), then corrector forces (3n) */
-    double *f0 = t->force;
-    int rebuilt = 0;
-predict:
-    tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), f0);
-    double maxd2 = 0;
-    for (int i = 0; i < n; i++) {
-        const double *x = &t->pos[4 * i];
-        const double ia = t->inv_alpha[i];
-        const int sp = t->species[i];
-        double nx = 0, ny = 0, nz = 0;
-        if (c->any_noise && c->amp[sp] > 0) {
-            double g[3];
-            tsim_gauss3_(t->seed, (uint32_t)i, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, g);
-            nx = c->amp[sp] * g[0]; ny = c->amp[sp] * g[1]; nz = c->amp[sp] * g[2];
-        }
-        if (c->abp && c->v0[sp] > 0) {
-            const double *o = &t->orient[3 * i];
-            nx += c->v0[sp] * o[0] * h; ny += c->v0[sp] * o[1] * h; nz += c->v0[sp] * o[2] * h;
-        }
-        noise[3 * i] = nx; noise[3 * i + 1] = ny; noise[3 * i + 2] = nz;
-        double ux = f0[3 * i] * ia * h + nx, uy = f0[3 * i + 1] * ia * h + ny, uz = f0[3 * i + 2] * ia * h + nz;
-        q[4 * i] = x[0] + ux + rate * x[1] * h;
-        q[4 * i + 1] = x[1] + uy;
-        q[4 * i + 2] = x[2] + uz;
-        q[4 * i + 3] = x[3];
-        const double *d = &t->disp[3 * i];
-        double ex = d[0] + ux, ey = d[1] + uy, ez = d[2] + uz;
-        double s = ex * ex + ey * ey + ez * ez;
-        if (s > maxd2) maxd2 = s;
+    int nth = tsim_nthreads_(n);
+    upd_ctx x;
+    x.t = t;
+    x.p = p;
+    x.c = c;
+    x.h = h;
+    x.sub = sub;
+    tsim_par_run_(nth, heun_pred_chunk, &x);
+    double mdu = 0, mu = 0;
+    for (int k = 0; k < nth; k++) {
+        mdu = x.m2[k] > mdu ? x.m2[k] : mdu;
+        mu = x.m2b[k] > mu ? x.m2b[k] : mu;
     }
     double dg = fabs(t->strain + rate * h - t->nl.strain_at_build);
-    if (t->nl.mode != 2 && 2.0 * sqrt(maxd2) + dg * t->nl.rc >= t->nl.skin) {
-        if (rebuilt)
-            return tsim_err_set(e, TSIM_EUNSTABLE,
-                                "tsim_advance (heun): one step moves a cell by more than half the "
-                                "neighbour skin (%g µm); reduce dt or raise skin", t->nl.skin);
+    if (t->nl.mode != 2 && 2.0 * sqrt(mdu) + dg * t->nl.rc >= t->nl.skin) {
+        /* the predictor would leave the list's range: rebuild at r(t) (the forces
+         * f0 do not change: the list is exact either way) and test again */
         t->nl.valid = 0;
         int st = tsim_nlist_ensure_(t, e);
         if (st) return st;
-        rebuilt = 1;
-        goto predict;
+        dg = fabs(t->strain + rate * h - t->nl.strain_at_build);
+        if (t->nl.mode != 2 && 2.0 * sqrt(mu) + dg * t->nl.rc >= t->nl.skin)
+            return tsim_err_set(e, TSIM_EUNSTABLE,
+                                "tsim_advance (heun): one step moves a cell by more than half the "
+                                "neighbour skin (%g µm); reduce dt or raise skin", t->nl.skin);
     }
     /* corrector: forces at the predicted positions and δ(t+h) */
     t->strain += rate * h;
-    double *f1buf = t->force2 + 3 * (size_t)n;
-    tsim_compute_forces_(t, q, tsim_le_offset_(t), f1buf);
+    tsim_compute_forces_(t, t->pos2, tsim_le_offset_(t), t->force2 + 3 * (size_t)n);
+    tsim_par_run_(nth, heun_corr_chunk, &x);
+    double m2 = 0;
     int bad = 0;
-    for (int i = 0; i < n; i++) {
-        double *x = &t->pos[4 * i], *d = &t->disp[3 * i];
-        const double ia = t->inv_alpha[i];
-        double ux = 0.5 * (f0[3 * i] + f1buf[3 * i]) * ia * h + noise[3 * i];
-        double uy = 0.5 * (f0[3 * i + 1] + f1buf[3 * i + 1]) * ia * h + noise[3 * i + 1];
-        double uz = 0.5 * (f0[3 * i + 2] + f1buf[3 * i + 2]) * ia * h + noise[3 * i + 2];
-        x[0] += ux + 0.5 * rate * (x[1] + q[4 * i + 1]) * h;
-        x[1] += uy;
-        x[2] += uz;
-        d[0] += ux; d[1] += uy; d[2] += uz;
-        if (!(fabs(x[0]) + fabs(x[1]) + fabs(x[2]) < 1e300)) bad = 1;
-        else if (x[0] < 0 || x[0] >= t->L || x[1] < 0 || x[1] >= t->L || x[2] < 0 || x[2] >= t->L)
-            tsim_wrap_cell_(t, i);
+    for (int k = 0; k < nth; k++) {
+        m2 = x.m2[k] > m2 ? x.m2[k] : m2;
+        bad |= x.bad[k];
     }
+    *maxd2 = m2;
     if (bad) return NONFINITE;
     if (c->abp) rotate_orient(t, c, t->step, sub);
     t->time += h;
@@ -260,48 +408,47 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
     double smax = 0;
     int wi = -1, wj = -1;
     step_coeffs c;
-    int m = 0;
+    int m = 0, known = 0;
+    double maxd2 = 0;
     for (long s = 0; s < p->steps; s++) {
         if (tsim_interrupt_pending()) {
             st = tsim_err_set(e, TSIM_EINTR, "interrupted at step %ld (t = %g s)", t->step, t->time);
             break;
         }
-        long before = t->nl.rebuilds;
-        if ((st = tsim_nlist_ensure_(t, e))) break;
-        int recheck = t->nl.rebuilds != before || !t->sub_valid || t->sub_dt != p->dt ||
-                      t->sub_limit != p->stab_limit || t->sub_policy != (int)p->stability;
-        if (recheck) {
-            /* the stability number is re-evaluated at every neighbour-list rebuild
-             * (and when dt or the policy change); the sub-step count it sets is
-             * tissue state, so a run cut into several calls takes the same steps */
-            int ci, cj;
-            double sn = tsim_stability_number(t, p->dt, &ci, &cj);
-            if (sn > smax) { smax = sn; wi = ci; wj = cj; }
-            if (sn > p->stab_limit && p->stability == TSIM_STAB_ERROR) {
-                double safe = p->dt * p->stab_limit / sn;
-                st = tsim_err_set(e, TSIM_EUNSTABLE,
-                                  "tsim_advance: dt = %g s is above the explicit stability limit: stability "
-                                  "number %.3g > %.3g at cell %d (stiffest contact with cell %d); use dt <= %.3g s "
-                                  "or stability = \"substep\"", p->dt, sn, p->stab_limit, ci + 1, cj + 1, safe);
-                break;
-            }
-            int newm = (p->stability == TSIM_STAB_SUBSTEP && sn > p->stab_limit) ? (int)ceil(sn / p->stab_limit) : 1;
-            if (newm > 100000) {
-                st = tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: stability number %.3g at cell %d needs more than 1e5 sub-steps", sn, ci + 1);
-                break;
-            }
-            t->sub_m = newm;
-            t->sub_dt = p->dt;
-            t->sub_limit = p->stab_limit;
-            t->sub_policy = (int)p->stability;
-            t->sub_valid = 1;
+        if ((st = known ? tsim_nlist_ensure_known_(t, maxd2, e) : tsim_nlist_ensure_(t, e))) break;
+        /* forces at r(t) and the stability number of this step, in one pass */
+        int ci = -1;
+        double sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), t->force, p->dt, &ci);
+        if (sn > smax) { smax = sn; wi = ci; wj = tsim_stiffest_partner_(t, ci); }
+        if (sn > p->stab_limit && p->stability == TSIM_STAB_ERROR) {
+            double safe = p->dt * p->stab_limit / sn;
+            st = tsim_err_set(e, TSIM_EUNSTABLE,
+                              "tsim_advance: dt = %g s is above the explicit stability limit: stability "
+                              "number %.3g > %.3g at cell %d (stiffest contact with cell %d); use dt <= %.3g s "
+                              "or stability = \"substep\"", p->dt, sn, p->stab_limit, ci + 1,
+                              tsim_stiffest_partner_(t, ci) + 1, safe);
+            break;
         }
+        int newm = (p->stability == TSIM_STAB_SUBSTEP && sn > p->stab_limit) ? (int)ceil(sn / p->stab_limit) : 1;
+        if (!(newm <= 100000)) {
+            st = tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: stability number %.3g at cell %d needs more than 1e5 sub-steps", sn, ci + 1);
+            break;
+        }
+        t->sub_m = newm;
+        t->sub_dt = p->dt;
+        t->sub_limit = p->stab_limit;
+        t->sub_policy = (int)p->stability;
+        t->sub_valid = 1;
         if (t->sub_m != m) { m = t->sub_m; coeffs(t, p, p->dt / m, &c); }
         double h = p->dt / m;
         for (int k = 0; k < m; k++) {
-            if (k > 0 && (st = tsim_nlist_ensure_(t, e))) break;
-            st = (p->integrator == TSIM_HEUN) ? heun_sub(t, p, &c, h, (uint32_t)k, e)
-                                              : euler_sub(t, p, &c, h, (uint32_t)k);
+            if (k > 0) {
+                if ((st = tsim_nlist_ensure_known_(t, maxd2, e))) break;
+                tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), t->force);
+            }
+            st = (p->integrator == TSIM_HEUN) ? heun_update(t, p, &c, h, (uint32_t)k, &maxd2, e)
+                                              : euler_update(t, p, &c, h, (uint32_t)k, &maxd2);
+            known = 1;
             if (st == NONFINITE) st = report_nonfinite(t, e);
             if (st) break;
         }

@@ -1,18 +1,30 @@
-/* neighbour — Verlet list with skin, built from a linked-cell list that is
- * correct under any Lees–Edwards offset.
+/* neighbour — Verlet list with skin, built from a cell list that is correct
+ * under any Lees–Edwards offset.  Layout and determinism: nlist_impl.h.
  *
- * The list is a full list in CSR form (each cell sees all its neighbours), so the
- * force on a cell is a sum in a fixed order that does not depend on how cells are
- * split between threads.  The list stores only pairs; the image is re-derived at
- * every use by the minimum-image rule (tissue_impl.h), which is unique because
- * the list cutoff rc is below L/2.
+ * The list is full (each cell sees all its neighbours), each row sorted by cell
+ * id, so the force on a cell is a sum in a fixed order that depends neither on how
+ * cells are split between threads nor on the skin or the time of the build.  The
+ * list stores only pairs; the image is re-derived at every use by the
+ * minimum-image rule (tissue_impl.h), which is unique because the cell size rc
+ * is below L/2.
+ *
+ * Listed pairs: |r_ij| < R_i + R_j + skin (a per-pair cutoff: at Σ = 8.5 % it
+ * lists ~40 % fewer pairs than the uniform 2 R_max + skin).
  *
  * Rebuild criterion (docs/model.md §neighbour list): a pair (i, j) absent from the
- * list was farther than rc = 2Rmax + skin at the build.  Its separation obeys
+ * list was farther than R_i + R_j + skin at the build.  Its separation obeys
  * d'(t) = γ̇ y_ij x̂ + (non-affine relative velocity), so |d| can shrink by at most
- * |Δu_i| + |Δu_j| + Δγ·rc (Δu: non-affine displacement since the build, Δγ: strain
- * since the build, to first order in Δγ).  The list stays exact while
- *     2 max_i |Δu_i| + |Δγ| rc < skin.
+ * |Δu_i| + |Δu_j| + |Δγ| |d| (Δu: non-affine displacement since the build, Δγ:
+ * strain since the build), and the pair cannot touch while
+ *     2 max_i |Δu_i| + |Δγ| rc < skin,   rc = 2 R_max + skin.
+ *
+ * Build, O(n): cells are counting-sorted into grid cells of edge >= rc (ids
+ * ascending within a grid cell) and their coordinates copied in that order; the
+ * candidates of a cell are the members of the 27 (36 next to the sheared
+ * boundary) stencil cells, which are a few contiguous runs of the sorted arrays,
+ * filtered 8 at a time with AVX-512.  Each row is then sorted by id (rank sort:
+ * branch-free, vectorised) and written into its slice.  Slices are built in
+ * parallel, each thread into its own storage chunk.
  *
  * Cell list across the sheared boundary: the images of the cells in the row just
  * above (below) the box are shifted by +δ (−δ) in x, so for those rows the x-range
@@ -21,19 +33,55 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "tissue_impl.h"
+#include "nlist_impl.h"
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define TSIM_HAVE_AVX512 1
+#endif
+
+int tsim_simd_enabled_ = 1;
+
+static void free_chunks(tsim_nldata *d)
+{
+    for (int c = 0; c < d->nchunks; c++) {
+        free(d->chunks[c].ent);
+        free(d->chunks[c].pref);
+        free(d->chunks[c].qbuf);
+        free(d->chunks[c].tq);
+        free(d->chunks[c].tm);
+        free(d->chunks[c].rowe);
+        free(d->chunks[c].rowp);
+    }
+    free(d->chunks);
+    d->chunks = NULL;
+    d->nchunks = 0;
+}
 
 void tsim_nlist_free_(tsim_nlist *nl)
 {
-    free(nl->start);
-    free(nl->nbr);
-    free(nl->pref);
-    free(nl->head);
-    free(nl->next);
-    nl->start = nl->nbr = NULL;
-    nl->pref = NULL;
-    nl->head = nl->next = NULL;
-    nl->cap = nl->ncell_cap = 0;
+    tsim_nldata *d = nl->d;
+    if (!d) return;
+    free_chunks(d);
+    free(d->rowid);
+    free(d->rlen);
+    free(d->gw);
+    free(d->gent);
+    free(d->gpref);
+    free(d->cstart);
+    free(d->cellof);
+    free(d->sx);
+    free(d->sy);
+    free(d->sz);
+    free(d->sR);
+    free(d->sinvR);
+    free(d->sid);
+    free(d->rowof);
+    free(d->ssp);
+    free(d->fscratch);
+    free(d->part);
+    free(d);
+    nl->d = NULL;
 }
 
 void tsim_nlist_invalidate_(tsim_tissue *t) { t->nl.valid = 0; }
@@ -49,59 +97,47 @@ int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e)
 
 void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info)
 {
-    info->pairs = t->nl.start && t->nl.mode != 2 ? t->nl.start[t->n] / 2 : 0;
+    info->pairs = t->nl.d && t->nl.mode != 2 ? t->nl.pairs : 0;
     info->rebuilds = t->nl.rebuilds;
     info->skin = t->nl.skin;
     info->cutoff = 2 * t->Rmax + t->nl.skin;
     info->mode = t->nl.mode;
 }
 
-int tsim_nlist_needs_rebuild_(const tsim_tissue *t, double extra)
+static double max_disp2(const tsim_tissue *t)
 {
-    const tsim_nlist *nl = &t->nl;
-    if (!nl->valid) return 1;
-    if (nl->mode == 2) return 0;
     double m2 = 0;
     const double *d = t->disp;
     for (int i = 0; i < t->n; i++) {
         double s = d[3 * i] * d[3 * i] + d[3 * i + 1] * d[3 * i + 1] + d[3 * i + 2] * d[3 * i + 2];
-        if (s > m2) m2 = s;
+        m2 = s > m2 ? s : m2;
     }
+    return m2;
+}
+
+static int needs_rebuild(const tsim_tissue *t, double m2, double extra)
+{
+    const tsim_nlist *nl = &t->nl;
+    if (!nl->valid) return 1;
+    if (nl->mode == 2) return 0;
     double dg = fabs(t->strain - nl->strain_at_build);
     return 2.0 * (sqrt(m2) + extra) + dg * nl->rc >= nl->skin;
 }
 
-static int push_pair(tsim_nlist *nl, long *k, int j, double pref)
+int tsim_nlist_needs_rebuild_(const tsim_tissue *t, double extra)
 {
-    if (*k >= nl->cap) {
-        long nc = nl->cap ? 2 * nl->cap : 1024;
-        int *nb = realloc(nl->nbr, (size_t)nc * sizeof(int));
-        if (!nb) return -1;
-        nl->nbr = nb;
-        double *pr = realloc(nl->pref, (size_t)nc * sizeof(double));
-        if (!pr) return -1;
-        nl->pref = pr;
-        nl->cap = nc;
-    }
-    nl->nbr[*k] = j;
-    nl->pref[*k] = pref;
-    (*k)++;
-    return 0;
+    if (!t->nl.valid) return 1;
+    if (t->nl.mode == 2) return 0;
+    return needs_rebuild(t, max_disp2(t), extra);
 }
 
-static inline double pair_pref(const tsim_tissue *t, int i, int j)
-{
-    double Ri = t->pos[4 * i + 3], Rj = t->pos[4 * j + 3];
-    return t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]] / sqrt(1.0 / Ri + 1.0 / Rj);
-}
-
+/* Neighbour cells of home cell (cx, cy, cz), sorted and deduplicated. */
 static int cmp_int(const void *a, const void *b)
 {
     int x = *(const int *)a, y = *(const int *)b;
     return (x > y) - (x < y);
 }
 
-/* Neighbour cells of home cell (cx, cy, cz): at most 3·(3+4+4)... deduplicated. */
 static int stencil(int m, double cs, double delta, int cx, int cy, int cz, int *out)
 {
     int k = 0;
@@ -132,96 +168,454 @@ static int stencil(int m, double cs, double delta, int cx, int cy, int cz, int *
     return u;
 }
 
+/* Runs [a, b) of sorted slots covering the stencil of grid cell c: all grid cells
+ * within ±k cells (cells of edge >= rc/k), the x-range of rows across the sheared
+ * boundary recomputed from the shifted interval (2k+2 cells, 2k+3 at a rounding
+ * edge).  With m >= 2k+3 no grid cell appears twice; otherwise (k = 1, m < 5) the
+ * cells are deduplicated. */
+#define MAX_RUNS 128
+static int stencil_runs(const tsim_nldata *d, int k, double cs, double delta, int c, int *ra, int *rb)
+{
+    int m = d->m;
+    if (m == 1) {
+        ra[0] = 0;
+        rb[0] = d->cstart[1];
+        return 1;
+    }
+    int cz = c % m, cy = (c / m) % m, cx = c / (m * m);
+    int nr = 0;
+    if (m < 2 * k + 3) {
+        int st[64];
+        int ns = stencil(m, cs, delta, cx, cy, cz, st);
+        for (int s = 0; s < ns;) {
+            int e = s;
+            while (e + 1 < ns && st[e + 1] == st[e] + 1) e++;
+            int a = d->cstart[st[s]], b = d->cstart[st[e] + 1];
+            if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
+            s = e + 1;
+        }
+        return nr;
+    }
+    for (int dy = -k; dy <= k; dy++) {
+        int jy = cy + dy;
+        double shift = 0;
+        if (jy < 0) { jy += m; shift = -delta; }
+        else if (jy >= m) { jy -= m; shift = delta; }
+        int x0, x1;
+        if (shift == 0) { x0 = cx - k; x1 = cx + k; }
+        else {
+            /* widened by 1e-9 cs against rounding: at most 2k+3 <= m distinct cells */
+            x0 = (int)floor(((cx - k) * cs - shift) / cs - 1e-9);
+            x1 = (int)floor(((cx + k + 1) * cs - shift) / cs + 1e-9);
+        }
+        int wx = ((x0 % m) + m) % m; /* the shift may be up to ±L: wrap once, then step */
+        for (int jx = x0; jx <= x1; jx++, wx = (wx + 1 == m) ? 0 : wx + 1) {
+            int col = (wx * m + jy) * m;
+            int z0 = cz - k, z1 = cz + k;
+            if (z0 < 0) {
+                int a = d->cstart[col + z0 + m], b = d->cstart[col + m];
+                if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
+                z0 = 0;
+            }
+            if (z1 >= m) {
+                int a = d->cstart[col], b = d->cstart[col + z1 - m + 1];
+                if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
+                z1 = m - 1;
+            }
+            int a = d->cstart[col + z0], b = d->cstart[col + z1 + 1];
+            if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
+        }
+    }
+    return nr;
+}
+
+static int grow_q(tsim_nlchunk *ch, long need)
+{
+    if (need <= ch->qcap) return 0;
+    long nc = ch->qcap ? ch->qcap : 1024;
+    while (nc < need) nc *= 2;
+    int *q = realloc(ch->qbuf, (size_t)nc * sizeof(int));
+    if (!q) return -1;
+    ch->qbuf = q;
+    ch->qcap = nc;
+    return 0;
+}
+
+static int grow_row(tsim_nlchunk *ch, int need)
+{
+    if (need <= ch->rowcap) return 0;
+    int nc = need + 64;
+    int32_t *e = realloc(ch->rowe, (size_t)nc * sizeof(int32_t));
+    if (!e) return -1;
+    ch->rowe = e;
+    double *p = realloc(ch->rowp, (size_t)nc * sizeof(double));
+    if (!p) return -1;
+    ch->rowp = p;
+    ch->rowcap = nc;
+    return 0;
+}
+
+static int grow_ent(tsim_nlchunk *ch, long need)
+{
+    if (need <= ch->cap) return 0;
+    long nc = ch->cap ? ch->cap : 4096;
+    while (nc < need) nc *= 2;
+    int32_t *e = realloc(ch->ent, (size_t)nc * sizeof(int32_t));
+    if (!e) return -1;
+    ch->ent = e;
+    double *p = realloc(ch->pref, (size_t)nc * sizeof(double));
+    if (!p) return -1;
+    ch->pref = p;
+    ch->cap = nc;
+    return 0;
+}
+
+/* Candidates of slot r among the stencil runs [ra, rb) with |d| < R_r + R_q + sk,
+ * appended to out (capacity >= the candidates + 16).  Returns the count.  The
+ * SIMD path walks a flat list of 8-wide tasks (start, lane mask) prepared once per
+ * grid cell, so its only branch is the loop's own. */
+static int filter_row(const tsim_nldata *d, int r, const int *ra, const int *rb, int nr, const int *tq,
+                      const unsigned char *tm, int nt, double sk, double L, double invL, double delta, int *out)
+{
+    const double xi = d->sx[r], yi = d->sy[r], zi = d->sz[r], Ri = d->sR[r];
+    int cnt = 0;
+#ifdef TSIM_HAVE_AVX512
+    if (tsim_simd_enabled_) {
+        const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
+        const __m512d vRi = _mm512_set1_pd(Ri), vsk = _mm512_set1_pd(sk);
+        const __m512d vL = _mm512_set1_pd(L), vinvL = _mm512_set1_pd(invL), vdel = _mm512_set1_pd(delta);
+        const __m256i iota = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0), vr = _mm256_set1_epi32(r);
+        for (int u = 0; u < nt; u++) {
+            const int q = tq[u];
+            const __mmask8 lm = tm[u];
+            __m512d dx = _mm512_sub_pd(vxi, _mm512_maskz_loadu_pd(lm, d->sx + q));
+            __m512d dy = _mm512_sub_pd(vyi, _mm512_maskz_loadu_pd(lm, d->sy + q));
+            __m512d dz = _mm512_sub_pd(vzi, _mm512_maskz_loadu_pd(lm, d->sz + q));
+            __m512d Rj = _mm512_maskz_loadu_pd(lm, d->sR + q);
+            __m512d ny = _mm512_roundscale_pd(_mm512_mul_pd(dy, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+            dy = _mm512_sub_pd(dy, _mm512_mul_pd(ny, vL));
+            dx = _mm512_sub_pd(dx, _mm512_mul_pd(ny, vdel));
+            __m512d nx = _mm512_roundscale_pd(_mm512_mul_pd(dx, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+            dx = _mm512_sub_pd(dx, _mm512_mul_pd(nx, vL));
+            __m512d nz = _mm512_roundscale_pd(_mm512_mul_pd(dz, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+            dz = _mm512_sub_pd(dz, _mm512_mul_pd(nz, vL));
+            __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+            __m512d cut = _mm512_add_pd(_mm512_add_pd(vRi, Rj), vsk);
+            __mmask8 k = _mm512_mask_cmp_pd_mask(lm, r2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ);
+            __m256i qv = _mm256_add_epi32(_mm256_set1_epi32(q), iota);
+            k &= ~_mm256_cmpeq_epi32_mask(qv, vr);
+            _mm256_storeu_si256((__m256i *)(out + cnt), _mm256_maskz_compress_epi32(k, qv));
+            cnt += __builtin_popcount((unsigned)k);
+        }
+        return cnt;
+    }
+#endif
+    (void)tq; (void)tm; (void)nt;
+    for (int s = 0; s < nr; s++)
+        for (int q = ra[s]; q < rb[s]; q++) {
+            if (q == r) continue;
+            double dx = xi - d->sx[q], dy = yi - d->sy[q], dz = zi - d->sz[q];
+            tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
+            double cut = (Ri + d->sR[q]) + sk;
+            if (dx * dx + dy * dy + dz * dz < cut * cut) out[cnt++] = q;
+        }
+    return cnt;
+}
+
+typedef struct { int key, q; } kq;
+static int cmp_kq(const void *a, const void *b)
+{
+    int x = ((const kq *)a)->key, y = ((const kq *)b)->key;
+    return (x > y) - (x < y);
+}
+
+/* Sort slots q[0..k) by cell id (distinct keys): rank sort for short rows. */
+static void sort_row(const tsim_nldata *d, int *q, int k, int *tmp)
+{
+    if (k <= 1) return;
+    if (k <= 128) {
+        int key[128];
+        for (int a = 0; a < k; a++) key[a] = d->sid[q[a]];
+        int rank[128];
+        for (int a = 0; a < k; a++) { /* vectorised over a */
+            int ka = key[a], r = 0;
+            for (int b = 0; b < k; b++) r += key[b] < ka;
+            rank[a] = r;
+        }
+        for (int a = 0; a < k; a++) tmp[rank[a]] = q[a];
+        memcpy(q, tmp, (size_t)k * sizeof(int));
+        return;
+    }
+    kq *v = malloc((size_t)k * sizeof *v);
+    if (!v) { /* fall back to an insertion sort: slow but correct */
+        for (int a = 1; a < k; a++) {
+            int x = q[a], b = a - 1;
+            while (b >= 0 && d->sid[q[b]] > d->sid[x]) { q[b + 1] = q[b]; b--; }
+            q[b + 1] = x;
+        }
+        return;
+    }
+    for (int a = 0; a < k; a++) { v[a].key = d->sid[q[a]]; v[a].q = q[a]; }
+    qsort(v, (size_t)k, sizeof *v, cmp_kq);
+    for (int a = 0; a < k; a++) q[a] = v[a].q;
+    free(v);
+}
+
+/* Build slices [g0, g1) into chunk ch.  Returns 0 or -1 (out of memory). */
+static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0, int g1, double sk,
+                        double cs, double delta, long *goff)
+{
+    const double L = t->L, invL = t->invL;
+    int ra[MAX_RUNS], rb[MAX_RUNS], nr = 0, nt = 0, ncand = 0, last_cell = -1;
+    int tmp[128];
+    ch->len = 0;
+    ch->pairs2 = 0;
+    for (int g = g0; g < g1; g++) {
+        int off[TSIM_SLICE + 1], w = 0;
+        off[0] = 0;
+        for (int l = 0; l < TSIM_SLICE; l++) {
+            int r = g * TSIM_SLICE + l, cnt = 0;
+            if (r < d->n) {
+                int c = d->cellof[d->sid[r]];
+                if (c != last_cell) {
+                    nr = stencil_runs(d, d->k, cs, delta, c, ra, rb);
+                    last_cell = c;
+                    ncand = nt = 0;
+                    for (int s = 0; s < nr; s++) {
+                        ncand += rb[s] - ra[s];
+                        nt += (rb[s] - ra[s] + 7) / 8;
+                    }
+                    if (nt > ch->tcap) {
+                        int nc = nt + 64;
+                        int *tq = realloc(ch->tq, (size_t)nc * sizeof(int));
+                        if (!tq) return -1;
+                        ch->tq = tq;
+                        unsigned char *tm = realloc(ch->tm, (size_t)nc);
+                        if (!tm) return -1;
+                        ch->tm = tm;
+                        ch->tcap = nc;
+                    }
+                    nt = 0;
+                    for (int s = 0; s < nr; s++)
+                        for (int q = ra[s]; q < rb[s]; q += 8) {
+                            int left = rb[s] - q;
+                            ch->tq[nt] = q;
+                            ch->tm[nt] = left >= 8 ? 0xFF : (unsigned char)((1u << left) - 1);
+                            nt++;
+                        }
+                }
+                if (grow_q(ch, off[l] + ncand + 16)) return -1;
+                cnt = filter_row(d, r, ra, rb, nr, ch->tq, ch->tm, nt, sk, L, invL, delta, ch->qbuf + off[l]);
+                sort_row(d, ch->qbuf + off[l], cnt, tmp);
+            }
+            d->rlen[r] = cnt;
+            off[l + 1] = off[l] + cnt;
+            if (cnt > w) w = cnt;
+            ch->pairs2 += cnt;
+        }
+        if (grow_ent(ch, ch->len + (long)w * TSIM_SLICE)) return -1;
+        if (grow_row(ch, w)) return -1;
+        int32_t *E = ch->ent + ch->len;
+        double *P = ch->pref + ch->len;
+        for (int l = 0; l < TSIM_SLICE; l++) {
+            int r = g * TSIM_SLICE + l, len = d->rlen[r];
+            int i = r < d->n ? d->sid[r] : 0;
+            const int *restrict q = ch->qbuf + off[l];
+            if (len > 0) {
+                const double invRi = d->sinvR[r];
+                const double *restrict crow = t->pair_c + d->ssp[r] * TSIM_MAX_TYPES;
+                const double *restrict sinvR = d->sinvR;
+                const int32_t *restrict ssp = d->ssp;
+                const int *restrict sid = d->sid;
+                int32_t *restrict re = ch->rowe;
+                double *restrict rp = ch->rowp;
+                int k0 = 0;
+#ifdef TSIM_HAVE_AVX512
+                if (tsim_simd_enabled_) {
+                    const __m512d vinvRi = _mm512_set1_pd(invRi);
+                    for (; k0 + 8 <= len; k0 += 8) {
+                        __m256i qs = _mm256_loadu_si256((const __m256i *)(q + k0));
+                        _mm256_storeu_si256((__m256i *)(re + k0), _mm256_i32gather_epi32(sid, qs, 4));
+                        __m256i sp = _mm256_i32gather_epi32(ssp, qs, 4);
+                        __m512d c = _mm512_i32gather_pd(sp, crow, 8);
+                        __m512d v = _mm512_add_pd(vinvRi, _mm512_i32gather_pd(qs, sinvR, 8));
+                        _mm512_storeu_pd(rp + k0, _mm512_div_pd(c, _mm512_sqrt_pd(v)));
+                    }
+                }
+#endif
+                for (int k = k0; k < len; k++) {
+                    int s = q[k];
+                    re[k] = sid[s];
+                    rp[k] = crow[ssp[s]] / sqrt(invRi + sinvR[s]);
+                }
+                for (int k = 0; k < len; k++) {
+                    E[TSIM_SLICE * k + l] = re[k];
+                    P[TSIM_SLICE * k + l] = rp[k];
+                }
+            }
+            for (int k = len; k < w; k++) {
+                E[TSIM_SLICE * k + l] = i;
+                P[TSIM_SLICE * k + l] = 0.0;
+            }
+        }
+        d->gw[g] = w;
+        goff[g] = ch->len;
+        ch->len += (long)w * TSIM_SLICE;
+    }
+    return 0;
+}
+
+typedef struct {
+    tsim_tissue *t;
+    tsim_nldata *d;
+    double sk, cs, delta;
+    long *goff;
+    int fail[256];
+} build_ctx;
+
+static void build_chunk(void *arg, int c, int k)
+{
+    build_ctx *b = arg;
+    long g0, g1;
+    tsim_par_range_(b->d->ngroups, c, k, &g0, &g1);
+    b->fail[c] = build_slices(b->t, b->d, &b->d->chunks[c], (int)g0, (int)g1, b->sk, b->cs, b->delta, b->goff);
+}
+
+static int ensure_data(tsim_tissue *t, int nchunks)
+{
+    tsim_nldata *d = t->nl.d;
+    int n = t->n;
+    if (d && d->n != n) { tsim_nlist_free_(&t->nl); d = NULL; }
+    if (!d) {
+        d = calloc(1, sizeof *d);
+        if (!d) return -1;
+        t->nl.d = d;
+        d->n = n;
+        d->ngroups = (n + TSIM_SLICE - 1) / TSIM_SLICE;
+        size_t nr = (size_t)d->ngroups * TSIM_SLICE;
+        d->rowid = malloc(nr * sizeof(int));
+        d->rlen = calloc(nr, sizeof(int));
+        d->gw = calloc((size_t)d->ngroups, sizeof(int));
+        d->gent = calloc((size_t)d->ngroups, sizeof(int32_t *));
+        d->gpref = calloc((size_t)d->ngroups, sizeof(double *));
+        d->cellof = malloc((size_t)n * sizeof(int));
+        d->sx = malloc((size_t)n * sizeof(double));
+        d->sy = malloc((size_t)n * sizeof(double));
+        d->sz = malloc((size_t)n * sizeof(double));
+        d->sR = malloc((size_t)n * sizeof(double));
+        d->sinvR = malloc((size_t)n * sizeof(double));
+        d->sid = malloc((size_t)n * sizeof(int));
+        d->rowof = malloc((size_t)n * sizeof(int));
+        d->ssp = malloc((size_t)n * sizeof(int32_t));
+        if (!d->rowid || !d->rlen || !d->gw || !d->gent || !d->gpref || !d->cellof || !d->sx || !d->sy ||
+            !d->sz || !d->sR || !d->sinvR || !d->sid || !d->rowof || !d->ssp)
+            return -1;
+    }
+    if (d->nchunks != nchunks) {
+        free_chunks(d);
+        d->chunks = calloc((size_t)nchunks, sizeof *d->chunks);
+        if (!d->chunks) return -1;
+        d->nchunks = nchunks;
+    }
+    return 0;
+}
+
 /* expand > 0 (restore from a checkpoint): keep disp and strain_at_build and list
- * every pair within rc + expand, so that the list contains every pair the
- * interrupted run's list had and the rebuild schedule continues unchanged. */
+ * every pair within R_i + R_j + skin + expand, so that the list contains every
+ * pair the interrupted run's list had and the rebuild schedule continues unchanged. */
 static int build(tsim_tissue *t, double expand, tsim_err *e)
 {
     tsim_nlist *nl = &t->nl;
     int n = t->n;
-    double L = t->L, invL = t->invL, delta = tsim_le_offset_(t);
+    double L = t->L, delta = tsim_le_offset_(t);
     nl->rc = 2 * t->Rmax + nl->skin;
     double rcl = nl->rc + expand;
-    double rc2 = rcl * rcl;
     int m = (int)floor(L / rcl);
     if (L < 2 * rcl) nl->mode = 2;
     else if (m < 3) nl->mode = 1;
     else nl->mode = 0;
-    nl->m = m;
-    if (!nl->start) {
-        nl->start = malloc(((size_t)n + 1) * sizeof(int));
-        if (!nl->start) goto oom;
-    }
-    long k = 0;
-    nl->start[0] = 0;
-    const double *p = t->pos;
     if (nl->mode == 2) {
-        for (int i = 0; i <= n; i++) nl->start[i] = 0;
-    } else if (nl->mode == 1) {
-        for (int i = 0; i < n; i++) {
-            for (int j = 0; j < n; j++) {
-                if (j == i) continue;
-                double dx = p[4 * i] - p[4 * j], dy = p[4 * i + 1] - p[4 * j + 1], dz = p[4 * i + 2] - p[4 * j + 2];
-                tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-                if (dx * dx + dy * dy + dz * dz < rc2)
-                    if (push_pair(nl, &k, j, pair_pref(t, i, j))) goto oom;
-            }
-            nl->start[i + 1] = (int)k;
-        }
-    } else {
-        long nc = (long)m * m * m;
-        if (nc > nl->ncell_cap) {
-            free(nl->head);
-            nl->head = malloc((size_t)nc * sizeof(int));
-            if (!nl->head) goto oom;
-            nl->ncell_cap = nc;
-        }
-        if (!nl->next) {
-            nl->next = malloc((size_t)n * sizeof(int));
-            if (!nl->next) goto oom;
-        }
-        double cs = L / m, invcs = 1.0 / cs;
-        for (long c = 0; c < nc; c++) nl->head[c] = -1;
-        int *cell_of = malloc((size_t)n * sizeof(int));
-        if (!cell_of) goto oom;
-        /* insert in reverse so each cell's chain runs in increasing cell index */
-        for (int i = n - 1; i >= 0; i--) {
+        nl->pairs = 0;
+        goto done;
+    }
+    int k = 1;
+    if (nl->mode == 1) m = 1;
+    else {
+        /* grid cells of edge >= rc/2 with a ±2 stencil cover 2.5× less volume than
+         * cells >= rc with ±1 (at N = 1000 the box holds only 4 cells of rc) */
+        int m2 = (int)floor(2 * L / rcl);
+        if (m2 >= 7) { k = 2; m = m2; }
+    }
+    int nth = tsim_nthreads_(n);
+    if (ensure_data(t, nth)) goto oom;
+    tsim_nldata *d = nl->d;
+    long nc = (long)m * m * m;
+    if (nc > d->ncell_cap) {
+        free(d->cstart);
+        d->cstart = malloc(((size_t)nc + 1) * sizeof(int));
+        if (!d->cstart) { d->ncell_cap = 0; goto oom; }
+        d->ncell_cap = nc;
+    }
+    d->m = m;
+    d->k = k;
+    d->ncell = nc;
+    double cs = L / m, invcs = 1.0 / cs;
+    const double *p = t->pos;
+    /* counting sort into grid cells, ids ascending within a cell */
+    int *cnt = d->cstart;
+    memset(cnt, 0, ((size_t)nc + 1) * sizeof(int));
+    for (int i = 0; i < n; i++) {
+        int c = 0;
+        if (m > 1) {
             int cx = (int)(p[4 * i] * invcs), cy = (int)(p[4 * i + 1] * invcs), cz = (int)(p[4 * i + 2] * invcs);
             if (cx >= m) cx = m - 1;
             if (cy >= m) cy = m - 1;
             if (cz >= m) cz = m - 1;
-            int c = (cx * m + cy) * m + cz;
-            cell_of[i] = c;
-            nl->next[i] = nl->head[c];
-            nl->head[c] = i;
+            c = (cx * m + cy) * m + cz;
         }
-        int st[64];
-        int last_cell = -1, ns = 0;
-        for (int i = 0; i < n; i++) {
-            int c = cell_of[i];
-            if (c != last_cell) {
-                int cz = c % m, cy = (c / m) % m, cx = c / (m * m);
-                ns = stencil(m, cs, delta, cx, cy, cz, st);
-                last_cell = c;
-            }
-            double xi = p[4 * i], yi = p[4 * i + 1], zi = p[4 * i + 2];
-            for (int s = 0; s < ns; s++) {
-                for (int j = nl->head[st[s]]; j >= 0; j = nl->next[j]) {
-                    if (j == i) continue;
-                    double dx = xi - p[4 * j], dy = yi - p[4 * j + 1], dz = zi - p[4 * j + 2];
-                    tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-                    if (dx * dx + dy * dy + dz * dz < rc2)
-                        if (push_pair(nl, &k, j, 0.0)) { free(cell_of); goto oom; }
-                }
-            }
-            /* canonical order: increasing j, so the force on i is summed in the same
-             * order whatever the cell traversal, the skin or the time of the build */
-            qsort(nl->nbr + nl->start[i], (size_t)(k - nl->start[i]), sizeof(int), cmp_int);
-            for (long q = nl->start[i]; q < k; q++) nl->pref[q] = pair_pref(t, i, nl->nbr[q]);
-            nl->start[i + 1] = (int)k;
-        }
-        free(cell_of);
+        d->cellof[i] = c;
+        cnt[c + 1]++;
     }
+    for (long c = 0; c < nc; c++) cnt[c + 1] += cnt[c];
+    {
+        int *cur = malloc((size_t)nc * sizeof(int));
+        if (!cur) goto oom;
+        memcpy(cur, cnt, (size_t)nc * sizeof(int));
+        for (int i = 0; i < n; i++) {
+            int s = cur[d->cellof[i]]++;
+            d->sid[s] = i;
+            d->rowof[i] = s;
+            d->sx[s] = p[4 * i];
+            d->sy[s] = p[4 * i + 1];
+            d->sz[s] = p[4 * i + 2];
+            d->sR[s] = p[4 * i + 3];
+            d->sinvR[s] = 1.0 / p[4 * i + 3];
+            d->ssp[s] = t->species[i];
+        }
+        free(cur);
+    }
+    for (int r = 0; r < d->ngroups * TSIM_SLICE; r++) d->rowid[r] = r < n ? d->sid[r] : -1;
+    long *goff = malloc((size_t)d->ngroups * sizeof(long));
+    if (!goff) goto oom;
+    double sk = nl->skin + expand;
+    build_ctx bc = {t, d, sk, cs, delta, goff, {0}};
+    tsim_par_run_(nth, build_chunk, &bc);
+    int fail = 0;
+    for (int c = 0; c < nth; c++) fail |= bc.fail[c];
+    if (fail) { free(goff); goto oom; }
+    long pairs2 = 0;
+    for (int c = 0; c < nth; c++) {
+        long g0, g1;
+        tsim_par_range_(d->ngroups, c, nth, &g0, &g1);
+        for (long g = g0; g < g1; g++) {
+            d->gent[g] = d->chunks[c].ent + goff[g];
+            d->gpref[g] = d->chunks[c].pref + goff[g];
+        }
+        pairs2 += d->chunks[c].pairs2;
+    }
+    free(goff);
+    nl->pairs = pairs2 / 2;
+done:
     if (expand == 0) {
         memset(t->disp, 0, 3 * (size_t)n * sizeof(double));
         nl->strain_at_build = t->strain;
@@ -230,6 +624,7 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
     nl->valid = 1;
     return TSIM_OK;
 oom:
+    nl->valid = 0;
     return tsim_err_set(e, TSIM_ENOMEM, "neighbour list: out of memory (%d cells)", n);
 }
 
@@ -239,14 +634,15 @@ int tsim_nlist_ensure_(tsim_tissue *t, tsim_err *e)
     return TSIM_OK;
 }
 
+int tsim_nlist_ensure_known_(tsim_tissue *t, double maxd2, tsim_err *e)
+{
+    if (needs_rebuild(t, maxd2, 0.0)) return build(t, 0.0, e);
+    return TSIM_OK;
+}
+
 int tsim_nlist_resume_(tsim_tissue *t, tsim_err *e)
 {
-    double m2 = 0;
-    for (int i = 0; i < t->n; i++) {
-        const double *d = &t->disp[3 * i];
-        double s = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        if (s > m2) m2 = s;
-    }
+    double m2 = max_disp2(t);
     double rc = 2 * t->Rmax + t->nl.skin;
     double expand = 2 * sqrt(m2) + fabs(t->strain - t->nl.strain_at_build) * rc + 1e-9 * rc;
     return build(t, expand, e);

@@ -4,8 +4,9 @@
  *
  * Memory layout (bytes per cell, always present): pos 32 (x, y, z, R), img 12,
  * species 2, inv_alpha 8, force 24, disp 24 (non-affine displacement since the
- * last neighbour-list build), plus the neighbour list (~(4+8) bytes per listed
- * neighbour, full list) and the cell list (8).  Only ABP scenes carry orient (24)
+ * last neighbour-list build), plus the neighbour list (4 + 8 bytes per listed
+ * neighbour, full list, padded to slices of 8 rows; nlist_impl.h) and the cell
+ * list scratch of its build (~40).  Only ABP scenes carry orient (24)
  * and Heun runs carry a predictor copy (pos2 32 + force2 24).
  */
 #ifndef TSIM_TISSUE_IMPL_H
@@ -18,20 +19,12 @@
 typedef struct tsim_nlist {
     int mode;          /* 0: cell list + Verlet list; 1: all pairs; 2: multi-image  */
     int valid;         /* 0: must rebuild before next use                            */
-    double skin, rc;   /* rc = 2 Rmax + skin                                         */
+    double skin, rc;   /* rc = 2 Rmax + skin (cell size); pair (i,j) is listed when  */
+                       /* |r_ij| < R_i + R_j + skin                                  */
     double strain_at_build;
     long rebuilds;
-    /* full Verlet list in CSR form */
-    int *start;        /* n+1                                                         */
-    int *nbr;          /* neighbours                                                  */
-    double *pref;      /* per-entry Hertz prefactor c_ij / sqrt(1/Ri + 1/Rj)          */
-    long cap;          /* capacity of nbr/pref                                        */
-    /* cell list scratch */
-    int m;             /* cells per dimension                                         */
-    int *head, *next;  /* linked cells                                                */
-    long ncell_cap;
-    /* multi-image mode: image shifts to consider */
-    int nimg;
+    long pairs;        /* listed pairs i < j                                         */
+    struct tsim_nldata *d; /* the list itself (sliced ELLPACK), nlist_impl.h        */
 } tsim_nlist;
 
 struct tsim_tissue {

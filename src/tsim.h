@@ -185,6 +185,14 @@ typedef struct tsim_nlist_info { long pairs; long rebuilds; double skin; double 
 void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info);
 int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e);
 
+/* ---- threads ------------------------------------------------------------- */
+/* Threads for the O(n) loops of large tissues (forces, list build, update; only
+ * tissues of >= 8192 cells use more than one).  k <= 0: the default, which is the
+ * environment variable TSIM_THREADS or else the number of online processors.
+ * Results are bitwise the same for every thread count. */
+void tsim_set_threads(int k);
+int tsim_get_threads(void);
+
 /* ---- checkpoint ---------------------------------------------------------- */
 /* Binary checkpoint of the whole state (atomic: written to path.tmp, renamed). */
 int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e);

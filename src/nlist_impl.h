@@ -1,0 +1,81 @@
+/* nlist_impl.h — the neighbour list's private layout and the kernels over it
+ * (neighbour.c builds it; force.c and integrate.c read it).  Not public.
+ *
+ * Layout: a full Verlet list (each cell sees all its neighbours) in sliced
+ * ELLPACK form with slices of 8 rows (SELL-8).  Rows are cells in traversal
+ * order (cell-list order, for memory locality), so row r is cell rowid[r]; a
+ * slice g holds rows 8g..8g+7 as a column-major block of width gw[g]: entry k of
+ * lane l is at gent[g][8k + l] (its neighbour's cell id) and gpref[g][8k + l]
+ * (the Hertz prefactor c_ij / √(1/R_i + 1/R_j)).  Lanes past their row length
+ * rlen[r] are padding and never read as contacts.
+ *
+ * Determinism: within a row the neighbours are sorted by cell id, and every
+ * kernel adds a row's contributions one by one in that order (lane l of a SIMD
+ * register accumulates row l sequentially), so a cell's force is the sum of its
+ * contacts in increasing partner id whatever the traversal order, the skin, the
+ * time of the last build or the number of threads.  Sums over cells (stress,
+ * energy) are formed per row and then added in cell-id order.
+ */
+#ifndef TSIM_NLIST_IMPL_H
+#define TSIM_NLIST_IMPL_H
+#include <stdint.h>
+
+#include "tissue_impl.h"
+
+#include "parallel.h"
+
+#define TSIM_SLICE 8
+
+typedef struct tsim_nlchunk {
+    int32_t *ent;
+    double *pref;
+    long len, cap;      /* entries                                                   */
+    int *qbuf;          /* row-build scratch                                         */
+    long qcap;
+    long pairs2;        /* real (non-padding) entries                                */
+    int *tq;            /* SIMD filter tasks: first slot, lane mask                  */
+    unsigned char *tm;
+    int tcap;
+    int32_t *rowe;      /* one row's ids and prefactors before the slice transpose   */
+    double *rowp;
+    int rowcap;
+} tsim_nlchunk;
+
+typedef struct tsim_nldata {
+    int n, ngroups;         /* rows; slices = ceil(n / 8)                             */
+    int *rowid;             /* 8·ngroups: cell id of row r (−1: padding row)          */
+    int *rlen;              /* 8·ngroups: row lengths                                 */
+    int *gw;                /* ngroups: slice width                                   */
+    int32_t **gent;         /* ngroups: slice entries                                 */
+    double **gpref;         /* ngroups: slice prefactors                              */
+    int nchunks;            /* storage chunks (one per thread of the last build)      */
+    tsim_nlchunk *chunks;
+    /* cell list of the last build */
+    int m, k;               /* grid cells per edge; stencil ±k cells                  */
+    long ncell, ncell_cap;
+    int *cstart;            /* ncell + 1                                              */
+    int *cellof;            /* n                                                      */
+    double *sx, *sy, *sz, *sR; /* positions sorted by cell                            */
+    double *sinvR;          /* 1/R at each sorted slot                                */
+    int *sid;               /* cell id at each sorted slot                            */
+    int *rowof;             /* n: row (= sorted slot) of each cell id                 */
+    int32_t *ssp;           /* species at each sorted slot                            */
+    /* scratch */
+    double *fscratch;       /* 3n: forces of tsim_stability_number                    */
+    double *part;           /* 8n: per-row stress/energy partials                     */
+} tsim_nldata;
+
+/* 1: use the AVX-512 kernels when compiled in (default); 0: the scalar ones.
+ * Both give the same bits (tests/c/test_perfpaths.c). */
+extern int tsim_simd_enabled_;
+
+/* force.c: forces at pos (stride 4) and LE offset delta into f (3n, id order).
+ * If stab_dt > 0 also the stability number max_i dt·2/α_i Σ_j k_ij (returned,
+ * its cell in *imax, −1 if 0); otherwise returns 0. */
+double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double *f, double stab_dt,
+                         int *imax);
+/* The stiffest contact partner of cell i (argmax_j k_ij, first in id order), −1 if none. */
+int tsim_stiffest_partner_(tsim_tissue *t, int i);
+/* neighbour.c: ensure the list with a known max_i |disp_i|² (from the integrator). */
+int tsim_nlist_ensure_known_(tsim_tissue *t, double maxd2, tsim_err *e);
+#endif

@@ -1,0 +1,35 @@
+/* parallel.h — a tiny fork/join pool of POSIX threads for the core's O(n) loops.
+ *
+ * tsim_par_run_(k, fn, arg) calls fn(arg, c, k) for c = 0 .. k-1, chunk c on
+ * thread c (chunk 0 on the caller), and returns when all are done.  Work is split
+ * statically by the caller into k contiguous ranges, and every reduction over
+ * chunks is done by the caller in chunk order, so results do not depend on the
+ * thread count.  No OpenMP runtime is needed (only -lpthread).
+ *
+ * Threads: tsim_set_threads(k) (tsim.h), else the environment variable
+ * TSIM_THREADS, else the number of online processors.  Loops over fewer than
+ * tsim_par_min_ cells run on the caller alone.
+ */
+#ifndef TSIM_PARALLEL_H
+#define TSIM_PARALLEL_H
+
+typedef void (*tsim_par_fn)(void *arg, int chunk, int nchunks);
+
+void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg);
+int tsim_par_threads_(void);   /* configured threads (>= 1)                     */
+extern int tsim_par_min_;       /* cells below which loops stay on one thread    */
+
+/* Chunks to use for a loop over n cells. */
+static inline int tsim_nthreads_(int n)
+{
+    if (n < tsim_par_min_) return 1;
+    return tsim_par_threads_();
+}
+
+/* [lo, hi) of chunk c of k over 0 .. n-1. */
+static inline void tsim_par_range_(long n, int c, int k, long *lo, long *hi)
+{
+    *lo = n * c / k;
+    *hi = n * (c + 1) / k;
+}
+#endif

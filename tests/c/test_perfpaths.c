@@ -1,0 +1,346 @@
+/* Correctness of the fast paths (not their speed): the SIMD kernels equal the
+ * scalar ones bit for bit; the trajectory does not depend on the skin, on when the
+ * list is rebuilt, on the thread count or on a checkpoint/restart; the random
+ * numbers (own Philox, ln, sincos, batched Box–Muller) are the reference Philox
+ * words and exact Gaussians. */
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <Random123/philox.h>
+
+#include "check.h"
+#include "nlist_impl.h"
+#include "rng.h"
+#include "tsim.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ---- random numbers --------------------------------------------------- */
+
+static void test_philox(void)
+{
+    int bad = 0;
+    for (uint32_t i = 0; i < 200000; i++) {
+        philox4x32_ctr_t c = {{i * 2654435761u, i, i ^ 0x9e3779b9u, (3u << 24) ^ (i & 255)}};
+        philox4x32_key_t k = {{0x12345678u ^ (i * 77u), 99u + i}};
+        philox4x32_ctr_t r = philox4x32(c, k);
+        tsim_philox_out o = tsim_philox_(c.v[0], c.v[1], c.v[2], c.v[3], k.v[0], k.v[1]);
+        for (int q = 0; q < 4; q++) bad += r.v[q] != o.v[q];
+    }
+    CHECK(bad == 0, "own Philox4x32-10 gives Random123's words (2e5 counters)");
+}
+
+static void test_log_sincos(void)
+{
+    double el = 0, ec = 0;
+    for (long i = 1; i < 1000000; i++) {
+        double u = tsim_u01_((uint32_t)(i * 2654435761u), (uint32_t)(i * 40503u));
+        double l = tsim_log_(u), L = log(u);
+        if (fabs(l - L) / fabs(L) > el) el = fabs(l - L) / fabs(L);
+        double c, s;
+        tsim_sincos2pi_(u, &c, &s);
+        double e1 = fabs(c - cos(2 * M_PI * u)), e2 = fabs(s - sin(2 * M_PI * u)), e3 = fabs(c * c + s * s - 1);
+        if (e1 > ec) ec = e1;
+        if (e2 > ec) ec = e2;
+        if (e3 > ec) ec = e3;
+    }
+    for (long i = 1; i < 100000; i++) { /* near 1, where ln u is small */
+        double u = 1.0 - (double)i * 0x1p-52;
+        double l = tsim_log_(u), L = log(u);
+        if (fabs(l - L) / fabs(L) > el) el = fabs(l - L) / fabs(L);
+    }
+    char name[128];
+    snprintf(name, sizeof name, "own ln within 2 ulp of libm (max rel %.2g)", el);
+    check_report_(el <= 4.5e-16, name, "%g", el);
+    snprintf(name, sizeof name, "own sincos(2πu) within 2e-15 of libm (max abs %.2g)", ec);
+    check_report_(ec <= 2e-15, name, "%g", ec);
+}
+
+static void test_gauss_batch(void)
+{
+    int bad = 0;
+    int counts[] = {1, 7, 8, 13, 64};
+    for (int c = 0; c < 5; c++) {
+        double gx[64], gy[64], gz[64];
+        tsim_gauss3_batch_(0xabcdef12345ull, 1000 + 3 * c, counts[c], 77 + c, TSIM_STREAM_NOISE, c, gx, gy, gz);
+        for (int l = 0; l < counts[c]; l++) {
+            double g[3];
+            tsim_gauss3_(0xabcdef12345ull, 1000 + 3 * c + l, 77 + c, TSIM_STREAM_NOISE, c, g);
+            bad += g[0] != gx[l] || g[1] != gy[l] || g[2] != gz[l];
+        }
+    }
+    CHECK(bad == 0, "batched Gaussians equal the scalar tsim_gauss3_ bit for bit");
+}
+
+/* Moments and tails of 3e6 normals (1e6 cells × 3), and correlations between the
+ * components of one cell, neighbouring cells and consecutive steps. */
+static void test_gauss_stats(void)
+{
+    const int ncell = 1000000;
+    double s1 = 0, s2 = 0, s4 = 0, tail = 0;
+    double cxy = 0, cxz = 0, cnb = 0, cst = 0;
+    double prev = 0;
+    for (int b = 0; b < ncell / 64; b++) {
+        double gx[64], gy[64], gz[64], hx[64], hy[64], hz[64];
+        tsim_gauss3_batch_(12345, (uint32_t)(64 * b), 64, 9, TSIM_STREAM_NOISE, 0, gx, gy, gz);
+        tsim_gauss3_batch_(12345, (uint32_t)(64 * b), 64, 10, TSIM_STREAM_NOISE, 0, hx, hy, hz);
+        for (int l = 0; l < 64; l++) {
+            double g[3] = {gx[l], gy[l], gz[l]};
+            for (int k = 0; k < 3; k++) {
+                double x = g[k];
+                s1 += x; s2 += x * x; s4 += x * x * x * x;
+                tail += fabs(x) > 3;
+            }
+            cxy += gx[l] * gy[l];
+            cxz += gx[l] * gz[l];
+            cnb += gx[l] * prev;
+            prev = gx[l];
+            cst += gx[l] * hx[l] + gy[l] * hy[l] + gz[l] * hz[l];
+        }
+    }
+    double N = 3.0 * (ncell / 64 * 64), Nc = ncell / 64 * 64;
+    double mean = s1 / N, var = s2 / N - mean * mean, kurt = s4 / N / (var * var);
+    double p3 = erfc(3 / sqrt(2.0)), pt = tail / N;
+    char name[160];
+    snprintf(name, sizeof name, "Gaussian mean %.2e (5 sigma = %.1e)", mean, 5 / sqrt(N));
+    check_report_(fabs(mean) < 5 / sqrt(N), name, "%g", mean);
+    snprintf(name, sizeof name, "Gaussian variance %.5f (5 sigma = %.1e)", var, 5 * sqrt(2 / N));
+    check_report_(fabs(var - 1) < 5 * sqrt(2 / N), name, "%g", var);
+    snprintf(name, sizeof name, "Gaussian kurtosis %.4f vs 3 (5 sigma = %.3f)", kurt, 5 * sqrt(96 / N));
+    check_report_(fabs(kurt - 3) < 5 * sqrt(96 / N), name, "%g", kurt);
+    double se = sqrt(p3 * (1 - p3) / N);
+    snprintf(name, sizeof name, "P(|g| > 3) = %.6f vs erfc(3/sqrt2) = %.6f (5 sigma = %.1e)", pt, p3, 5 * se);
+    check_report_(fabs(pt - p3) < 5 * se, name, "%g", pt);
+    double lim = 5 / sqrt(Nc);
+    snprintf(name, sizeof name, "independent components, cells and steps (|rho| < %.1e: %.1e %.1e %.1e %.1e)", lim,
+             cxy / Nc, cxz / Nc, cnb / Nc, cst / (3 * Nc));
+    check_report_(fabs(cxy / Nc) < lim && fabs(cxz / Nc) < lim && fabs(cnb / Nc) < lim &&
+                      fabs(cst / (3 * Nc)) < lim / sqrt(3.0), name, "correlated");
+}
+
+/* ---- kernels: SIMD = scalar ------------------------------------------------ */
+
+static tsim_tissue *make(int n, double phi, uint64_t seed, int kinds, double skin)
+{
+    tsim_tissue_params p;
+    tsim_tissue_params_default(&p);
+    p.n = n;
+    p.phi = phi;
+    p.seed = seed;
+    p.skin = skin;
+    p.polydispersity = 0.12;
+    tsim_err e;
+    tsim_tissue *t = tsim_tissue_new(&p, &e);
+    if (!t) return NULL;
+    if (kinds) {
+        tsim_celltype B = p.type;
+        strcpy(B.name, "B");
+        B.E = 5e-3;
+        B.nu = 0.4;
+        B.mu = 0.07;
+        B.eta_spread = 0.3;
+        tsim_geometry *g = tsim_geometry_random(-1, 0.35, 7, 1);
+        unsigned char *mask = malloc((size_t)n);
+        tsim_geometry_select(g, t, mask, &e);
+        tsim_tissue_assign(t, &B, mask, &e);
+        free(mask);
+        tsim_geometry_free(g);
+    }
+    tsim_relax_params q;
+    tsim_relax_params_default(t, &q);
+    q.max_iter = 400;
+    tsim_relax(t, &q, NULL, &e);
+    return t;
+}
+
+static int same(const double *a, const double *b, size_t n)
+{
+    return memcmp(a, b, n * sizeof(double)) == 0;
+}
+
+static void test_simd_equals_scalar(void)
+{
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    const char *what[] = {"N = 1200, one type", "N = 1200, two types + eta spread", "N = 40 (all pairs)"};
+    int ns[] = {1200, 1200, 40}, kinds[] = {0, 1, 1};
+    for (int c = 0; c < 3; c++) {
+        tsim_tissue *t = make(ns[c], c == 2 ? 0.5 : 0.8, 21 + c, kinds[c], 4.0);
+        int n = tsim_tissue_n(t);
+        tsim_err e;
+        double *f1 = malloc(24 * (size_t)n), *f2 = malloc(24 * (size_t)n);
+        double strains[] = {0, 0.3, 1.7, 25};
+        int ok = 1, lists = 1;
+        for (int k = 0; k < 4; k++) {
+            tsim_tissue_set_strain(t, strains[k], &e);
+            tsim_simd_enabled_ = 1;
+            tsim_forces(t, f1, &e);
+            int i1, i2;
+            double s1 = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f1, 10.0, &i1);
+            tsim_nldata *d = t->nl.d;
+            long ent = 0;
+            for (int g = 0; g < d->ngroups; g++) ent += TSIM_SLICE * (long)d->gw[g];
+            int32_t *E1 = malloc(4 * (size_t)ent + 4);
+            double *P1 = malloc(8 * (size_t)ent + 8);
+            long o = 0;
+            for (int g = 0; g < d->ngroups; g++) {
+                memcpy(E1 + o, d->gent[g], 4 * TSIM_SLICE * (size_t)d->gw[g]);
+                memcpy(P1 + o, d->gpref[g], 8 * TSIM_SLICE * (size_t)d->gw[g]);
+                o += TSIM_SLICE * (long)d->gw[g];
+            }
+            tsim_simd_enabled_ = 0;
+            tsim_tissue_set_skin(t, 4.0, &e); /* rebuild with the scalar builder */
+            tsim_forces(t, f2, &e);
+            double s2 = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f2, 10.0, &i2);
+            d = t->nl.d;
+            o = 0;
+            for (int g = 0; g < d->ngroups && lists; g++) {
+                if (memcmp(E1 + o, d->gent[g], 4 * TSIM_SLICE * (size_t)d->gw[g]) ||
+                    memcmp(P1 + o, d->gpref[g], 8 * TSIM_SLICE * (size_t)d->gw[g]))
+                    lists = 0;
+                o += TSIM_SLICE * (long)d->gw[g];
+            }
+            free(E1);
+            free(P1);
+            ok &= same(f1, f2, 3 * (size_t)n) && s1 == s2 && i1 == i2 && s1 > 0;
+            tsim_simd_enabled_ = 1;
+            tsim_tissue_set_skin(t, 4.0, &e);
+        }
+        char name[160];
+        snprintf(name, sizeof name, "AVX-512 forces and stability = scalar, bitwise (%s, strains 0..25)", what[c]);
+        CHECK(ok, name);
+        snprintf(name, sizeof name, "AVX-512 list build = scalar build (%s)", what[c]);
+        CHECK(lists, name);
+        free(f1);
+        free(f2);
+        tsim_tissue_free(t);
+    }
+#else
+    check_report_(1, "AVX-512 kernels not compiled in (scalar only): nothing to compare", "");
+#endif
+}
+
+/* ---- trajectory invariance ------------------------------------------------- */
+
+static long substeps_seen;
+
+static double *run(tsim_tissue *t, long steps, int integ, double dt, double rate, int chop)
+{
+    tsim_run_params rp;
+    tsim_run_params_default(&rp);
+    rp.dt = dt;
+    rp.rate = rate;
+    rp.integrator = integ;
+    tsim_err e;
+    tsim_run_stats stats = {0};
+    int st = TSIM_OK;
+    if (chop) { /* one step per call, list thrown away before every step */
+        rp.steps = 1;
+        for (long s = 0; s < steps && st == TSIM_OK; s++) {
+            tsim_tissue_set_skin(t, t->nl.skin, &e);
+            st = tsim_advance(t, &rp, &stats, &e);
+        }
+    } else {
+        rp.steps = steps;
+        st = tsim_advance(t, &rp, &stats, &e);
+    }
+    if (st) printf("# advance: %s\n", e.msg);
+    substeps_seen = stats.substeps;
+    int n = tsim_tissue_n(t);
+    double *u = malloc(24 * (size_t)n + 48);
+    tsim_tissue_unwrapped(t, u);
+    tsim_stress(t, u + 3 * n, &e);
+    return u;
+}
+
+static tsim_tissue *copy_with_skin(const tsim_tissue *base, double skin)
+{
+    tsim_err e;
+    tsim_tissue *t = tsim_tissue_clone(base, &e);
+    tsim_tissue_set_skin(t, skin, &e);
+    return t;
+}
+
+static void test_invariance(void)
+{
+    const int n = 1500;
+    /* a stiff second type (5 E0) at dt = 10 s: the run sub-steps */
+    tsim_tissue *base = make(n, 0.8, 5, 1, 3.0);
+    for (int integ = 0; integ < 2; integ++) {
+        const char *iname = integ ? "heun" : "euler";
+        double *ref = NULL;
+        double skins[] = {3.0, 6.0};
+        int ok_skin = 1;
+        long sub = 0;
+        for (int k = 0; k < 2; k++) {
+            tsim_tissue *t = copy_with_skin(base, skins[k]);
+            double *u = run(t, 300, integ, 10, 1e-3, 0);
+            sub = substeps_seen;
+            if (!ref) ref = u;
+            else { ok_skin = same(ref, u, 3 * (size_t)n + 6); free(u); }
+            tsim_tissue_free(t);
+        }
+        char name[200];
+        snprintf(name, sizeof name, "%s: skins 3 and 6 µm give bitwise identical positions and stress after 300 "
+                 "sheared noisy steps (%ld sub-steps)", iname, sub);
+        CHECK(ok_skin && sub > 0, name);
+        tsim_tissue *t = copy_with_skin(base, 3.0);
+        double *u = run(t, 300, integ, 10, 1e-3, 1);
+        snprintf(name, sizeof name, "%s: rebuilding the list before every step changes nothing (bitwise)", iname);
+        CHECK(same(ref, u, 3 * (size_t)n + 6), name);
+        free(u);
+        tsim_tissue_free(t);
+        int par0 = tsim_par_min_;
+        tsim_par_min_ = 1;
+        int ok_thr = 1;
+        for (int th = 1; th <= 3; th++) {
+            tsim_set_threads(th);
+            t = copy_with_skin(base, 3.0);
+            u = run(t, 300, integ, 10, 1e-3, 0);
+            ok_thr &= same(ref, u, 3 * (size_t)n + 6);
+            free(u);
+            tsim_tissue_free(t);
+        }
+        tsim_set_threads(0);
+        tsim_par_min_ = par0;
+        snprintf(name, sizeof name, "%s: 1, 2 and 3 threads give bitwise identical results", iname);
+        CHECK(ok_thr, name);
+        free(ref);
+    }
+    tsim_tissue_free(base);
+}
+
+static void test_checkpoint(void)
+{
+    const int n = 1200;
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/tsim_perfpaths_%d.ckp", (int)getpid());
+    tsim_tissue *a = make(n, 0.8, 9, 1, 4.0);
+    double *u0 = run(a, 150, 0, 10, 1e-3, 0);
+    free(u0);
+    tsim_err e;
+    int st = tsim_checkpoint_write(a, path, &e);
+    double *ua = run(a, 150, 0, 10, 1e-3, 0);
+    tsim_tissue *b = st ? NULL : tsim_checkpoint_read(path, &e);
+    double *ub = b ? run(b, 150, 0, 10, 1e-3, 0) : NULL;
+    CHECK(b && same(ua, ub, 3 * (size_t)n + 6), "checkpoint mid-run: the restarted run continues bitwise identically");
+    remove(path);
+    free(ua);
+    free(ub);
+    tsim_tissue_free(a);
+    tsim_tissue_free(b);
+}
+
+int main(void)
+{
+    test_philox();
+    test_log_sincos();
+    test_gauss_batch();
+    test_gauss_stats();
+    test_simd_equals_scalar();
+    test_invariance();
+    test_checkpoint();
+    CHECK_DONE();
+}
