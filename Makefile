@@ -67,7 +67,7 @@ $(BUILD)/tsim: $(MAIN_OBJ) $(BIND_OBJ) $(BUILD)/libtsim.a
 	$(CC) $(CFLAGS) $(EXTRA_CFLAGS) $(LDFLAGS) -o $@ $(MAIN_OBJ) $(BIND_OBJ) $(BUILD)/libtsim.a $(LDLIBS)
 # ./tsim is the default build's executable; other builds (asan) stay in their folder.
 tsim: build/tsim
-	cp build/tsim $@
+	cp build/tsim $@.tmp && mv -f $@.tmp $@   # rename: works while an old ./tsim runs
 # Lua C module: `package.cpath = "build/?.so;" .. package.cpath; local tsim = require "tsim"`
 $(BUILD)/tsim.so: $(BIND_OBJ) $(CORE_OBJ)
 	$(CC) -shared $(CFLAGS) $(EXTRA_CFLAGS) $(LDFLAGS) -o $@ $^ $(filter-out -llua5.4,$(PKG_LIBS)) $(EXTRA_LDLIBS) -lm -lpthread
