@@ -19,24 +19,31 @@ local S = R.summary
 
 local M = C.pick(opt, {
   quick = { scene = { n = 200, age_time = 5e3 }, replicas = 4, rates = { 1e-4, 3e-5, 1e-5 },
-            strain = 0.3, dstrain = 0.02, lags = { 100, 1000, 5000 }, map_rate = 1e-5, map_strain = 0.2 },
+            strain = 0.3, strain_fast = { 0.4, 0.3, 0.3 }, dstrain = 0.02, lags = { 100, 1000, 5000 }, map_rate = 1e-5, map_strain = 0.2 },
   medium = { scene = {}, replicas = 4, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
-             strain = 0.5, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
+             strain = 0.5, strain_fast = { 1.0, 1.0, 0.5, 0.5, 0.5 }, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
   full = { scene = {}, replicas = 8, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
-           strain = 0.5, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
+           strain = 0.5, strain_fast = { 1.0, 1.0, 0.5, 0.5, 0.5 }, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
 })
 local DC2 = 20          -- µm², the paper's D_c²
 local PD_STRAINS = { 0.05, 0.1, 0.2, 0.3, 0.5 }
 local PD_RATE = 1e-5
 for i = #PD_STRAINS, 1, -1 do if PD_STRAINS[i] > M.strain + 1e-9 then table.remove(PD_STRAINS, i) end end
-local strains = C.range(M.dstrain, M.strain, M.dstrain)
-for _, g in ipairs(PD_STRAINS) do      -- the P(D²min) strains are on the grid too
-  local have = false
-  for _, x in ipairs(strains) do if math.abs(x - g) < 1e-9 then have = true end end
-  if not have then strains[#strains + 1] = g end
+-- strain grid of rate k: every dstrain up to strain_fast[k] (the fast rates run further,
+-- to reach their χ4 maximum), plus the P(D²min) strains
+local function grid(smax)
+  local g = C.range(M.dstrain, smax, M.dstrain)
+  for _, x0 in ipairs(PD_STRAINS) do
+    local have = false
+    for _, x in ipairs(g) do if math.abs(x - x0) < 1e-9 then have = true end end
+    if not have and x0 <= smax + 1e-9 then g[#g + 1] = x0 end
+  end
+  table.sort(g)
+  return g
 end
-table.sort(strains)
-S.settings = { replicas = M.replicas, rates = M.rates, strain = M.strain, dstrain = M.dstrain, lags = M.lags,
+local grids = {}
+for k = 1, #M.rates do grids[k] = grid(M.strain_fast[k] or M.strain) end
+S.settings = { replicas = M.replicas, rates = M.rates, strain = M.strain_fast, dstrain = M.dstrain, lags = M.lags,
                Dc2 = DC2, pd_strains = PD_STRAINS, pd_rate = PD_RATE, n = M.scene.n or C.defaults.n,
                reference = "D2min(0, dt): against the unstrained configuration at the start of the shear" }
 
@@ -50,8 +57,8 @@ local res = C.ensemble{ replicas = M.replicas, seed = 1, run = function(seed, i)
   local out = { rates = {} }
   for k, rate in ipairs(M.rates) do
     local u = t:clone()
-    local obs = tsim.observe.d2min{ strains = strains, keep = false }
-    local r = u:shear{ rate = rate, strain = M.strain, every = every_for(rate), observers = { obs } }
+    local obs = tsim.observe.d2min{ strains = grids[k], keep = false }
+    local r = u:shear{ rate = rate, strain = M.strain_fast[k] or M.strain, every = every_for(rate), observers = { obs } }
     local e = { strain = r.strain, stress = r.stress, mean = {}, Q = {}, nvalid = {}, cutoff = obs.results[1].cutoff }
     for m, d in ipairs(obs.results) do
       e.mean[m] = d.mean
@@ -73,12 +80,14 @@ end }
 S.time_rates_s = tsim.clock() - t0
 C.log("rate ensemble: %d replicas in %.1f s", #res, S.time_rates_s)
 
-R:put("strains", strains, "1")
 R:put("nrates", #M.rates, "1")
 S.rates = {}
 local gchi, gsig, rr = {}, {}, {}
 for k, rate in ipairs(M.rates) do
   local g = ("rate/%d/"):format(k)
+  local strains = grids[k]
+  local smax = strains[#strains]
+  R:put(g .. "strains", strains, "1")
   -- ⟨D²min⟩(γ): mean over replicas of the per-replica mean, with its standard error
   local md, mse, Qm, chi = {}, {}, {}, {}
   for m = 1, #strains do
@@ -132,16 +141,17 @@ for k, rate in ipairs(M.rates) do
   R:put(g .. "strain_chi4_max_se", C.finite(gmax_se) and gmax_se or 0, "1")
   -- linear growth after the plateau: line over γ ≥ 0.5 γ_max
   local lx, ly = {}, {}
-  for m, gam in ipairs(strains) do if gam >= 0.5 * M.strain - 1e-9 then lx[#lx + 1], ly[#ly + 1] = gam, md[m] end end
+  for m, gam in ipairs(strains) do if gam >= 0.5 * smax - 1e-9 then lx[#lx + 1], ly[#ly + 1] = gam, md[m] end end
   local okl, lf = pcall(tsim.fit.line, { x = lx, y = ly })
   if okl then R:put(g .. "line/a", lf.a, "um^2"); R:put(g .. "line/b", lf.b, "um^2") end
   S.rates[k] = { rate = rate, d2min_end = md[#md], d2min_end_se = mse[#mse],
+                 strain_end = smax, chi4_max_at_end = near(gmax, smax),
                  Q_end = Qm[#Qm], chi4_max = cmax, strain_chi4_max = gmax, strain_chi4_max_se = gmax_se,
                  sigma_p = pk.sigma_p, sigma_p_se = pk.se, strain_p = pk.strain_p, strain_p_se = pk.strain_se,
                  line_slope = okl and lf.b or nil, d2min_cutoff_um = res[1].rates[k].cutoff }
   gchi[k], gsig[k], rr[k] = gmax, pk.strain_p, rate
   C.log("rate %.0e: <D2min>(γ=%.2f) = %s ± %s µm², Q = %.3f, chi4 max %.3g at γ = %s ± %s; stress peak %s Pa at γ = %s",
-        rate, M.strain, C.fmt(md[#md]), C.fmt(mse[#mse], 2), Qm[#Qm], cmax, C.fmt(gmax, 3), C.fmt(gmax_se, 2),
+        rate, smax, C.fmt(md[#md]), C.fmt(mse[#mse], 2), Qm[#Qm], cmax, C.fmt(gmax, 3), C.fmt(gmax_se, 2),
         C.fmt(pk.sigma_p), C.fmt(pk.strain_p, 3))
 end
 -- (g) inset: γ at χ4 max against γ at the stress peak

@@ -59,12 +59,12 @@ def main():
 
     # ---------------------------------------------------------------- d–f
     nr = int(d.num("nrates", 0))
-    gam = d.arr("strains")
     cs = colours(nr, "plasma")
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
     for k in range(1, nr + 1):
         g = f"rate/{k}/"
         rate = d.num(g + "rate")
+        gam = d.arr(g + "strains") if d.has(g + "strains") else d.arr("strains")
         m, se = d.arr(g + "d2min_mean"), d.arr(g + "d2min_se")
         ax[0].errorbar(gam, m, yerr=se, fmt="o-", ms=2.5, lw=0.8, color=cs[k - 1], label=f"γ̇ = {sci(rate)} s⁻¹")
         if (k == 1 or k == nr) and d.has(g + "line/a"):
@@ -86,6 +86,10 @@ def main():
     gce = np.array([d.num(f"rate/{k}/strain_chi4_max_se", 0) for k in range(1, nr + 1)])
     gse = np.array([d.num(f"rate/{k}/stress/strain_p_se", 0) for k in range(1, nr + 1)])
     ax.errorbar(rr, gc, yerr=gce, fmt="o-", capsize=2, label="γ at χ4 max")
+    ends = np.array([d.arr(f"rate/{k}/strains").max() if d.has(f"rate/{k}/strains") else np.nan for k in range(1, nr + 1)])
+    lb = np.isclose(gc, ends)
+    if lb.any():
+        ax.plot(rr[lb], gc[lb], "^", ms=10, mfc="none", color="C0", label="χ4 still rising at the end (lower bound)")
     ax.errorbar(rr, gs, yerr=gse, fmt="s-", capsize=2, label="γ at σ max")
     ax.set_xscale("log"); ax.set_xlabel("γ̇ (s⁻¹)"); ax.set_ylabel("strain"); ax.legend(fontsize=8, loc="upper left")
     ax.set_title("(g) strains of the χ4 and stress maxima")

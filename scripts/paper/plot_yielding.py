@@ -69,29 +69,40 @@ def main():
         ins.set_ylabel("σ_P⁰ (Pa)", fontsize=7)
         ins.tick_params(labelsize=6)
 
+    ax[1].set_yscale("log")
+    ax[1].set_ylim(bottom=5e-3)
+    # (c) the HB collapse: σ_P/σ0 against τ_c γ̇ needs σ0 > 0; the same relation written as
+    # (σ_P − σ0)/K = γ̇^0.4 is defined for any σ0 and is what is shown when no σ0 > 0
+    pos0 = [j for j in range(1, nphi + 1) if d.has(f"phi/{j}/hb04/tau_c") and d.num(f"phi/{j}/hb04/sigma0") > 0]
     xs_all = []
-    for j in range(1, nphi + 1):
-        g = f"phi/{j}/"
-        if not d.has(g + "hb04/tau_c"):
-            continue
-        s0, tc = d.num(g + "hb04/sigma0"), d.num(g + "hb04/tau_c")
-        if not (s0 > 0):
-            continue
-        r, sp = d.arr(g + "rates"), d.arr(g + "sigma_p")
-        x = tc * r
-        xs_all += list(x)
-        ax[2].plot(x, sp / s0, "o", color=cs[j - 1], ms=4, label=f"φ = {phis[j - 1]:.2f}")
-    if xs_all:
+    if pos0:
+        for j in pos0:
+            g = f"phi/{j}/"
+            s0, tc = d.num(g + "hb04/sigma0"), d.num(g + "hb04/tau_c")
+            r, sp = d.arr(g + "rates"), d.arr(g + "sigma_p")
+            x = tc * r
+            xs_all += list(x)
+            ax[2].plot(x, sp / s0, "o", color=cs[j - 1], ms=4, label=f"φ = {phis[j - 1]:.2f}")
         xx = np.logspace(np.log10(min(xs_all)) - 0.3, np.log10(max(xs_all)) + 0.3, 100)
         ax[2].plot(xx, 1 + xx ** 0.4, "k-", lw=1, label="1 + x^0.4")
-        ax[2].set_xscale("log")
-        ax[2].set_yscale("log")
-        ax[2].legend(fontsize=6)
+        ax[2].set_xlabel("τ_c γ̇"); ax[2].set_ylabel("σ_P / σ_P⁰")
+        ax[2].set_title("(c) HB collapse (φ with σ_P⁰ > 0)")
     else:
-        ax[2].text(0.5, 0.5, "no φ with σ_P⁰ > 0:\ncollapse undefined", ha="center", transform=ax[2].transAxes)
-    ax[2].set_xlabel("τ_c γ̇")
-    ax[2].set_ylabel("σ_P / σ_P⁰")
-    ax[2].set_title("(c) HB collapse (φ with σ_P⁰ > 0)")
+        for j in range(1, nphi + 1):
+            g = f"phi/{j}/"
+            if not d.has(g + "hb04/K"):
+                continue
+            s0, K = d.num(g + "hb04/sigma0"), d.num(g + "hb04/K")
+            r, sp = d.arr(g + "rates"), d.arr(g + "sigma_p")
+            xs_all += list(r)
+            ax[2].plot(r, (sp - s0) / K, "o", color=cs[j - 1], ms=4, label=f"φ = {phis[j - 1]:.2f}")
+        if xs_all:
+            xx = np.logspace(np.log10(min(xs_all)) - 0.3, np.log10(max(xs_all)) + 0.3, 100)
+            ax[2].plot(xx, xx ** 0.4, "k-", lw=1, label="γ̇^0.4")
+        ax[2].set_xlabel("γ̇ (s⁻¹)"); ax[2].set_ylabel("(σ_P − σ_P⁰)/K")
+        ax[2].set_title("(c) HB collapse as (σ_P − σ_P⁰)/K = γ̇^0.4\n(σ_P⁰ < 0 at every φ: τ_c undefined)", fontsize=9)
+    ax[2].set_xscale("log"); ax[2].set_yscale("log")
+    ax[2].legend(fontsize=6)
     save(fig, a.out, "yielding_abc.png", d.mode)
 
     # ---------------------------------------------------------------- d, e, f
@@ -142,41 +153,45 @@ def main():
     save(fig, a.out, "yielding_gh.png", d.mode)
 
     # ---------------------------------------------------------------- i, j
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4.2))
+    nEr = int(d.num("nErate", 0))
     nEp, nE = int(d.num("nEphi", 0)), int(d.num("nE", 0))
+    fig, ax = plt.subplots(1, 1 + max(nEr, 1), figsize=(5.2 * (1 + max(nEr, 1)), 4.2))
     ce = colours(nE, "viridis")
     cp = colours(nEp, "plasma")
-    ins = ax[1].inset_axes([0.12, 0.55, 0.35, 0.38])
-    for jp in range(1, nEp + 1):
-        g = f"E/{jp}/"
-        phi = d.num(g + "phi")
-        if jp == nEp:
-            for je in range(1, nE + 1):
-                gg = f"E/{jp}/{je}"
-                ax[0].plot(d.arr(gg + "/strain"), d.arr(gg + "/stress"), color=ce[je - 1], lw=1,
-                           label=f"E = {d.num(gg + '/E') / 1e-3:g} E0")
-        E, sp, se = d.arr(g + "E"), d.arr(g + "sigma_p"), d.arr(g + "sigma_p_se")
-        lab = f"φ = {phi:.2f}"
-        if d.has(g + "fit_free/beta"):
-            lab += f", β = {d.num(g + 'fit_free/beta'):.2f}±{d.num(g + 'fit_free/beta_se'):.2f}"
-        ax[1].errorbar(E, sp, yerr=se, fmt="o", color=cp[jp - 1], ms=4, capsize=2, label=lab)
-        xx = np.logspace(np.log10(E.min()), np.log10(E.max()), 50)
-        if d.has(g + "fit_075/a"):
-            a75 = d.num(g + "fit_075/a")
-            ax[1].plot(xx, a75 * xx ** 0.75, "-", color=cp[jp - 1], lw=1)
-            ins.plot(E ** 0.75, sp / a75, "o", color=cp[jp - 1], ms=3)
-        if d.has(g + "fit_free/a"):
-            ax[1].plot(xx, d.num(g + "fit_free/a") * xx ** d.num(g + "fit_free/beta"), ":", color=cp[jp - 1], lw=1)
+    for k in range(1, nEr + 1):
+        rate = d.num(f"E/{k}/rate")
+        axj = ax[k]
+        ins = axj.inset_axes([0.12, 0.55, 0.33, 0.38])
+        for jp in range(1, nEp + 1):
+            g = f"E/{k}/{jp}/"
+            phi = d.num(g + "phi")
+            if k == 1 and jp == nEp:
+                for je in range(1, nE + 1):
+                    gg = f"E/{k}/{jp}/{je}"
+                    ax[0].plot(d.arr(gg + "/strain"), d.arr(gg + "/stress"), color=ce[je - 1], lw=1,
+                               label=f"E = {d.num(gg + '/E') / 1e-3:g} E0")
+                ax[0].set_title(f"(i) ⟨σ⟩(γ) over E, φ = {phi:.2f}, γ̇ = {sci(rate)} s⁻¹")
+            E, sp, se = d.arr(g + "E"), d.arr(g + "sigma_p"), d.arr(g + "sigma_p_se")
+            lab = f"φ = {phi:.2f}"
+            if d.has(g + "fit_free/beta"):
+                lab += f", β = {d.num(g + 'fit_free/beta'):.2f}±{d.num(g + 'fit_free/beta_se'):.2f}"
+            axj.errorbar(E / 1e-3, sp, yerr=se, fmt="o", color=cp[jp - 1], ms=4, capsize=2, label=lab)
+            xx = np.logspace(np.log10(E.min()), np.log10(E.max()), 50)
+            if d.has(g + "fit_075/a"):
+                a75 = d.num(g + "fit_075/a")
+                axj.plot(xx / 1e-3, a75 * xx ** 0.75, "-", color=cp[jp - 1], lw=1)
+                ins.plot(E ** 0.75, sp / a75, "o", color=cp[jp - 1], ms=3)
+            if d.has(g + "fit_free/a"):
+                axj.plot(xx / 1e-3, d.num(g + "fit_free/a") * xx ** d.num(g + "fit_free/beta"), ":", color=cp[jp - 1], lw=1)
+        axj.set_xscale("log"); axj.set_yscale("log")
+        axj.set_xlabel("E / E0 (E0 = 10⁻³ MPa)"); axj.set_ylabel("σ_P (Pa)")
+        axj.set_title(f"({'j' if k == 1 else 'j′'}) σ_P(E), γ̇ = {sci(rate)}: a E^(3/4) (—), β free (···)", fontsize=9)
+        axj.legend(fontsize=6, loc="lower right")
+        e75 = np.linspace(0, ins.get_xlim()[1], 10)
+        ins.plot(e75, e75, "k-", lw=0.8)
+        ins.set_xlabel("E^(3/4)", fontsize=7); ins.set_ylabel("σ_P/a", fontsize=7); ins.tick_params(labelsize=5)
     ax[0].set_xlabel("strain γ"); ax[0].set_ylabel("−σxy (Pa)")
-    ax[0].set_title("(i) ⟨σ⟩(γ) over E" + (f", φ = {d.num(f'E/{nEp}/phi'):.2f}" if nEp else ""))
     ax[0].legend(fontsize=7)
-    ax[1].set_xscale("log"); ax[1].set_yscale("log")
-    ax[1].set_xlabel("E (MPa)"); ax[1].set_ylabel("σ_P (Pa)")
-    ax[1].set_title("(j) σ_P(E): a E^{3/4} (—), β free (···)")
-    ax[1].legend(fontsize=6, loc="lower right")
-    e75 = np.linspace(0, ins.get_xlim()[1], 10)
-    ins.plot(e75, e75, "k-", lw=0.8)
-    ins.set_xlabel("E^{3/4}", fontsize=7); ins.set_ylabel("σ_P/a", fontsize=7); ins.tick_params(labelsize=6)
     save(fig, a.out, "yielding_ij.png", d.mode)
 
 

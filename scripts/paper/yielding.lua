@@ -6,7 +6,8 @@
 --   (c)   collapse σ_P/σ_P⁰ vs τ_c γ̇ against 1 + x^0.4
 --   (d–f) σ_P linear in φ at fixed γ̇: P(γ̇), Q(γ̇), the collapse (σ_P − P)/Q vs φ
 --   (g,h) stress–strain and σ_P for five+ µ at γ̇ = 8e-5
---   (i,j) stress–strain and σ_P for several E at several φ, fits a·E^β (β free and 3/4)
+--   (i,j) stress–strain and σ_P for several E at several φ, fits a·E^β (β free and 3/4), at
+--         γ̇ = 1e-5 (the figure) and 1e-4 (how β depends on the rate)
 --
 -- σ_P is the peak of the ensemble-mean curve after a centred moving average over
 -- Δγ = 0.03 (C.peak); error bars are bootstrap standard deviations over replicas.
@@ -26,21 +27,21 @@ local M = C.pick(opt, {
     rates = { 1e-4, 3e-5, 1e-5 }, strains = { 0.4, 0.3, 0.25 },
     slow = {}, phis = { 0.72, 0.77 },
     mus = { 0.02, 0.045, 0.08 }, mu_rate = 8e-5, mu_strain = 0.4,
-    Es = { 0.5, 1, 2 }, E_phis = { 0.77 }, E_rate = 1e-4, E_strain = 0.4, E_replicas = 2,
+    Es = { 0.5, 1, 2 }, E_phis = { 0.77 }, E_rates = { 1e-4 }, E_strains = { 0.4 }, E_replicas = 2,
   },
   medium = {
     scene = {}, replicas = 2, window = 0.03,
     rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, strains = { 0.6, 0.5, 0.5, 0.4, 0.3 },
     slow = { { rate = 1e-7, strain = 0.05 } }, phis = { 0.70, 0.73, 0.75, 0.77 },
     mus = { 0.01, 0.02, 0.03, 0.045, 0.06, 0.08 }, mu_rate = 8e-5, mu_strain = 0.5,
-    Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.77 }, E_rate = 1e-5, E_strain = 0.4, E_replicas = 2,
+    Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.77 }, E_rates = { 1e-5, 1e-4 }, E_strains = { 0.4, 0.5 }, E_replicas = 2,
   },
   full = {
     scene = {}, replicas = 4, window = 0.03,
     rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, strains = { 0.6, 0.5, 0.5, 0.4, 0.3 },
     slow = { { rate = 1e-7, strain = 0.1 } }, phis = { 0.70, 0.72, 0.74, 0.75, 0.76, 0.77 },
     mus = { 0.01, 0.02, 0.03, 0.045, 0.06, 0.08 }, mu_rate = 8e-5, mu_strain = 0.5,
-    Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.75, 0.77 }, E_rate = 1e-5, E_strain = 0.4, E_replicas = 3,
+    Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.75, 0.77 }, E_rates = { 1e-5, 1e-4 }, E_strains = { 0.4, 0.5 }, E_replicas = 3,
   },
 })
 local function every_for(rate) return rate >= 1e-5 and 0.005 or 0.002 end
@@ -188,39 +189,56 @@ R:put("nmu", #M.mus, "1")
 S.time_mu_s = tsim.clock() - t_mu
 
 -- ------------------------------------------------------------------ (i,j): E
+-- every (φ, E) scene is prepared once per replica and sheared at each of E_rates (the
+-- paper's figure: the first rate; the others show how β depends on γ̇)
 local t_E = tsim.clock()
-S.E = { rate = M.E_rate, phis = {} }
+S.E = { rates = M.E_rates, by_rate = {} }
+local rows = {}   -- rows[k][jp]
+for k = 1, #M.E_rates do rows[k] = {} end
 for jp, phi in ipairs(M.E_phis) do
-  local row = { phi = phi, E = {}, sigma_p = {}, se = {} }
+  for k = 1, #M.E_rates do rows[k][jp] = { phi = phi, E = {}, sigma_p = {}, se = {} } end
   for je, Ef in ipairs(M.Es) do
     local E = Ef * C.E0
-    local per = C.rate_ensemble{ scene = C.merge(M.scene, { phi = phi, E = E }), rates = { M.E_rate },
-                                 strains = { M.E_strain }, every = 0.005, replicas = M.E_replicas, seed = 1,
+    local every = {}
+    for k, g in ipairs(M.E_rates) do every[k] = every_for(g) end
+    local per = C.rate_ensemble{ scene = C.merge(M.scene, { phi = phi, E = E }), rates = M.E_rates,
+                                 strains = M.E_strains, every = every, replicas = M.E_replicas, seed = 1,
                                  window = M.window }
-    local pk = per[1].peak
-    C.put_curve(R, ("E/%d/%d"):format(jp, je), pk)
-    R:put(("E/%d/%d/E"):format(jp, je), E, "MPa")
-    row.E[je], row.sigma_p[je], row.se[je] = E, pk.sigma_p, pk.se
-    C.log("phi %.2f E %.2g MPa rate %.0e: sigma_P = %s ± %s Pa (substeps %d)", phi, E, M.E_rate,
-          C.fmt(pk.sigma_p), C.fmt(pk.se, 2), per[1].curves[1].substeps)
+    for k, e in ipairs(per) do
+      local pk = e.peak
+      C.put_curve(R, ("E/%d/%d/%d"):format(k, jp, je), pk)
+      R:put(("E/%d/%d/%d/E"):format(k, jp, je), E, "MPa")
+      local row = rows[k][jp]
+      row.E[je], row.sigma_p[je], row.se[je] = E, pk.sigma_p, pk.se
+      C.log("phi %.2f E %.2g MPa rate %.0e: sigma_P = %s ± %s Pa (substeps %d)", phi, E, e.rate,
+            C.fmt(pk.sigma_p), C.fmt(pk.se, 2), e.curves[1].substeps)
+    end
   end
-  local okf, pf = pcall(tsim.fit.power_law, { x = row.E, y = row.sigma_p })
-  local ok4, p4 = pcall(tsim.fit.power_law, { x = row.E, y = row.sigma_p, beta = 0.75 })
-  row.power_free = okf and C.fit_table(pf, { "a", "beta" }) or tostring(pf)
-  row.power_075 = ok4 and C.fit_table(p4, { "a", "beta" }) or tostring(p4)
-  local g = ("E/%d/"):format(jp)
-  R:put(g .. "phi", phi, "1"); R:put(g .. "E", row.E, "MPa"); R:put(g .. "sigma_p", row.sigma_p, "Pa")
-  local se0 = {}
-  for k, v in ipairs(row.se) do se0[k] = C.finite(v) and v or 0 end
-  R:put(g .. "sigma_p_se", se0, "Pa")
-  if okf then
-    R:put(g .. "fit_free/a", pf.a, "Pa MPa^-beta"); R:put(g .. "fit_free/beta", pf.beta, "1")
-    R:put(g .. "fit_free/beta_se", pf.se.beta, "1")
-    C.log("phi %.2f: sigma_P = a E^beta, beta = %s ± %s (r2 %s)", phi, C.fmt(pf.beta), C.fmt(pf.se.beta, 2), C.fmt(pf.r2, 3))
-  end
-  if ok4 then R:put(g .. "fit_075/a", p4.a, "Pa MPa^-0.75") end
-  S.E.phis[jp] = row
 end
+for k, rate in ipairs(M.E_rates) do
+  S.E.by_rate[k] = { rate = rate, phis = {} }
+  R:put(("E/%d/rate"):format(k), rate, "1/s")
+  for jp, row in ipairs(rows[k]) do
+    local okf, pf = pcall(tsim.fit.power_law, { x = row.E, y = row.sigma_p })
+    local ok4, p4 = pcall(tsim.fit.power_law, { x = row.E, y = row.sigma_p, beta = 0.75 })
+    row.power_free = okf and C.fit_table(pf, { "a", "beta" }) or tostring(pf)
+    row.power_075 = ok4 and C.fit_table(p4, { "a", "beta" }) or tostring(p4)
+    local g = ("E/%d/%d/"):format(k, jp)
+    R:put(g .. "phi", row.phi, "1"); R:put(g .. "E", row.E, "MPa"); R:put(g .. "sigma_p", row.sigma_p, "Pa")
+    local se0 = {}
+    for q, v in ipairs(row.se) do se0[q] = C.finite(v) and v or 0 end
+    R:put(g .. "sigma_p_se", se0, "Pa")
+    if okf then
+      R:put(g .. "fit_free/a", pf.a, "Pa MPa^-beta"); R:put(g .. "fit_free/beta", pf.beta, "1")
+      R:put(g .. "fit_free/beta_se", pf.se.beta, "1")
+      C.log("rate %.0e phi %.2f: sigma_P = a E^beta, beta = %s ± %s (r2 %s)", rate, row.phi, C.fmt(pf.beta),
+            C.fmt(pf.se.beta, 2), C.fmt(pf.r2, 3))
+    end
+    if ok4 then R:put(g .. "fit_075/a", p4.a, "Pa MPa^-0.75"); R:put(g .. "fit_075/r2", p4.r2, "1") end
+    S.E.by_rate[k].phis[jp] = row
+  end
+end
+R:put("nErate", #M.E_rates, "1")
 R:put("nEphi", #M.E_phis, "1")
 R:put("nE", #M.Es, "1")
 S.time_E_s = tsim.clock() - t_E

@@ -88,9 +88,9 @@ do
   local nmu = dataset(y, "nmu")[1]
   local s1, s2 = dataset(y, "mu/1/sigma_p")[1], dataset(y, ("mu/%d/sigma_p"):format(nmu))[1]
   T.ok(finite(s1) and finite(s2) and s1 > s2, "yielding: sigma_P falls with mu", ("%s vs %s"):format(s1, s2))
-  local E = dataset(y, "E/1/sigma_p")
+  local E = dataset(y, "E/1/1/sigma_p")
   T.ok(#E >= 2 and E[#E] > E[1], "yielding: sigma_P rises with E", table.concat(E, " "))
-  local beta = dataset(y, "E/1/fit_free/beta")[1]
+  local beta = dataset(y, "E/1/1/fit_free/beta")[1]
   T.ok(finite(beta) and beta > 0, "yielding: power-law exponent of sigma_P(E) finite and positive", tostring(beta))
   local s0 = dataset(y, ("phi/%d/hb04/sigma0"):format(nphi))[1]
   T.ok(finite(s0), "yielding: HB (n = 0.4) fit gives a finite sigma0", tostring(s0))
