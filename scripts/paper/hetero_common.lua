@@ -52,13 +52,17 @@ H.nan = nan
 H.finite = C.finite
 
 -- ----------------------------------------------------------------- arguments
---- H.args(arg, name) -> common.lua's options plus `replicas` (--replicas R) and `n` (--n N)
+--- H.args(arg, name) -> common.lua's options plus `replicas` (--replicas R), `n` (--n N)
+-- and `reanalyse` (--reanalyse: redo the analysis from OUT/<name>_runs.dat, no simulation)
 function H.args(argv, name)
   local rest, extra = {}, {}
   local i = 1
   while argv and argv[i] do
     local a = argv[i]
-    if a == "--replicas" or a == "--n" then
+    if a == "--reanalyse" then
+      extra.reanalyse = true
+      i = i + 1
+    elseif a == "--replicas" or a == "--n" then
       local v = math.tointeger(tonumber(argv[i + 1]))
       if not v or v < 1 then error(("%s.lua: %s needs a positive integer"):format(name, a), 0) end
       extra[a:sub(3)] = v
@@ -69,7 +73,7 @@ function H.args(argv, name)
     end
   end
   local o = C.args(rest, name)
-  o.replicas, o.n = extra.replicas, extra.n
+  o.replicas, o.n, o.reanalyse = extra.replicas, extra.n, extra.reanalyse
   return o
 end
 
@@ -130,17 +134,27 @@ function H.d2_mean(runs, class)
   return H.mean(H.pool(runs, class)), H.sem(per)
 end
 
---- slope of y against x, weighted by 1/se² when every se is finite and > 0 (tsim.fit.line)
+--- slope of y against x with its se (tsim.fit.line), weighted by 1/se² when every se is
+-- finite and not negligible (an error bar below 1e-6 of |y| — e.g. a jackknife over
+-- replicas that agree to rounding — would make the weights singular: then unweighted).
+-- A fit that fails returns NaN, NaN (a summary line must not end a finished run).
 function H.slope(x, y, se)
   local ok = se ~= nil
-  for k = 1, #x do if not (se and C.finite(se[k]) and se[k] > 0) then ok = false end end
+  for k = 1, #x do
+    if not (se and C.finite(se[k]) and se[k] > 1e-6 * math.max(math.abs(y[k]), 1e-300)) then ok = false end
+    if not C.finite(y[k]) then return nan(), nan() end
+  end
   if #x < 2 then return nan(), nan() end
   if #x == 2 then
     local b = (y[2] - y[1]) / (x[2] - x[1])
     local e = ok and math.sqrt(se[1] ^ 2 + se[2] ^ 2) / math.abs(x[2] - x[1]) or nan()
     return b, e
   end
-  local f = tsim.fit.line{ x = x, y = y, sigma = ok and se or nil }
+  local good, f = pcall(tsim.fit.line, { x = x, y = y, sigma = ok and se or nil })
+  if not good then
+    io.stderr:write("hetero_common: line fit failed: " .. tostring(f) .. "\n")
+    return nan(), nan()
+  end
   return f.b, f.se.b
 end
 
@@ -208,42 +222,109 @@ function H.run_condition(base, setup, o)
   }
 end
 
---- H.run_all{ n, age_time, reage, seed, conditions = { {key, setup(t, i), strain,
----            replicas, classes, keep_config}, ... }, log = fn } -> runs[key] = {run, ...}, preps
+--- H.run_all{ n, age_time, reage, seed, name, out, reanalyse, conditions = { {key,
+---            setup(t, i), strain, replicas, classes, keep_config | alias = key}, ... },
+---            log = fn } -> runs[key] = {run, ...}, preps
 -- Replica i prepares (or reads from the cache) one tissue and runs on clones of it
 -- every condition that asks for at least i replicas.  Replicas are tsim.ensemble tasks
 -- (common.lua C.ensemble: --workers K processes).
+-- A condition with `alias = key` is the same scene as condition `key` (same types on the
+-- same cells of the same prepared tissue, same seeds) sheared less far: it is not run;
+-- its runs are the first `replicas` runs of `key` cut at its strain (the trajectory up
+-- to there is the same bit for bit, D²min at γ = 0.2 included).
+-- The raw runs are saved to OUT/<name>_runs.dat (tsim.serialize) with the settings they
+-- belong to; with `reanalyse` they are read back instead of simulated (same settings
+-- required), so the analysis can be redone without the simulations.
+local function cut(r, strain)
+  local c = {}
+  for k, v in pairs(r) do c[k] = v end
+  c.strain, c.stress = {}, {}
+  for k, g in ipairs(r.strain) do
+    if g <= strain + 1e-9 then c.strain[k], c.stress[k] = g, r.stress[k] end
+  end
+  local best, at = -math.huge, 1
+  for k, v in ipairs(c.stress) do if v > best then best, at = v, k end end
+  c.peak_stress, c.peak_strain = best, c.strain[at]
+  c.config = nil
+  c.aliased = 1 -- steps, sub-steps and wall are those of the longer run it was cut from
+  return c
+end
+
 function H.run_all(o)
+  local byname = {}
+  for _, c in ipairs(o.conditions) do byname[c.key] = c end
+  for _, c in ipairs(o.conditions) do
+    if c.alias then
+      local a = byname[c.alias]
+      assert(a and not a.alias and a.replicas >= c.replicas and a.strain >= c.strain,
+             "H.run_all: alias " .. c.key .. " -> " .. tostring(c.alias) .. " needs a longer run with as many replicas")
+    end
+  end
   local rmax = 0
   for _, c in ipairs(o.conditions) do rmax = math.max(rmax, c.replicas) end
   local log = o.log or print
-  local per = C.ensemble{ replicas = rmax, seed = o.seed, run = function(seed, i)
-    local base, info = H.prepare{ n = o.n, seed = seed, age_time = o.age_time }
-    log(("replica %d (seed %d): N = %d, box %.2f um, %s in %.1f s"):format(i, seed, base:n(), base:box(),
-        info.cached == 1 and "prepared tissue read from the cache"
-          or ("prepared (FIRE %d iterations%s, aged %g s)"):format(info.relax_iterations,
-               info.relax_converged == 0 and ", NOT converged" or "", o.age_time), info.wall))
-    local out = { prep = info, seed = seed }
-    for _, c in ipairs(o.conditions) do
-      if i <= c.replicas then
-        local r = H.run_condition(base, function(t) c.setup(t, i) end,
-                                  { reage = o.reage, strain = c.strain, classes = c.classes,
-                                    keep_config = c.keep_config and i == 1 })
-        log(("  %-10s replica %d: sigma_P(run) %6.3f Pa at %.3f, <D2min> %.3f um^2, %d steps + %d sub-steps (max s %.2f), %.1f s")
-            :format(c.key, i, r.peak_stress, r.peak_strain, H.mean(r.d2.all), r.steps, r.substeps,
-                    r.max_stability, r.wall))
-        out[c.key] = r
+  local sig = {}
+  for _, c in ipairs(o.conditions) do
+    sig[#sig + 1] = ("%s:%g:%d:%s"):format(c.key, c.strain, c.replicas, c.alias or "")
+  end
+  local signature = ("n=%d age=%g reage=%g seed=%d rate=%g dt=%g lag=%g cutoff=%g d2=%g v=%s | %s"):format(
+    o.n, o.age_time, o.reage, o.seed, H.scene.rate, H.scene.dt, H.scene.lag, H.scene.cutoff, H.scene.d2min_strain,
+    tostring(tsim.version), table.concat(sig, ","))
+  local path = o.out and o.name and (o.out .. "/" .. o.name .. "_runs.dat")
+  local per
+  if o.reanalyse then
+    local f = path and io.open(path, "rb")
+    if not f then error(("%s: --reanalyse: no saved runs at %s"):format(o.name or "?", tostring(path)), 0) end
+    local saved = tsim.serialize.load(f:read("a"), "=" .. path)
+    f:close()
+    if saved.signature ~= signature then
+      error(("%s: --reanalyse: %s holds runs of other settings:\n  saved: %s\n  asked: %s"):format(
+        o.name, path, saved.signature, signature), 0)
+    end
+    per = saved.per
+    log(("read %d replicas of saved runs from %s"):format(#per, path))
+  else
+    per = C.ensemble{ replicas = rmax, seed = o.seed, run = function(seed, i)
+      local base, info = H.prepare{ n = o.n, seed = seed, age_time = o.age_time }
+      log(("replica %d (seed %d): N = %d, box %.2f um, %s in %.1f s"):format(i, seed, base:n(), base:box(),
+          info.cached == 1 and "prepared tissue read from the cache"
+            or ("prepared (FIRE %d iterations%s, aged %g s)"):format(info.relax_iterations,
+                 info.relax_converged == 0 and ", NOT converged" or "", o.age_time), info.wall))
+      local out = { prep = info, seed = seed }
+      for _, c in ipairs(o.conditions) do
+        if i <= c.replicas and not c.alias then
+          local r = H.run_condition(base, function(t) c.setup(t, i) end,
+                                    { reage = o.reage, strain = c.strain, classes = c.classes,
+                                      keep_config = c.keep_config and i == 1 })
+          log(("  %-10s replica %d: sigma_P(run) %6.3f Pa at %.3f, <D2min> %.3f um^2, %d steps + %d sub-steps (max s %.2f), %.1f s")
+              :format(c.key, i, r.peak_stress, r.peak_strain, H.mean(r.d2.all), r.steps, r.substeps,
+                      r.max_stability, r.wall))
+          out[c.key] = r
+        end
+      end
+      base:close()
+      return out
+    end }
+    if path then
+      local f = io.open(path .. ".tmp", "wb")
+      if f then
+        f:write(tsim.serialize.dump{ signature = signature, per = per })
+        f:close()
+        os.rename(path .. ".tmp", path)
+        log("raw runs saved to " .. path .. " (rerun the analysis with --reanalyse)")
       end
     end
-    base:close()
-    return out
-  end }
+  end
   local runs, preps = {}, {}
   for _, c in ipairs(o.conditions) do runs[c.key] = {} end
   for i, rep in ipairs(per) do
     preps[i] = rep.prep
     for _, c in ipairs(o.conditions) do
-      if rep[c.key] then table.insert(runs[c.key], rep[c.key]) end
+      if c.alias then
+        if i <= c.replicas and rep[c.alias] then table.insert(runs[c.key], cut(rep[c.alias], c.strain)) end
+      elseif rep[c.key] then
+        table.insert(runs[c.key], rep[c.key])
+      end
     end
   end
   return runs, preps
@@ -416,8 +497,10 @@ end
 function H.substep_report(R, say, runs, preps)
   local tsub, tsteps, smax = 0, 0, 0
   for _, list in pairs(runs) do for _, r in ipairs(list) do
-    tsub, tsteps = tsub + r.substeps, tsteps + r.steps
-    smax = math.max(smax, r.max_stability)
+    if not r.aliased then
+      tsub, tsteps = tsub + r.substeps, tsteps + r.steps
+      smax = math.max(smax, r.max_stability)
+    end
   end end
   R.summary.substeps = { extra = tsub, steps = tsteps, per_step = tsub / tsteps, max_stability = smax }
   say("\nshear steps %d, extra sub-steps %d (%.2f per step), largest stability number %.2f (limit 1.8)",

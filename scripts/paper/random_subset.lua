@@ -8,7 +8,7 @@
 -- Preparation, conditions and error bars: scripts/paper/hetero_common.lua.
 -- N_p is given as a fraction of N (0, 0.1, 0.25, 0.5, 0.75, 1 → 0 … 1000 at N = 1000).
 -- Usage: tsim scripts/paper/random_subset.lua [--quick|--medium|--full] [--out DIR]
---        [--workers K] [--replicas R] [--n N] [--no-cache] [--no-plot]
+--        [--workers K] [--replicas R] [--n N] [--reanalyse] [--no-cache] [--no-plot]
 -- Writes DIR/random_subset.h5, .json, _summary.txt and random_subset_*.png.
 local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
 package.path = here .. "/?.lua;" .. package.path
@@ -27,8 +27,8 @@ local M = C.pick(opt, {
              fractions = { 0, 0.1, 0.25, 0.5, 0.75, 1.0 }, replicas = 3,
              mu_grid = { 0.045, 0.05, 0.06, 0.07 }, pd_replicas = 2 },
   full = { n = 1000, age_time = 1e5, reage = 5e3, strain = 0.5, strain_pd = 0.3,
-           fractions = { 0, 0.1, 0.25, 0.5, 0.75, 1.0 }, replicas = 6,
-           mu_grid = { 0.045, 0.05, 0.06, 0.07 }, pd_replicas = 4 },
+           fractions = { 0, 0.1, 0.25, 0.5, 0.75, 1.0 }, replicas = 8,
+           mu_grid = { 0.045, 0.05, 0.06, 0.07 }, pd_replicas = 6 },
 })
 if opt.n then M.n = opt.n end
 if opt.replicas then M.replicas, M.pd_replicas = opt.replicas, math.min(opt.replicas, M.pd_replicas) end
@@ -69,13 +69,22 @@ for i, mn in ipairs(M.mu_grid) do
     if mn >= mr then -- µ_Np ≥ µ_rest, as in the paper
       local key = ("pd_%d_%d"):format(i, j)
       grid[#grid + 1] = { key = key, mu_np = mn, mu_rest = mr, i = i, j = j }
-      conditions[#conditions + 1] = { key = key, setup = setup_for(kpd, mn, mr), strain = M.strain_pd,
-                                      replicas = M.pd_replicas, classes = classes }
+      local c = { key = key, setup = setup_for(kpd, mn, mr), strain = M.strain_pd, replicas = M.pd_replicas,
+                  classes = classes }
+      -- (0.07, 0.045) at N_p = 250 is the N_p series' scene: reuse its runs cut at strain_pd
+      local series = ("np_%d"):format(kpd)
+      for _, s in ipairs(conditions) do
+        if s.key == series and mn == 0.07 and mr == 0.045 and s.replicas >= c.replicas and s.strain >= c.strain then
+          c.alias = series
+        end
+      end
+      conditions[#conditions + 1] = c
     end
   end
 end
 
 local runs, preps = H.run_all{ n = N, age_time = M.age_time, reage = M.reage, seed = 1, conditions = conditions,
+                               name = "random_subset", out = opt.out, reanalyse = opt.reanalyse,
                                log = function(s) say("%s", s) end }
 
 S.settings = { n = N, age_time = M.age_time, reage = M.reage, strain = M.strain, strain_pd = M.strain_pd,

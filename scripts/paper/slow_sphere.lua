@@ -7,7 +7,7 @@
 -- R_s = 70 µm < L/2); at any other N the stated R_s are multiplied by (N/8000)^{1/3}.
 -- The prepared tissues are the same as stiff_sphere.lua's (shared through OUT/cache).
 -- Usage: tsim scripts/paper/slow_sphere.lua [--quick|--medium|--full] [--out DIR]
---        [--workers K] [--replicas R] [--n N] [--no-cache] [--no-plot]
+--        [--workers K] [--replicas R] [--n N] [--reanalyse] [--no-cache] [--no-plot]
 -- Writes DIR/slow_sphere.h5, .json, _summary.txt and slow_sphere_*.png.
 local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
 package.path = here .. "/?.lua;" .. package.path
@@ -22,7 +22,7 @@ local n_full = 8000
 local M = C.pick(opt, {
   quick = { n = 400, age_time = 5e3, reage = 500, strain = 0.25, rs = { 0, 35, 70 }, replicas = 2 },
   medium = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, rs = { 0, 35, 50, 70 }, replicas = 2 },
-  full = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, rs = { 0, 35, 50, 70 }, replicas = 3 },
+  full = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, rs = { 0, 35, 50, 70 }, replicas = 4 },
 })
 if opt.n then M.n = opt.n end
 if opt.replicas then M.replicas = opt.replicas end
@@ -53,6 +53,7 @@ for k, rs in ipairs(M.rs) do
 end
 
 local runs, preps = H.run_all{ n = N, age_time = M.age_time, reage = M.reage, seed = 1, conditions = conditions,
+                               name = "slow_sphere", out = opt.out, reanalyse = opt.reanalyse,
                                log = function(s) say("%s", s) end }
 local box = runs.rs_1[1].box
 local rs_act = {}

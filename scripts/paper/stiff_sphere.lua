@@ -17,7 +17,7 @@
 -- printed and written to the output (rs_scale).  No sphere is ever clipped:
 -- tsim.geometry.sphere refuses R > L/2.
 -- Usage: tsim scripts/paper/stiff_sphere.lua [--quick|--medium|--full] [--out DIR]
---        [--workers K] [--replicas R] [--n N] [--no-cache] [--no-plot]
+--        [--workers K] [--replicas R] [--n N] [--reanalyse] [--no-cache] [--no-plot]
 -- Writes DIR/stiff_sphere.h5, .json, _summary.txt and stiff_sphere_*.png.
 local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
 package.path = here .. "/?.lua;" .. package.path
@@ -35,7 +35,7 @@ local M = C.pick(opt, {
   medium = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, strain_pd = 0.3,
              rs = { 0, 20, 35, 50, 60, 70 }, replicas = 2, mu_grid = { 0.045, 0.0575, 0.07 }, pd_replicas = 1 },
   full = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, strain_pd = 0.3,
-           rs = { 0, 20, 35, 50, 60, 70 }, replicas = 3, mu_grid = { 0.045, 0.0575, 0.07 }, pd_replicas = 2 },
+           rs = { 0, 20, 35, 50, 60, 70 }, replicas = 4, mu_grid = { 0.045, 0.0575, 0.07 }, pd_replicas = 3 },
 })
 if opt.n then M.n = opt.n end
 if opt.replicas then M.replicas, M.pd_replicas = opt.replicas, math.min(opt.replicas, M.pd_replicas) end
@@ -71,12 +71,16 @@ for i, mc in ipairs(M.mu_grid) do
   for j, ms in ipairs(M.mu_grid) do
     local key = ("pd_%d_%d"):format(i, j)
     grid[#grid + 1] = { key = key, mu_core = mc, mu_surr = ms, i = i, j = j }
+    -- (0.045, 0.045) is the R_s series' largest sphere: reuse its runs cut at strain_pd
+    local alias = (mc == 0.045 and ms == 0.045 and M.replicas >= M.pd_replicas and M.strain >= M.strain_pd)
+                  and ("rs_%d"):format(#M.rs) or nil
     conditions[#conditions + 1] = { key = key, setup = setup_for(rs_pd, mc, ms), strain = M.strain_pd,
-                                    replicas = M.pd_replicas, classes = classes }
+                                    replicas = M.pd_replicas, classes = classes, alias = alias }
   end
 end
 
 local runs, preps = H.run_all{ n = N, age_time = M.age_time, reage = M.reage, seed = 1, conditions = conditions,
+                               name = "stiff_sphere", out = opt.out, reanalyse = opt.reanalyse,
                                log = function(s) say("%s", s) end }
 local box = runs.rs_1[1].box
 
