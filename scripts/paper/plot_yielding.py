@@ -136,7 +136,8 @@ def main():
     save(fig, a.out, "yielding_def.png", d.mode)
 
     # ---------------------------------------------------------------- g, h
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4.2))
+    nhb = int(d.num("nhbmu", 0))
+    fig, ax = plt.subplots(1, 3 if nhb else 2, figsize=(15 if nhb else 10, 4.2))
     nmu = int(d.num("nmu", 0))
     cm = colours(nmu, "coolwarm")
     mus, sps, ses = [], [], []
@@ -150,6 +151,28 @@ def main():
     ax[0].legend(fontsize=7)
     ax[1].errorbar(mus, sps, yerr=ses, fmt="o-", ms=4, capsize=2)
     ax[1].set_xlabel("µ (µm/√s)"); ax[1].set_ylabel("σ_P (Pa)"); ax[1].set_title("(h) σ_P(µ)")
+    if nhb:
+        ch = colours(nhb + 1, "coolwarm")
+        groups = [(f"hbmu/{j}/", d.num(f"hbmu/{j}/mu")) for j in range(1, nhb + 1)]
+        if j77:
+            groups.append((f"phi/{j77}/", 0.045))
+        for q, (g, mu) in enumerate(groups):
+            r, sp, se = d.arr(g + "rates"), d.arr(g + "sigma_p"), d.arr(g + "sigma_p_se")
+            r, sp, se = r[:len(se)], sp[:len(se)], se
+            lab = f"µ = {mu:g}"
+            if d.has(g + "hb04/sigma0"):
+                lab += f", σ0(n=0.4) = {d.num(g + 'hb04/sigma0'):.2f} Pa"
+            ax[2].errorbar(r, sp, yerr=se, fmt="o", color=ch[q], ms=4, capsize=2, label=lab)
+            xx = np.logspace(np.log10(r.min()) - 0.2, np.log10(r.max()) + 0.2, 100)
+            if d.has(g + "hb04/sigma0"):
+                ax[2].plot(xx, d.num(g + "hb04/sigma0") + d.num(g + "hb04/K") * xx ** 0.4, "-", color=ch[q], lw=1)
+            if d.has(g + "hbfree/n"):
+                ax[2].plot(xx, d.num(g + "hbfree/sigma0") + d.num(g + "hbfree/K") * xx ** d.num(g + "hbfree/n"), ":",
+                           color=ch[q], lw=1)
+        ax[2].set_xscale("log"); ax[2].set_yscale("log"); ax[2].set_ylim(bottom=5e-3)
+        ax[2].set_xlabel("γ̇ (s⁻¹)"); ax[2].set_ylabel("σ_P (Pa)")
+        ax[2].set_title("(not in the paper) σ_P(γ̇) at φ = 0.77 over µ; HB n = 0.4 (—), free (···)", fontsize=8)
+        ax[2].legend(fontsize=6)
     save(fig, a.out, "yielding_gh.png", d.mode)
 
     # ---------------------------------------------------------------- i, j

@@ -5,7 +5,8 @@
 --         inset σ_P⁰(φ) with a line
 --   (c)   collapse σ_P/σ_P⁰ vs τ_c γ̇ against 1 + x^0.4
 --   (d–f) σ_P linear in φ at fixed γ̇: P(γ̇), Q(γ̇), the collapse (σ_P − P)/Q vs φ
---   (g,h) stress–strain and σ_P for five+ µ at γ̇ = 8e-5
+--   (g,h) stress–strain and σ_P for five+ µ at γ̇ = 8e-5; and (not in the paper) σ_P(γ̇) with
+--         HB fits at φ = 0.77 for lower µ, to see whether σ_P⁰ > 0 appears with weaker noise
 --   (i,j) stress–strain and σ_P for several E at several φ, fits a·E^β (β free and 3/4), at
 --         γ̇ = 1e-5 (the figure) and 1e-4 (how β depends on the rate)
 --
@@ -26,21 +27,21 @@ local M = C.pick(opt, {
     scene = { n = 200, age_time = 5e3 }, replicas = 2, window = 0.03,
     rates = { 1e-4, 3e-5, 1e-5 }, strains = { 0.4, 0.3, 0.25 },
     slow = {}, phis = { 0.72, 0.77 },
-    mus = { 0.02, 0.045, 0.08 }, mu_rate = 8e-5, mu_strain = 0.4,
+    mus = { 0.02, 0.045, 0.08 }, mu_rate = 8e-5, mu_strain = 0.4, hb_mus = { 0.02 },
     Es = { 0.5, 1, 2 }, E_phis = { 0.77 }, E_rates = { 1e-4 }, E_strains = { 0.4 }, E_replicas = 2,
   },
   medium = {
     scene = {}, replicas = 2, window = 0.03,
     rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, strains = { 0.6, 0.5, 0.5, 0.4, 0.3 },
     slow = { { rate = 1e-7, strain = 0.05 } }, phis = { 0.70, 0.73, 0.75, 0.77 },
-    mus = { 0.01, 0.02, 0.03, 0.045, 0.06, 0.08 }, mu_rate = 8e-5, mu_strain = 0.5,
+    mus = { 0.01, 0.02, 0.03, 0.045, 0.06, 0.08 }, mu_rate = 8e-5, mu_strain = 0.5, hb_mus = { 0.02 },
     Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.77 }, E_rates = { 1e-5, 1e-4 }, E_strains = { 0.4, 0.5 }, E_replicas = 2,
   },
   full = {
     scene = {}, replicas = 4, window = 0.03,
     rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, strains = { 0.6, 0.5, 0.5, 0.4, 0.3 },
     slow = { { rate = 1e-7, strain = 0.1 } }, phis = { 0.70, 0.72, 0.74, 0.75, 0.76, 0.77 },
-    mus = { 0.01, 0.02, 0.03, 0.045, 0.06, 0.08 }, mu_rate = 8e-5, mu_strain = 0.5,
+    mus = { 0.01, 0.02, 0.03, 0.045, 0.06, 0.08 }, mu_rate = 8e-5, mu_strain = 0.5, hb_mus = { 0.01, 0.02 },
     Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.75, 0.77 }, E_rates = { 1e-5, 1e-4 }, E_strains = { 0.4, 0.5 }, E_replicas = 3,
   },
 })
@@ -187,6 +188,39 @@ for j, mu in ipairs(M.mus) do
 end
 R:put("nmu", #M.mus, "1")
 S.time_mu_s = tsim.clock() - t_mu
+
+-- (b′) not in the paper: σ_P(γ̇) at φ = 0.77 for lower activities, with the same HB fits —
+-- does a positive dynamic yield stress σ_P⁰ appear when the active noise is weaker?
+local t_hbmu = tsim.clock()
+S.hb_mu = {}
+for j, mu in ipairs(M.hb_mus or {}) do
+  local rates, strains, every = {}, {}, {}
+  for k, g in ipairs(M.rates) do rates[k], strains[k], every[k] = g, M.strains[k], every_for(g) end
+  local per = C.rate_ensemble{ scene = C.merge(M.scene, { mu = mu }), rates = rates, strains = strains,
+                               every = every, replicas = M.replicas, seed = 1, window = M.window }
+  local sp, se = {}, {}
+  for k, e in ipairs(per) do
+    sp[k], se[k] = e.peak.sigma_p, e.peak.se
+    C.put_curve(R, ("hbmu/%d/rate/%d"):format(j, k), e.peak)
+    R:put(("hbmu/%d/rate/%d/rate"):format(j, k), e.rate, "1/s")
+    C.log("mu %.3f phi 0.77 rate %.0e: sigma_P = %s ± %s Pa", mu, e.rate, C.fmt(sp[k]), C.fmt(se[k], 2))
+  end
+  local f4 = C.hb(rates, sp, se, 0.4)
+  local ff = C.hb(rates, sp, se, nil)
+  local g = ("hbmu/%d/"):format(j)
+  R:put(g .. "mu", mu, "um/s^0.5"); R:put(g .. "rates", rates, "1/s"); R:put(g .. "sigma_p", sp, "Pa")
+  local s0 = {}
+  for k, v in ipairs(se) do s0[k] = C.finite(v) and v or 0 end
+  R:put(g .. "sigma_p_se", s0, "Pa")
+  if f4 then R:put(g .. "hb04/sigma0", f4.sigma0, "Pa"); R:put(g .. "hb04/K", f4.K, "Pa s^0.4") end
+  if ff then R:put(g .. "hbfree/sigma0", ff.sigma0, "Pa"); R:put(g .. "hbfree/K", ff.K, "Pa s^n"); R:put(g .. "hbfree/n", ff.n, "1") end
+  S.hb_mu[j] = { mu = mu, rates = rates, sigma_p = sp, se = se, hb_n04 = C.fit_table(f4, { "sigma0", "K", "n" }),
+                 hb_free = C.fit_table(ff, { "sigma0", "K", "n" }) }
+  if f4 then C.log("mu %.3f: HB n=0.4 sigma0 = %s ± %s Pa (chi2/dof %s)", mu, C.fmt(f4.sigma0), C.fmt(f4.se.sigma0, 2), C.fmt(f4.chi2_dof, 3)) end
+  if ff then C.log("mu %.3f: HB n free sigma0 = %s ± %s Pa, n = %s ± %s", mu, C.fmt(ff.sigma0), C.fmt(ff.se.sigma0, 2), C.fmt(ff.n), C.fmt(ff.se.n, 2)) end
+end
+R:put("nhbmu", #(M.hb_mus or {}), "1")
+S.time_hb_mu_s = tsim.clock() - t_hbmu
 
 -- ------------------------------------------------------------------ (i,j): E
 -- every (φ, E) scene is prepared once per replica and sheared at each of E_rates (the
