@@ -61,7 +61,7 @@ local function want_progress(asked, cell_steps)
   return M.isatty(2) and cell_steps > 1e7
 end
 
-local integrators = { "euler", "heun" }
+local integrators = { "euler", "heun", "adaptive" }
 local policies = { "substep", "error", "ignore" }
 
 local function types_to_params(f, t)
@@ -175,6 +175,7 @@ local age_spec = {
   integrator = { kind = "string", default = "euler", choices = integrators },
   stability = { kind = "string", default = "substep", choices = policies },
   stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
+  tolerance = { kind = "number", min = 0, unit = "um" },
   every = { kind = "number", min = 0, min_open = true, unit = "s" },
   observe = { kind = "function" },
   output = { kind = "string" },
@@ -212,7 +213,7 @@ function T:age(opts)
     local n = math.min(chunk, nsteps - taken)
     merge_stats(stats, self:advance{ steps = n, dt = o.dt, integrator = o.integrator,
                                      stability = o.stability, stability_limit = o.stability_limit,
-                                     noise = o.noise })
+                                     noise = o.noise, tolerance = o.tolerance })
     taken = taken + n
     if o.every then sample() end
     show(taken / nsteps, ("step %d/%d"):format(taken, nsteps))
@@ -232,6 +233,7 @@ local shear_spec = {
   integrator = { kind = "string", default = "euler", choices = integrators },
   stability = { kind = "string", default = "substep", choices = policies },
   stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
+  tolerance = { kind = "number", min = 0, unit = "um" },
   observe = { kind = "function" },
   observers = { kind = "table" },
   output = { kind = "string" },
@@ -286,7 +288,7 @@ function T:shear(opts)
   local extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } }
   -- resuming from a checkpoint written by this protocol with the same options
   local signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
-                                    o.stability_limit, o.noise, o.frames or 0, o.output or "", o.xyz or "" }
+                                    o.stability_limit, o.tolerance or -1, o.noise, o.frames or 0, o.output or "", o.xyz or "" }
   if o.xyz and not o.frames then error("tissue:shear: field 'xyz' needs 'frames' (write a frame every that many samples)", 2) end
   local resume = pending[self]
   pending[self] = nil
@@ -361,7 +363,7 @@ function T:shear(opts)
     if ev_steps[ei] and ev_steps[ei] < target then target = ev_steps[ei] end
     merge_stats(stats, self:advance{ steps = target - taken, dt = o.dt, rate = o.rate, integrator = o.integrator,
                                      stability = o.stability, stability_limit = o.stability_limit,
-                                     noise = o.noise })
+                                     noise = o.noise, tolerance = o.tolerance })
     taken = target
     fire(taken)
     if taken % per == 0 or taken == nsteps then

@@ -17,7 +17,7 @@ os.execute("mkdir -p '" .. outdir .. "'")
 local N = quick and 100 or 500
 local R = quick and 3 or 24                   -- replicas for the weak error
 local dts = quick and { 2, 10, 50 } or { 1, 2, 5, 10, 20, 50, 100 }
-local integrators = { "euler", "heun" }
+local integrators = { "euler", "heun", "adaptive" }
 local rate, strain, every = 1e-5, quick and 0.02 or 0.05, 0.005
 local E0 = 1e-3
 local rows, csv = {}, {}
@@ -37,7 +37,7 @@ local function run(t, integ, dt, noise, policy)
   local r = c:shear{ rate = rate, strain = strain, dt = dt, every = every, integrator = integ,
                      noise = noise, stability = policy or "substep" }
   r.cost = tsim.clock() - w0
-  r.evals = (r.stats.steps + r.stats.substeps) * (integ == "heun" and 2 or 1)
+  r.evals = (r.stats.steps + r.stats.substeps) * (integ == "euler" and 1 or 2)
   return r
 end
 

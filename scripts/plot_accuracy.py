@@ -14,7 +14,7 @@ a = ap.parse_args()
 rows = list(csv.DictReader(open(a.csv)))
 fig, axes = plt.subplots(1, 2, figsize=(10, 4))
 for ax, kind, title in ((axes[0], "strong", "(i) strong error, µ = 0"), (axes[1], "weak", "(ii) weak error, µ = 0.045")):
-    for integ, mark in (("euler", "o-"), ("heun", "s-")):
+    for integ, mark in (("euler", "o-"), ("heun", "s-"), ("adaptive", "^-")):
         pts = [r for r in rows if r["kind"] == kind and r["integrator"] == integ]
         if not pts:
             continue

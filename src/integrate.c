@@ -73,6 +73,8 @@ static int check_params(const tsim_run_params *p, tsim_err *e)
     if (!isfinite(p->rate)) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'rate' must be finite (1/s), got %g", fn, p->rate);
     if (p->integrator != TSIM_EULER && p->integrator != TSIM_HEUN)
         return tsim_err_set(e, TSIM_EINVAL, "%s: unknown integrator %d", fn, (int)p->integrator);
+    if (!(p->tolerance >= 0 && isfinite(p->tolerance)))
+        return tsim_err_set(e, TSIM_EINVAL, "%s: field 'tolerance' must be >= 0 (µm), got %g", fn, p->tolerance);
     if (!(p->stab_limit > 0 && isfinite(p->stab_limit)))
         return tsim_err_set(e, TSIM_EINVAL, "%s: field 'stability_limit' must be > 0, got %g", fn, p->stab_limit);
     return TSIM_OK;
@@ -430,6 +432,21 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
             break;
         }
         int newm = (p->stability == TSIM_STAB_SUBSTEP && sn > p->stab_limit) ? (int)ceil(sn / p->stab_limit) : 1;
+        if (p->tolerance > 0) {
+            /* adaptive: also split the step so that no cell's deterministic move
+             * (F_i/α_i)·h exceeds the tolerance (µm) */
+            double d2 = 0;
+            for (int i = 0; i < t->n; i++) {
+                const double *f = &t->force[3 * i];
+                double v2 = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) * t->inv_alpha[i] * t->inv_alpha[i];
+                if (v2 > d2) d2 = v2;
+            }
+            double dmax = sqrt(d2) * p->dt;
+            if (dmax > p->tolerance) {
+                double mt = ceil(dmax / p->tolerance);
+                if (mt > newm) newm = mt > 1e6 ? 1000000 : (int)mt;
+            }
+        }
         if (!(newm <= 100000)) {
             st = tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: stability number %.3g at cell %d needs more than 1e5 sub-steps", sn, ci + 1);
             break;

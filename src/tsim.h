@@ -151,6 +151,7 @@ typedef struct tsim_run_params {
     tsim_stab_policy stability; /* what to do when dt exceeds the explicit limit       */
     double stab_limit;        /* largest allowed stability number k·dt·(1/α_i+1/α_j)  */
     int noise;                /* 0: switch off all activity (µ and v0) for this run    */
+    double tolerance;         /* > 0: adaptive sub-steps so that max_i |F_i/α_i|·h <= tolerance (µm) */
 } tsim_run_params;
 void tsim_run_params_default(tsim_run_params *p);
 

@@ -458,8 +458,8 @@ static int t_advance(lua_State *L)
 {
     const char *fn = "tissue:advance";
     tsim_tissue *t = check_tissue(L, 1);
-    static const char *const keys[] = {"steps", "dt", "rate", "integrator", "stability", "stability_limit", "noise", NULL};
-    static const char *const integ[] = {"euler", "heun", NULL};
+    static const char *const keys[] = {"steps", "dt", "rate", "integrator", "stability", "stability_limit", "noise", "tolerance", NULL};
+    static const char *const integ[] = {"euler", "heun", "adaptive", NULL};
     static const char *const stab[] = {"substep", "error", "ignore", NULL};
     tsimL_check_fields(L, 2, fn, keys);
     tsim_run_params p;
@@ -467,7 +467,10 @@ static int t_advance(lua_State *L)
     p.steps = (long)tsimL_get_int(L, 2, fn, "steps", 0, 0, 1000000000000LL, TSIML_REQUIRED);
     p.dt = tsimL_get_num(L, 2, fn, "dt", p.dt, 0, 1e9, TSIML_LO_OPEN);
     p.rate = tsimL_get_num(L, 2, fn, "rate", 0, -1e3, 1e3, 0);
-    p.integrator = (tsim_integrator)tsimL_get_choice(L, 2, fn, "integrator", "euler", integ);
+    int ik = tsimL_get_choice(L, 2, fn, "integrator", "euler", integ);
+    /* "adaptive": Heun with sub-steps chosen by a displacement tolerance (default 0.02 µm) */
+    p.integrator = ik == 2 ? TSIM_HEUN : (tsim_integrator)ik;
+    p.tolerance = tsimL_get_num(L, 2, fn, "tolerance", ik == 2 ? 0.02 : 0.0, 0, 1e6, 0);
     p.stability = (tsim_stab_policy)tsimL_get_choice(L, 2, fn, "stability", "substep", stab);
     p.stab_limit = tsimL_get_num(L, 2, fn, "stability_limit", p.stab_limit, 0, 1e6, TSIML_LO_OPEN);
     p.noise = tsimL_get_bool(L, 2, fn, "noise", 1);

@@ -95,6 +95,25 @@ for i = 1, #pa do if pa[i].x ~= pb[i].x or pa[i].y ~= pb[i].y or pa[i].z ~= pb[i
 T.ok(same and c1:time() == c2:time() and c1:strain() == c2:strain(), "restore continues bitwise identically")
 os.remove(path)
 
+-- adaptive integrator: sub-steps where cells move fast, more accurate than fixed Heun
+local function two_cells()
+  local Z = tsim.celltype{ mu = 0 }
+  return tsim.tissue{ box = 100, cells = { { x = 46, y = 50, z = 50, R = 5, type = Z }, { x = 54, y = 50, z = 50, R = 5, type = Z } } }
+end
+local function gap_after(opts)
+  local c = two_cells()
+  local s = c:advance(opts)
+  local p = c:positions()
+  return p[2].x - p[1].x, s
+end
+local exact = gap_after{ steps = 200000, dt = 0.01, integrator = "heun", noise = false }
+local g_heun = gap_after{ steps = 20, dt = 100, integrator = "heun", noise = false, stability = "ignore" }
+local g_ad, s_ad = gap_after{ steps = 20, dt = 100, integrator = "adaptive", tolerance = 0.01, noise = false, stability = "ignore" }
+T.ok(s_ad.substeps > 0, "adaptive integrator sub-steps while the overlap relaxes (" .. s_ad.substeps .. ")")
+T.ok(math.abs(g_ad - exact) < 0.2 * math.abs(g_heun - exact),
+     ("adaptive (tol 0.01 µm) is >5x closer to the converged answer than fixed Heun at dt = 100 s (%.2e vs %.2e µm)"):format(
+       math.abs(g_ad - exact), math.abs(g_heun - exact)))
+
 -- bad input: each raises naming the function, the field and the range
 local cases = {
   { function() tsim.celltype{ E = 0 } end, { "tsim.celltype", "'E'", "> 0" } },
@@ -130,6 +149,7 @@ local cases = {
   { function() t:shear{ rate = 1e-5, strain = 0.1, dtt = 1 } end, { "unknown field 'dtt'", "did you mean 'dt'" } },
   { function() t:shear{ rate = 0 / 0, strain = 0.1 } end, { "'rate'", "finite" } },
   { function() t:advance{ steps = -1 } end, { "tissue:advance", "'steps'" } },
+  { function() t:advance{ steps = 1, tolerance = -1 } end, { "tissue:advance", "'tolerance'" } },
   { function() t:set_strain(1 / 0) end, { "set_strain", "finite" } },
   { function() tsim.restore("/nonexistent/file.ckpt") end, { "restore", "/nonexistent/file.ckpt" } },
   { function() t:checkpoint("/nonexistent/dir/x.ckpt") end, { "checkpoint", "/nonexistent/dir/x.ckpt.tmp" } },
