@@ -35,7 +35,9 @@ static inline void stab_take(stab_acc *a, double s, int id)
     if (s > a->best || (s == a->best && s > 0 && id < a->bid)) { a->best = s; a->bid = id; }
 }
 
-/* One slice, scalar: the reference semantics of the SIMD kernel. */
+/* One slice, scalar: the reference semantics of the SIMD kernel.  pos: the
+ * positions in slot order (d->spos); entries are slots, rows' output goes to the
+ * cell id. */
 static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
                          double *f, double stab_c, stab_acc *sa)
 {
@@ -43,9 +45,9 @@ static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, cons
     const int32_t *E = d->gent[g];
     const double *P = d->gpref[g];
     for (int l = 0; l < TSIM_SLICE; l++) {
-        int r = g * TSIM_SLICE + l, i = d->rowid[r];
+        int r = g * TSIM_SLICE + l, i = d->rowid[r], si = d->rslot[r];
         if (i < 0) continue;
-        const double xi = pos[4 * i], yi = pos[4 * i + 1], zi = pos[4 * i + 2], Ri = pos[4 * i + 3];
+        const double xi = pos[4 * si], yi = pos[4 * si + 1], zi = pos[4 * si + 2], Ri = pos[4 * si + 3];
         double fx = 0, fy = 0, fz = 0, ks = 0;
         for (int k = 0; k < d->rlen[r]; k++) {
             const int j = E[TSIM_SLICE * k + l];
@@ -97,13 +99,8 @@ static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, cons
     const int32_t *E = d->gent[g];
     const double *P = d->gpref[g];
     const int w = d->gw[g];
-    int32_t ids[8];
-    for (int l = 0; l < 8; l++) {
-        int i = d->rowid[g * TSIM_SLICE + l];
-        ids[l] = i < 0 ? 0 : i;
-    }
     __m512d xi, yi, zi, Ri;
-    load8(pos, ids, &xi, &yi, &zi, &Ri);
+    load8(pos, d->rslot + g * TSIM_SLICE, &xi, &yi, &zi, &Ri);
     const __m256i len = _mm256_loadu_si256((const __m256i *)(d->rlen + g * TSIM_SLICE));
     const __m512d vL = _mm512_set1_pd(t->L), vinvL = _mm512_set1_pd(t->invL), vdel = _mm512_set1_pd(delta);
     const __m512d c15 = _mm512_set1_pd(1.5);
@@ -227,6 +224,25 @@ typedef struct {
     stab_acc acc[256];
 } force_ctx;
 
+/* spos[s] = pos[sid[s]]: the positions in slot order for this call */
+static void copy_chunk(void *arg, int c, int k)
+{
+    force_ctx *x = arg;
+    const tsim_nldata *d = x->d;
+    long s0, s1;
+    tsim_par_range_(d->n, c, k, &s0, &s1);
+    double *restrict sp = d->spos;
+    const double *restrict pos = x->pos;
+    const int *restrict sid = d->sid;
+    for (long q = s0; q < s1; q++) {
+        const double *p = pos + 4 * (size_t)sid[q];
+        sp[4 * q] = p[0];
+        sp[4 * q + 1] = p[1];
+        sp[4 * q + 2] = p[2];
+        sp[4 * q + 3] = p[3];
+    }
+}
+
 static void force_chunk(void *arg, int c, int k)
 {
     force_ctx *x = arg;
@@ -235,9 +251,9 @@ static void force_chunk(void *arg, int c, int k)
     stab_acc sa = {0, -1};
     for (long g = g0; g < g1; g++) {
 #ifdef TSIM_HAVE_AVX512
-        if (tsim_simd_enabled_) { slice_avx512(x->t, x->d, (int)g, x->pos, x->delta, x->f, x->stab_c, &sa); continue; }
+        if (tsim_simd_enabled_) { slice_avx512(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa); continue; }
 #endif
-        slice_scalar(x->t, x->d, (int)g, x->pos, x->delta, x->f, x->stab_c, &sa);
+        slice_scalar(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa);
     }
     x->acc[c] = sa;
 }
@@ -259,6 +275,7 @@ double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double
     x.stab_c = stab_dt > 0 ? stab_dt * 2.0 : 0.0;
     x.f = f;
     int nth = tsim_nthreads_(t->n);
+    tsim_par_run_(nth, copy_chunk, &x);
     tsim_par_run_(nth, force_chunk, &x);
     stab_acc tot = {0, -1};
     for (int c = 0; c < nth; c++) stab_take(&tot, x.acc[c].best, x.acc[c].bid);
@@ -283,7 +300,7 @@ int tsim_stiffest_partner_(tsim_tissue *t, int i)
     int r = listed ? d->rowof[i] : 0, g = r / TSIM_SLICE, l = r % TSIM_SLICE;
     int kn = listed ? d->rlen[r] : t->n;
     for (int k = 0; k < kn; k++) {
-        int j = listed ? d->gent[g][TSIM_SLICE * k + l] : k;
+        int j = listed ? d->sid[d->gent[g][TSIM_SLICE * k + l]] : k;
         if (j == i) continue;
         double dx = pos[4 * i] - pos[4 * j], dy = pos[4 * i + 1] - pos[4 * j + 1], dz = pos[4 * i + 2] - pos[4 * j + 2];
         tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
@@ -343,7 +360,7 @@ static void pairs_chunk(void *arg, int c, int nk)
             double si[6] = {0, 0, 0, 0, 0, 0}, en = 0;
             long nc = 0;
             for (int k = 0; k < d->rlen[r]; k++) {
-                const int j = E[TSIM_SLICE * k + l];
+                const int j = d->sid[E[TSIM_SLICE * k + l]];
                 if (j < i) continue;
                 double dx = xi - pos[4 * j], dy = yi - pos[4 * j + 1], dz = zi - pos[4 * j + 2];
                 tsim_min_image_(&dx, &dy, &dz, L, invL, delta);

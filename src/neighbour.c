@@ -64,11 +64,16 @@ void tsim_nlist_free_(tsim_nlist *nl)
     if (!d) return;
     free_chunks(d);
     free(d->rowid);
+    free(d->rslot);
+    free(d->spos);
     free(d->rlen);
     free(d->gw);
     free(d->gent);
     free(d->gpref);
     free(d->cstart);
+    free(d->colidx);
+    free(d->colx);
+    free(d->coly);
     free(d->cellof);
     free(d->sx);
     free(d->sy);
@@ -138,7 +143,7 @@ static int cmp_int(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static int stencil(int m, double cs, double delta, int cx, int cy, int cz, int *out)
+static int stencil(const int *colidx, int m, double cs, double delta, int cx, int cy, int cz, int *out)
 {
     int k = 0;
     for (int dy = -1; dy <= 1; dy++) {
@@ -157,7 +162,7 @@ static int stencil(int m, double cs, double delta, int cx, int cy, int cz, int *
             int wx = ((jx % m) + m) % m;
             for (int dz = -1; dz <= 1; dz++) {
                 int wz = ((cz + dz) % m + m) % m;
-                out[k++] = (wx * m + jy) * m + wz;
+                out[k++] = colidx[wx * m + jy] * m + wz;
             }
         }
     }
@@ -174,6 +179,7 @@ static int stencil(int m, double cs, double delta, int cx, int cy, int cz, int *
  * edge).  With m >= 2k+3 no grid cell appears twice; otherwise (k = 1, m < 5) the
  * cells are deduplicated. */
 #define MAX_RUNS 128
+#define WIN 4 /* slices per sorting window */
 static int stencil_runs(const tsim_nldata *d, int k, double cs, double delta, int c, int *ra, int *rb)
 {
     int m = d->m;
@@ -182,11 +188,11 @@ static int stencil_runs(const tsim_nldata *d, int k, double cs, double delta, in
         rb[0] = d->cstart[1];
         return 1;
     }
-    int cz = c % m, cy = (c / m) % m, cx = c / (m * m);
+    int cz = c % m, col0 = c / m, cx = d->colx[col0], cy = d->coly[col0];
     int nr = 0;
     if (m < 2 * k + 3) {
         int st[64];
-        int ns = stencil(m, cs, delta, cx, cy, cz, st);
+        int ns = stencil(d->colidx, m, cs, delta, cx, cy, cz, st);
         for (int s = 0; s < ns;) {
             int e = s;
             while (e + 1 < ns && st[e + 1] == st[e] + 1) e++;
@@ -210,7 +216,7 @@ static int stencil_runs(const tsim_nldata *d, int k, double cs, double delta, in
         }
         int wx = ((x0 % m) + m) % m; /* the shift may be up to ±L: wrap once, then step */
         for (int jx = x0; jx <= x1; jx++, wx = (wx + 1 == m) ? 0 : wx + 1) {
-            int col = (wx * m + jy) * m;
+            int col = d->colidx[wx * m + jy] * m;
             int z0 = cz - k, z1 = cz + k;
             if (z0 < 0) {
                 int a = d->cstart[col + z0 + m], b = d->cstart[col + m];
@@ -362,6 +368,11 @@ static void sort_row(const tsim_nldata *d, int *q, int k, int *tmp)
 }
 
 /* Build slices [g0, g1) into chunk ch.  Returns 0 or -1 (out of memory). */
+/* Slices [g0, g1) into chunk ch, in windows of WIN slices: the 8·WIN rows of a
+ * window (consecutive slots, so neighbouring cells) are built, then ordered by
+ * decreasing length before being cut into slices, so that a slice's rows have
+ * nearly the same length and little padding (sliced ELLPACK with sorting windows).
+ * Returns 0 or -1 (out of memory). */
 static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0, int g1, double sk,
                         double cs, double delta, long *goff)
 {
@@ -370,20 +381,21 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
     int tmp[128];
     ch->len = 0;
     ch->pairs2 = 0;
-    for (int g = g0; g < g1; g++) {
-        int off[TSIM_SLICE + 1], w = 0;
+    for (int gw = g0; gw < g1; gw += WIN) {
+        const int ge = gw + WIN < g1 ? gw + WIN : g1, nrow = (ge - gw) * TSIM_SLICE, s0 = gw * TSIM_SLICE;
+        int off[WIN * TSIM_SLICE + 1], len[WIN * TSIM_SLICE], ord[WIN * TSIM_SLICE];
         off[0] = 0;
-        for (int l = 0; l < TSIM_SLICE; l++) {
-            int r = g * TSIM_SLICE + l, cnt = 0;
+        for (int j = 0; j < nrow; j++) {
+            int r = s0 + j, cnt = 0;
             if (r < d->n) {
                 int c = d->cellof[d->sid[r]];
                 if (c != last_cell) {
                     nr = stencil_runs(d, d->k, cs, delta, c, ra, rb);
                     last_cell = c;
                     ncand = nt = 0;
-                    for (int s = 0; s < nr; s++) {
-                        ncand += rb[s] - ra[s];
-                        nt += (rb[s] - ra[s] + 7) / 8;
+                    for (int q = 0; q < nr; q++) {
+                        ncand += rb[q] - ra[q];
+                        nt += (rb[q] - ra[q] + 7) / 8;
                     }
                     if (nt > ch->tcap) {
                         int nc = nt + 64;
@@ -396,71 +408,78 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
                         ch->tcap = nc;
                     }
                     nt = 0;
-                    for (int s = 0; s < nr; s++)
-                        for (int q = ra[s]; q < rb[s]; q += 8) {
-                            int left = rb[s] - q;
+                    for (int q0 = 0; q0 < nr; q0++)
+                        for (int q = ra[q0]; q < rb[q0]; q += 8) {
+                            int left = rb[q0] - q;
                             ch->tq[nt] = q;
                             ch->tm[nt] = left >= 8 ? 0xFF : (unsigned char)((1u << left) - 1);
                             nt++;
                         }
                 }
-                if (grow_q(ch, off[l] + ncand + 16)) return -1;
-                cnt = filter_row(d, r, ra, rb, nr, ch->tq, ch->tm, nt, sk, L, invL, delta, ch->qbuf + off[l]);
-                sort_row(d, ch->qbuf + off[l], cnt, tmp);
+                if (grow_q(ch, off[j] + ncand + 16)) return -1;
+                cnt = filter_row(d, r, ra, rb, nr, ch->tq, ch->tm, nt, sk, L, invL, delta, ch->qbuf + off[j]);
+                sort_row(d, ch->qbuf + off[j], cnt, tmp);
             }
-            d->rlen[r] = cnt;
-            off[l + 1] = off[l] + cnt;
-            if (cnt > w) w = cnt;
+            len[j] = cnt;
+            off[j + 1] = off[j] + cnt;
             ch->pairs2 += cnt;
+            /* insertion into ord: decreasing length, ties in slot order */
+            int p = j;
+            while (p > 0 && len[ord[p - 1]] < cnt) { ord[p] = ord[p - 1]; p--; }
+            ord[p] = j;
         }
-        if (grow_ent(ch, ch->len + (long)w * TSIM_SLICE)) return -1;
-        if (grow_row(ch, w)) return -1;
-        int32_t *E = ch->ent + ch->len;
-        double *P = ch->pref + ch->len;
-        for (int l = 0; l < TSIM_SLICE; l++) {
-            int r = g * TSIM_SLICE + l, len = d->rlen[r];
-            int i = r < d->n ? d->sid[r] : 0;
-            const int *restrict q = ch->qbuf + off[l];
-            if (len > 0) {
-                const double invRi = d->sinvR[r];
-                const double *restrict crow = t->pair_c + d->ssp[r] * TSIM_MAX_TYPES;
-                const double *restrict sinvR = d->sinvR;
-                const int32_t *restrict ssp = d->ssp;
-                const int *restrict sid = d->sid;
-                int32_t *restrict re = ch->rowe;
-                double *restrict rp = ch->rowp;
-                int k0 = 0;
+        for (int g = gw; g < ge; g++) {
+            int w = 0;
+            for (int l = 0; l < TSIM_SLICE; l++) {
+                int j = ord[(g - gw) * TSIM_SLICE + l], r = g * TSIM_SLICE + l, slot = s0 + j;
+                int real = slot < d->n;
+                d->rslot[r] = real ? slot : 0;
+                d->rowid[r] = real ? d->sid[slot] : -1;
+                d->rlen[r] = len[j];
+                if (real) d->rowof[d->sid[slot]] = r;
+                if (len[j] > w) w = len[j];
+            }
+            if (grow_ent(ch, ch->len + (long)w * TSIM_SLICE)) return -1;
+            if (grow_row(ch, w)) return -1;
+            int32_t *E = ch->ent + ch->len;
+            double *P = ch->pref + ch->len;
+            for (int l = 0; l < TSIM_SLICE; l++) {
+                int j = ord[(g - gw) * TSIM_SLICE + l], r = g * TSIM_SLICE + l, slot = d->rslot[r], n1 = len[j];
+                const int *restrict q = ch->qbuf + off[j];
+                if (n1 > 0) {
+                    const double invRi = d->sinvR[slot];
+                    const double *restrict crow = t->pair_c + d->ssp[slot] * TSIM_MAX_TYPES;
+                    const double *restrict sinvR = d->sinvR;
+                    const int32_t *restrict ssp = d->ssp;
+                    double *restrict rp = ch->rowp;
+                    int k0 = 0;
 #ifdef TSIM_HAVE_AVX512
-                if (tsim_simd_enabled_) {
-                    const __m512d vinvRi = _mm512_set1_pd(invRi);
-                    for (; k0 + 8 <= len; k0 += 8) {
-                        __m256i qs = _mm256_loadu_si256((const __m256i *)(q + k0));
-                        _mm256_storeu_si256((__m256i *)(re + k0), _mm256_i32gather_epi32(sid, qs, 4));
-                        __m256i sp = _mm256_i32gather_epi32(ssp, qs, 4);
-                        __m512d c = _mm512_i32gather_pd(sp, crow, 8);
-                        __m512d v = _mm512_add_pd(vinvRi, _mm512_i32gather_pd(qs, sinvR, 8));
-                        _mm512_storeu_pd(rp + k0, _mm512_div_pd(c, _mm512_sqrt_pd(v)));
+                    if (tsim_simd_enabled_) {
+                        const __m512d vinvRi = _mm512_set1_pd(invRi);
+                        for (; k0 + 8 <= n1; k0 += 8) {
+                            __m256i qs = _mm256_loadu_si256((const __m256i *)(q + k0));
+                            __m256i sp = _mm256_i32gather_epi32(ssp, qs, 4);
+                            __m512d c = _mm512_i32gather_pd(sp, crow, 8);
+                            __m512d v = _mm512_add_pd(vinvRi, _mm512_i32gather_pd(qs, sinvR, 8));
+                            _mm512_storeu_pd(rp + k0, _mm512_div_pd(c, _mm512_sqrt_pd(v)));
+                        }
+                    }
+#endif
+                    for (int k = k0; k < n1; k++) rp[k] = crow[ssp[q[k]]] / sqrt(invRi + sinvR[q[k]]);
+                    for (int k = 0; k < n1; k++) {
+                        E[TSIM_SLICE * k + l] = q[k];
+                        P[TSIM_SLICE * k + l] = rp[k];
                     }
                 }
-#endif
-                for (int k = k0; k < len; k++) {
-                    int s = q[k];
-                    re[k] = sid[s];
-                    rp[k] = crow[ssp[s]] / sqrt(invRi + sinvR[s]);
-                }
-                for (int k = 0; k < len; k++) {
-                    E[TSIM_SLICE * k + l] = re[k];
-                    P[TSIM_SLICE * k + l] = rp[k];
+                for (int k = n1; k < w; k++) {
+                    E[TSIM_SLICE * k + l] = slot;
+                    P[TSIM_SLICE * k + l] = 0.0;
                 }
             }
-            for (int k = len; k < w; k++) {
-                E[TSIM_SLICE * k + l] = i;
-                P[TSIM_SLICE * k + l] = 0.0;
-            }
+            d->gw[g] = w;
+            goff[g] = ch->len;
+            ch->len += (long)w * TSIM_SLICE;
         }
-        d->gw[g] = w;
-        goff[g] = ch->len;
-        ch->len += (long)w * TSIM_SLICE;
     }
     return 0;
 }
@@ -473,12 +492,52 @@ typedef struct {
     int fail[256];
 } build_ctx;
 
+/* chunk ranges are whole windows */
+static void chunk_groups(long ngroups, int c, int k, long *g0, long *g1)
+{
+    long nw = (ngroups + WIN - 1) / WIN, w0, w1;
+    tsim_par_range_(nw, c, k, &w0, &w1);
+    *g0 = w0 * WIN < ngroups ? w0 * WIN : ngroups;
+    *g1 = w1 * WIN < ngroups ? w1 * WIN : ngroups;
+}
+
 static void build_chunk(void *arg, int c, int k)
 {
     build_ctx *b = arg;
     long g0, g1;
-    tsim_par_range_(b->d->ngroups, c, k, &g0, &g1);
+    chunk_groups(b->d->ngroups, c, k, &g0, &g1);
     b->fail[c] = build_slices(b->t, b->d, &b->d->chunks[c], (int)g0, (int)g1, b->sk, b->cs, b->delta, b->goff);
+}
+
+/* Grid cells are numbered column by column, c = column(x, y)·m + z, so that a
+ * stencil's z-range is a contiguous run of sorted slots; the (x, y) columns are
+ * numbered in tiles of 4 × 4, so that the rows (traversed in slot order) sweep
+ * the box tile by tile and the neighbours they touch stay in cache (a slab of
+ * whole x-layers would not fit the L2 cache beyond N ~ 1e5). */
+#define TILE 4
+static int set_columns(tsim_nldata *d, int m)
+{
+    if (d->ncol_m == m) return 0;
+    free(d->colidx);
+    free(d->colx);
+    free(d->coly);
+    size_t mm = (size_t)m * m;
+    d->colidx = malloc(mm * sizeof(int));
+    d->colx = malloc(mm * sizeof(int));
+    d->coly = malloc(mm * sizeof(int));
+    if (!d->colidx || !d->colx || !d->coly) { d->ncol_m = 0; return -1; }
+    int q = 0;
+    for (int tx = 0; tx < m; tx += TILE)
+        for (int ty = 0; ty < m; ty += TILE)
+            for (int x = tx; x < tx + TILE && x < m; x++)
+                for (int y = ty; y < ty + TILE && y < m; y++) {
+                    d->colidx[x * m + y] = q;
+                    d->colx[q] = x;
+                    d->coly[q] = y;
+                    q++;
+                }
+    d->ncol_m = m;
+    return 0;
 }
 
 static int ensure_data(tsim_tissue *t, int nchunks)
@@ -494,6 +553,8 @@ static int ensure_data(tsim_tissue *t, int nchunks)
         d->ngroups = (n + TSIM_SLICE - 1) / TSIM_SLICE;
         size_t nr = (size_t)d->ngroups * TSIM_SLICE;
         d->rowid = malloc(nr * sizeof(int));
+        d->rslot = malloc(nr * sizeof(int));
+        d->spos = aligned_alloc(64, ((4 * (size_t)n * sizeof(double) + 63) / 64) * 64);
         d->rlen = calloc(nr, sizeof(int));
         d->gw = calloc((size_t)d->ngroups, sizeof(int));
         d->gent = calloc((size_t)d->ngroups, sizeof(int32_t *));
@@ -507,7 +568,7 @@ static int ensure_data(tsim_tissue *t, int nchunks)
         d->sid = malloc((size_t)n * sizeof(int));
         d->rowof = malloc((size_t)n * sizeof(int));
         d->ssp = malloc((size_t)n * sizeof(int32_t));
-        if (!d->rowid || !d->rlen || !d->gw || !d->gent || !d->gpref || !d->cellof || !d->sx || !d->sy ||
+        if (!d->rowid || !d->rslot || !d->spos || !d->rlen || !d->gw || !d->gent || !d->gpref || !d->cellof || !d->sx || !d->sy ||
             !d->sz || !d->sR || !d->sinvR || !d->sid || !d->rowof || !d->ssp)
             return -1;
     }
@@ -558,6 +619,7 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
     }
     d->m = m;
     d->k = k;
+    if (set_columns(d, m)) goto oom;
     d->ncell = nc;
     double cs = L / m, invcs = 1.0 / cs;
     const double *p = t->pos;
@@ -571,7 +633,7 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
             if (cx >= m) cx = m - 1;
             if (cy >= m) cy = m - 1;
             if (cz >= m) cz = m - 1;
-            c = (cx * m + cy) * m + cz;
+            c = d->colidx[cx * m + cy] * m + cz;
         }
         d->cellof[i] = c;
         cnt[c + 1]++;
@@ -584,7 +646,6 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
         for (int i = 0; i < n; i++) {
             int s = cur[d->cellof[i]]++;
             d->sid[s] = i;
-            d->rowof[i] = s;
             d->sx[s] = p[4 * i];
             d->sy[s] = p[4 * i + 1];
             d->sz[s] = p[4 * i + 2];
@@ -594,7 +655,6 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
         }
         free(cur);
     }
-    for (int r = 0; r < d->ngroups * TSIM_SLICE; r++) d->rowid[r] = r < n ? d->sid[r] : -1;
     long *goff = malloc((size_t)d->ngroups * sizeof(long));
     if (!goff) goto oom;
     double sk = nl->skin + expand;
@@ -606,7 +666,7 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
     long pairs2 = 0;
     for (int c = 0; c < nth; c++) {
         long g0, g1;
-        tsim_par_range_(d->ngroups, c, nth, &g0, &g1);
+        chunk_groups(d->ngroups, c, nth, &g0, &g1);
         for (long g = g0; g < g1; g++) {
             d->gent[g] = d->chunks[c].ent + goff[g];
             d->gpref[g] = d->chunks[c].pref + goff[g];

@@ -44,6 +44,7 @@ typedef struct tsim_nlchunk {
 typedef struct tsim_nldata {
     int n, ngroups;         /* rows; slices = ceil(n / 8)                             */
     int *rowid;             /* 8·ngroups: cell id of row r (−1: padding row)          */
+    int *rslot;             /* 8·ngroups: sorted slot of row r                        */
     int *rlen;              /* 8·ngroups: row lengths                                 */
     int *gw;                /* ngroups: slice width                                   */
     int32_t **gent;         /* ngroups: slice entries                                 */
@@ -54,12 +55,16 @@ typedef struct tsim_nldata {
     int m, k;               /* grid cells per edge; stencil ±k cells                  */
     long ncell, ncell_cap;
     int *cstart;            /* ncell + 1                                              */
+    int *colidx, *colx, *coly; /* (x, y) column numbering (tiles), and its inverse    */
+    int ncol_m;             /* m of the column tables                                 */
     int *cellof;            /* n                                                      */
     double *sx, *sy, *sz, *sR; /* positions sorted by cell                            */
     double *sinvR;          /* 1/R at each sorted slot                                */
     int *sid;               /* cell id at each sorted slot                            */
     int *rowof;             /* n: row (= sorted slot) of each cell id                 */
     int32_t *ssp;           /* species at each sorted slot                            */
+    double *spos;           /* 4n: positions (x, y, z, R) in slot order, copied at    */
+                            /* each force call: the kernel's gathers stay local       */
     /* scratch */
     double *fscratch;       /* 3n: forces of tsim_stability_number                    */
     double *part;           /* 8n: per-row stress/energy partials                     */
