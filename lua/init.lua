@@ -234,6 +234,7 @@ local shear_spec = {
   stability = { kind = "string", default = "substep", choices = policies },
   stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
   tolerance = { kind = "number", min = 0, unit = "um" },
+  noise_grid = { kind = "number", min = 0, unit = "s" },
   observe = { kind = "function" },
   observers = { kind = "table" },
   output = { kind = "string" },
@@ -288,7 +289,7 @@ function T:shear(opts)
   local extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } }
   -- resuming from a checkpoint written by this protocol with the same options
   local signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
-                                    o.stability_limit, o.tolerance or -1, o.noise, o.frames or 0, o.output or "", o.xyz or "" }
+                                    o.stability_limit, o.tolerance or -1, o.noise_grid or -1, o.noise, o.frames or 0, o.output or "", o.xyz or "" }
   if o.xyz and not o.frames then error("tissue:shear: field 'xyz' needs 'frames' (write a frame every that many samples)", 2) end
   local resume = pending[self]
   pending[self] = nil
@@ -363,7 +364,7 @@ function T:shear(opts)
     if ev_steps[ei] and ev_steps[ei] < target then target = ev_steps[ei] end
     merge_stats(stats, self:advance{ steps = target - taken, dt = o.dt, rate = o.rate, integrator = o.integrator,
                                      stability = o.stability, stability_limit = o.stability_limit,
-                                     noise = o.noise, tolerance = o.tolerance })
+                                     noise = o.noise, tolerance = o.tolerance, noise_grid = o.noise_grid })
     taken = target
     fire(taken)
     if taken % per == 0 or taken == nsteps then

@@ -73,6 +73,13 @@ static int check_params(const tsim_run_params *p, tsim_err *e)
     if (!isfinite(p->rate)) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'rate' must be finite (1/s), got %g", fn, p->rate);
     if (p->integrator != TSIM_EULER && p->integrator != TSIM_HEUN)
         return tsim_err_set(e, TSIM_EINVAL, "%s: unknown integrator %d", fn, (int)p->integrator);
+    if (!(p->noise_grid >= 0 && isfinite(p->noise_grid)))
+        return tsim_err_set(e, TSIM_EINVAL, "%s: field 'noise_grid' must be >= 0 (s), got %g", fn, p->noise_grid);
+    if (p->noise_grid > 0) {
+        double k = p->dt / p->noise_grid;
+        if (fabs(k - nearbyint(k)) > 1e-9 * k || nearbyint(k) < 1)
+            return tsim_err_set(e, TSIM_EINVAL, "%s: dt = %g s must be a whole multiple of noise_grid = %g s", fn, p->dt, p->noise_grid);
+    }
     if (!(p->tolerance >= 0 && isfinite(p->tolerance)))
         return tsim_err_set(e, TSIM_EINVAL, "%s: field 'tolerance' must be >= 0 (µm), got %g", fn, p->tolerance);
     if (!(p->stab_limit > 0 && isfinite(p->stab_limit)))
@@ -81,14 +88,23 @@ static int check_params(const tsim_run_params *p, tsim_err *e)
 }
 
 /* Per-type noise amplitude µ√h and self-propulsion v0 (0 when noise is off). */
-typedef struct { double amp[TSIM_MAX_TYPES], v0[TSIM_MAX_TYPES], rot[TSIM_MAX_TYPES]; int any_noise, abp; } step_coeffs;
+typedef struct {
+    double amp[TSIM_MAX_TYPES], v0[TSIM_MAX_TYPES], rot[TSIM_MAX_TYPES];
+    int any_noise, abp;
+    double grid;  /* > 0: coupled noise, increments summed over a time grid of this step (s) */
+    int nfine;    /* grid intervals per (sub-)step                                          */
+} step_coeffs;
 
 static void coeffs(const tsim_tissue *t, const tsim_run_params *p, double h, step_coeffs *c)
 {
     c->any_noise = 0;
     c->abp = 0;
+    c->grid = p->noise_grid;
+    c->nfine = p->noise_grid > 0 ? (int)llround(h / p->noise_grid) : 0;
+    /* with a noise grid the amplitude multiplies a sum of nfine unit normals per grid interval */
+    double hs = p->noise_grid > 0 ? p->noise_grid : h;
     for (int k = 0; k < t->ntypes; k++) {
-        c->amp[k] = p->noise ? t->types[k].mu * sqrt(h) : 0.0;
+        c->amp[k] = p->noise ? t->types[k].mu * sqrt(hs) : 0.0;
         c->v0[k] = p->noise ? t->types[k].v0 : 0.0;
         c->rot[k] = p->noise ? sqrt(2.0 * t->types[k].Dr * h) : 0.0;
         if (c->amp[k] > 0) c->any_noise = 1;
@@ -167,7 +183,24 @@ static int report_nonfinite(tsim_tissue *t, tsim_err *e)
 static void block_noise(const tsim_tissue *t, const step_coeffs *c, double h, uint32_t sub, int i0, int cnt,
                         double *nx, double *ny, double *nz)
 {
-    if (c->any_noise) {
+    if (c->any_noise && c->grid > 0) {
+        /* coupled noise: the Brownian increment over [t, t+h] is the sum of the unit
+         * increments of the grid intervals it covers, keyed by the interval index, so
+         * runs with different dt see the same Brownian path */
+        double gx[BLK], gy[BLK], gz[BLK];
+        long j0 = llround(t->time / c->grid);
+        for (int l = 0; l < cnt; l++) nx[l] = ny[l] = nz[l] = 0.0;
+        for (int f = 0; f < c->nfine; f++) {
+            tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)(j0 + f), TSIM_STREAM_GRID, 0, gx, gy, gz);
+            for (int l = 0; l < cnt; l++) { nx[l] += gx[l]; ny[l] += gy[l]; nz[l] += gz[l]; }
+        }
+        for (int l = 0; l < cnt; l++) {
+            double a = c->amp[t->species[i0 + l]];
+            nx[l] = a > 0 ? a * nx[l] : 0.0;
+            ny[l] = a > 0 ? a * ny[l] : 0.0;
+            nz[l] = a > 0 ? a * nz[l] : 0.0;
+        }
+    } else if (c->any_noise) {
         tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, nx, ny, nz);
         for (int l = 0; l < cnt; l++) {
             double a = c->amp[t->species[i0 + l]];
@@ -446,6 +479,13 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
                 double mt = ceil(dmax / p->tolerance);
                 if (mt > newm) newm = mt > 1e6 ? 1000000 : (int)mt;
             }
+        }
+        if (p->noise_grid > 0 && newm > 1) {
+            /* sub-steps must cover whole grid intervals: the next divisor of dt/grid */
+            long K = llround(p->dt / p->noise_grid);
+            long mm = newm;
+            while (mm < K && K % mm != 0) mm++;
+            newm = (int)(mm < K ? mm : K);
         }
         if (!(newm <= 100000)) {
             st = tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: stability number %.3g at cell %d needs more than 1e5 sub-steps", sn, ci + 1);

@@ -33,7 +33,8 @@ enum {
     TSIM_STREAM_RADIUS = 4,  /* polydisperse radii (step 0)                          */
     TSIM_STREAM_PLACE = 5,   /* initial placement (step 0)                           */
     TSIM_STREAM_SELECT = 6,  /* random geometries                                    */
-    TSIM_STREAM_ORIENT0 = 7  /* initial ABP directions                               */
+    TSIM_STREAM_ORIENT0 = 7, /* initial ABP directions                               */
+    TSIM_STREAM_GRID = 8     /* coupled noise: increments on a fixed time grid        */
 };
 
 typedef struct { uint32_t v[4]; } tsim_philox_out;

@@ -152,6 +152,8 @@ typedef struct tsim_run_params {
     double stab_limit;        /* largest allowed stability number k·dt·(1/α_i+1/α_j)  */
     int noise;                /* 0: switch off all activity (µ and v0) for this run    */
     double tolerance;         /* > 0: adaptive sub-steps so that max_i |F_i/α_i|·h <= tolerance (µm) */
+    double noise_grid;        /* > 0: coupled noise on this time grid (s; dt a multiple of it):
+                                 runs with different dt share one Brownian path (for convergence studies) */
 } tsim_run_params;
 void tsim_run_params_default(tsim_run_params *p);
 

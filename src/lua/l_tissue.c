@@ -458,7 +458,7 @@ static int t_advance(lua_State *L)
 {
     const char *fn = "tissue:advance";
     tsim_tissue *t = check_tissue(L, 1);
-    static const char *const keys[] = {"steps", "dt", "rate", "integrator", "stability", "stability_limit", "noise", "tolerance", NULL};
+    static const char *const keys[] = {"steps", "dt", "rate", "integrator", "stability", "stability_limit", "noise", "tolerance", "noise_grid", NULL};
     static const char *const integ[] = {"euler", "heun", "adaptive", NULL};
     static const char *const stab[] = {"substep", "error", "ignore", NULL};
     tsimL_check_fields(L, 2, fn, keys);
@@ -471,6 +471,7 @@ static int t_advance(lua_State *L)
     /* "adaptive": Heun with sub-steps chosen by a displacement tolerance (default 0.02 µm) */
     p.integrator = ik == 2 ? TSIM_HEUN : (tsim_integrator)ik;
     p.tolerance = tsimL_get_num(L, 2, fn, "tolerance", ik == 2 ? 0.02 : 0.0, 0, 1e6, 0);
+    p.noise_grid = tsimL_get_num(L, 2, fn, "noise_grid", 0.0, 0, 1e9, 0);
     p.stability = (tsim_stab_policy)tsimL_get_choice(L, 2, fn, "stability", "substep", stab);
     p.stab_limit = tsimL_get_num(L, 2, fn, "stability_limit", p.stab_limit, 0, 1e6, TSIML_LO_OPEN);
     p.noise = tsimL_get_bool(L, 2, fn, "noise", 1);

@@ -114,6 +114,18 @@ T.ok(math.abs(g_ad - exact) < 0.2 * math.abs(g_heun - exact),
      ("adaptive (tol 0.01 µm) is >5x closer to the converged answer than fixed Heun at dt = 100 s (%.2e vs %.2e µm)"):format(
        math.abs(g_ad - exact), math.abs(g_heun - exact)))
 
+-- coupled noise: with noise_grid the Brownian path does not depend on dt, so a free
+-- cell (displacement = the noise alone) ends at the same place for dt = 10 and 1 s
+local function free_end(dt, steps)
+  local Z = tsim.celltype{ mu = 0.045 }
+  local c = tsim.tissue{ box = 100, cells = { { x = 10, y = 20, z = 30, R = 2, type = Z } }, seed = 3 }
+  c:advance{ steps = steps, dt = dt, noise_grid = 1 }
+  return c:unwrapped()[1]
+end
+local fa, fb = free_end(10, 100), free_end(1, 1000)
+T.ok(math.abs(fa.x - fb.x) + math.abs(fa.y - fb.y) + math.abs(fa.z - fb.z) < 1e-11 and math.abs(fa.x - 10) > 0.1,
+     "noise_grid couples the noise across dt (free cell: dt = 10 s and 1 s end at the same point)")
+
 -- bad input: each raises naming the function, the field and the range
 local cases = {
   { function() tsim.celltype{ E = 0 } end, { "tsim.celltype", "'E'", "> 0" } },
@@ -150,6 +162,7 @@ local cases = {
   { function() t:shear{ rate = 0 / 0, strain = 0.1 } end, { "'rate'", "finite" } },
   { function() t:advance{ steps = -1 } end, { "tissue:advance", "'steps'" } },
   { function() t:advance{ steps = 1, tolerance = -1 } end, { "tissue:advance", "'tolerance'" } },
+  { function() t:advance{ steps = 1, dt = 10, noise_grid = 3 } end, { "advance", "multiple of noise_grid" } },
   { function() t:set_strain(1 / 0) end, { "set_strain", "finite" } },
   { function() tsim.restore("/nonexistent/file.ckpt") end, { "restore", "/nonexistent/file.ckpt" } },
   { function() t:checkpoint("/nonexistent/dir/x.ckpt") end, { "checkpoint", "/nonexistent/dir/x.ckpt.tmp" } },
