@@ -48,10 +48,9 @@ static void free_chunks(tsim_nldata *d)
         free(d->chunks[c].ent);
         free(d->chunks[c].pref);
         free(d->chunks[c].qbuf);
-        free(d->chunks[c].tq);
-        free(d->chunks[c].tm);
         free(d->chunks[c].rowe);
         free(d->chunks[c].rowp);
+        free(d->chunks[c].rowc);
     }
     free(d->chunks);
     d->chunks = NULL;
@@ -75,10 +74,10 @@ void tsim_nlist_free_(tsim_nlist *nl)
     free(d->colx);
     free(d->coly);
     free(d->cellof);
-    free(d->sx);
-    free(d->sy);
-    free(d->sz);
-    free(d->sR);
+    free(d->fx);
+    free(d->fy);
+    free(d->fz);
+    free(d->fR);
     free(d->sinvR);
     free(d->sid);
     free(d->rowof);
@@ -180,13 +179,20 @@ static int stencil(const int *colidx, int m, double cs, double delta, int cx, in
  * cells are deduplicated. */
 #define MAX_RUNS 128
 #define WIN 4 /* slices per sorting window */
-static int stencil_runs(const tsim_nldata *d, int k, double cs, double delta, int c, int *ra, int *rb)
+typedef struct {
+    int a, b;        /* sorted slots [a, b)                                          */
+    float ox, oy, oz; /* r_i − r_j + o is the separation from j's image in this run   */
+} run_t;
+
+/* Runs of the stencil of grid cell c; returns their number, or −(number) when
+ * the image offsets are unknown (m = 1 or the deduplicated small-m stencil): the
+ * filter then takes the minimum image itself. */
+static int stencil_runs(const tsim_nldata *d, stencil_cache *sc, int k, double cs, double L, double delta, int c, run_t *ru)
 {
     int m = d->m;
     if (m == 1) {
-        ra[0] = 0;
-        rb[0] = d->cstart[1];
-        return 1;
+        ru[0] = (run_t){0, d->cstart[1], 0, 0, 0};
+        return -1;
     }
     int cz = c % m, col0 = c / m, cx = d->colx[col0], cy = d->coly[col0];
     int nr = 0;
@@ -197,39 +203,54 @@ static int stencil_runs(const tsim_nldata *d, int k, double cs, double delta, in
             int e = s;
             while (e + 1 < ns && st[e + 1] == st[e] + 1) e++;
             int a = d->cstart[st[s]], b = d->cstart[st[e] + 1];
-            if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
+            if (b > a) ru[nr++] = (run_t){a, b, 0, 0, 0};
             s = e + 1;
         }
-        return nr;
+        return -nr;
     }
-    for (int dy = -k; dy <= k; dy++) {
-        int jy = cy + dy;
-        double shift = 0;
-        if (jy < 0) { jy += m; shift = -delta; }
-        else if (jy >= m) { jy -= m; shift = delta; }
-        int x0, x1;
-        if (shift == 0) { x0 = cx - k; x1 = cx + k; }
-        else {
-            /* widened by 1e-9 cs against rounding: at most 2k+3 <= m distinct cells */
-            x0 = (int)floor(((cx - k) * cs - shift) / cs - 1e-9);
-            x1 = (int)floor(((cx + k + 1) * cs - shift) / cs + 1e-9);
+    /* the stencil's (x, y) columns depend on the home column only: cached */
+    if (sc->col != col0 || sc->delta != delta) {
+        int nc = 0;
+        for (int dy = -k; dy <= k; dy++) {
+            int jy = cy + dy, iy = 0;
+            double shift = 0;
+            if (jy < 0) { jy += m; shift = -delta; iy = -1; }
+            else if (jy >= m) { jy -= m; shift = delta; iy = 1; }
+            int x0, x1;
+            if (shift == 0) { x0 = cx - k; x1 = cx + k; }
+            else {
+                /* widened by 1e-9 cs against rounding: at most 2k+3 <= m distinct cells */
+                x0 = (int)floor(((cx - k) * cs - shift) / cs - 1e-9);
+                x1 = (int)floor(((cx + k + 1) * cs - shift) / cs + 1e-9);
+            }
+            int wx = ((x0 % m) + m) % m; /* the shift may be up to ±L: wrap once, then step */
+            int ix = (x0 - wx) / m;
+            for (int jx = x0; jx <= x1; jx++) {
+                sc->base[nc] = d->colidx[wx * m + jy] * m;
+                sc->ox[nc] = (float)(-(iy * delta + ix * L));
+                sc->oy[nc] = (float)(-iy * L);
+                nc++;
+                if (++wx == m) { wx = 0; ix++; }
+            }
         }
-        int wx = ((x0 % m) + m) % m; /* the shift may be up to ±L: wrap once, then step */
-        for (int jx = x0; jx <= x1; jx++, wx = (wx + 1 == m) ? 0 : wx + 1) {
-            int col = d->colidx[wx * m + jy] * m;
-            int z0 = cz - k, z1 = cz + k;
-            if (z0 < 0) {
-                int a = d->cstart[col + z0 + m], b = d->cstart[col + m];
-                if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
-                z0 = 0;
-            }
-            if (z1 >= m) {
-                int a = d->cstart[col], b = d->cstart[col + z1 - m + 1];
-                if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
-                z1 = m - 1;
-            }
-            int a = d->cstart[col + z0], b = d->cstart[col + z1 + 1];
-            if (b > a) { ra[nr] = a; rb[nr] = b; nr++; }
+        sc->n = nc;
+        sc->col = col0;
+        sc->delta = delta;
+    }
+    /* the z-range cz-k .. cz+k in at most three pieces (wrapped below, inside,
+     * wrapped above) with their image offsets */
+    int za[3], zb[3], np = 0;
+    float oz[3];
+    int z0 = cz - k, z1 = cz + k;
+    if (z0 < 0) { za[np] = z0 + m; zb[np] = m - 1; oz[np] = (float)L; np++; z0 = 0; }
+    if (z1 >= m) { za[np] = 0; zb[np] = z1 - m; oz[np] = (float)-L; np++; z1 = m - 1; }
+    za[np] = z0; zb[np] = z1; oz[np] = 0.0f; np++;
+    const int *cst = d->cstart;
+    for (int q = 0; q < sc->n; q++) {
+        const int base = sc->base[q];
+        for (int p = 0; p < np; p++) {
+            int a = cst[base + za[p]], b = cst[base + zb[p] + 1];
+            if (b > a) ru[nr++] = (run_t){a, b, sc->ox[q], sc->oy[q], oz[p]};
         }
     }
     return nr;
@@ -257,6 +278,9 @@ static int grow_row(tsim_nlchunk *ch, int need)
     double *p = realloc(ch->rowp, (size_t)nc * sizeof(double));
     if (!p) return -1;
     ch->rowp = p;
+    p = realloc(ch->rowc, (size_t)nc * sizeof(double));
+    if (!p) return -1;
+    ch->rowc = p;
     ch->rowcap = nc;
     return 0;
 }
@@ -276,55 +300,78 @@ static int grow_ent(tsim_nlchunk *ch, long need)
     return 0;
 }
 
-/* Candidates of slot r among the stencil runs [ra, rb) with |d| < R_r + R_q + sk,
- * appended to out (capacity >= the candidates + 16).  Returns the count.  The
- * SIMD path walks a flat list of 8-wide tasks (start, lane mask) prepared once per
- * grid cell, so its only branch is the loop's own. */
-static int filter_row(const tsim_nldata *d, int r, const int *ra, const int *rb, int nr, const int *tq,
-                      const unsigned char *tm, int nt, double sk, double L, double invL, double delta, int *out)
+/* Candidates of slot r among the stencil runs with |d| < R_r + R_q + sk (in float,
+ * sk including a margin that covers float rounding, so that no pair within the
+ * exact cutoff is missed; a few pairs just beyond it may be listed, which is
+ * harmless), appended to out (capacity >= candidates + 16).  Returns the count.
+ * With known image offsets (nr > 0) the separation is r_i − r_j + o; otherwise
+ * (nr < 0) the minimum image is taken.  The SIMD path walks 16 slots at a time. */
+static int filter_row(const tsim_nldata *d, int r, const run_t *ru, int nr, float sk, float L, float invL,
+                      float delta, int *out)
 {
-    const double xi = d->sx[r], yi = d->sy[r], zi = d->sz[r], Ri = d->sR[r];
-    int cnt = 0;
+    const float xi = d->fx[r], yi = d->fy[r], zi = d->fz[r], Ri = d->fR[r];
+    int cnt = 0, gen = nr < 0;
+    if (gen) nr = -nr;
 #ifdef TSIM_HAVE_AVX512
     if (tsim_simd_enabled_) {
-        const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
-        const __m512d vRi = _mm512_set1_pd(Ri), vsk = _mm512_set1_pd(sk);
-        const __m512d vL = _mm512_set1_pd(L), vinvL = _mm512_set1_pd(invL), vdel = _mm512_set1_pd(delta);
-        const __m256i iota = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0), vr = _mm256_set1_epi32(r);
-        for (int u = 0; u < nt; u++) {
-            const int q = tq[u];
-            const __mmask8 lm = tm[u];
-            __m512d dx = _mm512_sub_pd(vxi, _mm512_maskz_loadu_pd(lm, d->sx + q));
-            __m512d dy = _mm512_sub_pd(vyi, _mm512_maskz_loadu_pd(lm, d->sy + q));
-            __m512d dz = _mm512_sub_pd(vzi, _mm512_maskz_loadu_pd(lm, d->sz + q));
-            __m512d Rj = _mm512_maskz_loadu_pd(lm, d->sR + q);
-            __m512d ny = _mm512_roundscale_pd(_mm512_mul_pd(dy, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-            dy = _mm512_sub_pd(dy, _mm512_mul_pd(ny, vL));
-            dx = _mm512_sub_pd(dx, _mm512_mul_pd(ny, vdel));
-            __m512d nx = _mm512_roundscale_pd(_mm512_mul_pd(dx, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-            dx = _mm512_sub_pd(dx, _mm512_mul_pd(nx, vL));
-            __m512d nz = _mm512_roundscale_pd(_mm512_mul_pd(dz, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-            dz = _mm512_sub_pd(dz, _mm512_mul_pd(nz, vL));
-            __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-            __m512d cut = _mm512_add_pd(_mm512_add_pd(vRi, Rj), vsk);
-            __mmask8 k = _mm512_mask_cmp_pd_mask(lm, r2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ);
-            __m256i qv = _mm256_add_epi32(_mm256_set1_epi32(q), iota);
-            k &= ~_mm256_cmpeq_epi32_mask(qv, vr);
-            _mm256_storeu_si256((__m256i *)(out + cnt), _mm256_maskz_compress_epi32(k, qv));
-            cnt += __builtin_popcount((unsigned)k);
+        const __m512 vxi = _mm512_set1_ps(xi), vyi = _mm512_set1_ps(yi), vzi = _mm512_set1_ps(zi);
+        const __m512 vRi = _mm512_set1_ps(Ri), vsk = _mm512_set1_ps(sk);
+        const __m512 vL = _mm512_set1_ps(L), vinvL = _mm512_set1_ps(invL), vdel = _mm512_set1_ps(delta);
+        const __m512i iota = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+        const __m512i vr = _mm512_set1_epi32(r);
+        for (int u = 0; u < nr; u++) {
+            const __m512 ox = _mm512_set1_ps(ru[u].ox), oy = _mm512_set1_ps(ru[u].oy), oz = _mm512_set1_ps(ru[u].oz);
+            for (int q = ru[u].a; q < ru[u].b; q += 16) {
+                int left = ru[u].b - q;
+                __mmask16 lm = left >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << left) - 1);
+                __m512 dx = _mm512_sub_ps(vxi, _mm512_maskz_loadu_ps(lm, d->fx + q));
+                __m512 dy = _mm512_sub_ps(vyi, _mm512_maskz_loadu_ps(lm, d->fy + q));
+                __m512 dz = _mm512_sub_ps(vzi, _mm512_maskz_loadu_ps(lm, d->fz + q));
+                __m512 Rj = _mm512_maskz_loadu_ps(lm, d->fR + q);
+                if (gen) {
+                    __m512 ny = _mm512_roundscale_ps(_mm512_mul_ps(dy, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+                    dy = _mm512_sub_ps(dy, _mm512_mul_ps(ny, vL));
+                    dx = _mm512_sub_ps(dx, _mm512_mul_ps(ny, vdel));
+                    __m512 nx = _mm512_roundscale_ps(_mm512_mul_ps(dx, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+                    dx = _mm512_sub_ps(dx, _mm512_mul_ps(nx, vL));
+                    __m512 nz = _mm512_roundscale_ps(_mm512_mul_ps(dz, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+                    dz = _mm512_sub_ps(dz, _mm512_mul_ps(nz, vL));
+                } else {
+                    dx = _mm512_add_ps(dx, ox);
+                    dy = _mm512_add_ps(dy, oy);
+                    dz = _mm512_add_ps(dz, oz);
+                }
+                __m512 r2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
+                __m512 cut = _mm512_add_ps(_mm512_add_ps(vRi, Rj), vsk);
+                __m512i qv = _mm512_add_epi32(_mm512_set1_epi32(q), iota);
+                __mmask16 k = _mm512_mask_cmp_ps_mask(lm, r2, _mm512_mul_ps(cut, cut), _CMP_LT_OQ);
+                k &= ~_mm512_cmpeq_epi32_mask(qv, vr);
+                _mm512_storeu_si512((void *)(out + cnt), _mm512_maskz_compress_epi32(k, qv));
+                cnt += __builtin_popcount((unsigned)k);
+            }
         }
         return cnt;
     }
 #endif
-    (void)tq; (void)tm; (void)nt;
-    for (int s = 0; s < nr; s++)
-        for (int q = ra[s]; q < rb[s]; q++) {
-            if (q == r) continue;
-            double dx = xi - d->sx[q], dy = yi - d->sy[q], dz = zi - d->sz[q];
-            tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-            double cut = (Ri + d->sR[q]) + sk;
-            if (dx * dx + dy * dy + dz * dz < cut * cut) out[cnt++] = q;
+    for (int u = 0; u < nr; u++) {
+        const float ox = ru[u].ox, oy = ru[u].oy, oz = ru[u].oz;
+        for (int q = ru[u].a; q < ru[u].b; q++) {
+            float dx = xi - d->fx[q], dy = yi - d->fy[q], dz = zi - d->fz[q];
+            if (gen) {
+                float ny = nearbyintf(dy * invL);
+                dy = dy - ny * L;
+                dx = dx - ny * delta;
+                dx = dx - nearbyintf(dx * invL) * L;
+                dz = dz - nearbyintf(dz * invL) * L;
+            } else {
+                dx = dx + ox;
+                dy = dy + oy;
+                dz = dz + oz;
+            }
+            float r2 = dx * dx + dy * dy + dz * dz, cut = (Ri + d->fR[q]) + sk;
+            if (r2 < cut * cut && q != r) out[cnt++] = q;
         }
+    }
     return cnt;
 }
 
@@ -377,10 +424,14 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
                         double cs, double delta, long *goff)
 {
     const double L = t->L, invL = t->invL;
-    int ra[MAX_RUNS], rb[MAX_RUNS], nr = 0, nt = 0, ncand = 0, last_cell = -1;
+    run_t ru[MAX_RUNS];
+    int nr = 0, ncand = 0, last_cell = -1;
+    const float fL = (float)L, finvL = (float)invL, fdel = (float)delta;
+    const float fsk = (float)sk + (float)(1e-6 * L + 1e-5); /* float rounding margin */
     int tmp[128];
     ch->len = 0;
     ch->pairs2 = 0;
+    ch->sc.col = -1; /* a new grid: forget the last stencil */
     for (int gw = g0; gw < g1; gw += WIN) {
         const int ge = gw + WIN < g1 ? gw + WIN : g1, nrow = (ge - gw) * TSIM_SLICE, s0 = gw * TSIM_SLICE;
         int off[WIN * TSIM_SLICE + 1], len[WIN * TSIM_SLICE], ord[WIN * TSIM_SLICE];
@@ -390,34 +441,13 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
             if (r < d->n) {
                 int c = d->cellof[d->sid[r]];
                 if (c != last_cell) {
-                    nr = stencil_runs(d, d->k, cs, delta, c, ra, rb);
+                    nr = stencil_runs(d, &ch->sc, d->k, cs, L, delta, c, ru);
                     last_cell = c;
-                    ncand = nt = 0;
-                    for (int q = 0; q < nr; q++) {
-                        ncand += rb[q] - ra[q];
-                        nt += (rb[q] - ra[q] + 7) / 8;
-                    }
-                    if (nt > ch->tcap) {
-                        int nc = nt + 64;
-                        int *tq = realloc(ch->tq, (size_t)nc * sizeof(int));
-                        if (!tq) return -1;
-                        ch->tq = tq;
-                        unsigned char *tm = realloc(ch->tm, (size_t)nc);
-                        if (!tm) return -1;
-                        ch->tm = tm;
-                        ch->tcap = nc;
-                    }
-                    nt = 0;
-                    for (int q0 = 0; q0 < nr; q0++)
-                        for (int q = ra[q0]; q < rb[q0]; q += 8) {
-                            int left = rb[q0] - q;
-                            ch->tq[nt] = q;
-                            ch->tm[nt] = left >= 8 ? 0xFF : (unsigned char)((1u << left) - 1);
-                            nt++;
-                        }
+                    ncand = 0;
+                    for (int q = 0; q < (nr < 0 ? -nr : nr); q++) ncand += ru[q].b - ru[q].a;
                 }
                 if (grow_q(ch, off[j] + ncand + 16)) return -1;
-                cnt = filter_row(d, r, ra, rb, nr, ch->tq, ch->tm, nt, sk, L, invL, delta, ch->qbuf + off[j]);
+                cnt = filter_row(d, r, ru, nr, fsk, fL, finvL, fdel, ch->qbuf + off[j]);
                 sort_row(d, ch->qbuf + off[j], cnt, tmp);
             }
             len[j] = cnt;
@@ -452,20 +482,13 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
                     const double *restrict sinvR = d->sinvR;
                     const int32_t *restrict ssp = d->ssp;
                     double *restrict rp = ch->rowp;
-                    int k0 = 0;
-#ifdef TSIM_HAVE_AVX512
-                    if (tsim_simd_enabled_) {
-                        const __m512d vinvRi = _mm512_set1_pd(invRi);
-                        for (; k0 + 8 <= n1; k0 += 8) {
-                            __m256i qs = _mm256_loadu_si256((const __m256i *)(q + k0));
-                            __m256i sp = _mm256_i32gather_epi32(ssp, qs, 4);
-                            __m512d c = _mm512_i32gather_pd(sp, crow, 8);
-                            __m512d v = _mm512_add_pd(vinvRi, _mm512_i32gather_pd(qs, sinvR, 8));
-                            _mm512_storeu_pd(rp + k0, _mm512_div_pd(c, _mm512_sqrt_pd(v)));
-                        }
+                    double *restrict rc = ch->rowc;
+                    /* scalar loads (gathers are slow here), then a vectorised sqrt/div */
+                    for (int k = 0; k < n1; k++) {
+                        rc[k] = crow[ssp[q[k]]];
+                        rp[k] = sinvR[q[k]];
                     }
-#endif
-                    for (int k = k0; k < n1; k++) rp[k] = crow[ssp[q[k]]] / sqrt(invRi + sinvR[q[k]]);
+                    for (int k = 0; k < n1; k++) rp[k] = rc[k] / sqrt(invRi + rp[k]);
                     for (int k = 0; k < n1; k++) {
                         E[TSIM_SLICE * k + l] = q[k];
                         P[TSIM_SLICE * k + l] = rp[k];
@@ -560,16 +583,16 @@ static int ensure_data(tsim_tissue *t, int nchunks)
         d->gent = calloc((size_t)d->ngroups, sizeof(int32_t *));
         d->gpref = calloc((size_t)d->ngroups, sizeof(double *));
         d->cellof = malloc((size_t)n * sizeof(int));
-        d->sx = malloc((size_t)n * sizeof(double));
-        d->sy = malloc((size_t)n * sizeof(double));
-        d->sz = malloc((size_t)n * sizeof(double));
-        d->sR = malloc((size_t)n * sizeof(double));
+        d->fx = malloc((size_t)n * sizeof(float) + 64);
+        d->fy = malloc((size_t)n * sizeof(float) + 64);
+        d->fz = malloc((size_t)n * sizeof(float) + 64);
+        d->fR = malloc((size_t)n * sizeof(float) + 64);
         d->sinvR = malloc((size_t)n * sizeof(double));
         d->sid = malloc((size_t)n * sizeof(int));
         d->rowof = malloc((size_t)n * sizeof(int));
         d->ssp = malloc((size_t)n * sizeof(int32_t));
-        if (!d->rowid || !d->rslot || !d->spos || !d->rlen || !d->gw || !d->gent || !d->gpref || !d->cellof || !d->sx || !d->sy ||
-            !d->sz || !d->sR || !d->sinvR || !d->sid || !d->rowof || !d->ssp)
+        if (!d->rowid || !d->rslot || !d->spos || !d->rlen || !d->gw || !d->gent || !d->gpref || !d->cellof || !d->fx || !d->fy ||
+            !d->fz || !d->fR || !d->sinvR || !d->sid || !d->rowof || !d->ssp)
             return -1;
     }
     if (d->nchunks != nchunks) {
@@ -646,10 +669,10 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
         for (int i = 0; i < n; i++) {
             int s = cur[d->cellof[i]]++;
             d->sid[s] = i;
-            d->sx[s] = p[4 * i];
-            d->sy[s] = p[4 * i + 1];
-            d->sz[s] = p[4 * i + 2];
-            d->sR[s] = p[4 * i + 3];
+            d->fx[s] = (float)p[4 * i];
+            d->fy[s] = (float)p[4 * i + 1];
+            d->fz[s] = (float)p[4 * i + 2];
+            d->fR[s] = (float)p[4 * i + 3];
             d->sinvR[s] = 1.0 / p[4 * i + 3];
             d->ssp[s] = t->species[i];
         }

@@ -26,6 +26,14 @@
 
 #define TSIM_SLICE 8
 
+/* The (x, y) columns of the last home column's stencil (one per build chunk). */
+typedef struct stencil_cache {
+    int col, n;
+    double delta;
+    int base[64];
+    float ox[64], oy[64];
+} stencil_cache;
+
 typedef struct tsim_nlchunk {
     int32_t *ent;
     double *pref;
@@ -33,12 +41,10 @@ typedef struct tsim_nlchunk {
     int *qbuf;          /* row-build scratch                                         */
     long qcap;
     long pairs2;        /* real (non-padding) entries                                */
-    int *tq;            /* SIMD filter tasks: first slot, lane mask                  */
-    unsigned char *tm;
-    int tcap;
-    int32_t *rowe;      /* one row's ids and prefactors before the slice transpose   */
-    double *rowp;
+    int32_t *rowe;      /* one row's prefactor terms before the slice transpose      */
+    double *rowp, *rowc;
     int rowcap;
+    stencil_cache sc;   /* the last home column's stencil columns                    */
 } tsim_nlchunk;
 
 typedef struct tsim_nldata {
@@ -58,7 +64,8 @@ typedef struct tsim_nldata {
     int *colidx, *colx, *coly; /* (x, y) column numbering (tiles), and its inverse    */
     int ncol_m;             /* m of the column tables                                 */
     int *cellof;            /* n                                                      */
-    double *sx, *sy, *sz, *sR; /* positions sorted by cell                            */
+    float *fx, *fy, *fz, *fR; /* positions and radii sorted by cell (float: the       */
+                            /* build's filter has a margin for the rounding)          */
     double *sinvR;          /* 1/R at each sorted slot                                */
     int *sid;               /* cell id at each sorted slot                            */
     int *rowof;             /* n: row (= sorted slot) of each cell id                 */
