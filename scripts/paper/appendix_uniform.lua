@@ -62,8 +62,8 @@ if C.want(opt, "sizes") then
     medium = { sizes = { { n = 500, phis = { 0.72, 0.76 }, replicas = 2 }, { n = 1000, phis = { 0.72, 0.76 }, replicas = 2 },
                          { n = 5000, phis = { 0.76 }, replicas = 1 } },
                rates = { 1e-4, 3e-5, 1e-5, 1e-6 }, strains = { 0.6, 0.5, 0.5, 0.2 }, scene = {} },
-    full = { sizes = { { n = 500, phis = { 0.72, 0.74, 0.76 }, replicas = 3 }, { n = 1000, phis = { 0.72, 0.74, 0.76 }, replicas = 3 },
-                       { n = 5000, phis = { 0.72, 0.76 }, replicas = 2 } },
+    full = { sizes = { { n = 500, phis = { 0.72, 0.74, 0.76 }, replicas = 6 }, { n = 1000, phis = { 0.72, 0.74, 0.76 }, replicas = 6 },
+                       { n = 5000, phis = { 0.72, 0.74, 0.76 }, replicas = 3 } },
              rates = { 1e-4, 3e-5, 1e-5, 1e-6 }, strains = { 0.6, 0.5, 0.5, 0.2 }, scene = {} },
   })
   S.settings = P
@@ -136,32 +136,46 @@ if C.want(opt, "noshear") then
   local R = new_results("noshear")
   local S = R.summary
   local P = C.pick(opt, {
-    quick = { scene = { n = 200, age_time = 5e3 }, phis = { 0.72, 0.77 }, mus = { 0.02, 0.045, 0.08 }, tmax = 2e4 },
-    medium = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, mus = { 0.02, 0.03, 0.045, 0.06, 0.08 }, tmax = 2e5 },
-    full = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, mus = { 0.02, 0.03, 0.045, 0.06, 0.08 }, tmax = 2e5 },
+    quick = { scene = { n = 200, age_time = 5e3 }, phis = { 0.72, 0.77 }, mus = { 0.02, 0.045, 0.08 }, tmax = 2e4, replicas = 1 },
+    medium = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, mus = { 0.02, 0.03, 0.045, 0.06, 0.08 }, tmax = 2e5, replicas = 2 },
+    full = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, mus = { 0.02, 0.03, 0.045, 0.06, 0.08 }, tmax = 2e5, replicas = 3 },
   })
   S.settings = P
   local t0 = tsim.clock()
-  local seed = tsim.task_seed and tsim.task_seed(1, 1) or 1
+  local NR = P.replicas
   for _, ser in ipairs{ { "phi", P.phis }, { "mu", P.mus } } do
     local name, vals = ser[1], ser[2]
     S[name] = {}
-    local runs = C.ensemble{ replicas = #vals, seed = 1, run = function(_, i)
-      return noshear_run(C.merge(P.scene, { [name] = vals[i] }), P.tmax, seed)
+    -- task i: value (i − 1) // NR + 1, replica (i − 1) % NR + 1 with the seed of that replica
+    -- in every other script (tsim.task_seed(1, r)), so the prepared tissues are shared
+    local runs = C.ensemble{ replicas = #vals * NR, seed = 1, run = function(_, i)
+      local j, r = (i - 1) // NR + 1, (i - 1) % NR + 1
+      return noshear_run(C.merge(P.scene, { [name] = vals[j] }), P.tmax, tsim.task_seed and tsim.task_seed(1, r) or r)
     end }
-    for j, r in ipairs(runs) do
+    for j = 1, #vals do
+      local rs = {}
+      for r = 1, NR do rs[r] = runs[(j - 1) * NR + r] end
+      local m, fs, taus, Ds = {}, {}, {}, {}
+      for _, x in ipairs(rs) do
+        for q, v in ipairs(x.msd) do m[q] = (m[q] or 0) + v / #rs end
+        for q, v in ipairs(x.fs) do fs[q] = (fs[q] or 0) + v / #rs end
+        Ds[#Ds + 1] = x.D
+      end
+      local f = { t = rs[1].t, fs = fs }
+      local tau = tsim.analysis.tau_alpha{ t = f.t, fs = f.fs }
+      local D, _, Dse = C.stats(Ds)
       local g = ("%s/%d/"):format(name, j)
       R:put(g .. "value", vals[j], name == "phi" and "1" or "um/s^0.5")
-      R:put(g .. "t", r.t, "s"); R:put(g .. "msd", r.msd, "um^2"); R:put(g .. "fs", r.fs, "1"); R:put(g .. "k", r.k, "1/um")
-      if r.tau > 0 then R:put(g .. "tau_alpha", r.tau, "s") end
-      S[name][j] = { value = vals[j], msd_end = r.msd[#r.msd], fs_end = r.fs[#r.fs], tau_alpha = r.tau > 0 and r.tau or nil,
-                     D = r.D, k = r.k }
-      C.log("no shear, %s = %g: MSD(%g s) = %s µm², F_s = %.3f, tau_alpha = %s s, D = %s µm²/s (k = %.3f /µm)",
-            name, vals[j], P.tmax, C.fmt(r.msd[#r.msd]), r.fs[#r.fs], r.tau > 0 and C.fmt(r.tau) or "> tmax", C.fmt(r.D), r.k)
+      R:put(g .. "t", f.t, "s"); R:put(g .. "msd", m, "um^2"); R:put(g .. "fs", fs, "1"); R:put(g .. "k", rs[1].k, "1/um")
+      if tau then R:put(g .. "tau_alpha", tau, "s") end
+      S[name][j] = { value = vals[j], msd_end = m[#m], fs_end = fs[#fs], tau_alpha = tau, D = D, D_se = Dse, k = rs[1].k,
+                     replicas = #rs }
+      C.log("no shear, %s = %g: MSD(%g s) = %s µm², F_s = %.3f, tau_alpha = %s s, D = %s ± %s µm²/s (k = %.3f /µm, %d replicas)",
+            name, vals[j], P.tmax, C.fmt(m[#m]), fs[#fs], tau and C.fmt(tau) or "> tmax", C.fmt(D), C.fmt(Dse, 2), rs[1].k, #rs)
     end
     R:put("n" .. name, #vals, "1")
   end
-  S.note = "one preparation (replica seed 1) per value; MSD/F_s averaged over the cells from the first frame"
+  S.note = "MSD/F_s from the first frame, averaged over the cells and the replicas; tau_alpha from the averaged F_s"
   S.time_s = tsim.clock() - t0
   finish(R)
 end
@@ -173,7 +187,7 @@ if C.want(opt, "poly") then
   local P = C.pick(opt, {
     quick = { scene = { n = 200, age_time = 5e3 }, sigmas = { 0.05, 0.085, 0.12 }, replicas = 2, lags = { 10, 100, 1000 }, strain = 0.25 },
     medium = { scene = {}, sigmas = { 0.05, 0.085, 0.12, 0.15 }, replicas = 2, lags = { 10, 50, 100, 500, 1000, 5000 }, strain = 0.4 },
-    full = { scene = {}, sigmas = { 0.05, 0.085, 0.12, 0.15 }, replicas = 3, lags = { 10, 50, 100, 500, 1000, 5000 }, strain = 0.4 },
+    full = { scene = {}, sigmas = { 0.05, 0.085, 0.12, 0.15 }, replicas = 6, lags = { 10, 50, 100, 500, 1000, 5000 }, strain = 0.4 },
   })
   S.settings = P
   local t0 = tsim.clock()
@@ -239,7 +253,7 @@ if C.want(opt, "steady") then
               pre = 0.3, window = { 0.4, 0.3, 0.2 }, nframes = 60 },
     medium = { scene = {}, phis = { 0.70, 0.73, 0.75, 0.77 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, replicas = 1,
                pre = 0.4, window = { 1.0, 1.0, 1.0, 0.6, 0.4 }, nframes = 100 },
-    full = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, replicas = 2,
+    full = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, replicas = 4,
              pre = 0.4, window = { 1.0, 1.0, 1.0, 0.6, 0.5 }, nframes = 120 },
   })
   S.settings = P
@@ -341,7 +355,7 @@ if C.want(opt, "abp") then
     medium = { scene = { phi = 0.75, mu = 0 }, v0s = { 0.001, 0.003, 0.01 }, Drs = { 1e-4, 1e-3, 1e-2 },
                rates = { 1e-4, 5e-5, 1e-5, 3e-6 }, strains = { 0.5, 0.5, 0.4, 0.3 }, replicas = 2 },
     full = { scene = { phi = 0.75, mu = 0 }, v0s = { 0.001, 0.002, 0.005, 0.01 }, Drs = { 1e-4, 1e-3, 1e-2 },
-             rates = { 1e-4, 5e-5, 1e-5, 3e-6 }, strains = { 0.5, 0.5, 0.4, 0.3 }, replicas = 2 },
+             rates = { 1e-4, 5e-5, 1e-5, 3e-6 }, strains = { 0.5, 0.5, 0.4, 0.3 }, replicas = 4 },
   })
   S.settings = P
   local t0 = tsim.clock()

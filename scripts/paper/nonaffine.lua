@@ -22,7 +22,7 @@ local M = C.pick(opt, {
             strain = 0.3, strain_fast = { 0.4, 0.3, 0.3 }, dstrain = 0.02, lags = { 100, 1000, 5000 }, map_rate = 1e-5, map_strain = 0.2 },
   medium = { scene = {}, replicas = 4, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
              strain = 0.5, strain_fast = { 1.0, 1.0, 0.5, 0.5, 0.5 }, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
-  full = { scene = {}, replicas = 8, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
+  full = { scene = {}, replicas = 16, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
            strain = 0.5, strain_fast = { 1.0, 1.0, 0.5, 0.5, 0.5 }, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
 })
 local DC2 = 20          -- µm², the paper's D_c²

@@ -38,11 +38,11 @@ local M = C.pick(opt, {
     Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.77 }, E_rates = { 1e-5, 1e-4 }, E_strains = { 0.4, 0.5 }, E_replicas = 2,
   },
   full = {
-    scene = {}, replicas = 4, window = 0.03,
+    scene = {}, replicas = 8, window = 0.03,
     rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, strains = { 0.6, 0.5, 0.5, 0.4, 0.3 },
-    slow = { { rate = 1e-7, strain = 0.1 } }, phis = { 0.70, 0.72, 0.74, 0.75, 0.76, 0.77 },
+    slow = { { rate = 1e-7, strain = 0.2 } }, phis = { 0.70, 0.72, 0.74, 0.75, 0.76, 0.77 },
     mus = { 0.01, 0.02, 0.03, 0.045, 0.06, 0.08 }, mu_rate = 8e-5, mu_strain = 0.5, hb_mus = { 0.01, 0.02 },
-    Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.75, 0.77 }, E_rates = { 1e-5, 1e-4 }, E_strains = { 0.4, 0.5 }, E_replicas = 3,
+    Es = { 0.25, 0.5, 1, 2, 4 }, E_phis = { 0.72, 0.75, 0.77 }, E_rates = { 1e-5, 1e-4 }, E_strains = { 0.4, 0.5 }, E_replicas = 6,
   },
 })
 local function every_for(rate) return rate >= 1e-5 and 0.005 or 0.002 end
