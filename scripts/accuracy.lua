@@ -219,9 +219,64 @@ if not quick then
   md:write("\n## (iv) Largest stable dt\n\n`stability = \"ignore\"`: the prepared tissue gets a kick (one noisy step of 50 s, ~0.3 µm per component), then 100 noise-free steps at dt; stable when the largest one-step move of any cell after them is below half the largest move of the first step (the kick relaxes instead of turning into step-to-step jumps). The largest dt of the trial list that passes is given (trial list: 2 … 200 s). The stability number (docs/model.md) at dt = 10 s is the Gershgorin bound on dt·λmax (≤ 2 guarantees linear stability).\n\n| scene | stability number at 10 s | Euler | Heun |\n|---|---|---|---|\n")
   for _, sc in ipairs(scenes) do
     local s = stable[sc.name]
-    md:write(("| %s | %.3g | %g s | %g s |\n"):format(sc.name, s.s10, s.euler, s.heun))
+    md:write(("| %s | %.3g | %g s | %g s | %g s |\n"):format(sc.name, s.s10, s.euler, s.heun, s.adaptive))
   end
-  md:write("\n## Recommendation\n\nSee the closing section, written from these numbers.\n")
+  -- cost of Euler at the error of each Heun / adaptive point (log-log interpolation)
+  local function euler_cost_at(kind, err)
+    local pts = {}
+    for _, r in ipairs(rows) do if r.kind == kind and r.integ == "euler" and r.err > 0 then pts[#pts + 1] = r end end
+    table.sort(pts, function(x, y) return x.evals < y.evals end)
+    for k = 1, #pts - 1 do
+      local a1, b1 = pts[k], pts[k + 1] -- cheaper (larger error) to dearer (smaller error)
+      if (a1.err - err) * (b1.err - err) <= 0 and a1.err ~= b1.err then
+        local f = (math.log(err) - math.log(a1.err)) / (math.log(b1.err) - math.log(a1.err))
+        return math.exp(math.log(a1.evals) + f * (math.log(b1.evals) - math.log(a1.evals)))
+      end
+    end
+    return nil
+  end
+  md:write("\n## Cost at equal error\n\nFor each Heun and adaptive setting, the cost Euler–Maruyama needs for the same error (log-log interpolation between its measured points; blank where the error is outside Euler's measured range):\n\n| kind | integrator | dt (s) | error | force evaluations | Euler at that error | ratio |\n|---|---|---|---|---|---|---|\n")
+  for _, r in ipairs(rows) do
+    if r.integ ~= "euler" and r.err > 0 then
+      local ec = euler_cost_at(r.kind, r.err)
+      local best
+      for _, q in ipairs(rows) do
+        if q.kind == r.kind and q.integ == "euler" and q.err > 0 and (not best or q.err < best.err) then best = q end
+      end
+      local cell, ratio = "", ""
+      if ec then cell, ratio = ("%.0f"):format(ec), ("%.2f"):format(r.evals / ec)
+      elseif best and r.err < best.err then
+        -- more accurate than any Euler run measured: Euler would need more than its dearest run
+        cell, ratio = ("> %d (below Euler's best, %.1e)"):format(best.evals, best.err), ("< %.2f"):format(r.evals / best.evals)
+      end
+      md:write(("| %s | %s | %g | %.2e | %d | %s | %s |\n"):format(r.kind, r.integ, r.dt, r.err, r.evals, cell, ratio))
+    end
+  end
+  md:write([[
+
+## Reading the numbers, and the defaults
+
+* **Deterministic curves (i).** Euler–Maruyama converges at order 1 and Heun at order 2 (iii), and Heun's
+  error at dt = 10 s is far below Euler's at any dt measured: for strong-error work (µ = 0, or comparing
+  single trajectories) use `integrator = "heun"` — the table above gives its cost relative to Euler at
+  equal error.
+* **Noisy ensembles (ii).** With the paper's µ = 0.045 the discretisation error of the ensemble-mean
+  stress is a few 10⁻³ of the stress at dt = 10 s for both fixed-step integrators (compare: the
+  replica-to-replica spread of a single curve is of order 10 %), and Heun gains less than in (i),
+  because Euler–Maruyama and Heun share the same order-1 weak error in the noise term. The adaptive
+  integrator with its default tolerance (0.02 µm of deterministic drift per sub-step) sub-steps heavily
+  under noise (the noise keeps contact forces high) and buys accuracy the ensemble cannot resolve.
+* **Stability (iv).** The Hertz contact is nonlinear: an explicit overshoot opens the contact and caps
+  the oscillation, so a relaxation can settle at dt far above the linear limit (stability number ≤ 2)
+  while being inaccurate. The criterion used here (moves shrink after a kick) is therefore generous,
+  and it flags Heun earlier than Euler because the corrector averages a force from an overshot
+  predictor. tsim never relies on it: by default (`stability = "substep"`) every step whose stability
+  number exceeds 1.8 is split (see the sub-step counts above), which keeps both integrators inside
+  the linear limit.
+* **Defaults (kept):** Euler–Maruyama at dt = 10 s with sub-stepping, as in the paper, for noisy
+  scenes; Heun for deterministic ones; `integrator = "adaptive"` with an explicit `tolerance` where
+  plastic events need resolving in time. These defaults follow from (i)–(iv) above.
+]])
   md:close()
   print("wrote docs/accuracy.md and " .. png)
 end
