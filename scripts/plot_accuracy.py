@@ -15,7 +15,8 @@ rows = list(csv.DictReader(open(a.csv)))
 fig, axes = plt.subplots(1, 2, figsize=(10, 4))
 for ax, kind, title in ((axes[0], "strong", "(i) strong error, µ = 0"), (axes[1], "weak", "(ii) weak error, µ = 0.045")):
     for integ, mark in (("euler", "o-"), ("heun", "s-"), ("adaptive", "^-")):
-        pts = [r for r in rows if r["kind"] == kind and r["integrator"] == integ]
+        # the reference itself (error exactly 0) has no place on a log axis
+        pts = [r for r in rows if r["kind"] == kind and r["integrator"] == integ and float(r["error"]) > 0]
         if not pts:
             continue
         x = [float(r["force_evals"]) for r in pts]
