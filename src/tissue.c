@@ -46,7 +46,7 @@ void tsim_tissue_params_default(tsim_tissue_params *p)
     p->radius = 4.5;
     p->polydispersity = 0.085;
     p->seed = 1;
-    p->skin = 3.0;
+    p->skin = 5.0; /* best measured cost at N = 1000-5000 (docs/performance.md) */
     tsim_celltype_default(&p->type);
 }
 

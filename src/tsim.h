@@ -51,7 +51,7 @@ typedef struct tsim_tissue_params {
     double radius;         /* mean radius R̄, µm (default 4.5)                         */
     double polydispersity; /* Σ = std(d)/mean(d), [0, 0.3]; normal, truncated at ±3Σ  */
     uint64_t seed;         /* radii, placement, per-cell η and all noise derive from it */
-    double skin;           /* neighbour-list skin, µm (default 3.0)                   */
+    double skin;           /* neighbour-list skin, µm (default 5.0)                   */
     tsim_celltype type;    /* initial type of every cell                              */
 } tsim_tissue_params;
 
