@@ -183,25 +183,21 @@ static int report_nonfinite(tsim_tissue *t, tsim_err *e)
 static void block_noise(const tsim_tissue *t, const step_coeffs *c, double h, uint32_t sub, int i0, int cnt,
                         double *nx, double *ny, double *nz)
 {
-    if (c->any_noise && c->grid > 0) {
-        /* coupled noise: the Brownian increment over [t, t+h] is the sum of the unit
-         * increments of the grid intervals it covers, keyed by the interval index, so
-         * runs with different dt see the same Brownian path */
-        double gx[BLK], gy[BLK], gz[BLK];
-        long j0 = llround(t->time / c->grid);
-        for (int l = 0; l < cnt; l++) nx[l] = ny[l] = nz[l] = 0.0;
-        for (int f = 0; f < c->nfine; f++) {
-            tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)(j0 + f), TSIM_STREAM_GRID, 0, gx, gy, gz);
-            for (int l = 0; l < cnt; l++) { nx[l] += gx[l]; ny[l] += gy[l]; nz[l] += gz[l]; }
+    if (c->any_noise) {
+        if (c->grid > 0) {
+            /* coupled noise: the Brownian increment over [t, t+h] is the sum of the unit
+             * increments of the grid intervals it covers, keyed by the interval index,
+             * so runs with different dt see the same Brownian path */
+            double gx[BLK], gy[BLK], gz[BLK];
+            long j0 = llround(t->time / c->grid);
+            for (int l = 0; l < cnt; l++) nx[l] = ny[l] = nz[l] = 0.0;
+            for (int f = 0; f < c->nfine; f++) {
+                tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)(j0 + f), TSIM_STREAM_GRID, 0, gx, gy, gz);
+                for (int l = 0; l < cnt; l++) { nx[l] += gx[l]; ny[l] += gy[l]; nz[l] += gz[l]; }
+            }
+        } else {
+            tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, nx, ny, nz);
         }
-        for (int l = 0; l < cnt; l++) {
-            double a = c->amp[t->species[i0 + l]];
-            nx[l] = a > 0 ? a * nx[l] : 0.0;
-            ny[l] = a > 0 ? a * ny[l] : 0.0;
-            nz[l] = a > 0 ? a * nz[l] : 0.0;
-        }
-    } else if (c->any_noise) {
-        tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, nx, ny, nz);
         for (int l = 0; l < cnt; l++) {
             double a = c->amp[t->species[i0 + l]];
             nx[l] = a > 0 ? a * nx[l] : 0.0;
