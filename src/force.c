@@ -66,7 +66,7 @@ static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, cons
         f[3 * i] = fx;
         f[3 * i + 1] = fy;
         f[3 * i + 2] = fz;
-        if (stab_c > 0) stab_take(sa, stab_c * t->inv_alpha[i] * ks, i);
+        if (stab_c > 0) stab_take(sa, stab_c * d->sia[si] * ks, i);
     }
 }
 
@@ -141,7 +141,7 @@ static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, cons
         f[3 * i] = ax[l];
         f[3 * i + 1] = ay[l];
         f[3 * i + 2] = az[l];
-        if (stab_c > 0) stab_take(sa, stab_c * t->inv_alpha[i] * ak[l], i);
+        if (stab_c > 0) stab_take(sa, stab_c * d->sia[d->rslot[g * TSIM_SLICE + l]] * ak[l], i);
     }
 }
 #endif

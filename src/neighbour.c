@@ -79,6 +79,7 @@ void tsim_nlist_free_(tsim_nlist *nl)
     free(d->fz);
     free(d->fR);
     free(d->sinvR);
+    free(d->sia);
     free(d->sid);
     free(d->rowof);
     free(d->ssp);
@@ -588,11 +589,12 @@ static int ensure_data(tsim_tissue *t, int nchunks)
         d->fz = malloc((size_t)n * sizeof(float) + 64);
         d->fR = malloc((size_t)n * sizeof(float) + 64);
         d->sinvR = malloc((size_t)n * sizeof(double));
+        d->sia = malloc((size_t)n * sizeof(double));
         d->sid = malloc((size_t)n * sizeof(int));
         d->rowof = malloc((size_t)n * sizeof(int));
         d->ssp = malloc((size_t)n * sizeof(int32_t));
         if (!d->rowid || !d->rslot || !d->spos || !d->rlen || !d->gw || !d->gent || !d->gpref || !d->cellof || !d->fx || !d->fy ||
-            !d->fz || !d->fR || !d->sinvR || !d->sid || !d->rowof || !d->ssp)
+            !d->fz || !d->fR || !d->sinvR || !d->sia || !d->sid || !d->rowof || !d->ssp)
             return -1;
     }
     if (d->nchunks != nchunks) {
@@ -674,6 +676,7 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
             d->fz[s] = (float)p[4 * i + 2];
             d->fR[s] = (float)p[4 * i + 3];
             d->sinvR[s] = 1.0 / p[4 * i + 3];
+            d->sia[s] = t->inv_alpha[i];
             d->ssp[s] = t->species[i];
         }
         free(cur);

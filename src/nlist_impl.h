@@ -67,6 +67,7 @@ typedef struct tsim_nldata {
     float *fx, *fy, *fz, *fR; /* positions and radii sorted by cell (float: the       */
                             /* build's filter has a margin for the rounding)          */
     double *sinvR;          /* 1/R at each sorted slot                                */
+    double *sia;            /* 1/α at each sorted slot (friction changes invalidate)  */
     int *sid;               /* cell id at each sorted slot                            */
     int *rowof;             /* n: row (= sorted slot) of each cell id                 */
     int32_t *ssp;           /* species at each sorted slot                            */
