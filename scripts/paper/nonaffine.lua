@@ -163,6 +163,18 @@ do
     R:put("peaks/line/a", lf.a, "1"); R:put("peaks/line/b", lf.b, "1")
     C.log("strain(chi4 max) = %s + %s strain(sigma peak), r2 = %s", C.fmt(lf.a), C.fmt(lf.b), C.fmt(lf.r2, 3))
   end
+  -- the same over the rates whose stress curve has a resolved overshoot (γ̇ ≥ 1e-5): at the
+  -- slower rates the curve is flat within its noise and the peak strain is not defined
+  local xs, ys = {}, {}
+  for k, rate in ipairs(M.rates) do if rate >= 1e-5 * (1 - 1e-9) then xs[#xs + 1], ys[#ys + 1] = gsig[k], gchi[k] end end
+  if #xs >= 3 then
+    local okf, lf2 = pcall(tsim.fit.line, { x = xs, y = ys })
+    if okf then
+      S.chi4_vs_sigma_line_fast = C.fit_table(lf2, { "a", "b" })
+      R:put("peaks/line_fast/a", lf2.a, "1"); R:put("peaks/line_fast/b", lf2.b, "1")
+      C.log("rates >= 1e-5: strain(chi4 max) = %s + %s strain(sigma peak), r2 = %s", C.fmt(lf2.a), C.fmt(lf2.b), C.fmt(lf2.r2, 3))
+    end
+  end
 end
 
 -- (h,i) P(D²min) at five strains and the scaled collapse with a GMM

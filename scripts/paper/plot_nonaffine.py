@@ -92,12 +92,16 @@ def main():
         ax.plot(rr[lb], gc[lb], "^", ms=10, mfc="none", color="C0", label="χ4 still rising at the end (lower bound)")
     ax.errorbar(rr, gs, yerr=gse, fmt="s-", capsize=2, label="γ at σ max")
     ax.set_xscale("log"); ax.set_xlabel("γ̇ (s⁻¹)"); ax.set_ylabel("strain"); ax.legend(fontsize=8, loc="upper left")
-    ax.set_title("(g) strains of the χ4 and stress maxima")
+    ax.set_title("(g) strains of the χ4 and stress maxima; inset lines: all rates (blue), γ̇ ≥ 10⁻⁵ (red)", fontsize=8)
     ins = ax.inset_axes([0.6, 0.12, 0.37, 0.37])
     ins.errorbar(gs, gc, xerr=gse, yerr=gce, fmt="o", ms=3, capsize=1)
     if d.has("peaks/line/a"):
         xx = np.linspace(gs.min(), gs.max(), 10)
         ins.plot(xx, d.num("peaks/line/a") + d.num("peaks/line/b") * xx, "b-", lw=1)
+    if d.has("peaks/line_fast/a"):
+        fast = rr >= 1e-5 * (1 - 1e-9)
+        xx = np.linspace(gs[fast].min(), gs[fast].max(), 10)
+        ins.plot(xx, d.num("peaks/line_fast/a") + d.num("peaks/line_fast/b") * xx, "r--", lw=1)
     ins.set_xlabel("γ(σ max)", fontsize=7); ins.set_ylabel("γ(χ4 max)", fontsize=7); ins.tick_params(labelsize=6)
     save(fig, a.out, "nonaffine_g.png", d.mode)
 
