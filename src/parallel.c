@@ -1,13 +1,20 @@
 /* parallel — the fork/join pool of parallel.h.
  *
- * Workers sleep on a condition variable between jobs (after a short spin, so that
- * the few joins per time step of a large tissue cost microseconds, not a
- * scheduler round trip).  A job is published under the mutex with a generation
- * count; the caller runs chunk 0 itself and waits until every worker has
- * finished.  After fork() the child starts without workers (pthread_atfork).
+ * A job is k chunks; the caller and the workers claim chunks one at a time from a
+ * shared ticket (generation << 32 | next chunk) with compare-and-swap, so whoever
+ * is running does the work: a worker descheduled by another job on a shared
+ * machine delays the join only by the chunk it holds, not by its whole share.
+ * Which thread runs a chunk never changes what the chunk computes (each chunk
+ * writes its own outputs; reductions over chunks are done by the caller in chunk
+ * order), so results do not depend on the threads.
+ *
+ * Workers spin briefly for the next job, then sleep on a condition variable.
+ * After fork() the child starts without workers (pthread_atfork).
  */
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -19,53 +26,70 @@
 
 int tsim_par_min_ = 8192;
 
+typedef struct {
+    _Atomic(tsim_par_fn) fn;
+    _Atomic(void *) arg;
+    atomic_int nchunks;
+} job_t;
+
 static struct {
     pthread_mutex_t mu;
-    pthread_cond_t go, done;
-    int nworkers;           /* threads started (ids 1..nworkers)               */
-    atomic_ulong gen;       /* job generation                                  */
-    atomic_int pending;     /* workers still running the current job           */
-    tsim_par_fn fn;
-    void *arg;
-    int nchunks;
-    int threads;            /* configured; 0: not yet decided                  */
+    pthread_cond_t go;
+    int nworkers;           /* threads started                                   */
+    atomic_int sleepers;    /* workers waiting on go                              */
+    atomic_uint_fast64_t ticket; /* generation << 32 | next unclaimed chunk       */
+    atomic_int done;        /* chunks of the current job finished                 */
+    job_t job[2];           /* descriptors of generations g (slot g & 1)          */
+    int threads;            /* configured; 0: not yet decided                     */
     int atfork;
-    atomic_flag busy;       /* a job is running (calls from two user threads)  */
-} P = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, PTHREAD_COND_INITIALIZER, 0, 0, 0, NULL, NULL, 0, 0, 0,
-       ATOMIC_FLAG_INIT};
+    atomic_flag busy;       /* a job is running (calls from two user threads)     */
+} P = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, 0, 0, 0, 0, {{NULL, NULL, 0}, {NULL, NULL, 0}},
+       0, 0, ATOMIC_FLAG_INIT};
 
 static void child_after_fork(void)
 {
-    atomic_flag_clear(&P.busy);
     pthread_mutex_init(&P.mu, NULL);
     pthread_cond_init(&P.go, NULL);
-    pthread_cond_init(&P.done, NULL);
     P.nworkers = 0;
-    atomic_store(&P.pending, 0);
+    atomic_store(&P.sleepers, 0);
+    atomic_flag_clear(&P.busy);
 }
 
-static unsigned long start_gen[MAXT];
+/* Claim and run chunks of the job of the current generation until none is left.
+ * Returns the generation seen last. */
+static uint32_t work(void)
+{
+    for (;;) {
+        uint_fast64_t tk = atomic_load(&P.ticket);
+        uint32_t g = (uint32_t)(tk >> 32), c = (uint32_t)tk;
+        job_t *j = &P.job[g & 1];
+        tsim_par_fn fn = atomic_load(&j->fn);
+        void *arg = atomic_load(&j->arg);
+        int k = atomic_load(&j->nchunks);
+        if ((int)c >= k) return g;
+        /* the descriptor read above is the job of generation g if the ticket still
+         * says g when we take chunk c */
+        if (!atomic_compare_exchange_weak(&P.ticket, &tk, tk + 1)) continue;
+        fn(arg, (int)c, k);
+        atomic_fetch_add(&P.done, 1);
+    }
+}
 
 static void *worker(void *p)
 {
-    int id = (int)(long)p;
-    unsigned long seen = start_gen[id]; /* the generation before its first job */
+    (void)p;
+    uint32_t seen = (uint32_t)(atomic_load(&P.ticket) >> 32);
     for (;;) {
-        /* wait for a new job: spin a little, then sleep */
         int spins = 0;
-        while (atomic_load_explicit(&P.gen, memory_order_acquire) == seen && spins < SPIN) spins++;
-        if (atomic_load_explicit(&P.gen, memory_order_acquire) == seen) {
+        while ((uint32_t)(atomic_load(&P.ticket) >> 32) == seen && spins < SPIN) spins++;
+        if ((uint32_t)(atomic_load(&P.ticket) >> 32) == seen) {
             pthread_mutex_lock(&P.mu);
-            while (atomic_load(&P.gen) == seen) pthread_cond_wait(&P.go, &P.mu);
+            atomic_fetch_add(&P.sleepers, 1);
+            while ((uint32_t)(atomic_load(&P.ticket) >> 32) == seen) pthread_cond_wait(&P.go, &P.mu);
+            atomic_fetch_sub(&P.sleepers, 1);
             pthread_mutex_unlock(&P.mu);
         }
-        seen = atomic_load(&P.gen);
-        if (id < P.nchunks) P.fn(P.arg, id, P.nchunks);
-        if (atomic_fetch_sub_explicit(&P.pending, 1, memory_order_acq_rel) == 1) {
-            pthread_mutex_lock(&P.mu);
-            pthread_cond_signal(&P.done);
-            pthread_mutex_unlock(&P.mu);
-        }
+        seen = work();
     }
     return NULL;
 }
@@ -94,7 +118,7 @@ void tsim_set_threads(int k)
 
 int tsim_get_threads(void) { return tsim_par_threads_(); }
 
-/* Start workers so that ids 1 .. k-1 exist; returns the number available. */
+/* Start workers up to k threads in all; returns the threads available. */
 static int ensure_workers(int k)
 {
     if (!P.atfork) {
@@ -106,8 +130,7 @@ static int ensure_workers(int k)
         pthread_attr_t at;
         pthread_attr_init(&at);
         pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
-        start_gen[P.nworkers + 1] = atomic_load(&P.gen);
-        int rc = pthread_create(&th, &at, worker, (void *)(long)(P.nworkers + 1));
+        int rc = pthread_create(&th, &at, worker, NULL);
         pthread_attr_destroy(&at);
         if (rc != 0) break;
         P.nworkers++;
@@ -122,30 +145,33 @@ static void serial(int nchunks, tsim_par_fn fn, void *arg)
 
 void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg)
 {
-    if (nchunks <= 1) { serial(nchunks < 1 ? 1 : nchunks, fn, arg); return; }
+    int nt = tsim_par_threads_();
+    if (nchunks <= 1 || nt <= 1) { serial(nchunks < 1 ? 1 : nchunks, fn, arg); return; }
     /* the pool serves one job at a time: a second caller (another user thread, or
      * a nested call) runs its chunks in turn on its own thread — same results */
     if (atomic_flag_test_and_set(&P.busy)) { serial(nchunks, fn, arg); return; }
-    if (ensure_workers(nchunks) < nchunks) {
+    if (ensure_workers(nt) < 2) {
         atomic_flag_clear(&P.busy);
         serial(nchunks, fn, arg);
         return;
     }
-    pthread_mutex_lock(&P.mu);
-    P.fn = fn;
-    P.arg = arg;
-    P.nchunks = nchunks;
-    atomic_store(&P.pending, P.nworkers);
-    atomic_fetch_add_explicit(&P.gen, 1, memory_order_release);
-    pthread_cond_broadcast(&P.go);
-    pthread_mutex_unlock(&P.mu);
-    fn(arg, 0, nchunks);
-    int spins = 0;
-    while (atomic_load_explicit(&P.pending, memory_order_acquire) != 0 && spins < SPIN) spins++;
-    if (atomic_load_explicit(&P.pending, memory_order_acquire) != 0) {
+    uint32_t g = (uint32_t)(atomic_load(&P.ticket) >> 32) + 1;
+    job_t *j = &P.job[g & 1];
+    atomic_store(&j->fn, fn);
+    atomic_store(&j->arg, arg);
+    atomic_store(&j->nchunks, nchunks);
+    atomic_store(&P.done, 0);
+    atomic_store(&P.ticket, (uint_fast64_t)g << 32);
+    if (atomic_load(&P.sleepers) > 0) {
         pthread_mutex_lock(&P.mu);
-        while (atomic_load(&P.pending) != 0) pthread_cond_wait(&P.done, &P.mu);
+        pthread_cond_broadcast(&P.go);
         pthread_mutex_unlock(&P.mu);
+    }
+    work();
+    /* wait for the chunks other threads hold */
+    int spins = 0;
+    while (atomic_load(&P.done) < nchunks) {
+        if (++spins > SPIN) sched_yield();
     }
     atomic_flag_clear(&P.busy);
 }

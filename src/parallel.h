@@ -1,10 +1,11 @@
 /* parallel.h — a tiny fork/join pool of POSIX threads for the core's O(n) loops.
  *
- * tsim_par_run_(k, fn, arg) calls fn(arg, c, k) for c = 0 .. k-1, chunk c on
- * thread c (chunk 0 on the caller), and returns when all are done.  Work is split
- * statically by the caller into k contiguous ranges, and every reduction over
- * chunks is done by the caller in chunk order, so results do not depend on the
- * thread count.  No OpenMP runtime is needed (only -lpthread).
+ * tsim_par_run_(k, fn, arg) calls fn(arg, c, k) for c = 0 .. k-1 on the caller
+ * and the pool's threads (each chunk once, claimed dynamically), and returns when
+ * all are done.  Work is split by the caller into k contiguous ranges, and every
+ * reduction over chunks is done by the caller in chunk order, so results do not
+ * depend on the thread count or on which thread ran which chunk.  No OpenMP
+ * runtime is needed (only -lpthread).
  *
  * Threads: tsim_set_threads(k) (tsim.h), else the environment variable
  * TSIM_THREADS, else the number of online processors.  Loops over fewer than
@@ -19,11 +20,13 @@ void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg);
 int tsim_par_threads_(void);   /* configured threads (>= 1)                     */
 extern int tsim_par_min_;       /* cells below which loops stay on one thread    */
 
-/* Chunks to use for a loop over n cells. */
+/* Chunks to split a loop over n cells into: 1 below tsim_par_min_ cells or with
+ * one thread, else 4 per thread (claimed dynamically, at most 256). */
 static inline int tsim_nthreads_(int n)
 {
     if (n < tsim_par_min_) return 1;
-    return tsim_par_threads_();
+    int t = tsim_par_threads_();
+    return t <= 1 ? 1 : (4 * t < 256 ? 4 * t : 256);
 }
 
 /* [lo, hi) of chunk c of k over 0 .. n-1. */
