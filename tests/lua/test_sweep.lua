@@ -266,7 +266,8 @@ do
   local have = mpirun and (mpicc or read(mpibuild .. "/tsim"))
   if have and mpicc then
     -- build (or bring up to date) the MPI variant: a few seconds
-    local ob, okb = sh(("make -s MPI=1 BUILD=%s %s/tsim"):format(mpibuild, mpibuild))
+    -- env -u: a sanitizer build's MAKEFLAGS (make asan) must not leak into the MPI build
+    local ob, okb = sh(("env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make -s MPI=1 BUILD=%s %s/tsim"):format(mpibuild, mpibuild))
     if not okb then have = false; print("# MPI build failed: " .. ob:sub(1, 500)) end
   end
   if not have or not read(mpibuild .. "/tsim") then
