@@ -46,7 +46,7 @@ end
 -- ---------------------------------------------------------------- prepare
 local function prepare(out, n)
   local t = tsim.tissue{ n = n, phi = 0.77, polydispersity = 0.085, seed = SEED + n, skin = 5 }
-  local r = t:relax()
+  local r = t:relax{ max_iter = 4000 } -- converged below N ~ 5000; close to it above
   -- age without shear under the active dynamics (Appendix B), 300 steps of dt
   t:advance{ steps = 300, dt = DT, noise = true }
   t:checkpoint(path(out, n, "ckp"))
@@ -335,7 +335,8 @@ local function report(out, doc)
   w("Unit of cost: **ns per cell-step** = wall time / (steps × cells), one thread unless said.")
   w("The workload (issue 4): N polydisperse cells (Σ = 8.5 %), φ = 0.77, E = 10⁻³ MPa, ν = 0.5,")
   w("µ = 0.045 µm/√s, η = 0.005, dt = 10 s, γ̇ = 10⁻⁵ s⁻¹ with Lees–Edwards, stress sampled every")
-  w("100 steps, from a FIRE-relaxed configuration aged 300 steps without shear (preparation not timed).")
+  w("100 steps, from a FIRE-relaxed configuration (at most 4000 iterations) aged 300 steps without")
+  w("shear; the preparation is not timed.")
   w("")
 
   -- headline: tsim vs LAMMPS
@@ -458,14 +459,14 @@ local function report(out, doc)
     end
     w("")
   end
-  w("Layout (bytes per cell): state — position and radius 32, image counts 12, species 2, 1/α 8,")
-  w("force 24, displacement since the list build 24 (102); neighbour list — 12 per listed neighbour")
-  w("(4-byte id + 8-byte Hertz prefactor; a full list, ≈ 2 × pairs per cell entries, padded to slices")
-  w("of 8 rows) plus 12 per row; list-build scratch — sorted coordinates, radii, 1/R, ids, species,")
-  w("cell of each cell (56); stress/energy partials 64 (only once the stress is asked for).  ABP")
-  w("scenes add 24 (direction), Heun runs 80 (predictor copy).  N = 10⁶ fits in 24 GiB many times over.")
+  w("Layout (bytes per cell): tissue state — position and radius 32, image counts 12, species 2,")
+  w("1/α 8, force 24, displacement since the list build 24 (102); neighbour list — 12 per listed")
+  w("neighbour (4-byte slot + 8-byte Hertz prefactor; a full list, 2 × pairs per cell entries,")
+  w("padded to slices of 8 rows, ~6 % padding) plus 12 per row (id, slot, length); the list build's")
+  w("copies in cell order — float coordinates and radius 16, 1/R and 1/α 16, id, row, species and")
+  w("grid cell 16 — and the positions in slot order for the kernel 32; stress/energy partials 64")
+  w("once the stress is asked for.  ABP scenes add 24 (direction), Heun runs 80 (predictor copy).")
   w("")
-
   -- fast paths
   local fp = select(function(r) return r.tool == "tsim" and r.tag == "fastpath" end)
   if #fp > 0 then
@@ -486,13 +487,25 @@ local function report(out, doc)
       end
     end
     w("")
-    w("Several types cost nothing extra in the force kernel: the Hertz prefactor c_ij/√(1/R_i+1/R_j)")
-    w("of every listed pair is computed once per list build, whatever the types; per-cell η is a")
-    w("per-cell 1/α already used by the one-type path.  The stress is a separate pass over the list")
-    w("(each pair once), so sampling it every 100 steps costs ~1 % and every step ~1 force evaluation.")
-    w("Noise: the Gaussians of 64 cells are drawn in one vectorised pass (Philox4x32-10 with AVX-512,")
-    w("own ln and sincos); ABP replaces them by a rotation of the direction (another Gaussian draw).")
-    w("A D²min observer costs only at the steps it samples.")
+    local function val(name) for _, r in ipairs(fp) do if r.case == name then return r.ns_min end end end
+    local function pct(a, b) return (a and b) and ("%+.0f %%"):format((a / b - 1) * 100) or "?" end
+    w("Reading the table:")
+    w("")
+    w("- **Several types, per-cell η**: ", pct(val("types2"), val("workload")), " (two types), ",
+      pct(val("types4"), val("workload")), " (four), ", pct(val("etaspread"), val("workload")),
+      " (η spread) against the one-type workload.  The force kernel does not look at types: the")
+    w("  Hertz prefactor c_ij/√(1/R_i+1/R_j) of every listed pair is computed once per list build,")
+    w("  and 1/α_i is per cell in every case.  Soft *active* cells (µ = 0.07) cost more only because")
+    w("  they move more, so the list is rebuilt more often (last column).")
+    w("- **Stress**: a separate pass over the list (each pair once); sampled every 100 steps it costs ",
+      pct(val("workload"), val("nostress")), " over no stress at all, every step ", pct(val("stress1"), val("calls1")),
+      " over the same one-call-per-step loop without it.")
+    w("- **Noise**: off, the step is ", pct(val("nonoise"), val("workload")), " (no Gaussians, and the list is rebuilt")
+    w("  far less often); active Brownian instead of white noise ", pct(val("abp"), val("workload")), ".")
+    w("- **Integrator**: stochastic Heun (two force evaluations per step) ", pct(val("heun"), val("workload")), ".")
+    w("- **Protocol and observers**: `t:shear` ", pct(val("shear"), val("workload")), " against the bare")
+    w("  `t:advance` loop; a D²min observer ", pct(val("d2min"), val("shear")), " on top of `t:shear` (it copies")
+    w("  unwrapped positions only at its reference and sampling steps).")
     w("")
   end
 

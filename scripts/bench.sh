@@ -9,7 +9,8 @@
 #                                 report goes to $BENCH_OUT/performance.md (default
 #                                 out/bench-quick), docs/ is not touched; ~15 s
 # Environment: TSIM (default build/tsim), BENCH_OUT (work folder: configurations,
-# results.tsv, LAMMPS logs), BENCH_DOC (report path of the full run).
+# results.tsv, LAMMPS logs), BENCH_DOC (report path of the full run), BENCH_REUSE=1
+# (keep the configurations already prepared in BENCH_OUT).
 set -e
 cd "$(dirname "$0")/.."
 QUICK=0
@@ -33,7 +34,8 @@ else
     NCMP="1000 5000"; NSCAN="500 1000 2000 5000 10000 20000 50000 100000"; NFP=5000; NMEM=100000
     REPS=5; TSKINS="3 4 5 6 7"; LSKINS="1 2 3 4 5"; SCANSKIN=5
 fi
-rm -rf "$OUT"
+# BENCH_REUSE=1 keeps the prepared configurations of an earlier run in $OUT
+if [ "${BENCH_REUSE:-0}" = 1 ]; then rm -f "$OUT/results.tsv"; else rm -rf "$OUT"; fi
 mkdir -p "$OUT"
 say() { echo "bench: $*"; }
 
@@ -72,7 +74,7 @@ fi
 # ---- configurations (not timed)
 ALLN=$(echo $NCMP $NSCAN $NFP $NMEM | tr ' ' '\n' | sort -n | uniq)
 for n in $ALLN; do
-    TSIM_THREADS=2 "$TSIM" scripts/bench.lua prepare "$OUT" "$n"
+    [ -f "$OUT/tsim_$n.ckp" ] || TSIM_THREADS=2 "$TSIM" scripts/bench.lua prepare "$OUT" "$n"
 done
 
 lmp_run() { # n skin steps -> appends a results line
