@@ -215,7 +215,6 @@ def steady(d, out, h5path):
             xx = np.linspace(x.min(), x.max(), 200)
             A, mu, sd = d.num(g + "A"), d.num(g + "mean"), d.num(g + "sd")
             ax[1].plot(xx - em, A * np.exp(-(xx - mu) ** 2 / (2 * sd * sd)), "-", color=cr[k - 1], lw=1)
-    ax[1].set_xscale("symlog", linthresh=1e3)
     ax[1].set_xlabel("η − ⟨η⟩ (Pa s)"); ax[1].set_ylabel("P(η − ⟨η⟩)")
     ax[1].set_yscale("log"); ax[1].set_title(f"(b) P(η − ⟨η⟩) over γ̇, φ = {phis[j77 - 1]:.2f}"); ax[1].legend(fontsize=7)
     save(fig, out, "appendix_viscosity.png", d.mode)

@@ -152,7 +152,7 @@ def main():
     ax[1].errorbar(mus, sps, yerr=ses, fmt="o-", ms=4, capsize=2)
     ax[1].set_xlabel("µ (µm/√s)"); ax[1].set_ylabel("σ_P (Pa)"); ax[1].set_title("(h) σ_P(µ)")
     if nhb:
-        ch = colours(nhb + 1, "coolwarm")
+        ch = ["C0", "C2", "C3", "C4", "C5", "C6"][:nhb + 1]
         groups = [(f"hbmu/{j}/", d.num(f"hbmu/{j}/mu")) for j in range(1, nhb + 1)]
         if j77:
             groups.append((f"phi/{j77}/", 0.045))
