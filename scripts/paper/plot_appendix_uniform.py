@@ -43,25 +43,37 @@ def hb_panel(ax, d, g, colour, label):
 
 
 def collapse_panel(ax, d, groups, cs, labels):
+    """σ/σ0 against τ_c γ̇ with 1 + x^0.4 for curves with σ0 > 0; if none has σ0 > 0, the same
+    HB relation written as (σ − σ0)/K = γ̇^0.4 (defined for any σ0) for every curve"""
     xs = []
-    for g, c, lab in zip(groups, cs, labels):
-        if not d.has(g + "hb04/tau_c"):
-            continue
-        s0 = d.num(g + "hb04/sigma0")
-        if not s0 > 0:
-            continue
-        x = d.num(g + "hb04/tau_c") * d.arr(g + "rates")
-        xs += list(x)
-        ax.plot(x, d.arr(g + "sigma") / s0, "o", color=c, ms=4, label=lab)
-    if xs:
+    pos0 = [(g, c, lab) for g, c, lab in zip(groups, cs, labels)
+            if d.has(g + "hb04/tau_c") and d.num(g + "hb04/sigma0") > 0]
+    if pos0:
+        for g, c, lab in pos0:
+            s0 = d.num(g + "hb04/sigma0")
+            x = d.num(g + "hb04/tau_c") * d.arr(g + "rates")
+            xs += list(x)
+            ax.plot(x, d.arr(g + "sigma") / s0, "o", color=c, ms=4, label=lab)
         xx = np.logspace(np.log10(min(xs)) - 0.3, np.log10(max(xs)) + 0.3, 100)
         ax.plot(xx, 1 + xx ** 0.4, "k-", lw=1, label="1 + x^0.4")
-        ax.set_xscale("log"); ax.set_yscale("log")
-        ax.legend(fontsize=6)
+        ax.set_xlabel("τ_c γ̇")
+        ax.set_ylabel("σ / σ0")
     else:
-        ax.text(0.5, 0.5, "σ0 ≤ 0 for every curve:\ncollapse undefined", ha="center", va="center", fontsize=7, transform=ax.transAxes)
-    ax.set_xlabel("τ_c γ̇")
-    ax.set_ylabel("σ / σ0")
+        for g, c, lab in zip(groups, cs, labels):
+            if not d.has(g + "hb04/K"):
+                continue
+            r = d.arr(g + "rates")
+            xs += list(r)
+            ax.plot(r, (d.arr(g + "sigma") - d.num(g + "hb04/sigma0")) / d.num(g + "hb04/K"), "o", color=c, ms=4, label=lab)
+        if xs:
+            xx = np.logspace(np.log10(min(xs)) - 0.3, np.log10(max(xs)) + 0.3, 100)
+            ax.plot(xx, xx ** 0.4, "k-", lw=1, label="γ̇^0.4")
+        ax.set_xlabel("γ̇ (s⁻¹) [σ0 < 0 for all: (σ − σ0)/K]")
+        ax.set_ylabel("(σ − σ0)/K")
+    if xs:
+        ax.set_xscale("log"); ax.set_yscale("log")
+        if any(labels):
+            ax.legend(fontsize=6)
 
 
 def sizes(d, out):
