@@ -32,7 +32,7 @@ else
     OUT=${BENCH_OUT:-out/bench}
     DOC=${BENCH_DOC:-docs/performance.md}
     NCMP="1000 5000"; NSCAN="500 1000 2000 5000 10000 20000 50000 100000"; NFP=5000; NMEM=100000
-    REPS=5; TSKINS="3 4 5 6 7"; LSKINS="1 2 3 4 5"; SCANSKIN=5
+    REPS=5; TSKINS="3 4 5 6 7"; LSKINS="2 3 4 5 6 8"; SCANSKIN=5
 fi
 # BENCH_REUSE=1 keeps the prepared configurations of an earlier run in $OUT
 if [ "${BENCH_REUSE:-0}" = 1 ]; then rm -f "$OUT/results.tsv"; else rm -rf "$OUT"; fi
@@ -69,6 +69,7 @@ fi
     echo "lmp=$LMP"
     echo "quick=$QUICK"
     echo "cmd_time=TSIM_THREADS=1 $TSIM scripts/bench.lua time OUT workload N SKIN REPS cmp"
+    echo "load0=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null)"
 } > "$OUT/machine.txt"
 
 # ---- configurations (not timed)
@@ -132,4 +133,5 @@ done
 # ---- memory
 for n in $NMEM; do TSIM_THREADS=1 "$TSIM" scripts/bench.lua memory "$OUT" "$n"; done
 
+echo "load1=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null)" >> "$OUT/machine.txt"
 "$TSIM" scripts/bench.lua report "$OUT" "$DOC"

@@ -39,7 +39,7 @@ static inline void stab_take(stab_acc *a, double s, int id)
  * positions in slot order (d->spos); entries are slots, rows' output goes to the
  * cell id. */
 static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
-                         double *f, double stab_c, stab_acc *sa)
+                         double *f, double stab_c, stab_acc *sa, double *part)
 {
     const double L = t->L, invL = t->invL;
     const int32_t *E = d->gent[g];
@@ -49,6 +49,7 @@ static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, cons
         if (i < 0) continue;
         const double xi = pos[4 * si], yi = pos[4 * si + 1], zi = pos[4 * si + 2], Ri = pos[4 * si + 3];
         double fx = 0, fy = 0, fz = 0, ks = 0;
+        double sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
         for (int k = 0; k < d->rlen[r]; k++) {
             const int j = E[TSIM_SLICE * k + l];
             double dx = xi - pos[4 * j], dy = yi - pos[4 * j + 1], dz = zi - pos[4 * j + 2];
@@ -57,16 +58,25 @@ static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, cons
             if (r2 < s * s) {
                 const double rr = sqrt(r2), h = s - rr, sh = sqrt(h), pf = P[TSIM_SLICE * k + l];
                 const double fr = pf * h * sh / rr;
-                fx += fr * dx;
-                fy += fr * dy;
-                fz += fr * dz;
+                const double cx = fr * dx, cy = fr * dy, cz = fr * dz;
+                fx += cx;
+                fy += cy;
+                fz += cz;
                 ks += 1.5 * pf * sh;
+                if (part) {
+                    sxx += dx * cx; syy += dy * cy; szz += dz * cz;
+                    sxy += dx * cy; sxz += dx * cz; syz += dy * cz;
+                }
             }
         }
         f[3 * i] = fx;
         f[3 * i + 1] = fy;
         f[3 * i + 2] = fz;
         if (stab_c > 0) stab_take(sa, stab_c * d->sia[si] * ks, i);
+        if (part) {
+            double *pp = part + 8 * (size_t)i;
+            pp[0] = sxx; pp[1] = syy; pp[2] = szz; pp[3] = sxy; pp[4] = sxz; pp[5] = syz;
+        }
     }
 }
 
@@ -93,8 +103,9 @@ static inline void load8(const double *pos, const int32_t *idx, __m512d *X, __m5
 
 #define RND(v) _mm512_roundscale_pd((v), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)
 
-static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
-                         double *f, double stab_c, stab_acc *sa)
+static inline __attribute__((always_inline)) void
+slice_avx512_(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta, double *f,
+              double stab_c, stab_acc *sa, double *part, const int want_stress)
 {
     const int32_t *E = d->gent[g];
     const double *P = d->gpref[g];
@@ -105,6 +116,7 @@ static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, cons
     const __m512d vL = _mm512_set1_pd(t->L), vinvL = _mm512_set1_pd(t->invL), vdel = _mm512_set1_pd(delta);
     const __m512d c15 = _mm512_set1_pd(1.5);
     __m512d fx = _mm512_setzero_pd(), fy = _mm512_setzero_pd(), fz = _mm512_setzero_pd(), ks = _mm512_setzero_pd();
+    __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, sxy = sxx, sxz = sxx, syz = sxx;
     for (int k = 0; k < w; k++) {
         const int32_t *ej = E + TSIM_SLICE * k;
         __mmask8 m = _mm256_cmpgt_epi32_mask(len, _mm256_set1_epi32(k));
@@ -125,9 +137,18 @@ static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, cons
         __m512d h = _mm512_sub_pd(s, rr);
         __m512d sh = _mm512_maskz_sqrt_pd(c, h);
         __m512d fr = _mm512_maskz_div_pd(c, _mm512_mul_pd(_mm512_mul_pd(pf, h), sh), rr);
-        fx = _mm512_mask_add_pd(fx, c, fx, _mm512_mul_pd(fr, dx));
-        fy = _mm512_mask_add_pd(fy, c, fy, _mm512_mul_pd(fr, dy));
-        fz = _mm512_mask_add_pd(fz, c, fz, _mm512_mul_pd(fr, dz));
+        const __m512d cx = _mm512_mul_pd(fr, dx), cy = _mm512_mul_pd(fr, dy), cz = _mm512_mul_pd(fr, dz);
+        fx = _mm512_mask_add_pd(fx, c, fx, cx);
+        fy = _mm512_mask_add_pd(fy, c, fy, cy);
+        fz = _mm512_mask_add_pd(fz, c, fz, cz);
+        if (want_stress) {
+            sxx = _mm512_mask_add_pd(sxx, c, sxx, _mm512_mul_pd(dx, cx));
+            syy = _mm512_mask_add_pd(syy, c, syy, _mm512_mul_pd(dy, cy));
+            szz = _mm512_mask_add_pd(szz, c, szz, _mm512_mul_pd(dz, cz));
+            sxy = _mm512_mask_add_pd(sxy, c, sxy, _mm512_mul_pd(dx, cy));
+            sxz = _mm512_mask_add_pd(sxz, c, sxz, _mm512_mul_pd(dx, cz));
+            syz = _mm512_mask_add_pd(syz, c, syz, _mm512_mul_pd(dy, cz));
+        }
         if (stab_c > 0) ks = _mm512_mask_add_pd(ks, c, ks, _mm512_mul_pd(_mm512_mul_pd(c15, pf), sh));
     }
     double ax[8], ay[8], az[8], ak[8];
@@ -143,6 +164,27 @@ static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, cons
         f[3 * i + 2] = az[l];
         if (stab_c > 0) stab_take(sa, stab_c * d->sia[d->rslot[g * TSIM_SLICE + l]] * ak[l], i);
     }
+    if (want_stress) {
+        double q[6][8];
+        _mm512_storeu_pd(q[0], sxx);
+        _mm512_storeu_pd(q[1], syy);
+        _mm512_storeu_pd(q[2], szz);
+        _mm512_storeu_pd(q[3], sxy);
+        _mm512_storeu_pd(q[4], sxz);
+        _mm512_storeu_pd(q[5], syz);
+        for (int l = 0; l < 8; l++) {
+            int i = d->rowid[g * TSIM_SLICE + l];
+            if (i < 0) continue;
+            for (int c = 0; c < 6; c++) part[8 * (size_t)i + c] = q[c][l];
+        }
+    }
+}
+
+static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
+                         double *f, double stab_c, stab_acc *sa, double *part)
+{
+    if (part) slice_avx512_(t, d, g, pos, delta, f, stab_c, sa, part, 1);
+    else slice_avx512_(t, d, g, pos, delta, f, stab_c, sa, NULL, 0);
 }
 #endif
 
@@ -220,7 +262,7 @@ typedef struct {
     const tsim_nldata *d;
     const double *pos;
     double delta, stab_c;
-    double *f;
+    double *f, *part;
     stab_acc acc[256];
 } force_ctx;
 
@@ -251,14 +293,25 @@ static void force_chunk(void *arg, int c, int k)
     stab_acc sa = {0, -1};
     for (long g = g0; g < g1; g++) {
 #ifdef TSIM_HAVE_AVX512
-        if (tsim_simd_enabled_) { slice_avx512(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa); continue; }
+        if (tsim_simd_enabled_) { slice_avx512(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa, x->part); continue; }
 #endif
-        slice_scalar(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa);
+        slice_scalar(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa, x->part);
     }
     x->acc[c] = sa;
 }
 
+static double forces_stab_part(tsim_tissue *t, const double *pos, double delta, double *f, double stab_dt, int *imax,
+                               double *part);
+
 double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double *f, double stab_dt, int *imax)
+{
+    return forces_stab_part(t, pos, delta, f, stab_dt, imax, NULL);
+}
+
+/* The same, and with part != NULL each row's virial Σ_j r_ij^a F_ij^b (full list:
+ * every pair twice) into part[8 i + 0..5]. */
+static double forces_stab_part(tsim_tissue *t, const double *pos, double delta, double *f, double stab_dt, int *imax,
+                               double *part)
 {
     int dummy;
     if (!imax) imax = &dummy;
@@ -274,6 +327,7 @@ double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double
     x.delta = delta;
     x.stab_c = stab_dt > 0 ? stab_dt * 2.0 : 0.0;
     x.f = f;
+    x.part = part;
     int nth = tsim_nthreads_(t->n);
     tsim_par_run_(nth, copy_chunk, &x);
     tsim_par_run_(nth, force_chunk, &x);
@@ -411,12 +465,29 @@ static double list_pairs(tsim_tissue *t, double *sx, long *ncontact)
     return energy;
 }
 
+/* The stress through the force kernel: each row's Σ_j r_ij^a F_ij^b over its
+ * contacts in partner-id order (every pair is met twice, from i and from j, with
+ * the same product), rows added in cell-id order, halved. */
 int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e)
 {
     int st = tsim_nlist_ensure_(t, e);
     if (st) return st;
-    if (t->nl.mode == 2) brute(t, t->pos, tsim_le_offset_(t), NULL, s);
-    else if (isnan(list_pairs(t, s, NULL))) return tsim_err_set(e, TSIM_ENOMEM, "stress: out of memory");
+    if (t->nl.mode == 2) {
+        brute(t, t->pos, tsim_le_offset_(t), NULL, s);
+        scale_stress(t, s);
+        return TSIM_OK;
+    }
+    tsim_nldata *d = t->nl.d;
+    const int n = t->n;
+    if (!d->part && !(d->part = malloc(8 * (size_t)n * sizeof(double))))
+        return tsim_err_set(e, TSIM_ENOMEM, "stress: out of memory");
+    if (!d->fscratch && !(d->fscratch = malloc(3 * (size_t)n * sizeof(double))))
+        return tsim_err_set(e, TSIM_ENOMEM, "stress: out of memory");
+    forces_stab_part(t, t->pos, tsim_le_offset_(t), d->fscratch, 0.0, NULL, d->part);
+    double a[6] = {0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 6; c++) a[c] += d->part[8 * (size_t)i + c];
+    for (int c = 0; c < 6; c++) s[c] = 0.5 * a[c];
     scale_stress(t, s);
     return TSIM_OK;
 }

@@ -177,6 +177,8 @@ static void test_simd_equals_scalar(void)
             tsim_tissue_set_strain(t, strains[k], &e);
             tsim_simd_enabled_ = 1;
             tsim_forces(t, f1, &e);
+            double st1[6], st2[6];
+            tsim_stress(t, st1, &e);
             int i1, i2;
             double s1 = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f1, 10.0, &i1);
             tsim_nldata *d = t->nl.d;
@@ -193,6 +195,7 @@ static void test_simd_equals_scalar(void)
             tsim_simd_enabled_ = 0;
             tsim_tissue_set_skin(t, 4.0, &e); /* rebuild with the scalar builder */
             tsim_forces(t, f2, &e);
+            tsim_stress(t, st2, &e);
             double s2 = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f2, 10.0, &i2);
             d = t->nl.d;
             o = 0;
@@ -204,12 +207,12 @@ static void test_simd_equals_scalar(void)
             }
             free(E1);
             free(P1);
-            ok &= same(f1, f2, 3 * (size_t)n) && s1 == s2 && i1 == i2 && s1 > 0;
+            ok &= same(f1, f2, 3 * (size_t)n) && same(st1, st2, 6) && s1 == s2 && i1 == i2 && s1 > 0;
             tsim_simd_enabled_ = 1;
             tsim_tissue_set_skin(t, 4.0, &e);
         }
         char name[160];
-        snprintf(name, sizeof name, "AVX-512 forces and stability = scalar, bitwise (%s, strains 0..25)", what[c]);
+        snprintf(name, sizeof name, "AVX-512 forces, stress and stability = scalar, bitwise (%s, strains 0..25)", what[c]);
         CHECK(ok, name);
         snprintf(name, sizeof name, "AVX-512 list build = scalar build (%s)", what[c]);
         CHECK(lists, name);
