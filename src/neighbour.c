@@ -733,3 +733,18 @@ int tsim_nlist_resume_(tsim_tissue *t, tsim_err *e)
     double expand = 2 * sqrt(m2) + fabs(t->strain - t->nl.strain_at_build) * rc + 1e-9 * rc;
     return build(t, expand, e);
 }
+
+/* The cells in the list's slot order (cell-list columns in tiles, z fastest):
+ * order[s] = id of the cell at slot s, or the identity for boxes too small for a
+ * cell list.  Used once at construction so that ids follow space (tissue.c). */
+int tsim_nlist_spatial_order_(tsim_tissue *t, int *order, tsim_err *e)
+{
+    for (int i = 0; i < t->n; i++) order[i] = i;
+    long rebuilds = t->nl.rebuilds;
+    int rc = build(t, 0.0, e);
+    if (rc) return rc;
+    if (t->nl.mode == 0) memcpy(order, t->nl.d->sid, (size_t)t->n * sizeof(int));
+    t->nl.rebuilds = rebuilds;
+    t->nl.valid = 0;
+    return TSIM_OK;
+}

@@ -1,14 +1,21 @@
 /* parallel — the fork/join pool of parallel.h.
  *
- * A job is k chunks; the caller and the workers claim chunks one at a time from a
- * shared ticket (generation << 32 | next chunk) with compare-and-swap, so whoever
- * is running does the work: a worker descheduled by another job on a shared
- * machine delays the join only by the chunk it holds, not by its whole share.
+ * A job is k chunks.  Thread τ of T (the caller is τ = 0) owns the chunks
+ * [τk/T, (τ+1)k/T): it runs those first, then takes whatever chunks of the other
+ * threads are still unclaimed.  Owning the same range in every job keeps each
+ * thread on the same cells from one loop to the next (the force pass reads the
+ * positions the update just wrote), so the data stays in that core's cache
+ * rather than moving between cores at every loop; taking the others' leftovers
+ * means a thread descheduled by another job on a shared machine delays the join
+ * only by the chunk it holds, not by its whole share.  A chunk is claimed by
+ * compare-and-swap of its slot from an older generation to the job's generation
+ * (so a thread that slept through a job can never claim a chunk of a newer one).
  * Which thread runs a chunk never changes what the chunk computes (each chunk
  * writes its own outputs; reductions over chunks are done by the caller in chunk
  * order), so results do not depend on the threads.
  *
- * Workers spin briefly for the next job, then sleep on a condition variable.
+ * Workers spin for the next job for up to 0.3 ms, then sleep on a condition
+ * variable.
  * After fork() the child starts without workers (pthread_atfork).
  */
 #include <pthread.h>
@@ -16,13 +23,22 @@
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "parallel.h"
 #include "tsim.h"
 
 #define MAXT 256
-#define SPIN 20000
+#define SPIN 20000      /* caller's wait for the last chunks: spins before yielding */
+#define SPIN_NS 300000  /* a worker's wait for the next job before sleeping (ns)   */
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 int tsim_par_min_ = 8192;
 
@@ -37,14 +53,18 @@ static struct {
     pthread_cond_t go;
     int nworkers;           /* threads started                                   */
     atomic_int sleepers;    /* workers waiting on go                              */
-    atomic_uint_fast64_t ticket; /* generation << 32 | next unclaimed chunk       */
+    atomic_uint_fast64_t gen;    /* generation of the current job                  */
     atomic_int done;        /* chunks of the current job finished                 */
+    int nthreads;           /* threads taking part in the current job (T)        */
     job_t job[2];           /* descriptors of generations g (slot g & 1)          */
     int threads;            /* configured; 0: not yet decided                     */
     int atfork;
     atomic_flag busy;       /* a job is running (calls from two user threads)     */
-} P = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, 0, 0, 0, 0, {{NULL, NULL, 0}, {NULL, NULL, 0}},
+} P = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, 0, 0, 0, 0, 0, {{NULL, NULL, 0}, {NULL, NULL, 0}},
        0, 0, ATOMIC_FLAG_INIT};
+
+/* claim[c]: the generation that last claimed chunk c */
+static atomic_uint_fast64_t claim[MAXT * 4];
 
 static void child_after_fork(void)
 {
@@ -55,41 +75,55 @@ static void child_after_fork(void)
     atomic_flag_clear(&P.busy);
 }
 
-/* Claim and run chunks of the job of the current generation until none is left.
- * Returns the generation seen last. */
-static uint32_t work(void)
+/* Claim chunk c for generation g: only if no thread has claimed it in g yet. */
+static int take(int c, uint_fast64_t g)
 {
-    for (;;) {
-        uint_fast64_t tk = atomic_load(&P.ticket);
-        uint32_t g = (uint32_t)(tk >> 32), c = (uint32_t)tk;
-        job_t *j = &P.job[g & 1];
-        tsim_par_fn fn = atomic_load(&j->fn);
-        void *arg = atomic_load(&j->arg);
-        int k = atomic_load(&j->nchunks);
-        if ((int)c >= k) return g;
-        /* the descriptor read above is the job of generation g if the ticket still
-         * says g when we take chunk c */
-        if (!atomic_compare_exchange_weak(&P.ticket, &tk, tk + 1)) continue;
-        fn(arg, (int)c, k);
+    uint_fast64_t was = atomic_load(&claim[c]);
+    return was < g && atomic_compare_exchange_strong(&claim[c], &was, g);
+}
+
+/* Thread tau runs its own chunks of job g, then the others' unclaimed ones. */
+static void work(uint_fast64_t g, int tau)
+{
+    job_t *j = &P.job[g & 1];
+    tsim_par_fn fn = atomic_load(&j->fn);
+    void *arg = atomic_load(&j->arg);
+    int k = atomic_load(&j->nchunks), T = P.nthreads;
+    if (k <= 0 || T <= 0) return;
+    if (tau >= T) tau = tau % T;
+    int c0 = (int)((long)k * tau / T);
+    /* the descriptor read above is job g's whenever a claim below succeeds: job g
+     * is then unfinished, so no later job has rewritten its slot */
+    for (int q = 0; q < k; q++) {
+        int c = c0 + q < k ? c0 + q : c0 + q - k;
+        if (!take(c, g)) continue;
+        fn(arg, c, k);
         atomic_fetch_add(&P.done, 1);
     }
 }
 
 static void *worker(void *p)
 {
-    (void)p;
-    uint32_t seen = (uint32_t)(atomic_load(&P.ticket) >> 32);
+    int tau = (int)(intptr_t)p;
+    uint_fast64_t seen = atomic_load(&P.gen);
     for (;;) {
-        int spins = 0;
-        while ((uint32_t)(atomic_load(&P.ticket) >> 32) == seen && spins < SPIN) spins++;
-        if ((uint32_t)(atomic_load(&P.ticket) >> 32) == seen) {
+        /* spin for up to SPIN_NS before sleeping: between two loops of a step the
+         * caller is busy for microseconds, while waking a sleeping thread costs
+         * tens of microseconds on a virtual machine (the caller would meanwhile
+         * take the sleeper's chunks and run the loop alone) */
+        double t0 = now_s();
+        for (int spins = 0; atomic_load(&P.gen) == seen; spins++) {
+            if ((spins & 255) == 255 && now_s() - t0 > SPIN_NS * 1e-9) break;
+        }
+        if (atomic_load(&P.gen) == seen) {
             pthread_mutex_lock(&P.mu);
             atomic_fetch_add(&P.sleepers, 1);
-            while ((uint32_t)(atomic_load(&P.ticket) >> 32) == seen) pthread_cond_wait(&P.go, &P.mu);
+            while (atomic_load(&P.gen) == seen) pthread_cond_wait(&P.go, &P.mu);
             atomic_fetch_sub(&P.sleepers, 1);
             pthread_mutex_unlock(&P.mu);
         }
-        seen = work();
+        seen = atomic_load(&P.gen);
+        work(seen, tau);
     }
     return NULL;
 }
@@ -130,7 +164,7 @@ static int ensure_workers(int k)
         pthread_attr_t at;
         pthread_attr_init(&at);
         pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
-        int rc = pthread_create(&th, &at, worker, NULL);
+        int rc = pthread_create(&th, &at, worker, (void *)(intptr_t)(P.nworkers + 1));
         pthread_attr_destroy(&at);
         if (rc != 0) break;
         P.nworkers++;
@@ -146,7 +180,7 @@ static void serial(int nchunks, tsim_par_fn fn, void *arg)
 void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg)
 {
     int nt = tsim_par_threads_();
-    if (nchunks <= 1 || nt <= 1) { serial(nchunks < 1 ? 1 : nchunks, fn, arg); return; }
+    if (nchunks <= 1 || nt <= 1 || nchunks > MAXT * 4) { serial(nchunks < 1 ? 1 : nchunks, fn, arg); return; }
     /* the pool serves one job at a time: a second caller (another user thread, or
      * a nested call) runs its chunks in turn on its own thread — same results */
     if (atomic_flag_test_and_set(&P.busy)) { serial(nchunks, fn, arg); return; }
@@ -155,19 +189,20 @@ void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg)
         serial(nchunks, fn, arg);
         return;
     }
-    uint32_t g = (uint32_t)(atomic_load(&P.ticket) >> 32) + 1;
+    uint_fast64_t g = atomic_load(&P.gen) + 1;
     job_t *j = &P.job[g & 1];
     atomic_store(&j->fn, fn);
     atomic_store(&j->arg, arg);
     atomic_store(&j->nchunks, nchunks);
     atomic_store(&P.done, 0);
-    atomic_store(&P.ticket, (uint_fast64_t)g << 32);
+    P.nthreads = nt < P.nworkers + 1 ? nt : P.nworkers + 1;
+    atomic_store(&P.gen, g);
     if (atomic_load(&P.sleepers) > 0) {
         pthread_mutex_lock(&P.mu);
         pthread_cond_broadcast(&P.go);
         pthread_mutex_unlock(&P.mu);
     }
-    work();
+    work(g, 0);
     /* wait for the chunks other threads hold */
     int spins = 0;
     while (atomic_load(&P.done) < nchunks) {

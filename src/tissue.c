@@ -143,6 +143,36 @@ static void update_radius_stats(tsim_tissue *t)
     t->Rmean = rsum / t->n;
 }
 
+/* Number the cells of a new tissue in the neighbour list's slot order (columns
+ * of the cell list in tiles, z fastest; neighbour.c), so that cells close in
+ * space are close in memory.  The set of cells is the one drawn above (cell k of
+ * the draw keeps its radius and position, only its id changes); the per-cell
+ * quantities keyed by id afterwards (η spread, ABP directions, noise) are drawn
+ * for the new ids.  With ids in space order, the per-step gather of positions
+ * into slot order, the scatter of forces and the update run over nearly
+ * contiguous memory, and threads write disjoint cache lines.  The order is kept
+ * under shear: cells move along x within their y layer, so a slot's neighbours
+ * stay near in id.  Tissues from explicit cells keep the caller's ids. */
+static int spatial_ids(tsim_tissue *t, tsim_err *e)
+{
+    size_t nn = (size_t)t->n;
+    int *order = malloc(nn * sizeof(int));
+    double *p = malloc(4 * nn * sizeof(double));
+    if (!order || !p) {
+        free(order);
+        free(p);
+        return tsim_err_set(e, TSIM_ENOMEM, "tsim_tissue_new: out of memory for %d cells", t->n);
+    }
+    int rc = tsim_nlist_spatial_order_(t, order, e);
+    if (rc == TSIM_OK) {
+        memcpy(p, t->pos, 4 * nn * sizeof(double));
+        for (size_t s = 0; s < nn; s++) memcpy(t->pos + 4 * s, p + 4 * (size_t)order[s], 4 * sizeof(double));
+    }
+    free(order);
+    free(p);
+    return rc;
+}
+
 tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e)
 {
     const char *fn = "tsim_tissue_new";
@@ -194,6 +224,8 @@ tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e)
         for (int c = 0; c < 3; c++)
             t->pos[4 * i + c] = t->L * tsim_uniform_(t->seed, (uint32_t)i, TSIM_STREAM_PLACE, (uint32_t)c);
     update_radius_stats(t);
+    tsim_refresh_friction_(t); /* read by the list build; redrawn for the new ids below */
+    if (spatial_ids(t, e)) { tsim_tissue_free(t); return NULL; }
     tsim_refresh_friction_(t);
     if (ensure_orient(t, e)) { tsim_tissue_free(t); return NULL; }
     tsim_nlist_invalidate_(t);

@@ -9,8 +9,12 @@
 
 #include <Random123/philox.h>
 
+#include <math.h>
+#include <stdatomic.h>
+
 #include "check.h"
 #include "nlist_impl.h"
+#include "parallel.h"
 #include "rng.h"
 #include "tsim.h"
 
@@ -315,6 +319,105 @@ static void test_invariance(void)
     tsim_tissue_free(base);
 }
 
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* ---- the thread pool -------------------------------------------------- */
+
+typedef struct { atomic_int hits[256]; atomic_int wrong_k; int k; } pool_probe;
+
+static void probe_chunk(void *arg, int c, int k)
+{
+    pool_probe *p = arg;
+    if (k != p->k || c < 0 || c >= k) atomic_fetch_add(&p->wrong_k, 1);
+    else atomic_fetch_add(&p->hits[c], 1);
+    /* uneven work, so that chunks are taken over from a slower thread */
+    volatile double x = 0;
+    for (int q = 0; q < (c * 7919 % 13) * 50; q++) x += q;
+}
+
+/* Every chunk of every job runs exactly once, whatever the thread count, the
+ * chunk count or which thread is late (own chunks first, then the others'). */
+static void test_pool(void)
+{
+    int bad = 0, jobs = 0;
+    for (int th = 1; th <= 3; th++) {
+        tsim_set_threads(th);
+        for (int rep = 0; rep < 4000; rep++) {
+            pool_probe p;
+            p.k = 1 + (rep * 37 + th) % 96;
+            atomic_init(&p.wrong_k, 0);
+            for (int c = 0; c < 256; c++) atomic_init(&p.hits[c], 0);
+            tsim_par_run_(p.k, probe_chunk, &p);
+            for (int c = 0; c < p.k; c++) bad += atomic_load(&p.hits[c]) != 1;
+            bad += atomic_load(&p.wrong_k);
+            jobs++;
+        }
+    }
+    tsim_set_threads(0);
+    char name[160];
+    snprintf(name, sizeof name, "thread pool: every chunk of %d jobs (1-96 chunks, 1-3 threads) ran exactly once", jobs);
+    CHECK(bad == 0, name);
+}
+
+/* tsim_tissue_new numbers cells along space: neighbours in id are neighbours in
+ * space (for a random order the minimum-image distance of two uniform points
+ * of a periodic cube has mean 0.4803 L: a point uniform in [-L/2, L/2]³ from 0), and the cells are the drawn ones
+ * (the same multiset of radii as an independent draw of the documented rule). */
+static void test_spatial_ids(void)
+{
+    tsim_tissue_params tp;
+    tsim_tissue_params_default(&tp);
+    tp.n = 4000;
+    tp.phi = 0.7;
+    tp.polydispersity = 0.085;
+    tp.seed = 77;
+    tsim_err e;
+    tsim_tissue *t = tsim_tissue_new(&tp, &e);
+    if (!t) { CHECK(0, "spatial ids: tissue built"); return; }
+    int n = tsim_tissue_n(t);
+    double L = tsim_tissue_box(t), *p = malloc(3 * (size_t)n * sizeof(double)), *R = malloc((size_t)n * sizeof(double));
+    tsim_tissue_positions(t, p);
+    tsim_tissue_radii(t, R);
+    double dsum = 0;
+    for (int i = 0; i + 1 < n; i++) {
+        double d2 = 0;
+        for (int c = 0; c < 3; c++) {
+            double d = fabs(p[3 * i + c] - p[3 * (i + 1) + c]);
+            if (d > L / 2) d = L - d;
+            d2 += d * d;
+        }
+        dsum += sqrt(d2);
+    }
+    double mean = dsum / (n - 1);
+    char name[200];
+    snprintf(name, sizeof name, "spatial ids: consecutive ids are %.3f L apart on average (random order: 0.480 L)", mean / L);
+    CHECK(mean < 0.2 * L, name);
+    /* radii: R̄(1 + Σ g), g the first draw of stream RADIUS within ±3 */
+    double *want = malloc((size_t)n * sizeof(double));
+    for (int i = 0; i < n; i++) {
+        double g = 0, g1;
+        for (uint32_t k = 0; k < 1000; k++) {
+            tsim_gauss2_(tp.seed, (uint32_t)i, 0, TSIM_STREAM_RADIUS, k, &g, &g1);
+            if (fabs(g) <= 3.0) break;
+        }
+        want[i] = tp.radius * (1.0 + tp.polydispersity * g);
+    }
+    qsort(want, (size_t)n, sizeof(double), cmp_d);
+    qsort(R, (size_t)n, sizeof(double), cmp_d);
+    int same_r = 1;
+    for (int i = 0; i < n; i++) same_r &= want[i] == R[i];
+    CHECK(same_r, "spatial ids: the renumbered cells carry exactly the drawn radii");
+    free(want);
+    free(p);
+    free(R);
+    tsim_tissue_free(t);
+}
+
 static void test_checkpoint(void)
 {
     const int n = 1200;
@@ -344,6 +447,8 @@ int main(void)
     test_gauss_stats();
     test_simd_equals_scalar();
     test_invariance();
+    test_pool();
+    test_spatial_ids();
     test_checkpoint();
     CHECK_DONE();
 }
