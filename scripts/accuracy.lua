@@ -15,7 +15,7 @@ while arg[i] do
 end
 os.execute("mkdir -p '" .. outdir .. "'")
 local N = quick and 100 or 500
-local R = quick and 3 or 24                   -- replicas for the weak error
+local R = quick and 4 or 96                   -- replicas for the weak error
 local dts = quick and { 2, 10, 50 } or { 1, 2, 5, 10, 20, 50, 100 }
 local integrators = { "euler", "heun", "adaptive" }
 local rate, strain, every = 1e-5, quick and 0.02 or 0.05, 0.005
@@ -65,52 +65,90 @@ for _, integ in ipairs(integrators) do
   end
 end
 
--- (ii) weak error with noise: ensemble mean over R replicas (same R initial states for every dt)
+-- (ii) weak error with noise: R replicas (prepared states 100 + k), each run at the
+-- reference and at every (integrator, dt) with the same Brownian path (coupled
+-- noise), in worker processes (tsim.ensemble: one replica per task).
 log("(ii) weak error, µ = 0.045, %d replicas", R)
-local states = {}
-for k = 1, R do states[k] = prepared(100 + k) end
-local refruns = {}
-local function ensemble(integ, dt, is_ref)
-  local sum, sum2, peaks, cost, evals = {}, {}, {}, 0, 0
-  local dsum, dsum2 = {}, {}
-  for k = 1, R do
-    local r = run(states[k], integ, dt, true)
-    if is_ref then refruns[k] = r.stress end
-    cost, evals = cost + r.cost, evals + r.evals
-    for j, v in ipairs(r.stress) do
-      sum[j] = (sum[j] or 0) + v; sum2[j] = (sum2[j] or 0) + v * v
-      local d = v - (refruns[k] and refruns[k][j] or v)
-      dsum[j] = (dsum[j] or 0) + d; dsum2[j] = (dsum2[j] or 0) + d * d
-    end
-  end
-  local dse = {}
-  for j = 1, #dsum do
-    local m = dsum[j] / R
-    dse[j] = math.sqrt(math.max(0, dsum2[j] / R - m * m) / math.max(1, R - 1))
-  end
-  local mean, se = {}, {}
-  for j = 1, #sum do
-    mean[j] = sum[j] / R
-    se[j] = math.sqrt(math.max(0, sum2[j] / R - mean[j] ^ 2) / math.max(1, R - 1))
-  end
-  local best = -math.huge
-  for _, v in ipairs(mean) do best = math.max(best, v) end
-  return { mean = mean, se = se, dse = dse, peak = best, cost = cost, evals = evals }
-end
-local wref = ensemble("heun", 1, true)
+local configs = {}
 for _, integ in ipairs(integrators) do
-  for _, dt in ipairs(dts) do
-    local e = ensemble(integ, dt)
-    local d, s, bar = 0, 0, 0
-    for j = 1, #e.mean do
-      local dj = math.abs(e.mean[j] - wref.mean[j])
-      if dj > d then d, bar = dj, e.dse[j] end
-      s = math.max(s, math.abs(wref.mean[j]))
-    end
-    rows[#rows + 1] = { kind = "weak", integ = integ, dt = dt, err = d / s, bar = bar / s, cost = e.cost, evals = e.evals,
-                        peak = e.peak, peak_ref = wref.peak }
-    log("  %-5s dt %5g s: max |Δ<σ>|/max <σ> = %.3e ± %.1e   σ_P %.4g vs %.4g Pa   cost %.2f s", integ, dt, d / s, bar / s, e.peak, wref.peak, e.cost)
+  for _, dt in ipairs(dts) do configs[#configs + 1] = { integ = integ, dt = dt, key = ("%s_%g"):format(integ, dt) } end
+end
+local ens = tsim.ensemble{ replicas = R, seed = 1, progress = false, run = function(_, k)
+  local st = prepared(100 + k)
+  local out = {}
+  local r = run(st, "heun", 1, true)
+  out.ref = r.stress
+  for _, c in ipairs(configs) do
+    r = run(st, c.integ, c.dt, true)
+    out["s_" .. c.key], out["c_" .. c.key], out["n_" .. c.key] = r.stress, r.cost, r.evals
   end
+  return out
+end }
+if #ens.failed > 0 then error("accuracy.lua: " .. #ens.failed .. " replica(s) failed: " .. tostring(ens.failed[1].error)) end
+local reps = ens.replicas
+local nrep = #reps
+local nsamp = math.huge
+for _, rr in ipairs(reps) do
+  nsamp = math.min(nsamp, #rr.ref)
+  for _, c in ipairs(configs) do nsamp = math.min(nsamp, #rr["s_" .. c.key]) end
+end
+local refmean, scale = {}, 0
+for j = 1, nsamp do
+  local m = 0
+  for _, rr in ipairs(reps) do m = m + rr.ref[j] end
+  refmean[j] = m / nrep
+  scale = math.max(scale, math.abs(refmean[j]))
+end
+local function peak(curve) local b = -math.huge; for j = 1, nsamp do b = math.max(b, curve[j]) end; return b end
+local refpeak = peak(refmean)
+-- Estimates from a list of replica indices (for the bootstrap):
+--   bias = sqrt(max(0, mean_j (dbar_j^2 - se_j^2))) / max|<σ_ref>|: the RMS over the
+--          samples of the ensemble-mean deviation, with its statistical part
+--          (se_j^2, the squared standard error of dbar_j) subtracted, so that
+--          noise alone gives 0 on average instead of a positive "error";
+--   dpeak = σ_P of the mean curve minus σ_P of the mean reference curve.
+local function estimate(key, idx)
+  local m = #idx
+  local b2, mean, rmean = 0, {}, {}
+  for j = 1, nsamp do
+    local s1, s2, a, q = 0, 0, 0, 0
+    for _, k in ipairs(idx) do
+      local d = reps[k][key][j] - reps[k].ref[j]
+      s1, s2 = s1 + d, s2 + d * d
+      a, q = a + reps[k][key][j], q + reps[k].ref[j]
+    end
+    local db = s1 / m
+    local var = m > 1 and math.max(0, (s2 - m * db * db) / (m - 1)) or 0
+    b2 = b2 + db * db - var / m
+    mean[j], rmean[j] = a / m, q / m
+  end
+  return math.sqrt(math.max(0, b2 / nsamp)) / scale, peak(mean) - peak(rmean)
+end
+local boot = quick and 20 or 200
+local seedb = 12345
+local function rand(m) -- a small LCG: the bootstrap is part of the report, keep it reproducible
+  seedb = (seedb * 1103515245 + 12345) % 2147483648
+  return (seedb // 65536) % m + 1
+end
+local all = {}
+for k = 1, nrep do all[k] = k end
+for _, c in ipairs(configs) do
+  local key = "s_" .. c.key
+  local e, dp = estimate(key, all)
+  local bs, bs2, ps, ps2 = 0, 0, 0, 0
+  for _ = 1, boot do
+    local idx = {}
+    for k = 1, nrep do idx[k] = rand(nrep) end
+    local eb, pb = estimate(key, idx)
+    bs, bs2, ps, ps2 = bs + eb, bs2 + eb * eb, ps + pb, ps2 + pb * pb
+  end
+  local bar = math.sqrt(math.max(0, bs2 / boot - (bs / boot) ^ 2))
+  local pbar = math.sqrt(math.max(0, ps2 / boot - (ps / boot) ^ 2))
+  local cost, evals = 0, 0
+  for _, rr in ipairs(reps) do cost, evals = cost + rr["c_" .. c.key], evals + rr["n_" .. c.key] end
+  rows[#rows + 1] = { kind = "weak", integ = c.integ, dt = c.dt, err = e, bar = bar, cost = cost, evals = evals,
+                      dpeak = dp, dpeak_bar = pbar, peak_ref = refpeak }
+  log("  %-8s dt %5g s: curve bias %.2e ± %.1e   Δσ_P %+.4f ± %.4f Pa (σ_P ref %.4f)   cost %.2f s", c.integ, c.dt, e, bar, dp, pbar, refpeak, cost)
 end
 
 -- (iii) order on the two-cell closed form
@@ -210,13 +248,14 @@ if not quick then
   for _, r in ipairs(rows) do
     if r.kind == "strong" then md:write(("| %s | %g | %.2e | %.3f | %d | %d |\n"):format(r.integ, r.dt, r.err, r.cost, r.evals, r.sub)) end
   end
-  md:write(("\n## (ii) Weak error, µ = 0.045\n\nEnsemble mean of %d replicas (the same %d prepared states at every dt) against Heun at dt = 1 s. The noise is coupled (`noise_grid = 1`: every run sums the same Brownian increments on a 1 s grid), so each replica's difference from its reference is measured path by path; the bar is the standard error of the mean of those per-replica differences at the sample where the mean deviation is largest.\n\n| integrator | dt (s) | error ± bar | σ_P (Pa) | σ_P ref (Pa) | cost (s) | force evaluations |\n|---|---|---|---|---|---|---|\n"):format(R, R))
+  md:write(("\n## (ii) Weak error, µ = 0.045\n\n%d replicas (prepared states with seeds 101 … %d, aged 2·10⁴ s), each sheared with the reference (Heun at dt = 1 s) and with every setting below on the same Brownian path: the noise is coupled (`noise_grid = 1`: every run sums the same unit increments of a 1 s grid), so each replica's deviation from its reference is measured path by path. **Curve bias** = √(max(0, mean_j (d̄_j² − se_j²))) / max|⟨σ_ref⟩|, where d̄_j is the ensemble mean of the per-replica deviations at sample j and se_j its standard error: the RMS over the curve of the ensemble-mean deviation, with the part that noise alone would give subtracted (without the subtraction, the largest |d̄_j| of a noisy curve is mostly noise). **Δσ_P** = σ_P of the ensemble-mean curve minus that of the reference. Bars: standard deviation over %d bootstrap resamplings of the replicas. Cost: summed over the replicas (two worker processes, one per core).\n\n| integrator | dt (s) | curve bias ± bar | Δσ_P (Pa) | cost (s) | force evaluations |\n|---|---|---|---|---|---|\n"):format(R, 100 + R, boot))
   for _, r in ipairs(rows) do
-    if r.kind == "weak" then md:write(("| %s | %g | %.2e ± %.1e | %.4g | %.4g | %.2f | %d |\n"):format(r.integ, r.dt, r.err, r.bar, r.peak, r.peak_ref, r.cost, r.evals)) end
+    if r.kind == "weak" then md:write(("| %s | %g | %.2e ± %.1e | %+.4f ± %.4f | %.2f | %d |\n"):format(r.integ, r.dt, r.err, r.bar, r.dpeak, r.dpeak_bar, r.cost, r.evals)) end
   end
+  md:write(("\nσ_P of the reference ensemble-mean curve: %.4f Pa.\n"):format(refpeak))
   md:write("\n## (iii) Order on the two-cell closed form\n\ndh/dt = −c h^{3/2}, h(T) exact; dt = 40, 20, 10 s (also a test in tests/c/test_core.c).\n\n| integrator | order (40→20) | order (20→10) |\n|---|---|---|\n")
   for _, integ in ipairs(integrators) do md:write(("| %s | %.3f | %.3f |\n"):format(integ, orders[integ][1], orders[integ][2])) end
-  md:write("\n## (iv) Largest stable dt\n\n`stability = \"ignore\"`: the prepared tissue gets a kick (one noisy step of 50 s, ~0.3 µm per component), then 100 noise-free steps at dt; stable when the largest one-step move of any cell after them is below half the largest move of the first step (the kick relaxes instead of turning into step-to-step jumps). The largest dt of the trial list that passes is given (trial list: 2 … 200 s). The stability number (docs/model.md) at dt = 10 s is the Gershgorin bound on dt·λmax (≤ 2 guarantees linear stability).\n\n| scene | stability number at 10 s | Euler | Heun |\n|---|---|---|---|\n")
+  md:write("\n## (iv) Largest stable dt\n\n`stability = \"ignore\"`: the prepared tissue gets a kick (one noisy step of 50 s, ~0.3 µm per component), then 100 noise-free steps at dt; stable when the largest one-step move of any cell after them is below half the largest move of the first step (the kick relaxes instead of turning into step-to-step jumps). The largest dt of the trial list that passes is given (trial list: 2 … 200 s). The stability number (docs/model.md) at dt = 10 s is the Gershgorin bound on dt·λmax (≤ 2 guarantees linear stability).\n\n| scene | stability number at 10 s | Euler | Heun | adaptive |\n|---|---|---|---|---|\n")
   for _, sc in ipairs(scenes) do
     local s = stable[sc.name]
     md:write(("| %s | %.3g | %g s | %g s | %g s |\n"):format(sc.name, s.s10, s.euler, s.heun, s.adaptive))
