@@ -15,7 +15,7 @@ while arg[i] do
 end
 os.execute("mkdir -p '" .. outdir .. "'")
 local N = quick and 100 or 500
-local R = quick and 4 or 96                   -- replicas for the weak error
+local R = quick and 4 or 384                  -- replicas for the weak error
 local dts = quick and { 2, 10, 50 } or { 1, 2, 5, 10, 20, 50, 100 }
 local integrators = { "euler", "heun", "adaptive" }
 local rate, strain, every = 1e-5, quick and 0.02 or 0.05, 0.005
@@ -69,9 +69,15 @@ end
 -- reference and at every (integrator, dt) with the same Brownian path (coupled
 -- noise), in worker processes (tsim.ensemble: one replica per task).
 log("(ii) weak error, µ = 0.045, %d replicas", R)
+-- the adaptive integrator sub-steps heavily under noise (six times Euler's cost at
+-- every dt in an earlier run): two of its settings are enough to place it
+local weak_dts = { euler = dts, heun = dts, adaptive = quick and { 10 } or { 10, 100 } }
 local configs = {}
 for _, integ in ipairs(integrators) do
-  for _, dt in ipairs(dts) do configs[#configs + 1] = { integ = integ, dt = dt, key = ("%s_%g"):format(integ, dt) } end
+  for _, dt in ipairs(weak_dts[integ]) do
+    -- (Heun at dt = 1 s is the reference itself)
+    if not (integ == "heun" and dt == 1) then configs[#configs + 1] = { integ = integ, dt = dt, key = ("%s_%g"):format(integ, dt) } end
+  end
 end
 local ens = tsim.ensemble{ replicas = R, seed = 1, progress = false, run = function(_, k)
   local st = prepared(100 + k)
@@ -146,9 +152,12 @@ for _, c in ipairs(configs) do
   local pbar = math.sqrt(math.max(0, ps2 / boot - (ps / boot) ^ 2))
   local cost, evals = 0, 0
   for _, rr in ipairs(reps) do cost, evals = cost + rr["c_" .. c.key], evals + rr["n_" .. c.key] end
-  rows[#rows + 1] = { kind = "weak", integ = c.integ, dt = c.dt, err = e, bar = bar, cost = cost, evals = evals,
-                      dpeak = dp, dpeak_bar = pbar, peak_ref = refpeak }
-  log("  %-8s dt %5g s: curve bias %.2e ± %.1e   Δσ_P %+.4f ± %.4f Pa (σ_P ref %.4f)   cost %.2f s", c.integ, c.dt, e, bar, dp, pbar, refpeak, cost)
+  -- unresolved (the estimate within two bars of 0): keep the upper bound e + 2 bar
+  local upper = (e <= 2 * bar) and (e + 2 * bar) or nil
+  rows[#rows + 1] = { kind = "weak", integ = c.integ, dt = c.dt, err = e, bar = bar, upper = upper, cost = cost,
+                      evals = math.floor(evals / nrep + 0.5), dpeak = dp, dpeak_bar = pbar, peak_ref = refpeak }
+  log("  %-8s dt %5g s: curve bias %.2e ± %.1e%s   Δσ_P %+.4f ± %.4f Pa (σ_P ref %.4f)   cost %.2f s", c.integ, c.dt, e, bar,
+      upper and (" (unresolved: < %.1e)"):format(upper) or "", dp, pbar, refpeak, cost)
 end
 
 -- (iii) order on the two-cell closed form
@@ -232,9 +241,10 @@ end
 
 -- write the CSV, the figure and the report
 local f = assert(io.open(outdir .. "/accuracy.csv", "w"))
-f:write("kind,integrator,dt,error,errbar,cost_s,force_evals\n")
+f:write("kind,integrator,dt,error,errbar,upper,cost_s,force_evals\n")
 for _, r in ipairs(rows) do
-  f:write(("%s,%s,%g,%.6e,%.6e,%.6f,%d\n"):format(r.kind, r.integ, r.dt, r.err, r.bar or 0, r.cost, r.evals))
+  f:write(("%s,%s,%g,%.6e,%.6e,%s,%.6f,%d\n"):format(r.kind, r.integ, r.dt, r.err, r.bar or 0,
+          r.upper and ("%.6e"):format(r.upper) or "", r.cost, r.evals))
 end
 f:close()
 local png = quick and (outdir .. "/accuracy.png") or "docs/accuracy.png"
@@ -248,9 +258,12 @@ if not quick then
   for _, r in ipairs(rows) do
     if r.kind == "strong" then md:write(("| %s | %g | %.2e | %.3f | %d | %d |\n"):format(r.integ, r.dt, r.err, r.cost, r.evals, r.sub)) end
   end
-  md:write(("\n## (ii) Weak error, µ = 0.045\n\n%d replicas (prepared states with seeds 101 … %d, aged 2·10⁴ s), each sheared with the reference (Heun at dt = 1 s) and with every setting below on the same Brownian path: the noise is coupled (`noise_grid = 1`: every run sums the same unit increments of a 1 s grid), so each replica's deviation from its reference is measured path by path. **Curve bias** = √(max(0, mean_j (d̄_j² − se_j²))) / max|⟨σ_ref⟩|, where d̄_j is the ensemble mean of the per-replica deviations at sample j and se_j its standard error: the RMS over the curve of the ensemble-mean deviation, with the part that noise alone would give subtracted (without the subtraction, the largest |d̄_j| of a noisy curve is mostly noise). **Δσ_P** = σ_P of the ensemble-mean curve minus that of the reference. Bars: standard deviation over %d bootstrap resamplings of the replicas. Cost: summed over the replicas (two worker processes, one per core).\n\n| integrator | dt (s) | curve bias ± bar | Δσ_P (Pa) | cost (s) | force evaluations |\n|---|---|---|---|---|---|\n"):format(R, 100 + R, boot))
+  md:write(("\n## (ii) Weak error, µ = 0.045\n\n%d replicas (prepared states with seeds 101 … %d, aged 2·10⁴ s), each sheared with the reference (Heun at dt = 1 s) and with every setting below on the same Brownian path: the noise is coupled (`noise_grid = 1`: every run sums the same unit increments of a 1 s grid), so each replica's deviation from its reference is measured path by path. **Curve bias** = √(max(0, mean_j (d̄_j² − se_j²))) / max|⟨σ_ref⟩|, where d̄_j is the ensemble mean of the per-replica deviations at sample j and se_j its standard error: the RMS over the curve of the ensemble-mean deviation, with the part that noise alone would give subtracted (without the subtraction, the largest |d̄_j| of a noisy curve is mostly noise). **Δσ_P** = σ_P of the ensemble-mean curve minus that of the reference. Bars: standard deviation over %d bootstrap resamplings of the replicas. Where the estimate is within two bars of 0 the bias is not resolved and the table gives the upper bound estimate + 2 bars. Cost: wall time summed over the replicas (two worker processes, one per core); force evaluations per replica are exact.\n\n| integrator | dt (s) | curve bias ± bar | Δσ_P (Pa) | cost, all replicas (s) | force evaluations per replica |\n|---|---|---|---|---|---|\n"):format(R, 100 + R, boot))
   for _, r in ipairs(rows) do
-    if r.kind == "weak" then md:write(("| %s | %g | %.2e ± %.1e | %+.4f ± %.4f | %.2f | %d |\n"):format(r.integ, r.dt, r.err, r.bar, r.dpeak, r.dpeak_bar, r.cost, r.evals)) end
+    if r.kind == "weak" then
+      local cell = r.upper and ("< %.1e (estimate %.1e ± %.1e)"):format(r.upper, r.err, r.bar) or ("%.2e ± %.1e"):format(r.err, r.bar)
+      md:write(("| %s | %g | %s | %+.4f ± %.4f | %.2f | %d |\n"):format(r.integ, r.dt, cell, r.dpeak, r.dpeak_bar, r.cost, r.evals))
+    end
   end
   md:write(("\nσ_P of the reference ensemble-mean curve: %.4f Pa.\n"):format(refpeak))
   md:write("\n## (iii) Order on the two-cell closed form\n\ndh/dt = −c h^{3/2}, h(T) exact; dt = 40, 20, 10 s (also a test in tests/c/test_core.c).\n\n| integrator | order (40→20) | order (20→10) |\n|---|---|---|\n")
@@ -263,7 +276,7 @@ if not quick then
   -- cost of Euler at the error of each Heun / adaptive point (log-log interpolation)
   local function euler_cost_at(kind, err)
     local pts = {}
-    for _, r in ipairs(rows) do if r.kind == kind and r.integ == "euler" and r.err > 0 then pts[#pts + 1] = r end end
+    for _, r in ipairs(rows) do if r.kind == kind and r.integ == "euler" and r.err > 0 and not r.upper then pts[#pts + 1] = r end end
     table.sort(pts, function(x, y) return x.evals < y.evals end)
     for k = 1, #pts - 1 do
       local a1, b1 = pts[k], pts[k + 1] -- cheaper (larger error) to dearer (smaller error)
@@ -276,19 +289,42 @@ if not quick then
   end
   md:write("\n## Cost at equal error\n\nFor each Heun and adaptive setting, the cost Euler–Maruyama needs for the same error (log-log interpolation between its measured points; blank where the error is outside Euler's measured range):\n\n| kind | integrator | dt (s) | error | force evaluations | Euler at that error | ratio |\n|---|---|---|---|---|---|---|\n")
   for _, r in ipairs(rows) do
-    if r.integ ~= "euler" and r.err > 0 then
-      local ec = euler_cost_at(r.kind, r.err)
+    if r.integ ~= "euler" and (r.err > 0 or r.upper) then
+      -- unresolved: Euler's cost at the upper bound is a lower bound of its cost at the
+      -- true error, so evals / that cost bounds the ratio from above
+      local eu = r.upper or r.err
+      local ec = euler_cost_at(r.kind, eu)
       local best
       for _, q in ipairs(rows) do
         if q.kind == r.kind and q.integ == "euler" and q.err > 0 and (not best or q.err < best.err) then best = q end
       end
       local cell, ratio = "", ""
-      if ec then cell, ratio = ("%.0f"):format(ec), ("%.2f"):format(r.evals / ec)
-      elseif best and r.err < best.err then
+      if ec then cell, ratio = ("%s%.0f"):format(r.upper and "≥ " or "", ec), ("%s%.2f"):format(r.upper and "≤ " or "", r.evals / ec)
+      elseif best and eu < best.err then
         -- more accurate than any Euler run measured: Euler would need more than its dearest run
         cell, ratio = ("> %d (below Euler's best, %.1e)"):format(best.evals, best.err), ("< %.2f"):format(r.evals / best.evals)
       end
-      md:write(("| %s | %s | %g | %.2e | %d | %s | %s |\n"):format(r.kind, r.integ, r.dt, r.err, r.evals, cell, ratio))
+      md:write(("| %s | %s | %g | %s | %d | %s | %s |\n"):format(r.kind, r.integ, r.dt,
+               r.upper and ("< %.1e"):format(r.upper) or ("%.2e"):format(r.err), r.evals, cell, ratio))
+    end
+  end
+  -- the frontier: for each Euler setting, the cheapest setting (any integrator and dt)
+  -- whose error, or its upper bound where unresolved, is no larger
+  local frontier = {}
+  md:write("\n## The frontier\n\nFor each Euler–Maruyama setting, the cheapest setting measured (any integrator and dt) whose error — or, where the error is unresolved, its upper bound — is no larger, and its cost relative to Euler's (force evaluations):\n\n| kind | Euler dt (s) | Euler error | Euler evaluations | cheapest setting at that error | its error | its evaluations | ratio |\n|---|---|---|---|---|---|---|---|\n")
+  for _, kind in ipairs{ "strong", "weak" } do
+    for _, q in ipairs(rows) do
+      if q.kind == kind and q.integ == "euler" and not q.upper then
+        local best
+        for _, r in ipairs(rows) do
+          local eb = r.upper or r.err
+          if r.kind == kind and eb <= q.err and (not best or r.evals < best.evals) then best = r end
+        end
+        local ratio = best.evals / q.evals
+        frontier[#frontier + 1] = { kind = kind, dt = q.dt, ratio = ratio, err = q.err }
+        md:write(("| %s | %g | %.2e | %d | %s dt = %g s | %s | %d | %.2f |\n"):format(kind, q.dt, q.err, q.evals, best.integ, best.dt,
+                 best.upper and ("< %.1e"):format(best.upper) or ("%.2e"):format(best.err), best.evals, ratio))
+      end
     end
   end
   md:write([[
