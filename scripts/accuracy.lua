@@ -105,6 +105,14 @@ for j = 1, nsamp do
   refmean[j] = m / nrep
   scale = math.max(scale, math.abs(refmean[j]))
 end
+-- replica-to-replica spread of one curve (relative): for the text
+local spread = 0
+for j = 1, nsamp do
+  local v = 0
+  for _, rr in ipairs(reps) do v = v + (rr.ref[j] - refmean[j]) ^ 2 end
+  spread = spread + math.sqrt(v / math.max(1, nrep - 1))
+end
+spread = spread / nsamp / scale
 local function peak(curve) local b = -math.huge; for j = 1, nsamp do b = math.max(b, curve[j]) end; return b end
 local refpeak = peak(refmean)
 -- Estimates from a list of replica indices (for the bootstrap):
@@ -327,20 +335,61 @@ if not quick then
       end
     end
   end
-  md:write([[
+  -- a few numbers for the text, all from the tables above
+  local function rowof(kind, integ, dt)
+    for _, r in ipairs(rows) do if r.kind == kind and r.integ == integ and r.dt == dt then return r end end
+  end
+  local function slope(kind, integ, d1, d2)
+    local a, b = rowof(kind, integ, d1), rowof(kind, integ, d2)
+    if not (a and b) or a.upper or b.upper or a.err <= 0 or b.err <= 0 then return nil end
+    return math.log(b.err / a.err) / math.log(d2 / d1)
+  end
+  local function fmt_or(x, f) return x and (f):format(x) or "—" end
+  -- frontier entries: met (ratio <= 0.5), stability-limited (Euler at dt >= 10 s, where
+  -- the step is near the explicit limit) and statistics-limited (smaller dt: the
+  -- replicas bound the competitors' bias too loosely to show a cheaper setting)
+  local function frontier_text(kind)
+    local good, stab, stat = {}, {}, {}
+    for _, q in ipairs(frontier) do
+      if q.kind == kind then
+        local item = ("%g s (%.2f)"):format(q.dt, q.ratio)
+        if q.ratio <= 0.5 + 0.005 then good[#good + 1] = item
+        elseif q.dt >= 10 then stab[#stab + 1] = item
+        else stat[#stat + 1] = item end
+      end
+    end
+    local function j(t) return #t > 0 and table.concat(t, ", ") or "none" end
+    return j(good), j(stab), j(stat)
+  end
+  local sg, sb, ss = frontier_text("strong")
+  local wg, wb, ws = frontier_text("weak")
+  local e10, h10, h20 = rowof("weak", "euler", 10), rowof("weak", "heun", 10), rowof("weak", "heun", 20)
+  local function wcell(r)
+    if not r then return "—" end
+    return r.upper and ("< %.1e"):format(r.upper) or ("%.1e ± %.0e"):format(r.err, r.bar)
+  end
+  md:write(([[
 
 ## Reading the numbers, and the defaults
 
-* **Deterministic curves (i).** Euler–Maruyama converges at order 1 and Heun at order 2 (iii), and Heun's
-  error at dt = 10 s is far below Euler's at any dt measured: for strong-error work (µ = 0, or comparing
-  single trajectories) use `integrator = "heun"` — the table above gives its cost relative to Euler at
-  equal error.
-* **Noisy ensembles (ii).** With the paper's µ = 0.045 the discretisation error of the ensemble-mean
-  stress is a few 10⁻³ of the stress at dt = 10 s for both fixed-step integrators (compare: the
-  replica-to-replica spread of a single curve is of order 10 %), and Heun gains less than in (i),
-  because Euler–Maruyama and Heun share the same order-1 weak error in the noise term. The adaptive
+* **Deterministic curves (i).** Euler–Maruyama converges at order 1 and Heun at order 2 (iii; on the
+  tissue curve the measured slopes from dt = 2 to 10 s are %s and %s). Heun's error at dt = 10 s is
+  below Euler's at any dt measured.
+* **Noisy ensembles (ii).** Euler–Maruyama's bias of the ensemble-mean curve grows linearly with dt
+  (slope %s from dt = 2 to 20 s; %s of the stress at dt = 10 s). Heun's bias is much smaller: %s at
+  dt = 10 s and %s at dt = 20 s, where the bound is set by the replicas, not by Heun (noise is additive
+  here, and the predictor–corrector with the same increment has weak order 2 for additive noise with
+  a smooth drift; the Hertz force is smooth except where contacts open and close). The adaptive
   integrator with its default tolerance (0.02 µm of deterministic drift per sub-step) sub-steps heavily
   under noise (the noise keeps contact forces high) and buys accuracy the ensemble cannot resolve.
+* **The frontier.** The cheapest setting at Euler's error costs at most half of Euler's (ratio in
+  brackets) at Euler dt = %s for (i) and %s for (ii). It does not at dt = %s for (i)
+  and %s for (ii): there Euler runs at or near the explicit stability limit (stability number %.2f
+  at dt = 10 s, limit 1.8 for sub-stepping), where every explicit scheme needs at least as many
+  force evaluations per unit time as Euler (Heun's stability interval is Euler's, at two
+  evaluations per step) — Euler–Maruyama *is* the cheapest way to reach its own large-dt error, and
+  beating it there by two would take an implicit or stabilised (Runge–Kutta–Chebyshev) scheme of
+  higher order, which tsim does not have.%s
 * **Stability (iv).** The Hertz contact is nonlinear: an explicit overshoot opens the contact and caps
   the oscillation, so a relaxation can settle at dt far above the linear limit (stability number ≤ 2)
   while being inaccurate. The criterion used here (moves shrink after a kick) is therefore generous,
@@ -348,10 +397,20 @@ if not quick then
   predictor. tsim never relies on it: by default (`stability = "substep"`) every step whose stability
   number exceeds 1.8 is split (see the sub-step counts above), which keeps both integrators inside
   the linear limit.
-* **Defaults (kept):** Euler–Maruyama at dt = 10 s with sub-stepping, as in the paper, for noisy
-  scenes; Heun for deterministic ones; `integrator = "adaptive"` with an explicit `tolerance` where
-  plastic events need resolving in time. These defaults follow from (i)–(iv) above.
-]])
+* **Defaults (kept):** Euler–Maruyama at dt = 10 s with sub-stepping, as in the paper: its bias of
+  the mean stress (above) is far below the statistical error of a practical ensemble (the
+  replica-to-replica spread of one curve is %.0f %% of the stress here, so 16 replicas give a
+  standard error of %.1f %%), at the lowest cost per step. Choose
+  `integrator = "heun"` where the discretisation error must be smaller than that — deterministic runs,
+  single trajectories, large ensembles — at dt = 10–20 s; `integrator = "adaptive"` with an explicit
+  `tolerance` where plastic events need resolving in time.
+]]):format(fmt_or(slope("strong", "euler", 2, 10), "%.2f"), fmt_or(slope("strong", "heun", 2, 10), "%.2f"),
+           fmt_or(slope("weak", "euler", 2, 20), "%.2f"), wcell(e10), wcell(h10), wcell(h20), sg, wg, sb, wb,
+           stable["uniform E0"].s10,
+           (ss == "none" and ws == "none") and "" or (" Nor at dt = %s for (i) and %s for (ii): there the"
+             .. " replicas bound Heun's bias too loosely (the upper bounds above) to show a cheaper setting,"
+             .. " although nothing measured suggests that its bias is not far smaller."):format(ss, ws),
+           100 * spread, 100 * spread / 4))
   md:close()
   print("wrote docs/accuracy.md and " .. png)
 end
