@@ -8,6 +8,7 @@
 #   make paper      every figure family of the paper (full; hours); paper-quick: CI-sized
 #   make valgrind   memcheck on a short scenario (build-vg/, no AVX-512)
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
+#   make tsan       ThreadSanitizer over the threaded paths (tests/c/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #
 # Layout: src/*.c is the core (no Lua), src/lua/*.c the Lua binding, src/main.c the
@@ -47,7 +48,7 @@ CTEST_BIN := $(CTEST_SRC:tests/c/%.c=$(BUILD)/tests/%)
 
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 
-.PHONY: all test demo bench accuracy asan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
+.PHONY: all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 $(BUILD)/core/%.o: src/%.c | $(BUILD)/stamp
@@ -128,7 +129,15 @@ asan:
 	  EXTRA_CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
 	  EXTRA_LDLIBS="-fsanitize=address,undefined" test
 
+# the pool's claims, the per-chunk outputs and reductions of every threaded loop
+# (1, 2 and 3 threads in test_perfpaths) under ThreadSanitizer
+tsan: deps
+	$(MAKE) BUILD=build-tsan OPT=-O1 \
+	  EXTRA_CFLAGS="-fsanitize=thread -fno-omit-frame-pointer" EXTRA_LDLIBS="-fsanitize=thread" \
+	  build-tsan/tests/test_perfpaths
+	TSAN_OPTIONS="halt_on_error=1" build-tsan/tests/test_perfpaths
+
 clean:
-	rm -rf build build-asan build-vg tsim
+	rm -rf build build-asan build-vg build-tsan tsim
 
 -include $(wildcard $(BUILD)/core/*.d $(BUILD)/lua/*.d $(BUILD)/*.d $(BUILD)/tests/*.d)

@@ -55,7 +55,7 @@ static struct {
     atomic_int sleepers;    /* workers waiting on go                              */
     atomic_uint_fast64_t gen;    /* generation of the current job                  */
     atomic_int done;        /* chunks of the current job finished                 */
-    int nthreads;           /* threads taking part in the current job (T)        */
+    atomic_int nthreads;    /* threads taking part in the current job (T)        */
     job_t job[2];           /* descriptors of generations g (slot g & 1)          */
     int threads;            /* configured; 0: not yet decided                     */
     int atfork;
@@ -88,7 +88,7 @@ static void work(uint_fast64_t g, int tau)
     job_t *j = &P.job[g & 1];
     tsim_par_fn fn = atomic_load(&j->fn);
     void *arg = atomic_load(&j->arg);
-    int k = atomic_load(&j->nchunks), T = P.nthreads;
+    int k = atomic_load(&j->nchunks), T = atomic_load(&P.nthreads);
     if (k <= 0 || T <= 0) return;
     if (tau >= T) tau = tau % T;
     int c0 = (int)((long)k * tau / T);
@@ -195,7 +195,7 @@ void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg)
     atomic_store(&j->arg, arg);
     atomic_store(&j->nchunks, nchunks);
     atomic_store(&P.done, 0);
-    P.nthreads = nt < P.nworkers + 1 ? nt : P.nworkers + 1;
+    atomic_store(&P.nthreads, nt < P.nworkers + 1 ? nt : P.nworkers + 1);
     atomic_store(&P.gen, g);
     if (atomic_load(&P.sleepers) > 0) {
         pthread_mutex_lock(&P.mu);
