@@ -15,7 +15,7 @@ while arg[i] do
 end
 os.execute("mkdir -p '" .. outdir .. "'")
 local N = quick and 100 or 500
-local R = quick and 4 or 384                  -- replicas for the weak error
+local R = quick and 4 or 768                  -- replicas for the weak error
 local dts = quick and { 2, 10, 50 } or { 1, 2, 5, 10, 20, 50, 100 }
 local integrators = { "euler", "heun", "adaptive" }
 local rate, strain, every = 1e-5, quick and 0.02 or 0.05, 0.005
