@@ -439,6 +439,7 @@ return function(M)
   -- Local pool of forked workers.  on_record(rec) is called in the parent as tasks
   -- finish (in completion order).
   local function child_main(ctx, run, fd)
+    -- one core per worker process: the workers already fill the cores
     if type(M.threads) == "function" then pcall(M.threads, 1) end
     while true do
       local msg = P.recv(fd)
@@ -548,6 +549,8 @@ return function(M)
   local function run_mpi(fn, ctx, run, todo, on_record, progress, mpi)
     local rank, size = mpi.rank, mpi.size
     if rank ~= 0 then
+      -- one core per rank (as for forked workers), unless TSIM_THREADS says otherwise
+      if type(M.threads) == "function" and not os.getenv("TSIM_THREADS") then pcall(M.threads, 1) end
       mpi.send(0, TAG_READY, "")
       while true do
         local _, _, msg = mpi.recv(0, TAG_TASK)

@@ -754,6 +754,24 @@ static int l_clock(lua_State *L)
     return 1;
 }
 
+/* tsim.threads([k]) -> the number of threads the core uses; with k, set it first
+ * (k = 0: back to the default, TSIM_THREADS or the online processors) */
+static int l_threads(lua_State *L)
+{
+    if (!lua_isnoneornil(L, 1)) {
+        if (!lua_isinteger(L, 1))
+            return tsimL_error(L, "tsim.threads", "the thread count must be an integer in [0, 256] (0: the default), got %s",
+                               luaL_tolstring(L, 1, NULL));
+        lua_Integer k = lua_tointeger(L, 1);
+        if (k < 0 || k > 256)
+            return tsimL_error(L, "tsim.threads", "the thread count must be in [0, 256] (0: the default), got %lld",
+                               (long long)k);
+        tsim_set_threads((int)k);
+    }
+    lua_pushinteger(L, tsim_get_threads());
+    return 1;
+}
+
 /* tsim.isatty(fd) -> whether file descriptor fd (default 2, stderr) is a terminal */
 static int l_isatty(lua_State *L)
 {
@@ -826,6 +844,8 @@ int tsimL_open_tissue(lua_State *L)
     lua_setfield(L, -2, "clock");
     lua_pushcfunction(L, l_isatty);
     lua_setfield(L, -2, "isatty");
+    lua_pushcfunction(L, l_threads);
+    lua_setfield(L, -2, "threads");
     static const luaL_Reg geoms[] = {{"random", g_random}, {"sphere", g_sphere}, {"shell", g_shell},
                                      {"slab", g_slab}, {"all", g_all}, {"intersection", g_and},
                                      {"union", g_or}, {"complement", g_not}, {"and", g_and},

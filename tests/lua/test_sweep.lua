@@ -307,5 +307,13 @@ do
        "progress line: tasks done/total, rate, time left", o16:sub(1, 300))
 end
 
+-- forked workers run the engine on one thread each (the workers fill the cores)
+do
+  local e = tsim.ensemble{ replicas = 3, workers = 2, quiet = true, run = function() return { th = tsim.threads() } end }
+  local all1 = #e.replicas == 3
+  for _, r in ipairs(e.replicas) do all1 = all1 and r.th == 1 end
+  T.ok(all1, "forked sweep workers use one engine thread each")
+end
+
 os.execute("rm -rf " .. dir)
 T.done()

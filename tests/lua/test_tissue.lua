@@ -166,8 +166,32 @@ local cases = {
   { function() t:set_strain(1 / 0) end, { "set_strain", "finite" } },
   { function() tsim.restore("/nonexistent/file.ckpt") end, { "restore", "/nonexistent/file.ckpt" } },
   { function() t:checkpoint("/nonexistent/dir/x.ckpt") end, { "checkpoint", "/nonexistent/dir/x.ckpt.tmp" } },
+  { function() tsim.threads(300) end, { "tsim.threads", "[0, 256]" } },
+  { function() tsim.threads(1.5) end, { "tsim.threads", "integer" } },
 }
 for i, c in ipairs(cases) do
   T.raises(c[1], c[2], ("bad input case %d raises %q"):format(i, c[2][1]))
+end
+
+-- tsim.threads: set, read back, default again; a tissue above the threading
+-- threshold (8192 cells) gives the same bits with 1 and 2 threads
+do
+  local default = tsim.threads()
+  T.ok(tsim.threads(1) == 1 and tsim.threads() == 1, "tsim.threads(1) sets and reports one thread")
+  T.ok(tsim.threads(0) == default, "tsim.threads(0) restores the default (" .. default .. ")")
+  local function run(k)
+    tsim.threads(k)
+    local big = tsim.tissue{ n = 9000, phi = 0.7, seed = 5 }
+    big:advance{ steps = 20, dt = 10, rate = 1e-4 }
+    local p, s = big:positions(), big:stress()
+    big:close()
+    return p, s
+  end
+  local p1, s1 = run(1)
+  local p2, s2 = run(2)
+  tsim.threads(0)
+  local same = s1.xy == s2.xy and s1.xx == s2.xx
+  for i = 1, #p1 do same = same and p1[i].x == p2[i].x and p1[i].y == p2[i].y and p1[i].z == p2[i].z end
+  T.ok(same, "9000 cells, 20 sheared noisy steps: 1 and 2 threads give bitwise identical positions and stress")
 end
 T.done()
