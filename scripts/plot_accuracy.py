@@ -28,8 +28,8 @@ for ax, kind, title in ((axes[0], "strong", "(i) strong error, µ = 0"), (axes[1
         y = [max(val(r), 1e-16) for r in pts]
         up = [bool(r.get("upper", "")) for r in pts]
         e = [0.3 * yi if u else float(r["errbar"]) for r, yi, u in zip(pts, y, up)]
-        line = ax.errorbar(x, y, yerr=e if kind == "weak" else None, uplims=up if kind == "weak" else None,
-                           fmt=mark, label=integ, capsize=2)
+        ax.errorbar(x, y, yerr=e if kind == "weak" else None, uplims=up if kind == "weak" else None,
+                    fmt=mark, label=integ, capsize=2)
         for r, xi, yi in zip(pts, x, y):
             ax.annotate("%g s" % float(r["dt"]), (xi, yi), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_xscale("log")
