@@ -14,8 +14,8 @@
  * writes its own outputs; reductions over chunks are done by the caller in chunk
  * order), so results do not depend on the threads.
  *
- * Workers spin for the next job for up to 0.3 ms, then sleep on a condition
- * variable.
+ * Workers spin for the next job for up to 2 ms (longer than the serial part of
+ * a list build), then sleep on a condition variable.
  * After fork() the child starts without workers (pthread_atfork).
  */
 #include <pthread.h>
@@ -31,7 +31,7 @@
 
 #define MAXT 256
 #define SPIN 20000      /* caller's wait for the last chunks: spins before yielding */
-#define SPIN_NS 300000  /* a worker's wait for the next job before sleeping (ns)   */
+#define SPIN_NS 2000000 /* a worker's wait for the next job before sleeping (ns)   */
 
 static double now_s(void)
 {
@@ -108,9 +108,10 @@ static void *worker(void *p)
     uint_fast64_t seen = atomic_load(&P.gen);
     for (;;) {
         /* spin for up to SPIN_NS before sleeping: between two loops of a step the
-         * caller is busy for microseconds, while waking a sleeping thread costs
-         * tens of microseconds on a virtual machine (the caller would meanwhile
-         * take the sleeper's chunks and run the loop alone) */
+         * caller is busy for microseconds (about a millisecond for the serial
+         * counting sort of a list build at N = 5e4), while waking a sleeping
+         * thread costs tens of microseconds on a virtual machine (the caller
+         * would meanwhile take the sleeper's chunks and run the loop alone) */
         double t0 = now_s();
         for (int spins = 0; atomic_load(&P.gen) == seen; spins++) {
             if ((spins & 255) == 255 && now_s() - t0 > SPIN_NS * 1e-9) break;
