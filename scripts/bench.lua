@@ -101,6 +101,12 @@ end
 
 local cases = {}
 cases.workload = { what = "the workload: one type, stress every 100 steps", setup = function(t) return sheared(t) end }
+-- the workload after shearing to strain 3 (300 untimed steps at 1e-3 1/s): the cell
+-- numbering of construction against the positions of a long run
+cases.strain3 = { what = "the workload after shearing to strain 3", setup = function(t)
+  t:advance{ steps = 300, dt = DT, rate = 1e-3 }
+  return sheared(t)
+end }
 cases.types2 = { what = "two types (30 % soft cells, E = 0.5 E0; same mu)", setup = function(t)
   t:assign(tsim.celltype{ E = 0.5e-3, nu = 0.5, mu = MU, eta = ETA }, tsim.geometry.random{ fraction = 0.3, seed = 3 })
   return sheared(t)
@@ -449,6 +455,33 @@ local function report(out, doc)
     w("")
   end
 
+  -- after a long shear
+  local s3 = select(function(r) return r.tool == "tsim" and r.tag == "strain3" end)
+  if #s3 > 0 then
+    local by = {}
+    for _, r in ipairs(s3) do by[tostring(r.threads)] = r end
+    local a, b = by["1"], by["2"]
+    local n3 = (a or b).n
+    local z1, z2 = byN[n3] and byN[n3]["1"], byN[n3] and byN[n3]["2"]
+    w("### After a long shear")
+    w("")
+    w(("The cells keep the numbers they got at construction, while a run moves them.  N = %d, the same"):format(n3))
+    w("prepared tissue sheared first to strain 3 (300 untimed steps at 10⁻³ s⁻¹), then timed as above:")
+    w("")
+    w("| | 1 thread ns/cell-step | 2 threads ns/cell-step | speed-up |")
+    w("|---|---|---|---|")
+    local function row(label, x, y)
+      w(("| %s | %s | %s | %s |"):format(label, x and ("%.1f"):format(x.ns_min) or "-", y and ("%.1f"):format(y.ns_min) or "-",
+        (x and y) and ("%.2f×"):format(x.ns_min / y.ns_min) or "-"))
+    end
+    row("strain 0 (the scan above)", z1, z2)
+    row("after strain 3", a, b)
+    w("")
+    w("The grid columns are numbered in rows of tiles along y (src/neighbour.c), so the cells of a")
+    w("y-layer — which shear moves along x but not across layers — keep a contiguous range of ids.")
+    w("")
+  end
+
   -- memory
   local mem = select(function(r) return r.tool == "tsim" and r.case == "memory" end)
   w("## Memory")
@@ -516,7 +549,8 @@ local function report(out, doc)
   w("")
   w("1. **Neighbour list** (src/neighbour.c): a full Verlet list in sliced-ELLPACK form (slices of")
   w("   8 rows, column-major; rows ordered by length in windows of 32, ~6 % padding), rows in")
-  w("   cell-list order with the grid columns in 4 × 4 tiles (locality), each row sorted by cell id.")
+  w("   cell-list order with the grid columns in 4 × 4 tiles, rows of tiles along y (locality),")
+  w("   each row sorted by cell id.")
   w("   Listed pairs: |r_ij| < R_i + R_j + skin (per pair: ~40 % fewer than 2R_max + skin).  Build:")
   w("   counting sort into grid cells of edge ≥ r_c/2, a ±2-cell stencil (sheared rows shifted by")
   w("   the Lees–Edwards offset, stencil columns cached per home column), candidates filtered 16 at")
@@ -537,7 +571,8 @@ local function report(out, doc)
   w("4. **Memory order**: `tsim.tissue{n = …}` numbers its cells in the list's slot order")
   w("   (src/tissue.c), so the per-step gather of positions into slot order, the scatter of")
   w("   forces and the update touch nearly contiguous memory at any N; the order survives shear")
-  w("   (cells move along x within their y layer).")
+  w("   (the slot order runs along y in rows of tiles, and shear moves cells along x within their")
+  w("   y layer: see \"After a long shear\").")
   w("5. **Threads** (src/parallel.c): each loop is cut into 4 chunks per thread; thread τ runs its")
   w("   own chunks first (the same cells in every loop: they stay in its cache), then claims the")
   w("   others' leftovers; workers spin 2 ms for the next loop before sleeping (waking a thread")

@@ -125,6 +125,13 @@ for n in $NSCAN; do
     fi
 done
 
+# ---- after shearing to strain 3 (the largest N of the scan)
+for n in $NSCAN; do NLAST=$n; done
+TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN $REPS strain3
+if [ "$NLAST" -ge 8192 ]; then
+    TSIM_THREADS=2 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN $REPS strain3
+fi
+
 # ---- the fast paths
 for c in workload types2 types4 etaspread active2 nostress stress1 calls1 nonoise abp heun shear d2min; do
     TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" $c $NFP $SCANSKIN $REPS fastpath

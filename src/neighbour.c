@@ -537,7 +537,12 @@ static void build_chunk(void *arg, int c, int k)
  * stencil's z-range is a contiguous run of sorted slots; the (x, y) columns are
  * numbered in tiles of 4 × 4, so that the rows (traversed in slot order) sweep
  * the box tile by tile and the neighbours they touch stay in cache (a slab of
- * whole x-layers would not fit the L2 cache beyond N ~ 1e5). */
+ * whole layers would not fit the L2 cache beyond N ~ 1e5).  The tiles run along
+ * x within a row of tiles, and the rows of tiles along y (the gradient): a
+ * generated tissue numbers its cells in this order (tissue.c), and since shear
+ * moves cells along x but not across y-layers, the cells of a slot range keep a
+ * contiguous range of ids in a long run (docs/performance.md, "After a long
+ * shear"; x-major tiles lost that within a strain of ~1). */
 #define TILE 4
 static int set_columns(tsim_nldata *d, int m)
 {
@@ -551,10 +556,10 @@ static int set_columns(tsim_nldata *d, int m)
     d->coly = malloc(mm * sizeof(int));
     if (!d->colidx || !d->colx || !d->coly) { d->ncol_m = 0; return -1; }
     int q = 0;
-    for (int tx = 0; tx < m; tx += TILE)
-        for (int ty = 0; ty < m; ty += TILE)
-            for (int x = tx; x < tx + TILE && x < m; x++)
-                for (int y = ty; y < ty + TILE && y < m; y++) {
+    for (int ty = 0; ty < m; ty += TILE)
+        for (int tx = 0; tx < m; tx += TILE)
+            for (int y = ty; y < ty + TILE && y < m; y++)
+                for (int x = tx; x < tx + TILE && x < m; x++) {
                     d->colidx[x * m + y] = q;
                     d->colx[q] = x;
                     d->coly[q] = y;

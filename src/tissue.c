@@ -151,8 +151,9 @@ static void update_radius_stats(tsim_tissue *t)
  * for the new ids.  With ids in space order, the per-step gather of positions
  * into slot order, the scatter of forces and the update run over nearly
  * contiguous memory, and threads write disjoint cache lines.  The order is kept
- * under shear: cells move along x within their y layer, so a slot's neighbours
- * stay near in id.  Tissues from explicit cells keep the caller's ids. */
+ * under shear: the slot order runs along y in rows of tiles (neighbour.c), and
+ * shear moves cells along x within their y layer, so a range of slots keeps a
+ * range of ids.  Tissues from explicit cells keep the caller's ids. */
 static int spatial_ids(tsim_tissue *t, tsim_err *e)
 {
     size_t nn = (size_t)t->n;
