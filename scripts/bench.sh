@@ -117,24 +117,35 @@ for n in $NCMP; do
     done
 done
 
-# ---- cost against N, 1 and 2 threads
-for n in $NSCAN; do
-    TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" $SCANSKIN $REPS scan
-    if [ "$n" -ge 8192 ]; then
-        TSIM_THREADS=2 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" $SCANSKIN $REPS scan
+# The sections below interleave their repetitions (one repetition of every case,
+# then the next round), and the report keeps each case's fastest: a burst of other
+# load on this shared machine then slows one repetition of many cases rather than
+# every repetition of one case.
+
+# ---- cost against N, 1 and 2 threads; after shearing to strain 3 (largest N)
+for n in $NSCAN; do NLAST=$n; done
+r=1
+while [ $r -le $REPS ]; do
+    for n in $NSCAN; do
+        TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" $SCANSKIN 1 scan
+        if [ "$n" -ge 8192 ]; then
+            TSIM_THREADS=2 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" $SCANSKIN 1 scan
+        fi
+    done
+    TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN 1 strain3
+    if [ "$NLAST" -ge 8192 ]; then
+        TSIM_THREADS=2 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN 1 strain3
     fi
+    r=$((r + 1))
 done
 
-# ---- after shearing to strain 3 (the largest N of the scan)
-for n in $NSCAN; do NLAST=$n; done
-TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN $REPS strain3
-if [ "$NLAST" -ge 8192 ]; then
-    TSIM_THREADS=2 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN $REPS strain3
-fi
-
 # ---- the fast paths
-for c in workload types2 types4 etaspread active2 nostress stress1 calls1 nonoise abp heun shear d2min; do
-    TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" $c $NFP $SCANSKIN $REPS fastpath
+r=1
+while [ $r -le $REPS ]; do
+    for c in workload types2 types4 etaspread active2 nostress stress1 calls1 nonoise abp heun shear d2min; do
+        TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" $c $NFP $SCANSKIN 1 fastpath
+    done
+    r=$((r + 1))
 done
 
 # ---- memory
