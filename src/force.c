@@ -396,7 +396,8 @@ typedef struct {
     double *part;
 } pairs_ctx;
 
-/* Per-row stress, energy and contact count of rows of slices in chunk c. */
+/* Per-row energy and contact count of rows of slices in chunk c (the stress has
+ * its own pass through the force kernel, tsim_stress). */
 static void pairs_chunk(void *arg, int c, int nk)
 {
     const pairs_ctx *x = arg;
@@ -411,7 +412,7 @@ static void pairs_chunk(void *arg, int c, int nk)
             int r = (int)g * TSIM_SLICE + l, i = d->rowid[r];
             if (i < 0) continue;
             const double xi = pos[4 * i], yi = pos[4 * i + 1], zi = pos[4 * i + 2], Ri = pos[4 * i + 3];
-            double si[6] = {0, 0, 0, 0, 0, 0}, en = 0;
+            double en = 0;
             long nc = 0;
             for (int k = 0; k < d->rlen[r]; k++) {
                 const int j = d->sid[E[TSIM_SLICE * k + l]];
@@ -421,25 +422,21 @@ static void pairs_chunk(void *arg, int c, int nk)
                 const double r2 = dx * dx + dy * dy + dz * dz, sum = Ri + pos[4 * j + 3];
                 if (r2 >= sum * sum) continue;
                 const double pf = P[TSIM_SLICE * k + l];
-                const double rr = sqrt(r2), h = sum - rr, F = pf * h * sqrt(h);
-                const double fx = F * dx / rr, fy = F * dy / rr, fz = F * dz / rr;
-                si[0] += dx * fx; si[1] += dy * fy; si[2] += dz * fz;
-                si[3] += dx * fy; si[4] += dx * fz; si[5] += dy * fz;
+                const double h = sum - sqrt(r2);
                 en += 0.4 * pf * h * h * sqrt(h);
                 nc++;
             }
             double *pp = x->part + 8 * (size_t)i;
-            for (int q = 0; q < 6; q++) pp[q] = si[q];
             pp[6] = en;
             pp[7] = (double)nc;
         }
     }
 }
 
-/* Visit each contact once through the full list (pairs i < j); the virial stress
- * (sx), the energy and the contact count.  Per-row partials are stored by cell id
- * and added in id order, so the result does not depend on the traversal order. */
-static double list_pairs(tsim_tissue *t, double *sx, long *ncontact)
+/* Visit each contact once through the full list (pairs i < j); the energy and the
+ * contact count.  Per-row partials are stored by cell id and added in id order, so
+ * the result does not depend on the traversal order. */
+static double list_pairs(tsim_tissue *t, long *ncontact)
 {
     tsim_nldata *d = t->nl.d;
     const double L = t->L, invL = t->invL, delta = tsim_le_offset_(t);
@@ -452,15 +449,13 @@ static double list_pairs(tsim_tissue *t, double *sx, long *ncontact)
     double *part = d->part;
     pairs_ctx x = {t, d, pos, L, invL, delta, part};
     tsim_par_run_(tsim_nthreads_(n), pairs_chunk, &x);
-    double s[6] = {0, 0, 0, 0, 0, 0}, energy = 0;
+    double energy = 0;
     long nc = 0;
     for (int i = 0; i < n; i++) {
         const double *pp = part + 8 * (size_t)i;
-        for (int c = 0; c < 6; c++) s[c] += pp[c];
         energy += pp[6];
         nc += (long)pp[7];
     }
-    if (sx) memcpy(sx, s, sizeof s);
     if (ncontact) *ncontact = nc;
     return energy;
 }
@@ -496,7 +491,7 @@ double tsim_energy(tsim_tissue *t)
 {
     if (tsim_nlist_ensure_(t, NULL)) return NAN;
     if (t->nl.mode == 2) return brute(t, t->pos, tsim_le_offset_(t), NULL, NULL);
-    return list_pairs(t, NULL, NULL);
+    return list_pairs(t, NULL);
 }
 
 long tsim_contacts(tsim_tissue *t)
@@ -523,6 +518,6 @@ long tsim_contacts(tsim_tissue *t)
         return nc;
     }
     long nc;
-    if (isnan(list_pairs(t, NULL, &nc))) return -1;
+    if (isnan(list_pairs(t, &nc))) return -1;
     return nc;
 }

@@ -48,7 +48,6 @@ static void free_chunks(tsim_nldata *d)
         free(d->chunks[c].ent);
         free(d->chunks[c].pref);
         free(d->chunks[c].qbuf);
-        free(d->chunks[c].rowe);
         free(d->chunks[c].rowp);
         free(d->chunks[c].rowc);
     }
@@ -273,9 +272,6 @@ static int grow_row(tsim_nlchunk *ch, int need)
 {
     if (need <= ch->rowcap) return 0;
     int nc = need + 64;
-    int32_t *e = realloc(ch->rowe, (size_t)nc * sizeof(int32_t));
-    if (!e) return -1;
-    ch->rowe = e;
     double *p = realloc(ch->rowp, (size_t)nc * sizeof(double));
     if (!p) return -1;
     ch->rowp = p;

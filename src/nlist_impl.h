@@ -41,8 +41,7 @@ typedef struct tsim_nlchunk {
     int *qbuf;          /* row-build scratch                                         */
     long qcap;
     long pairs2;        /* real (non-padding) entries                                */
-    int32_t *rowe;      /* one row's prefactor terms before the slice transpose      */
-    double *rowp, *rowc;
+    double *rowp, *rowc; /* one row's 1/R and c_ij terms before the slice transpose   */
     int rowcap;
     stencil_cache sc;   /* the last home column's stencil columns                    */
 } tsim_nlchunk;

@@ -57,6 +57,39 @@ static void compare_forces(tsim_tissue *t, const char *label)
     }
     snprintf(name, sizeof name, "stress = brute force (%s)", label);
     check_report_(smax > 0 && serr <= 1e-12 * smax, name, "max abs err %.3g vs %.3g", serr, smax);
+    /* energy and contact count against an independent sum over all pairs, one
+     * minimum image each (the boxes here are wider than twice the largest
+     * contact distance): U = Σ (2/5) c_ij h^{5/2} / √(1/R_i + 1/R_j) */
+    double *p = malloc(3 * (size_t)n * sizeof(double)), *R = malloc((size_t)n * sizeof(double));
+    int *sp = malloc((size_t)n * sizeof(int));
+    tsim_tissue_positions(t, p);
+    tsim_tissue_radii(t, R);
+    tsim_tissue_species(t, sp);
+    double L = tsim_tissue_box(t), delta = tsim_tissue_le_offset(t), U = 0;
+    long nc = 0;
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            double d[3] = {p[3 * i] - p[3 * j], p[3 * i + 1] - p[3 * j + 1], p[3 * i + 2] - p[3 * j + 2]};
+            double ny = nearbyint(d[1] / L);
+            d[1] -= ny * L;
+            d[0] -= ny * delta;
+            d[0] -= nearbyint(d[0] / L) * L;
+            d[2] -= nearbyint(d[2] / L) * L;
+            double h = R[i] + R[j] - sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            if (h <= 0) continue;
+            const tsim_celltype *a = tsim_tissue_type(t, sp[i]), *b = tsim_tissue_type(t, sp[j]);
+            double c = 1.0 / (0.75 * ((1 - a->nu * a->nu) / a->E + (1 - b->nu * b->nu) / b->E));
+            U += 0.4 * c / sqrt(1 / R[i] + 1 / R[j]) * h * h * sqrt(h);
+            nc++;
+        }
+    double Ut = tsim_energy(t);
+    long nct = tsim_contacts(t);
+    snprintf(name, sizeof name, "energy and contacts = all-pairs sum (%s): %ld contacts", label, nc);
+    check_report_(nc > 0 && nct == nc && fabs(Ut - U) <= 1e-12 * U, name, "energy %.17g vs %.17g, contacts %ld vs %ld",
+                  Ut, U, nct, nc);
+    free(p);
+    free(R);
+    free(sp);
     free(f);
     free(fb);
 }
