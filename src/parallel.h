@@ -1,8 +1,9 @@
 /* parallel.h — a tiny fork/join pool of POSIX threads for the core's O(n) loops.
  *
  * tsim_par_run_(k, fn, arg) calls fn(arg, c, k) for c = 0 .. k-1 on the caller
- * and the pool's threads (each chunk once, claimed dynamically), and returns when
- * all are done.  Work is split by the caller into k contiguous ranges, and every
+ * and the pool's threads (each chunk once: each thread first its own range of
+ * chunks, then the others' unclaimed ones; parallel.c), and returns when all are
+ * done.  Work is split by the caller into k contiguous ranges, and every
  * reduction over chunks is done by the caller in chunk order, so results do not
  * depend on the thread count or on which thread ran which chunk.  No OpenMP
  * runtime is needed (only -lpthread).
@@ -21,7 +22,7 @@ int tsim_par_threads_(void);   /* configured threads (>= 1)                     
 extern int tsim_par_min_;       /* cells below which loops stay on one thread    */
 
 /* Chunks to split a loop over n cells into: 1 below tsim_par_min_ cells or with
- * one thread, else 4 per thread (claimed dynamically, at most 256). */
+ * one thread, else 4 per thread (at most 256). */
 static inline int tsim_nthreads_(int n)
 {
     if (n < tsim_par_min_) return 1;
