@@ -275,6 +275,15 @@ function C.hb(rates, sp, se, n)
   return f
 end
 
+--- C.put_line(R, path, x, y, unit) -> the fit y = a + b x (tsim.fit.line), also put as
+--  <path>/a and <path>/b into R; nil (nothing put) when the fit fails
+function C.put_line(R, path, x, y, unit)
+  local ok, f = pcall(tsim.fit.line, { x = x, y = y })
+  if not ok then return nil end
+  R:put(path .. "/a", f.a, unit); R:put(path .. "/b", f.b, unit)
+  return f
+end
+
 --- C.fit_table(f, names) -> plain table of the fit's numbers (for the summary/HDF5)
 function C.fit_table(f, names)
   if not f then return nil end

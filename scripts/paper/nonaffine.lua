@@ -142,13 +142,12 @@ for k, rate in ipairs(M.rates) do
   -- linear growth after the plateau: line over γ ≥ 0.5 γ_max
   local lx, ly = {}, {}
   for m, gam in ipairs(strains) do if gam >= 0.5 * smax - 1e-9 then lx[#lx + 1], ly[#ly + 1] = gam, md[m] end end
-  local okl, lf = pcall(tsim.fit.line, { x = lx, y = ly })
-  if okl then R:put(g .. "line/a", lf.a, "um^2"); R:put(g .. "line/b", lf.b, "um^2") end
+  local lf = C.put_line(R, g .. "line", lx, ly, "um^2")
   S.rates[k] = { rate = rate, d2min_end = md[#md], d2min_end_se = mse[#mse],
                  strain_end = smax, chi4_max_at_end = near(gmax, smax),
                  Q_end = Qm[#Qm], chi4_max = cmax, strain_chi4_max = gmax, strain_chi4_max_se = gmax_se,
                  sigma_p = pk.sigma_p, sigma_p_se = pk.se, strain_p = pk.strain_p, strain_p_se = pk.strain_se,
-                 line_slope = okl and lf.b or nil, d2min_cutoff_um = res[1].rates[k].cutoff }
+                 line_slope = lf and lf.b or nil, d2min_cutoff_um = res[1].rates[k].cutoff }
   gchi[k], gsig[k], rr[k] = gmax, pk.strain_p, rate
   C.log("rate %.0e: <D2min>(γ=%.2f) = %s ± %s µm², Q = %.3f, chi4 max %.3g at γ = %s ± %s; stress peak %s Pa at γ = %s",
         rate, smax, C.fmt(md[#md]), C.fmt(mse[#mse], 2), Qm[#Qm], cmax, C.fmt(gmax, 3), C.fmt(gmax_se, 2),
@@ -157,10 +156,9 @@ end
 -- (g) inset: γ at χ4 max against γ at the stress peak
 R:put("peaks/rate", rr, "1/s"); R:put("peaks/strain_chi4", gchi, "1"); R:put("peaks/strain_sigma", gsig, "1")
 do
-  local okl, lf = pcall(tsim.fit.line, { x = gsig, y = gchi })
-  if okl then
+  local lf = C.put_line(R, "peaks/line", gsig, gchi, "1")
+  if lf then
     S.chi4_vs_sigma_line = C.fit_table(lf, { "a", "b" })
-    R:put("peaks/line/a", lf.a, "1"); R:put("peaks/line/b", lf.b, "1")
     C.log("strain(chi4 max) = %s + %s strain(sigma peak), r2 = %s", C.fmt(lf.a), C.fmt(lf.b), C.fmt(lf.r2, 3))
   end
   -- the same over the rates whose stress curve has a resolved overshoot (γ̇ ≥ 1e-5): at the
@@ -168,10 +166,9 @@ do
   local xs, ys = {}, {}
   for k, rate in ipairs(M.rates) do if rate >= 1e-5 * (1 - 1e-9) then xs[#xs + 1], ys[#ys + 1] = gsig[k], gchi[k] end end
   if #xs >= 3 then
-    local okf, lf2 = pcall(tsim.fit.line, { x = xs, y = ys })
-    if okf then
+    local lf2 = C.put_line(R, "peaks/line_fast", xs, ys, "1")
+    if lf2 then
       S.chi4_vs_sigma_line_fast = C.fit_table(lf2, { "a", "b" })
-      R:put("peaks/line_fast/a", lf2.a, "1"); R:put("peaks/line_fast/b", lf2.b, "1")
       C.log("rates >= 1e-5: strain(chi4 max) = %s + %s strain(sigma peak), r2 = %s", C.fmt(lf2.a), C.fmt(lf2.b), C.fmt(lf2.r2, 3))
     end
   end

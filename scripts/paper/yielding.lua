@@ -128,10 +128,9 @@ do
     if hb04[j] then xs[#xs + 1], ys[#ys + 1], ss[#ss + 1] = row.phi, hb04[j].sigma0, hb04[j].se.sigma0 end
   end
   if #xs >= 3 then
-    local ok, lf = pcall(tsim.fit.line, { x = xs, y = ys })
-    if ok then
+    local lf = C.put_line(R, "sigma0_line", xs, ys, "Pa")
+    if lf then
       S.sigma0_line = C.fit_table(lf, { "a", "b" })
-      R:put("sigma0_line/a", lf.a, "Pa"); R:put("sigma0_line/b", lf.b, "Pa")
       C.log("sigma0(phi) = %s + %s phi Pa (r2 %s)", C.fmt(lf.a), C.fmt(lf.b), C.fmt(lf.r2, 3))
     end
   end
