@@ -30,6 +30,7 @@ if has_lmp then
   T.ok(frel and frel < 1e-10, "LAMMPS's Hertz force equals tsim's on the prepared configuration", tostring(frel))
 end
 T.ok(not doc:find("quick", 1, true) or doc:find("not meaningful", 1, true), "the quick report says its numbers are not meaningful")
-T.ok(wall < 60, ("the quick bench stays short (%.1f s)"):format(wall))
+-- a benchmark is not a test: the wall time is reported, not asserted (issue 4)
+print(("# the quick bench took %.1f s"):format(wall))
 os.execute(("rm -rf %q %q"):format(out, out .. ".log"))
 T.done()

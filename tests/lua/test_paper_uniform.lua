@@ -17,7 +17,6 @@ local function run(script)
   local ok = p:close()
   local wall = tsim.clock() - w0
   T.ok(ok, script .. " --quick exits 0", text)
-  T.ok(wall < 120, ("%s --quick runs in under 2 minutes (%.1f s)"):format(script, wall))
   print(("# %s --quick: %.1f s"):format(script, wall))
   return text
 end
