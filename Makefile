@@ -11,8 +11,9 @@
 #   make tsan       ThreadSanitizer over the threaded paths (tests/c/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #
-# Layout: src/*.c is the core (no Lua), src/lua/*.c the Lua binding, src/main.c the
-# executable, lua/*.lua the Lua layer (embedded into the binary), tests/ the tests.
+# Layout (docs/architecture.md): src/core the engine, src/analysis the analyses, src/io the
+# files (together libtsim, no Lua), src/lua the Lua binding, src/app the executable,
+# lua/*.lua the Lua layer (embedded into the binary), tests/ the tests.
 
 # make MPI=1: the MPI build for sweeps under mpirun (Open MPI: sh scripts/install-deps.sh
 # --mpi), in build-mpi/ unless BUILD is given: mpicc, -DTSIM_MPI (src/lua/l_mpi.c adds
@@ -37,12 +38,15 @@ ALL_CFLAGS = $(WARN) $(CFLAGS) $(EXTRA_CFLAGS) -fPIC -D_POSIX_C_SOURCE=200809L \
 LDLIBS  = $(PKG_LIBS) $(EXTRA_LDLIBS) -lreadline -lm -lpthread
 LDFLAGS ?=
 
-CORE_SRC := $(filter-out src/main.c,$(wildcard src/*.c))
+# The layers (docs/architecture.md): src/core (engine), src/analysis, src/io — the
+# library libtsim —, src/lua (the binding), src/app (the executable).
+CORE_SRC := $(wildcard src/core/*.c src/analysis/*.c src/io/*.c)
 BIND_SRC := $(wildcard src/lua/*.c)
+APP_SRC  := $(wildcard src/app/*.c)
 LUA_SRC  := $(sort $(wildcard lua/*.lua))
-CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/core/%.o)
-BIND_OBJ := $(BIND_SRC:src/lua/%.c=$(BUILD)/lua/%.o) $(BUILD)/lua/embedded.o
-MAIN_OBJ := $(BUILD)/main.o
+CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/obj/%.o)
+BIND_OBJ := $(BIND_SRC:src/%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/lua/embedded.o
+MAIN_OBJ := $(APP_SRC:src/%.c=$(BUILD)/obj/%.o)
 CTEST_SRC := $(wildcard tests/c/test_*.c)
 CTEST_BIN := $(CTEST_SRC:tests/c/%.c=$(BUILD)/tests/%)
 
@@ -51,16 +55,14 @@ VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 .PHONY: all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
-$(BUILD)/core/%.o: src/%.c | $(BUILD)/stamp
+$(BUILD)/obj/%.o: src/%.c | $(BUILD)/stamp
+	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
-$(BUILD)/lua/%.o: src/lua/%.c | $(BUILD)/stamp
-	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
-$(BUILD)/lua/embedded.c: $(LUA_SRC) scripts/embed_lua.sh | $(BUILD)/stamp
+$(BUILD)/obj/lua/embedded.c: $(LUA_SRC) scripts/embed_lua.sh | $(BUILD)/stamp
+	@mkdir -p $(dir $@)
 	sh scripts/embed_lua.sh $(LUA_SRC) > $@.tmp && mv $@.tmp $@
-$(BUILD)/lua/embedded.o: $(BUILD)/lua/embedded.c
+$(BUILD)/obj/lua/embedded.o: $(BUILD)/obj/lua/embedded.c
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
-$(BUILD)/main.o: src/main.c | $(BUILD)/stamp
-	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
 
 $(BUILD)/libtsim.a: $(CORE_OBJ)
 	rm -f $@ && ar rcs $@ $^
@@ -77,7 +79,7 @@ $(BUILD)/tests/%: tests/c/%.c $(BUILD)/libtsim.a tests/c/check.h | $(BUILD)/stam
 	$(CC) $(ALL_CFLAGS) -Itests/c -o $@ $< $(BUILD)/libtsim.a $(LDLIBS)
 
 $(BUILD)/stamp:
-	mkdir -p $(BUILD)/core $(BUILD)/lua $(BUILD)/tests && touch $@
+	mkdir -p $(BUILD)/obj $(BUILD)/tests && touch $@
 
 deps:
 	@sh scripts/install-deps.sh
@@ -140,4 +142,4 @@ tsan: deps
 clean:
 	rm -rf build build-asan build-vg build-tsan tsim
 
--include $(wildcard $(BUILD)/core/*.d $(BUILD)/lua/*.d $(BUILD)/*.d $(BUILD)/tests/*.d)
+-include $(wildcard $(BUILD)/obj/*/*.d $(BUILD)/tests/*.d)

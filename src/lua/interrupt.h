@@ -16,7 +16,7 @@
 #ifndef TSIM_LUA_INTERRUPT_H
 #define TSIM_LUA_INTERRUPT_H
 #include <lua.h>
-#include "../interrupt.h"
+#include "core/interrupt.h"
 
 /* Clear the core flag and raise the Lua error "interrupted" (with the caller's
  * position).  Never returns. */

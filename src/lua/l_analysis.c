@@ -5,8 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "analysis.h"
-#include "fit.h"
+#include "analysis/analysis.h"
+#include "analysis/fit.h"
 #include "lua/lbind.h"
 
 #ifndef M_PI

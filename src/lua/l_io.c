@@ -21,7 +21,7 @@
  * userdata (closed by __gc / __close).
  */
 #include "lua/lbind.h"
-#include "h5md.h"
+#include "io/h5md.h"
 
 #include <math.h>
 #include <string.h>

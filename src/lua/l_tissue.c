@@ -16,7 +16,7 @@
 
 #include "lua/interrupt.h"
 #include "lua/lbind.h"
-#include "tsim.h"
+#include "core/tsim.h"
 
 #define CT_MT "tsim.CellType"
 #define TI_MT "tsim.Tissue"

@@ -5,7 +5,7 @@
 #include <string.h>
 
 #include "check.h"
-#include "tsim.h"
+#include "core/tsim.h"
 
 static tsim_tissue *make_tissue(int n, double phi, double poly, uint64_t seed, int two_types)
 {

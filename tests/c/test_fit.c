@@ -8,9 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "analysis.h"
+#include "analysis/analysis.h"
 #include "check.h"
-#include "fit.h"
+#include "analysis/fit.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846

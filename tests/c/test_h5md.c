@@ -1,7 +1,7 @@
 /* test_h5md — the H5MD writer and reader, the `complete` marker, crash durability, and
  * the XYZ / LAMMPS-dump export.  Files go to a fresh folder under $TMPDIR (or /tmp). */
 #include "check.h"
-#include "h5md.h"
+#include "io/h5md.h"
 
 #include <hdf5.h>
 

@@ -13,10 +13,10 @@
 #include <stdatomic.h>
 
 #include "check.h"
-#include "nlist_impl.h"
-#include "parallel.h"
-#include "rng.h"
-#include "tsim.h"
+#include "core/nlist_impl.h"
+#include "core/parallel.h"
+#include "core/rng.h"
+#include "core/tsim.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846

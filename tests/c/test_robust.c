@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include "check.h"
-#include "rng.h"
-#include "tsim.h"
+#include "core/rng.h"
+#include "core/tsim.h"
 
 static tsim_tissue *small_tissue(void)
 {

@@ -15,7 +15,7 @@
 #define TSIM_ANALYSIS_H
 #include <stddef.h>
 
-#include "err.h"
+#include "core/err.h"
 
 /* ------------------------------------------------------------------------------------
  * Geometry shared by the neighbour-based analyses (D²min, g(r)).

@@ -22,7 +22,7 @@
 #define TSIM_FIT_H
 #include <stddef.h>
 
-#include "err.h"
+#include "core/err.h"
 
 #define TSIM_FIT_MAXP 4
 

@@ -28,7 +28,7 @@
  */
 #ifndef TSIM_H5MD_H
 #define TSIM_H5MD_H
-#include "err.h"
+#include "core/err.h"
 
 /* ---- writer ---------------------------------------------------------------------- */
 typedef struct tsim_h5 tsim_h5;
