@@ -2,13 +2,14 @@
 #
 #   make            build ./tsim, build/libtsim.a and build/tsim.so (Lua C module)
 #   make test       build and run every test; ends with "N passed, N failed"
+#                   (make test T=NAME: only the tests whose file name contains NAME)
 #   make demo       the main job (scripts/demo.lua): N=1000 tissue, sheared to γ=0.5
 #   make bench      regenerate docs/performance.md
 #   make robustness regenerate docs/robustness.md (hard cases)
 #   make paper      every figure family of the paper (full; hours); paper-quick: CI-sized
 #   make valgrind   memcheck on a short scenario (build-vg/, no AVX-512)
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
-#   make tsan       ThreadSanitizer over the threaded paths (tests/c/test_perfpaths.c, build-tsan/)
+#   make tsan       ThreadSanitizer over the threaded paths (tests/unit/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #
 # Layout (docs/architecture.md): src/core the engine, src/analysis the analyses, src/io the
@@ -47,8 +48,8 @@ LUA_SRC  := $(sort $(wildcard lua/*.lua))
 CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/obj/%.o)
 BIND_OBJ := $(BIND_SRC:src/%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/lua/embedded.o
 MAIN_OBJ := $(APP_SRC:src/%.c=$(BUILD)/obj/%.o)
-CTEST_SRC := $(wildcard tests/c/test_*.c)
-CTEST_BIN := $(CTEST_SRC:tests/c/%.c=$(BUILD)/tests/%)
+CTEST_SRC := $(wildcard tests/unit/test_*.c)
+CTEST_BIN := $(CTEST_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 
@@ -75,8 +76,8 @@ tsim: build/tsim
 $(BUILD)/tsim.so: $(BIND_OBJ) $(CORE_OBJ)
 	$(CC) -shared $(CFLAGS) $(EXTRA_CFLAGS) $(LDFLAGS) -o $@ $^ $(filter-out -llua5.4,$(PKG_LIBS)) $(EXTRA_LDLIBS) -lm -lpthread
 
-$(BUILD)/tests/%: tests/c/%.c $(BUILD)/libtsim.a tests/c/check.h | $(BUILD)/stamp
-	$(CC) $(ALL_CFLAGS) -Itests/c -o $@ $< $(BUILD)/libtsim.a $(LDLIBS)
+$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libtsim.a tests/unit/check.h | $(BUILD)/stamp
+	$(CC) $(ALL_CFLAGS) -Itests/unit -o $@ $< $(BUILD)/libtsim.a $(LDLIBS)
 
 $(BUILD)/stamp:
 	mkdir -p $(BUILD)/obj $(BUILD)/tests && touch $@
@@ -93,14 +94,14 @@ ctest: deps
 test: deps
 	@$(MAKE) --no-print-directory build-tests
 	@[ "$(BUILD)" != build ] || $(MAKE) --no-print-directory valgrind-build >/dev/null
-	@sh tests/run_all.sh $(BUILD)
+	@sh tests/run_all.sh $(BUILD) $(T)
 
 # A build without AVX-512 (valgrind 3.19 cannot run it) for the memcheck test.
 valgrind-build:
 	@$(MAKE) --no-print-directory BUILD=build-vg OPT=-O1 ARCH=-march=x86-64-v2 build-vg/tsim
 valgrind: deps valgrind-build
 	valgrind --error-exitcode=3 --leak-check=full --show-leak-kinds=definite \
-	  --errors-for-leak-kinds=definite build-vg/tsim tests/lua/valgrind_scene.lua /tmp/tsim-valgrind.h5
+	  --errors-for-leak-kinds=definite build-vg/tsim tests/fixtures/valgrind_scene.lua /tmp/tsim-valgrind.h5
 
 demo: deps
 	@$(MAKE) --no-print-directory all
@@ -140,6 +141,6 @@ tsan: deps
 	TSAN_OPTIONS="halt_on_error=1" build-tsan/tests/test_perfpaths
 
 clean:
-	rm -rf build build-asan build-vg build-tsan tsim
+	rm -rf build build-asan build-vg build-tsan build-mpi tsim
 
 -include $(wildcard $(BUILD)/obj/*/*.d $(BUILD)/tests/*.d)

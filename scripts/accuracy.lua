@@ -274,7 +274,7 @@ if not quick then
     end
   end
   md:write(("\nσ_P of the reference ensemble-mean curve: %.4f Pa.\n"):format(refpeak))
-  md:write("\n## (iii) Order on the two-cell closed form\n\ndh/dt = −c h^{3/2}, h(T) exact; dt = 40, 20, 10 s (also a test in tests/c/test_core.c).\n\n| integrator | order (40→20) | order (20→10) |\n|---|---|---|\n")
+  md:write("\n## (iii) Order on the two-cell closed form\n\ndh/dt = −c h^{3/2}, h(T) exact; dt = 40, 20, 10 s (also a test in tests/unit/test_core.c).\n\n| integrator | order (40→20) | order (20→10) |\n|---|---|---|\n")
   for _, integ in ipairs(integrators) do md:write(("| %s | %.3f | %.3f |\n"):format(integ, orders[integ][1], orders[integ][2])) end
   md:write("\n## (iv) Largest stable dt\n\n`stability = \"ignore\"`: the prepared tissue gets a kick (one noisy step of 50 s, ~0.3 µm per component), then 100 noise-free steps at dt; stable when the largest one-step move of any cell after them is below half the largest move of the first step (the kick relaxes instead of turning into step-to-step jumps). The largest dt of the trial list that passes is given (trial list: 2 … 200 s). The stability number (docs/model.md) at dt = 10 s is the Gershgorin bound on dt·λmax (≤ 2 guarantees linear stability).\n\n| scene | stability number at 10 s | Euler | Heun | adaptive |\n|---|---|---|---|---|\n")
   for _, sc in ipairs(scenes) do

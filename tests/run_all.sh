@@ -1,27 +1,34 @@
 #!/bin/sh
-# Run every C test program and every Lua test script; count "ok"/"not ok" lines and
-# print "N passed, N failed" as the last line.  Usage: tests/run_all.sh [BUILD_DIR]
+# Run the tests and print "N passed, N failed" as the last line.
+#   sh tests/run_all.sh [BUILD_DIR] [NAME]
+# Tiers: tests/unit (one file per module, C programs built into BUILD/tests and Lua
+# scripts), tests/system (whole-program runs: CLI, demo, paper quick, restart, sweeps,
+# valgrind), tests/fixtures (scenes and helpers the tests call; not run by themselves).
+# NAME (make test T=NAME) runs only the tests whose file name contains it.
+# Every test prints TAP-style "ok"/"not ok" lines; a test that exits non-zero without
+# a "not ok" line counts as one failure.
 B=${1:-build}
+only=${2:-}
 TSIM="$B/tsim"
 log=$(mktemp)
-status=0
+: >"$log"
+run() {  # run FILE CMD...
+    name=$1; shift
+    case "$name" in *"$only"*) ;; *) return 0 ;; esac
+    echo "# $name"
+    "$@" >"$log.out" 2>&1; rc=$?
+    cat "$log.out"; cat "$log.out" >>"$log"
+    if [ $rc -ne 0 ] && ! grep -q '^not ok' "$log.out"; then
+        echo "not ok - $name exited with status $rc" | tee -a "$log"
+    fi
+}
 for t in "$B"/tests/test_*; do
-    [ -x "$t" ] || continue
-    echo "# $t"
-    "$t" >"$log.out" 2>&1; rc=$?
-    cat "$log.out"; cat "$log.out" >>"$log"
-    if [ $rc -ne 0 ] && ! grep -q '^not ok' "$log.out"; then
-        echo "not ok - $t exited with status $rc" | tee -a "$log"
-    fi
+    [ -x "$t" ] && run "$t" "$t"
 done
-for t in tests/lua/test_*.lua; do
-    [ -f "$t" ] || continue
-    echo "# $t"
-    TSIM_TEST_BUILD="$B" LUA_PATH="tests/lua/?.lua;;" "$TSIM" "$t" >"$log.out" 2>&1; rc=$?
-    cat "$log.out"; cat "$log.out" >>"$log"
-    if [ $rc -ne 0 ] && ! grep -q '^not ok' "$log.out"; then
-        echo "not ok - $t exited with status $rc" | tee -a "$log"
-    fi
+for tier in unit system; do
+    for t in tests/$tier/test_*.lua; do
+        [ -f "$t" ] && run "$t" env TSIM_TEST_BUILD="$B" LUA_PATH="tests/fixtures/?.lua;;" "$TSIM" "$t"
+    done
 done
 pass=$(grep -c '^ok' "$log")
 fail=$(grep -c '^not ok' "$log")

@@ -9,7 +9,7 @@ d=$(mktemp -d)
 trap 'rm -rf "$d"' EXIT
 "$TSIM" scripts/dev/digest_scene.lua "$d" >/dev/null
 "$TSIM" scripts/demo.lua --quick --out "$d/demo" >/dev/null 2>&1 || true
-"$TSIM" tests/lua/sweep_scene.lua "$d/sweep.h5" 1 quiet=1 >/dev/null 2>&1
+"$TSIM" tests/fixtures/sweep_scene.lua "$d/sweep.h5" 1 quiet=1 >/dev/null 2>&1
 "$TSIM" scripts/accuracy.lua --quick --out "$d/acc" >/dev/null 2>&1
 ( cd "$d"; sha256sum numbers.txt frames.xyz )
 for h in "$d/shear.h5" "$d/demo/demo.h5" "$d/sweep.h5"; do

@@ -385,7 +385,9 @@ end
 -- luaopen_tsim with an embedded tsim.init: a tsim and a tsim.so linked from this
 -- build's objects with a stand-in lua/ (init.lua, protocol.lua, a broken file)
 do
-  local objs = run("ls " .. q(B) .. "/lua/*.o " .. q(B) .. "/core/*.o 2>/dev/null | grep -v '/embedded\\.o$'")
+  local objs = run("ls " .. q(B) .. "/obj/lua/*.o " .. q(B) .. "/obj/core/*.o " .. q(B) .. "/obj/analysis/*.o "
+    .. q(B) .. "/obj/io/*.o 2>/dev/null | grep -v '/embedded\\.o$'")
+  local app_objs = run("ls " .. q(B) .. "/obj/app/*.o"):gsub("\n", " ")
   objs = objs:gsub("\n", " ")
   local d = TMP .. "/fake"
   os.execute("mkdir -p " .. q(d .. "/lua"))
@@ -407,7 +409,7 @@ return { v = tsim.version, args = table.concat({...}, ",") }
     .. q(d .. "/lua/protocol.lua") .. " " .. q(d .. "/lua/broken.lua") .. " > " .. q(d .. "/emb.c")
     .. " && " .. cc .. " -fPIC -I" .. q(ROOT .. "/src") .. " -c " .. q(d .. "/emb.c") .. " -o " .. q(d .. "/emb.o")
     .. " && " .. cc .. SAN_FLAGS .. " -shared -o " .. q(d .. "/tsim.so") .. " " .. objs .. " " .. q(d .. "/emb.o") .. " " .. libs
-    .. " -lm -lpthread && " .. cc .. SAN_FLAGS .. " -o " .. q(d .. "/tsim") .. " " .. q(B .. "/main.o") .. " " .. objs .. " "
+    .. " -lm -lpthread && " .. cc .. SAN_FLAGS .. " -o " .. q(d .. "/tsim") .. " " .. app_objs .. " " .. objs .. " "
     .. q(d .. "/emb.o") .. " " .. run("pkg-config --libs lua5.4"):gsub("\n", " ") .. " " .. libs
     .. " -lreadline -lm -lpthread"
   local _, err, rc = sh(build)

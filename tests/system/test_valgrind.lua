@@ -15,7 +15,7 @@ if not has or build:find("asan") or not exe then
 end
 local out = os.tmpname()
 local cmd = ("valgrind -q --error-exitcode=3 --leak-check=full --show-leak-kinds=definite " ..
-             "--errors-for-leak-kinds=definite build-vg/tsim tests/lua/valgrind_scene.lua %s 2>&1"):format(out)
+             "--errors-for-leak-kinds=definite build-vg/tsim tests/fixtures/valgrind_scene.lua %s 2>&1"):format(out)
 local p = io.popen(cmd)
 local text = p:read("a")
 local ok, _, code = p:close()

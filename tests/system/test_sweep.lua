@@ -1,12 +1,12 @@
 -- Ensembles, sweeps, phase diagrams (lua/sweep.lua, src/lua/l_proc.c, src/lua/l_mpi.c):
 -- statistics, seeds, identical files for 0/1/2/3 workers and under mpirun, SIGKILL and
 -- restart, failing and crashing tasks, --task/--tasks slices and --merge, phase
--- diagram and its plot.  Files are compared with tests/lua/sweep_h5cmp.py (h5py),
+-- diagram and its plot.  Files are compared with tests/fixtures/sweep_h5cmp.py (h5py),
 -- which ignores timing metadata only.
 local T = require "check"
 local build = os.getenv("TSIM_TEST_BUILD") or "build"
 local TSIM = build .. "/tsim"
-local SCENE = "tests/lua/sweep_scene.lua"
+local SCENE = "tests/fixtures/sweep_scene.lua"
 local PY = "/usr/bin/python3"
 local dir = os.tmpname()
 os.remove(dir)
@@ -21,7 +21,7 @@ local function sh(cmd)
 end
 
 local function same_files(a, b)
-  local out, ok = sh(("%s tests/lua/sweep_h5cmp.py %s %s"):format(PY, a, b))
+  local out, ok = sh(("%s tests/fixtures/sweep_h5cmp.py %s %s"):format(PY, a, b))
   return ok and out:find("^same") ~= nil, out
 end
 
@@ -153,7 +153,7 @@ local function dynamic_ok(log)
 end
 do
   local log = path("dyn.log")
-  local o, ok = sh(("%s tests/lua/sweep_dynamic.lua %s 2"):format(TSIM, log))
+  local o, ok = sh(("%s tests/fixtures/sweep_dynamic.lua %s 2"):format(TSIM, log))
   T.ok(ok and dynamic_ok(log), "dynamic scheduling: while one worker runs a 100x task the other runs the rest", o)
 end
 
@@ -290,7 +290,7 @@ do
            (first or "") .. o14:sub(1, 400) .. diff)
     end
     local dlog = path("mpidyn.log")
-    local o16, ok16 = sh(("%s timeout 120 %s -np 3 --oversubscribe %s/tsim tests/lua/sweep_dynamic.lua %s 0"):format(
+    local o16, ok16 = sh(("%s timeout 120 %s -np 3 --oversubscribe %s/tsim tests/fixtures/sweep_dynamic.lua %s 0"):format(
       env, mpirun, mpibuild, dlog))
     T.ok(ok16 and dynamic_ok(dlog), "mpirun -np 3: rank 0 hands out tasks as ranks ask (a 100x task holds nothing back)", o16)
     local o15, ok15 = sh(("%s timeout 120 %s -np 2 --oversubscribe %s %s 2"):format(env, mpirun, TSIM, SCENE .. " " .. path("nompi.h5")))
