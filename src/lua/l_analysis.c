@@ -15,36 +15,6 @@
 
 /* ------------------------------------------------------------------ helpers ---- */
 
-/* Raise "<fn>: <core message without its 'tsim_xxx: ' prefix>". */
-static int raise_core(lua_State *L, const char *fn, const tsim_err *e)
-{
-    const char *m = e->msg;
-    if (strncmp(m, "tsim_", 5) == 0) {
-        const char *c = strstr(m, ": ");
-        if (c) m = c + 2;
-    }
-    return tsimL_error(L, fn, "%s", m);
-}
-
-/* Numeric array field (copied into a userdata left on the stack); NULL if absent and
- * not required. */
-static double *get_array(lua_State *L, int idx, const char *fn, const char *field, int required,
-                         size_t minlen, size_t *n)
-{
-    lua_getfield(L, idx, field);
-    if (lua_isnil(L, -1)) {
-        lua_pop(L, 1);
-        if (required) tsimL_field_error(L, fn, field, "is required (an array of numbers)");
-        *n = 0;
-        return NULL;
-    }
-    char what[80];
-    snprintf(what, sizeof what, "field '%s'", field);
-    double *v = tsimL_check_numarray(L, -1, fn, what, minlen, n);
-    lua_remove(L, -2);
-    return v;
-}
-
 /* Like tsimL_check_numarray for the value at arr, but NaN entries are allowed: they
  * mark invalid cells in D²min fields (d.d2min).  ±inf and non-numbers are refused. */
 static double *check_numarray_nan(lua_State *L, int arr, const char *fn, const char *what, size_t *n)
@@ -102,17 +72,6 @@ static int get_box(lua_State *L, int idx, const char *fn, int dim, double box[3]
     return 1;
 }
 
-static double *get_points(lua_State *L, int idx, const char *fn, const char *field, int *dim, size_t *n)
-{
-    lua_getfield(L, idx, field);
-    if (lua_isnil(L, -1)) tsimL_field_error(L, fn, field, "is required (an array of points {x=, y=[, z=]})");
-    char what[80];
-    snprintf(what, sizeof what, "field '%s'", field);
-    double *v = tsimL_check_points(L, -1, fn, what, dim, n);
-    lua_remove(L, -2);
-    return v;
-}
-
 static void push_bools(lua_State *L, const int *v, size_t n)
 {
     lua_createtable(L, (int)n, 0);
@@ -120,21 +79,6 @@ static void push_bools(lua_State *L, const int *v, size_t n)
         lua_pushboolean(L, v[i]);
         lua_rawseti(L, -2, (lua_Integer)i + 1);
     }
-}
-
-static void push_ints(lua_State *L, const int *v, size_t n)
-{
-    lua_createtable(L, (int)n, 0);
-    for (size_t i = 0; i < n; i++) {
-        lua_pushinteger(L, v[i]);
-        lua_rawseti(L, -2, (lua_Integer)i + 1);
-    }
-}
-
-static void set_bool(lua_State *L, const char *k, int v)
-{
-    lua_pushboolean(L, v);
-    lua_setfield(L, -2, k);
 }
 
 /* ------------------------------------------------------------------- D²min ---- */
@@ -147,8 +91,8 @@ static int l_d2min(lua_State *L)
     tsimL_check_fields(L, 1, fn, keys);
     int dim = (int)tsimL_get_int(L, 1, fn, "dim", 0, 2, 3, 0);
     size_t n, n2;
-    double *ref = get_points(L, 1, fn, "ref", &dim, &n);
-    double *cur = get_points(L, 1, fn, "cur", &dim, &n2);
+    double *ref = tsimL_field_points(L, 1, fn, "ref", TSIML_REQUIRED, &dim, &n);
+    double *cur = tsimL_field_points(L, 1, fn, "cur", TSIML_REQUIRED, &dim, &n2);
     same_len(L, fn, "cur", n2, "ref", n);
     tsim_d2min_opts o;
     tsim_d2min_opts_init(&o, dim);
@@ -167,8 +111,8 @@ static int l_d2min(lua_State *L)
     int *valid = lua_newuserdatauv(L, n * sizeof(int), 0);
     int *nb = lua_newuserdatauv(L, n * sizeof(int), 0);
     tsim_d2min_out out = {d2, J, na, valid, nb, 0, 0, 0};
-    tsim_err e;
-    if (tsim_d2min(ref, cur, n, &o, &out, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_d2min(ref, cur, n, &o, &out, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 16);
     tsimL_push_numarray(L, d2, n);
     lua_setfield(L, -2, "d2min");
@@ -186,7 +130,7 @@ static int l_d2min(lua_State *L)
     lua_setfield(L, -2, "nonaffine");
     push_bools(L, valid, n);
     lua_setfield(L, -2, "valid");
-    push_ints(L, nb, n);
+    tsimL_push_intarray(L, nb, n, 0);
     lua_setfield(L, -2, "neighbours");
     /* packed over the valid cells: D²min values and non-affine components */
     static const char *const comp[3] = {"na_x", "na_y", "na_z"};
@@ -201,7 +145,7 @@ static int l_d2min(lua_State *L)
         lua_setfield(L, -2, comp[a]);
     }
     tsimL_set_num(L, "cutoff", out.cutoff);
-    set_bool(L, "cutoff_from_rdf", out.cutoff_from_rdf);
+    tsimL_set_bool(L, "cutoff_from_rdf", out.cutoff_from_rdf);
     tsimL_set_int(L, "n_valid", (long long)out.n_valid);
     tsimL_set_int(L, "n", (long long)n);
     tsimL_set_int(L, "dim", dim);
@@ -217,7 +161,7 @@ static int l_histogram(lua_State *L)
     static const char *const keys[] = {"data", "bins", "log", "min", "max", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n;
-    double *x = get_array(L, 1, fn, "data", 1, 1, &n);
+    double *x = tsimL_field_numarray(L, 1, fn, "data", TSIML_REQUIRED, 1, &n);
     tsim_hist_opts o;
     o.nbins = (size_t)tsimL_get_int(L, 1, fn, "bins", 50, 1, 10000000, 0);
     o.log = tsimL_get_bool(L, 1, fn, "log", 0);
@@ -226,8 +170,8 @@ static int l_histogram(lua_State *L)
     size_t nb = o.nbins;
     double *buf = lua_newuserdatauv(L, (4 * nb + 1) * sizeof(double), 0);
     tsim_hist h = {buf, buf + nb + 1, buf + 2 * nb + 1, buf + 3 * nb + 1, 0, 0, 0};
-    tsim_err e;
-    if (tsim_histogram(x, n, &o, &h, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_histogram(x, n, &o, &h, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 10);
     tsimL_push_numarray(L, h.centres, nb);
     lua_pushvalue(L, -1);
@@ -247,7 +191,7 @@ static int l_histogram(lua_State *L)
     tsimL_set_num(L, "peak_at", h.peak_at);
     tsimL_set_int(L, "outside", (long long)h.outside);
     tsimL_set_int(L, "n", (long long)n);
-    set_bool(L, "log", o.log);
+    tsimL_set_bool(L, "log", o.log);
     return 1;
 }
 
@@ -278,8 +222,8 @@ static int l_overlap(lua_State *L)
     double *d = get_field(L, -1, fn, "field 'd2min'", &n);
     double q;
     size_t used;
-    tsim_err e;
-    if (tsim_overlap(d, n, dc2, &q, &used, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_overlap(d, n, dc2, &q, &used, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_pushnumber(L, q);
     lua_pushinteger(L, (lua_Integer)used);
     return 2;
@@ -318,8 +262,8 @@ static int l_chi4(lua_State *L)
     }
     double *qe = lua_newuserdatauv(L, m * sizeof(double), 0);
     double qm, chi;
-    tsim_err e;
-    if (tsim_chi4(data, off, len, m, dc2, &qm, &chi, qe, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_chi4(data, off, len, m, dc2, &qm, &chi, qe, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     double nbar = 0;
     for (size_t f = 0; f < m; f++) {
         size_t u = 0;
@@ -370,7 +314,7 @@ static void get_traj(lua_State *L, const char *fn, tsim_traj *tr)
     tr->n = n;
     tr->dim = dim;
     size_t nt;
-    double *t = get_array(L, 1, fn, "times", 0, 1, &nt);
+    double *t = tsimL_field_numarray(L, 1, fn, "times", 0, 1, &nt);
     double dt = tsimL_get_num(L, 1, fn, "dt", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
     if (t && !isnan(dt)) tsimL_error(L, fn, "give either field 'times' or field 'dt', not both");
     if (t) {
@@ -422,8 +366,8 @@ static int l_msd(lua_State *L)
     size_t nf = tr.nframes, d = (size_t)tr.dim;
     double *buf = lua_newuserdatauv(L, nf * (3 + d) * sizeof(double), 0);
     double *lag = buf, *msd = buf + nf, *cnt = buf + 2 * nf, *comp = buf + 3 * nf;
-    tsim_err e;
-    if (tsim_msd(&tr, lag, msd, comp, cnt, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_msd(&tr, lag, msd, comp, cnt, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 8);
     tsimL_push_numarray(L, lag, nf);
     lua_setfield(L, -2, "t");
@@ -462,8 +406,8 @@ static int l_isf(lua_State *L)
     get_traj(L, fn, &tr);
     size_t nf = tr.nframes;
     double *buf = lua_newuserdatauv(L, 2 * nf * sizeof(double), 0);
-    tsim_err e;
-    if (tsim_isf(&tr, k, mode, buf, buf + nf, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_isf(&tr, k, mode, buf, buf + nf, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 5);
     tsimL_push_numarray(L, buf, nf);
     lua_setfield(L, -2, "t");
@@ -497,11 +441,11 @@ static int l_tau_alpha(lua_State *L)
         level = tsimL_get_num(L, 1, fn, "level", NAN, -HUGE_VAL, HUGE_VAL, 0);
     }
     size_t nt, nfs;
-    double *t = get_array(L, 1, fn, "t", 1, 1, &nt);
-    double *fs = get_array(L, 1, fn, "fs", 1, 1, &nfs);
+    double *t = tsimL_field_numarray(L, 1, fn, "t", TSIML_REQUIRED, 1, &nt);
+    double *fs = tsimL_field_numarray(L, 1, fn, "fs", TSIML_REQUIRED, 1, &nfs);
     same_len(L, fn, "fs", nfs, "t", nt);
     double tau;
-    tsim_err e;
+    tsim_err e = {0};
     int s = tsim_tau_alpha(t, fs, nt, level, &tau, &e);
     if (s == TSIM_ENOCONV) {
         lua_pushnil(L);
@@ -509,7 +453,7 @@ static int l_tau_alpha(lua_State *L)
         lua_pushstring(L, m ? m + 2 : e.msg);
         return 2;
     }
-    if (s) return raise_core(L, fn, &e);
+    if (s) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_pushnumber(L, tau);
     return 1;
 }
@@ -541,12 +485,12 @@ static int l_diffusion(lua_State *L)
     double lo = tsimL_get_num(L, oi, fn, "from", NAN, -HUGE_VAL, HUGE_VAL, 0);
     double hi = tsimL_get_num(L, oi, fn, "to", NAN, -HUGE_VAL, HUGE_VAL, 0);
     size_t nt, nm;
-    double *t = get_array(L, 1, fn, "t", 1, 2, &nt);
-    double *m = get_array(L, 1, fn, "msd", 1, 2, &nm);
+    double *t = tsimL_field_numarray(L, 1, fn, "t", TSIML_REQUIRED, 2, &nt);
+    double *m = tsimL_field_numarray(L, 1, fn, "msd", TSIML_REQUIRED, 2, &nm);
     same_len(L, fn, "msd", nm, "t", nt);
     double D, se, a;
-    tsim_err e;
-    if (tsim_diffusion(t, m, nt, dim, lo, hi, &D, &se, &a, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_diffusion(t, m, nt, dim, lo, hi, &D, &se, &a, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 3);
     tsimL_set_num(L, "D", D);
     tsimL_set_num(L, "se", se);
@@ -561,7 +505,7 @@ static int l_rdf(lua_State *L)
     tsimL_check_fields(L, 1, fn, keys);
     int dim = (int)tsimL_get_int(L, 1, fn, "dim", 0, 2, 3, 0);
     size_t n;
-    double *pos = get_points(L, 1, fn, "pos", &dim, &n);
+    double *pos = tsimL_field_points(L, 1, fn, "pos", TSIML_REQUIRED, &dim, &n);
     tsim_rdf_opts o;
     tsim_rdf_opts_init(&o, dim);
     o.geom.periodic = get_box(L, 1, fn, dim, o.geom.box);
@@ -571,8 +515,8 @@ static int l_rdf(lua_State *L)
     o.volume = tsimL_get_num(L, 1, fn, "volume", 0, 0, HUGE_VAL, TSIML_LO_OPEN);
     int smooth = (int)tsimL_get_int(L, 1, fn, "smooth", 1, 0, 100, 0);
     double *buf = lua_newuserdatauv(L, 2 * o.nbins * sizeof(double), 0), used;
-    tsim_err e;
-    if (tsim_rdf(pos, n, &o, buf, buf + o.nbins, &used, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_rdf(pos, n, &o, buf, buf + o.nbins, &used, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 8);
     tsimL_push_numarray(L, buf, o.nbins);
     lua_setfield(L, -2, "r");
@@ -599,15 +543,15 @@ static int l_yield(lua_State *L)
     static const char *const keys[] = {"strain", "stress", "smooth", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n, n2;
-    double *g = get_array(L, 1, fn, "strain", 1, 1, &n);
-    double *s = get_array(L, 1, fn, "stress", 1, 1, &n2);
+    double *g = tsimL_field_numarray(L, 1, fn, "strain", TSIML_REQUIRED, 1, &n);
+    double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 1, &n2);
     same_len(L, fn, "stress", n2, "strain", n);
     long long w = tsimL_get_int(L, 1, fn, "smooth", 1, 1, 1000001, 0);
     if (w % 2 == 0) tsimL_field_error(L, fn, "smooth", "must be an odd number of samples (1 = none), got %lld", w);
     double *sm = lua_newuserdatauv(L, n * sizeof(double), 0), sp, gp;
     size_t idx;
-    tsim_err e;
-    if (tsim_yield(g, s, n, (size_t)w, &sp, &gp, &idx, sm, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_yield(g, s, n, (size_t)w, &sp, &gp, &idx, sm, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 5);
     tsimL_set_num(L, "sigma_p", sp);
     tsimL_set_num(L, "strain_p", gp);
@@ -624,15 +568,15 @@ static int l_steady_state(lua_State *L)
     static const char *const keys[] = {"strain", "stress", "from", "to", "blocks", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n, n2;
-    double *g = get_array(L, 1, fn, "strain", 1, 1, &n);
-    double *s = get_array(L, 1, fn, "stress", 1, 1, &n2);
+    double *g = tsimL_field_numarray(L, 1, fn, "strain", TSIML_REQUIRED, 1, &n);
+    double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 1, &n2);
     same_len(L, fn, "stress", n2, "strain", n);
     double lo = tsimL_get_num(L, 1, fn, "from", NAN, -HUGE_VAL, HUGE_VAL, 0);
     double hi = tsimL_get_num(L, 1, fn, "to", NAN, -HUGE_VAL, HUGE_VAL, 0);
     size_t nb = (size_t)tsimL_get_int(L, 1, fn, "blocks", 5, 2, 1000000, 0);
     tsim_steady st;
-    tsim_err e;
-    if (tsim_steady_state(g, s, n, lo, hi, nb, &st, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_steady_state(g, s, n, lo, hi, nb, &st, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 7);
     tsimL_set_num(L, "mean", st.mean);
     tsimL_set_num(L, "sd", st.sd);
@@ -658,24 +602,23 @@ static int l_viscosity(lua_State *L)
         return 1;
     }
     size_t n;
-    double *s = get_array(L, 1, fn, "stress", 1, 1, &n);
+    double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 1, &n);
     double *eta = lua_newuserdatauv(L, n * sizeof(double), 0);
-    tsim_err e;
-    if (tsim_viscosity(s, n, rate, eta, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_viscosity(s, n, rate, eta, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     tsimL_push_numarray(L, eta, n);
     return 1;
 }
 
 /* ---------------------------------------------------------------- tracks ---- */
 
+/* __gc of the buffer that holds the C struct while read_tracks builds its tables */
 static int tracks_gc(lua_State *L)
 {
     tsim_tracks *t = lua_touserdata(L, 1);
     tsim_tracks_free(t);
     return 0;
 }
-
-static int l_track_pair(lua_State *L);
 
 static int l_read_tracks(lua_State *L)
 {
@@ -686,13 +629,9 @@ static int l_read_tracks(lua_State *L)
      * tables are built leaks nothing */
     tsim_tracks *t = lua_newuserdatauv(L, sizeof *t, 0);
     memset(t, 0, sizeof *t);
-    if (luaL_newmetatable(L, "tsim.TracksBuffer")) {
-        lua_pushcfunction(L, tracks_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
-    tsim_err e;
-    if (tsim_tracks_read(path, t, &e)) return raise_core(L, fn, &e);
+    luaL_setmetatable(L, "tsim.TracksBuffer");
+    tsim_err e = {0};
+    if (tsim_tracks_read(path, t, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     lua_createtable(L, 0, 6);
     tsimL_set_int(L, "dim", t->dim);
     tsimL_set_int(L, "n_records", (long long)t->nrec);
@@ -724,13 +663,7 @@ static int l_read_tracks(lua_State *L)
     }
     lua_setfield(L, -3, "index");
     lua_setfield(L, -2, "frame");
-    /* t:pair(f0, f1) */
-    lua_createtable(L, 0, 1);
-    lua_createtable(L, 0, 1);
-    lua_pushcfunction(L, l_track_pair);
-    lua_setfield(L, -2, "pair");
-    lua_setfield(L, -2, "__index");
-    lua_setmetatable(L, -2);
+    luaL_setmetatable(L, "tsim.Tracks"); /* t:pair(f0, f1) */
     return 1;
 }
 
@@ -840,9 +773,9 @@ static void push_fit(lua_State *L, const tsim_fit *r)
     tsimL_set_num(L, "r2", r->r2);
     tsimL_set_int(L, "npoints", (long long)r->n); /* not "n": that is the HB exponent */
     tsimL_set_int(L, "iterations", r->iterations);
-    set_bool(L, "log", r->logspace);
-    set_bool(L, "weighted", r->weighted);
-    set_bool(L, "linear", r->linear);
+    tsimL_set_bool(L, "log", r->logspace);
+    tsimL_set_bool(L, "weighted", r->weighted);
+    tsimL_set_bool(L, "linear", r->linear);
     tsim_fit *u = lua_newuserdatauv(L, sizeof *u, 0);
     *u = *r;
     lua_pushcclosure(L, fit_eval, 1);
@@ -867,7 +800,7 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
     keys[nk] = NULL;
     tsimL_check_fields(L, 1, fn, keys);
     size_t n, ny, ns;
-    double *x = get_array(L, 1, fn, xname, 1, 1, &n);
+    double *x = tsimL_field_numarray(L, 1, fn, xname, TSIML_REQUIRED, 1, &n);
     const char *yn = yname;
     if (yalt) {
         lua_getfield(L, 1, yname);
@@ -879,11 +812,11 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
             lua_pop(L, 1);
         }
     }
-    double *y = get_array(L, 1, fn, yn, 1, 1, &ny);
+    double *y = tsimL_field_numarray(L, 1, fn, yn, TSIML_REQUIRED, 1, &ny);
     same_len(L, fn, yn, ny, xname, n);
     tsim_fit_opts o;
     tsim_fit_opts_init(&o);
-    o.sigma = get_array(L, 1, fn, "sigma", 0, 1, &ns);
+    o.sigma = tsimL_field_numarray(L, 1, fn, "sigma", 0, 1, &ns);
     if (o.sigma) same_len(L, fn, "sigma", ns, xname, n);
     o.logspace = tsimL_get_bool(L, 1, fn, "log", 0);
     o.xmin = tsimL_get_num(L, 1, fn, "xmin", NAN, -HUGE_VAL, HUGE_VAL, 0);
@@ -894,8 +827,8 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
         o.fixed = tsimL_get_num(L, 1, fn, fixname, NAN, fix_lo, HUGE_VAL,
                                 (fix_required ? TSIML_REQUIRED : 0) | (fix_open ? TSIML_LO_OPEN : 0));
     tsim_fit r;
-    tsim_err e;
-    if (f(x, y, n, &o, &r, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (f(x, y, n, &o, &r, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     push_fit(L, &r);
     return 1;
 }
@@ -950,7 +883,7 @@ static int l_fit_gmm(lua_State *L)
     static const char *const keys[] = {"data", "k", "log", "seed", "starts", "max_iter", "tol", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n;
-    double *x = get_array(L, 1, fn, "data", 1, 1, &n);
+    double *x = tsimL_field_numarray(L, 1, fn, "data", TSIML_REQUIRED, 1, &n);
     tsim_gmm_opts o;
     tsim_gmm_opts_init(&o);
     o.k = (int)tsimL_get_int(L, 1, fn, "k", 2, 1, TSIM_GMM_MAXK, 0);
@@ -960,8 +893,8 @@ static int l_fit_gmm(lua_State *L)
     o.max_iter = (int)tsimL_get_int(L, 1, fn, "max_iter", 2000, 1, 100000000, 0);
     o.tol = tsimL_get_num(L, 1, fn, "tol", 1e-8, 0, HUGE_VAL, TSIML_LO_OPEN);
     tsim_gmm *g = lua_newuserdatauv(L, sizeof *g, 0);
-    tsim_err e;
-    if (tsim_gmm_fit(x, n, &o, g, &e)) return raise_core(L, fn, &e);
+    tsim_err e = {0};
+    if (tsim_gmm_fit(x, n, &o, g, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
     int gi = lua_gettop(L);
     lua_createtable(L, 0, 14);
     tsimL_push_numarray(L, g->weights, (size_t)g->k);
@@ -976,8 +909,8 @@ static int l_fit_gmm(lua_State *L)
     tsimL_set_num(L, "aic", g->aic);
     tsimL_set_int(L, "k", g->k);
     tsimL_set_int(L, "n", (long long)g->n);
-    set_bool(L, "log", g->log);
-    set_bool(L, "converged", g->converged);
+    tsimL_set_bool(L, "log", g->log);
+    tsimL_set_bool(L, "converged", g->converged);
     tsimL_set_int(L, "iterations", g->iterations);
     lua_pushvalue(L, gi);
     lua_pushcclosure(L, gmm_density, 1);
@@ -987,22 +920,23 @@ static int l_fit_gmm(lua_State *L)
 
 /* ------------------------------------------------------------------ opener ---- */
 
+static const luaL_Reg analysis_funcs[] = {
+    {"d2min", l_d2min},         {"histogram", l_histogram},       {"overlap", l_overlap},
+    {"chi4", l_chi4},           {"msd", l_msd},                   {"isf", l_isf},
+    {"tau_alpha", l_tau_alpha}, {"diffusion", l_diffusion},       {"rdf", l_rdf},
+    {"yield", l_yield},         {"steady_state", l_steady_state}, {"viscosity", l_viscosity},
+    {"read_tracks", l_read_tracks}, {"track_pair", l_track_pair}, {NULL, NULL}};
+static const luaL_Reg fit_funcs[] = {
+    {"line", l_fit_line},           {"power_law", l_fit_power_law},     {"herschel_bulkley", l_fit_hb},
+    {"gaussian", l_fit_gaussian},   {"stretched_exp", l_fit_stretched}, {"d2min_small", l_fit_d2min_small},
+    {"d2min_large", l_fit_d2min_large}, {"gmm", l_fit_gmm},             {NULL, NULL}};
+static const luaL_Reg tracks_methods[] = {{"pair", l_track_pair}, {NULL, NULL}};
+
 int tsimL_open_analysis(lua_State *L)
 {
-    static const luaL_Reg analysis[] = {
-        {"d2min", l_d2min},         {"histogram", l_histogram},       {"overlap", l_overlap},
-        {"chi4", l_chi4},           {"msd", l_msd},                   {"isf", l_isf},
-        {"tau_alpha", l_tau_alpha}, {"diffusion", l_diffusion},       {"rdf", l_rdf},
-        {"yield", l_yield},         {"steady_state", l_steady_state}, {"viscosity", l_viscosity},
-        {"read_tracks", l_read_tracks}, {"track_pair", l_track_pair}, {NULL, NULL}};
-    static const luaL_Reg fit[] = {
-        {"line", l_fit_line},           {"power_law", l_fit_power_law},     {"herschel_bulkley", l_fit_hb},
-        {"gaussian", l_fit_gaussian},   {"stretched_exp", l_fit_stretched}, {"d2min_small", l_fit_d2min_small},
-        {"d2min_large", l_fit_d2min_large}, {"gmm", l_fit_gmm},             {NULL, NULL}};
-    int m = lua_gettop(L);
-    luaL_newlib(L, analysis);
-    lua_setfield(L, m, "analysis");
-    luaL_newlib(L, fit);
-    lua_setfield(L, m, "fit");
+    tsimL_class(L, "tsim.TracksBuffer", NULL, NULL, tracks_gc);
+    tsimL_class(L, "tsim.Tracks", tracks_methods, NULL, NULL);
+    tsimL_module(L, "analysis", analysis_funcs);
+    tsimL_module(L, "fit", fit_funcs);
     return 0;
 }

@@ -32,18 +32,16 @@
 typedef struct { tsim_h5 *h; } lh5;
 typedef struct { tsim_h5r *r; } lh5r;
 
+/* The shared helpers of lbind.h under the names this file uses: core errors as
+ * "<fn>: <message>", array fields of at least one entry, points in 3D. */
+#define raise_core(L, fn, msg) tsimL_core_error(L, fn, 0, msg)
+#define field_numarray(L, idx, fn, field, required, n) \
+    tsimL_field_numarray(L, idx, fn, field, (required) ? TSIML_REQUIRED : 0, 1, n)
+#define field_points(L, idx, fn, field, required, n) \
+    tsimL_field_points(L, idx, fn, field, (required) ? TSIML_REQUIRED : 0, &(int){3}, n)
+
 /* n, or 1 for an empty array (userdata of size 0 are fine, but keep pointers distinct). */
 static size_t atleast1(size_t n) { return n ? n : 1; }
-
-/* Raise "<fn>: <message>" from a core error, dropping the core's own "tsim_xxx: " prefix. */
-static int raise_core(lua_State *L, const char *fn, const char *msg)
-{
-    if (strncmp(msg, "tsim_", 5) == 0) {
-        const char *c = strstr(msg, ": ");
-        if (c) msg = c + 2;
-    }
-    return tsimL_error(L, fn, "%s", msg);
-}
 
 static const char *arg_str(lua_State *L, int idx, const char *fn, const char *what, int optional)
 {
@@ -83,42 +81,6 @@ static int *to_ints(lua_State *L, const double *v, size_t n, const char *fn, con
         out[i] = (int)v[i];
     }
     return out;
-}
-
-/* A required/optional array field of the options table at idx (1-based numbers). */
-static double *field_numarray(lua_State *L, int idx, const char *fn, const char *field, int required,
-                              size_t *n)
-{
-    lua_getfield(L, idx, field);
-    if (lua_isnil(L, -1)) {
-        lua_pop(L, 1);
-        if (required) tsimL_field_error(L, fn, field, "is required (an array of numbers)");
-        *n = 0;
-        return NULL;
-    }
-    char what[64];
-    snprintf(what, sizeof what, "field '%s'", field);
-    double *v = tsimL_check_numarray(L, -1, fn, what, 1, n);
-    lua_remove(L, -2); /* keep the userdata, drop the table */
-    return v;
-}
-
-static double *field_points(lua_State *L, int idx, const char *fn, const char *field, int required,
-                            size_t *n)
-{
-    lua_getfield(L, idx, field);
-    if (lua_isnil(L, -1)) {
-        lua_pop(L, 1);
-        if (required) tsimL_field_error(L, fn, field, "is required (an array of points {x=, y=, z=})");
-        *n = 0;
-        return NULL;
-    }
-    char what[64];
-    snprintf(what, sizeof what, "field '%s'", field);
-    int dim = 3;
-    double *v = tsimL_check_points(L, -1, fn, what, &dim, n);
-    lua_remove(L, -2);
-    return v;
 }
 
 /* ---------------------------------------------------------------------------------- */
@@ -668,28 +630,16 @@ static const luaL_Reg file_methods[] = {
     {"param", f_param}, {"particles", f_particles}, {"frame", f_frame}, {"series", f_series},
     {"dataset", f_dataset}, {"flush", f_flush}, {"close", f_close}, {"path", f_path},
     {"nframes", f_nframes}, {"isopen", f_isopen}, {NULL, NULL}};
-static const luaL_Reg file_meta[] = {
-    {"__gc", f_gc}, {"__close", f_gc}, {"__tostring", f_tostring}, {"__index", NULL}, {NULL, NULL}};
+static const luaL_Reg file_meta[] = {{"__tostring", f_tostring}, {NULL, NULL}};
 static const luaL_Reg reader_methods[] = {
     {"info", r_info}, {"frame", r_frame}, {"particles", r_particles}, {"series", r_series},
     {"param", r_param}, {"close", r_close}, {"path", f_path}, {NULL, NULL}};
-static const luaL_Reg reader_meta[] = {
-    {"__gc", r_gc}, {"__close", r_gc}, {"__tostring", r_tostring}, {"__index", NULL}, {NULL, NULL}};
-
-static void create_meta(lua_State *L, const char *name, const luaL_Reg *meta, const luaL_Reg *methods)
-{
-    luaL_newmetatable(L, name);
-    luaL_setfuncs(L, meta, 0);
-    lua_newtable(L);
-    luaL_setfuncs(L, methods, 0);
-    lua_setfield(L, -2, "__index");
-    lua_pop(L, 1);
-}
+static const luaL_Reg reader_meta[] = {{"__tostring", r_tostring}, {NULL, NULL}};
 
 int tsimL_open_io(lua_State *L)
 {
-    create_meta(L, H5FILE_MT, file_meta, file_methods);
-    create_meta(L, H5READ_MT, reader_meta, reader_methods);
+    tsimL_class(L, H5FILE_MT, file_methods, file_meta, f_gc);
+    tsimL_class(L, H5READ_MT, reader_methods, reader_meta, r_gc);
     lua_createtable(L, 0, 2);
     lua_pushcfunction(L, l_create);
     lua_setfield(L, -2, "create");

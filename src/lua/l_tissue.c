@@ -38,16 +38,6 @@ static void *scratch(lua_State *L, size_t bytes)
     return lua_newuserdatauv(L, bytes ? bytes : 1, 0);
 }
 
-/* Raise for a core status (after the caller freed what it owned). */
-static int core_error(lua_State *L, int st, const tsim_err *e)
-{
-    if (st == TSIM_EINTR) return tsimL_interrupted(L);
-    luaL_where(L, 1);
-    lua_pushstring(L, e->msg[0] ? e->msg : tsim_strerror(st));
-    lua_concat(L, 2);
-    return lua_error(L);
-}
-
 static tissue_ud *push_tissue(lua_State *L)
 {
     tissue_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
@@ -142,6 +132,7 @@ static tsim_geometry *check_geom(lua_State *L, int idx, const char *fn)
 {
     geom_ud *u = luaL_testudata(L, idx, GE_MT);
     if (!u) tsimL_error(L, fn, "argument %d must be a geometry (tsim.geometry.*), got %s", idx, luaL_typename(L, idx));
+    if (!u->g) tsimL_error(L, fn, "argument %d is a closed geometry", idx);
     return u->g;
 }
 
@@ -168,6 +159,7 @@ static int geom_done(lua_State *L, geom_ud *u)
         return geom_done(L, slot_);    \
     } while (0)
 
+/* __gc and __close */
 static int geom_gc(lua_State *L)
 {
     geom_ud *u = luaL_checkudata(L, 1, GE_MT);
@@ -355,7 +347,7 @@ static int l_tissue(lua_State *L)
         p.radius = tsimL_get_num(L, 1, fn, "radius", p.radius, 0, HUGE_VAL, TSIML_LO_OPEN);
         u->t = tsim_tissue_new(&p, &e);
     }
-    if (!u->t) return core_error(L, e.code ? e.code : TSIM_ENOMEM, &e);
+    if (!u->t) return tsimL_core_error(L, NULL, e.code ? e.code : TSIM_ENOMEM, e.msg);
     return 1;
 }
 
@@ -391,7 +383,7 @@ static unsigned char *select_mask(lua_State *L, tsim_tissue *t, int gidx, const 
     }
     tsim_err e = {0};
     long c = tsim_geometry_select(g, t, mask, &e);
-    if (c < 0) core_error(L, -(int)c, &e);
+    if (c < 0) tsimL_core_error(L, NULL, -(int)c, e.msg);
     *count = c;
     return mask;
 }
@@ -406,7 +398,7 @@ static int t_assign(lua_State *L)
     unsigned char *mask = select_mask(L, t, 3, "tissue:assign", &count);
     tsim_err e = {0};
     int r = tsim_tissue_assign(t, ct, mask, &e);
-    if (r < 0) return core_error(L, -r, &e);
+    if (r < 0) return tsimL_core_error(L, NULL, -r, e.msg);
     lua_pushinteger(L, r);
     return 1;
 }
@@ -441,7 +433,7 @@ static int t_relax(lua_State *L)
     tsim_relax_result r;
     tsim_err e = {0};
     int st = tsim_relax(t, &p, &r, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     lua_createtable(L, 0, 5);
     tsimL_set_int(L, "iterations", r.iterations);
     tsimL_set_num(L, "max_force", r.max_force);
@@ -478,7 +470,7 @@ static int t_advance(lua_State *L)
     tsim_run_stats s = {0};
     tsim_err e = {0};
     int st = tsim_advance(t, &p, &s, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     lua_createtable(L, 0, 6);
     tsimL_set_int(L, "steps", s.steps);
     tsimL_set_int(L, "substeps", s.substeps);
@@ -496,7 +488,7 @@ static int t_set_strain(lua_State *L)
     if (!isfinite(g)) tsimL_error(L, "tissue:set_strain", "strain must be finite, got %f", g);
     tsim_err e = {0};
     int st = tsim_tissue_set_strain(t, g, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     return 0;
 }
 
@@ -507,7 +499,7 @@ static int t_forces(lua_State *L)
     double *f = scratch(L, 3 * (size_t)n * sizeof(double));
     tsim_err e = {0};
     int st = tsim_forces(t, f, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     tsimL_push_points(L, f, (size_t)n, 3);
     return 1;
 }
@@ -518,7 +510,7 @@ static int t_stress(lua_State *L)
     double s[6];
     tsim_err e = {0};
     int st = tsim_stress(t, s, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     static const char *const names[6] = {"xx", "yy", "zz", "xy", "xz", "yz"};
     lua_createtable(L, 0, 6);
     for (int c = 0; c < 6; c++) tsimL_set_num(L, names[c], s[c]);
@@ -551,14 +543,7 @@ static int t_images(lua_State *L)
     int n = tsim_tissue_n(t);
     int *im = scratch(L, 3 * (size_t)n * sizeof(int));
     tsim_tissue_images(t, im);
-    lua_createtable(L, n, 0);
-    for (int i = 0; i < n; i++) {
-        lua_createtable(L, 0, 3);
-        tsimL_set_int(L, "x", im[3 * i]);
-        tsimL_set_int(L, "y", im[3 * i + 1]);
-        tsimL_set_int(L, "z", im[3 * i + 2]);
-        lua_rawseti(L, -2, i + 1);
-    }
+    tsimL_push_images(L, im, (size_t)n);
     return 1;
 }
 
@@ -642,7 +627,7 @@ static int t_neighbour_info(lua_State *L)
     tsim_err e = {0};
     double s[6];
     int st = tsim_stress(t, s, &e); /* make the list current */
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     tsim_nlist_info_get(t, &in);
     static const char *const modes[3] = {"cells", "all-pairs", "multi-image"};
     lua_createtable(L, 0, 5);
@@ -660,7 +645,7 @@ static int t_set_skin(lua_State *L)
     double s = luaL_checknumber(L, 2);
     tsim_err e = {0};
     int st = tsim_tissue_set_skin(t, s, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     return 0;
 }
 
@@ -677,7 +662,7 @@ static int t_set_position(lua_State *L)
     double *p = tsimL_check_points(L, -1, "tissue:set_position", "argument 2", &dim, &n);
     tsim_err e = {0};
     int st = tsim_tissue_set_position(t, (int)i - 1, p, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     return 0;
 }
 
@@ -687,7 +672,7 @@ static int t_clone(lua_State *L)
     tissue_ud *u = push_tissue(L);
     tsim_err e = {0};
     u->t = tsim_tissue_clone(t, &e);
-    if (!u->t) return core_error(L, TSIM_ENOMEM, &e);
+    if (!u->t) return tsimL_core_error(L, NULL, TSIM_ENOMEM, e.msg);
     return 1;
 }
 
@@ -700,7 +685,7 @@ static int t_checkpoint(lua_State *L)
     const char *blob = luaL_optlstring(L, 3, NULL, &blen);
     tsim_err e = {0};
     int st = tsim_checkpoint_write_ex(t, path, blob, blen, &e);
-    if (st) return core_error(L, st, &e);
+    if (st) return tsimL_core_error(L, NULL, st, e.msg);
     lua_pushstring(L, path);
     return 1;
 }
@@ -726,7 +711,7 @@ static int l_restore(lua_State *L)
     tsim_err e = {0};
     size_t blen = 0;
     u->t = tsim_checkpoint_read_ex(path, box, &blen, &e);
-    if (!u->t) return core_error(L, e.code ? e.code : TSIM_EIO, &e);
+    if (!u->t) return tsimL_core_error(L, NULL, e.code ? e.code : TSIM_EIO, e.msg);
     if (*box) {
         lua_pushlstring(L, *box, blen);
         free(*box);
@@ -790,67 +775,36 @@ static const luaL_Reg tissue_methods[] = {
     {"set_skin", t_set_skin}, {"set_position", t_set_position}, {"clone", t_clone},
     {"checkpoint", t_checkpoint}, {"close", t_gc}, {NULL, NULL}};
 
+static const luaL_Reg celltype_meta[] = {
+    {"__index", ct_index}, {"__tostring", ct_tostring}, {"__eq", ct_eq}, {NULL, NULL}};
+static const luaL_Reg geometry_meta[] = {
+    {"__mul", g_and}, {"__add", g_or}, {"__unm", g_not}, {NULL, NULL}};
+static const luaL_Reg tissue_meta[] = {{"__tostring", t_tostring}, {NULL, NULL}};
+
+static const luaL_Reg module_funcs[] = {
+    {"celltype", l_celltype}, {"tissue", l_tissue}, {"restore", l_restore},
+    {"interrupt_pending", l_interrupt_pending}, {"clock", l_clock}, {"isatty", l_isatty},
+    {"threads", l_threads}, {NULL, NULL}};
+static const luaL_Reg geometry_funcs[] = {
+    {"random", g_random}, {"sphere", g_sphere}, {"shell", g_shell}, {"slab", g_slab},
+    {"all", g_all}, {"intersection", g_and}, {"union", g_or}, {"complement", g_not},
+    {"and", g_and}, {"or", g_or}, {"not", g_not}, {NULL, NULL}};
+
 int tsimL_open_tissue(lua_State *L)
 {
-    /* CellType */
-    luaL_newmetatable(L, CT_MT);
-    lua_pushcfunction(L, ct_index);
-    lua_setfield(L, -2, "__index");
-    lua_pushcfunction(L, ct_tostring);
-    lua_setfield(L, -2, "__tostring");
-    lua_pushcfunction(L, ct_eq);
-    lua_setfield(L, -2, "__eq");
-    lua_pop(L, 1);
-    /* Geometry */
-    luaL_newmetatable(L, GE_MT);
-    lua_pushcfunction(L, geom_gc);
-    lua_setfield(L, -2, "__gc");
-    lua_pushcfunction(L, g_and);
-    lua_setfield(L, -2, "__mul");
-    lua_pushcfunction(L, g_or);
-    lua_setfield(L, -2, "__add");
-    lua_pushcfunction(L, g_not);
-    lua_setfield(L, -2, "__unm");
-    lua_pushstring(L, "geometry");
+    tsimL_class(L, CT_MT, NULL, celltype_meta, NULL);
+    tsimL_class(L, GE_MT, NULL, geometry_meta, geom_gc);
+    luaL_getmetatable(L, GE_MT); /* tostring(g) and argument errors say "geometry" */
+    lua_pushliteral(L, "geometry");
     lua_setfield(L, -2, "__name");
     lua_pop(L, 1);
-    luaL_newmetatable(L, "tsim.Blob");
-    lua_pushcfunction(L, blob_gc);
-    lua_setfield(L, -2, "__gc");
+    tsimL_class(L, "tsim.Blob", NULL, NULL, blob_gc);
+    tsimL_class(L, TI_MT, tissue_methods, tissue_meta, t_gc);
+    luaL_getmetatable(L, TI_MT); /* module._Tissue: the Lua layer adds methods */
+    lua_getfield(L, -1, "__index");
+    lua_setfield(L, -3, "_Tissue");
     lua_pop(L, 1);
-    /* Tissue */
-    luaL_newmetatable(L, TI_MT);
-    luaL_newlib(L, tissue_methods);
-    lua_pushvalue(L, -1);
-    lua_setfield(L, -4, "_Tissue"); /* module._Tissue: the Lua layer adds methods */
-    lua_setfield(L, -2, "__index");
-    lua_pushcfunction(L, t_gc);
-    lua_setfield(L, -2, "__gc");
-    lua_pushcfunction(L, t_gc);
-    lua_setfield(L, -2, "__close");
-    lua_pushcfunction(L, t_tostring);
-    lua_setfield(L, -2, "__tostring");
-    lua_pop(L, 1);
-    /* module functions */
-    lua_pushcfunction(L, l_celltype);
-    lua_setfield(L, -2, "celltype");
-    lua_pushcfunction(L, l_tissue);
-    lua_setfield(L, -2, "tissue");
-    lua_pushcfunction(L, l_restore);
-    lua_setfield(L, -2, "restore");
-    lua_pushcfunction(L, l_interrupt_pending);
-    lua_setfield(L, -2, "interrupt_pending");
-    lua_pushcfunction(L, l_clock);
-    lua_setfield(L, -2, "clock");
-    lua_pushcfunction(L, l_isatty);
-    lua_setfield(L, -2, "isatty");
-    lua_pushcfunction(L, l_threads);
-    lua_setfield(L, -2, "threads");
-    static const luaL_Reg geoms[] = {{"random", g_random}, {"sphere", g_sphere}, {"shell", g_shell},
-                                     {"slab", g_slab}, {"all", g_all}, {"intersection", g_and},
-                                     {"union", g_or}, {"complement", g_not}, {"and", g_and},
-                                     {"or", g_or}, {"not", g_not}, {NULL, NULL}};
-    luaL_newlib(L, geoms);
-    lua_setfield(L, -2, "geometry");
+    luaL_setfuncs(L, module_funcs, 0);
+    tsimL_module(L, "geometry", geometry_funcs);
     return 0;
 }

@@ -1,4 +1,11 @@
-/* lbind — argument checking shared by every tsim Lua binding file.
+/* lbind — what every tsim Lua binding file shares: classes, argument checking, core
+ * errors, arrays.
+ *
+ * Classes: tsimL_class(L, "tsim.Name", methods, meta, release), as liolib's
+ * createmeta: the metatable registry["tsim.Name"] holds the metamethods of `meta`,
+ * __index = a table of `methods` (one line per method), and __gc = __close =
+ * `release` for a class that owns a resource (release must be idempotent: a closed
+ * object is released again by the collector).
  *
  * Errors raised here all have the form
  *     <function>: field '<field>' <what is wrong> (allowed: <range>), got <value>
@@ -25,14 +32,27 @@ enum {
     TSIML_NIL_OK = 8    /* for strings/arrays: absence returns NULL                */
 };
 
+/* Create the class `name` (see the top of this file).  methods, meta, release may be
+ * NULL (meta may then give its own __index).  Leaves the stack as it was. */
+void tsimL_class(lua_State *L, const char *name, const luaL_Reg *methods, const luaL_Reg *meta,
+                 lua_CFunction release);
+/* t[name] = a new table of funcs, for the table t on top of the stack. */
+void tsimL_module(lua_State *L, const char *name, const luaL_Reg *funcs);
+
+/* Raise for a failed core call (after the caller freed what it owned): st = TSIM_EINTR
+ * raises "interrupted" (tsimL_interrupted); else with fn "<fn>: <msg>" (the core's own
+ * "tsim_xxx: " prefix dropped), without fn <msg> as it is; an empty msg reads
+ * tsim_strerror(st).  Never returns. */
+int tsimL_core_error(lua_State *L, const char *fn, int st, const char *msg);
+
 /* Raise "<fn>: field '<field>' <message>" (printf-style message). Never returns. */
 int tsimL_field_error(lua_State *L, const char *fn, const char *field, const char *fmt, ...);
 /* Raise "<fn>: <message>". Never returns. */
 int tsimL_error(lua_State *L, const char *fn, const char *fmt, ...);
 
 /* The value at idx must be a table; every string key in it must be in keys (a
- * NULL-terminated list).  An unknown key raises an error naming the near misses
- * ("did you mean 'phi'?") and the list of valid keys. */
+ * NULL-terminated list).  An unknown key raises an error naming the nearest valid key
+ * when it is near ("did you mean 'phi'?") and the valid keys in alphabetical order. */
 void tsimL_check_fields(lua_State *L, int idx, const char *fn, const char *const keys[]);
 
 /* Number field: absent -> def (unless TSIML_REQUIRED); wrong type, NaN, ±inf or
@@ -64,14 +84,35 @@ double *tsimL_check_numarray(lua_State *L, int arr, const char *fn, const char *
 double *tsimL_check_points(lua_State *L, int arr, const char *fn, const char *what,
                            int *dim, size_t *n);
 
+/* Array fields of the options table at idx, copied as above (the userdata is left on
+ * the stack).  Absent: NULL and *n = 0, or an error with TSIML_REQUIRED.  Points: *dim
+ * as for tsimL_check_points. */
+double *tsimL_field_numarray(lua_State *L, int idx, const char *fn, const char *field, int flags,
+                             size_t min_len, size_t *n);
+double *tsimL_field_points(lua_State *L, int idx, const char *fn, const char *field, int flags,
+                           int *dim, size_t *n);
+
+/* The Lua function options.check(fn, opts, spec, level) of lua/options.lua, with the
+ * rule and the messages of the getters above (one implementation for C and Lua).
+ * spec[field] = { kind = "number"|"integer"|"string"|"boolean"|<a Lua type>|"any",
+ * default =, required =, min =, max =, min_open =, max_open =, choices =, unit = };
+ * level as for error() (1: the function calling this one).  Returns the values with
+ * the defaults filled in. */
+int tsimL_check_options(lua_State *L);
+
 /* Push a Lua array of n numbers. */
 void tsimL_push_numarray(lua_State *L, const double *v, size_t n);
+/* Push a Lua array of n integers v[i] + base. */
+void tsimL_push_intarray(lua_State *L, const int *v, size_t n, int base);
 /* Push a Lua array of n points {x=,y=[,z=]} (dim 2 or 3, row-major input). */
 void tsimL_push_points(lua_State *L, const double *v, size_t n, int dim);
+/* Push a Lua array of n image triples {x=,y=,z=} (integers, row-major input). */
+void tsimL_push_images(lua_State *L, const int *im, size_t n);
 /* Set t[key] = v for the table on top of the stack. */
 void tsimL_set_num(lua_State *L, const char *key, double v);
 void tsimL_set_int(lua_State *L, const char *key, long long v);
 void tsimL_set_str(lua_State *L, const char *key, const char *v);
+void tsimL_set_bool(lua_State *L, const char *key, int v);
 
 /* Each binding file exposes one opener that adds its functions to the table on
  * top of the stack (the `tsim` module table) and returns 0, e.g.
