@@ -2,7 +2,8 @@
  *
  * Steps:
  *   1. a new table M; the C bindings add their fields to it;
- *   2. M.version = TSIM_VERSION;
+ *   2. M.version = TSIM_VERSION; M._check_options (the option checker lua/options.lua
+ *      uses, src/lua/lbind.c);
  *   3. package.preload["tsim.<basename>"] = loader, for every embedded lua/ file
  *      (compiled only when required, so a broken file fails at its require);
  *   4. package.loaded.tsim = M, so the Lua layer may `require "tsim"` while the
@@ -72,6 +73,8 @@ int luaopen_tsim(lua_State *L)
     lua_settop(L, m);
     lua_pushliteral(L, TSIM_VERSION);
     lua_setfield(L, m, "version");
+    lua_pushcfunction(L, tsimL_check_options); /* for lua/options.lua */
+    lua_setfield(L, m, "_check_options");
 
     const struct tsim_embedded *init = register_embedded(L);
     if (init == NULL)
