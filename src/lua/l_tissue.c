@@ -492,18 +492,6 @@ static int t_set_strain(lua_State *L)
     return 0;
 }
 
-static int t_forces(lua_State *L)
-{
-    tsim_tissue *t = check_tissue(L, 1);
-    int n = tsim_tissue_n(t);
-    double *f = scratch(L, 3 * (size_t)n * sizeof(double));
-    tsim_err e = {0};
-    int st = tsim_forces(t, f, &e);
-    if (st) return tsimL_core_error(L, NULL, st, e.msg);
-    tsimL_push_points(L, f, (size_t)n, 3);
-    return 1;
-}
-
 static int t_stress(lua_State *L)
 {
     tsim_tissue *t = check_tissue(L, 1);
@@ -517,65 +505,48 @@ static int t_stress(lua_State *L)
     return 1;
 }
 
-static int t_positions(lua_State *L)
-{
-    tsim_tissue *t = check_tissue(L, 1);
-    int n = tsim_tissue_n(t);
-    double *p = scratch(L, 3 * (size_t)n * sizeof(double));
-    tsim_tissue_positions(t, p);
-    tsimL_push_points(L, p, (size_t)n, 3);
-    return 1;
-}
+/* ---- per-cell arrays: one getter, driven by this table (one line per array) ---- */
+typedef struct {
+    const char *name;
+    int width;                                          /* values per cell: 1 or 3             */
+    void (*get)(const tsim_tissue *, double *);         /* numbers ...                         */
+    int (*compute)(tsim_tissue *, double *, tsim_err *); /* ... or numbers a core pass computes */
+    void (*get_int)(const tsim_tissue *, int *);        /* ... or integers                     */
+} cell_array;
 
-static int t_unwrapped(lua_State *L)
-{
-    tsim_tissue *t = check_tissue(L, 1);
-    int n = tsim_tissue_n(t);
-    double *p = scratch(L, 3 * (size_t)n * sizeof(double));
-    tsim_tissue_unwrapped(t, p);
-    tsimL_push_points(L, p, (size_t)n, 3);
-    return 1;
-}
+static const cell_array cell_arrays[] = {
+    {"positions", 3, tsim_tissue_positions, NULL, NULL},  /* wrapped into the box, µm      */
+    {"unwrapped", 3, tsim_tissue_unwrapped, NULL, NULL},  /* with the image shifts, µm     */
+    {"radii", 1, tsim_tissue_radii, NULL, NULL},          /* µm                            */
+    {"friction", 1, tsim_tissue_friction, NULL, NULL},    /* α = 6πηR, µN s/µm             */
+    {"forces", 3, NULL, tsim_forces, NULL},               /* µN                            */
+    {"images", 3, NULL, NULL, tsim_tissue_images},        /* image counts {x=, y=, z=}     */
+    {"species", 1, NULL, NULL, tsim_tissue_species},      /* 1-based index into t:types()  */
+    {NULL, 0, NULL, NULL, NULL}};
 
-static int t_images(lua_State *L)
+/* t:<name>() for the cell_arrays entry in upvalue 1 */
+static int t_cell_array(lua_State *L)
 {
+    const cell_array *a = lua_touserdata(L, lua_upvalueindex(1));
     tsim_tissue *t = check_tissue(L, 1);
-    int n = tsim_tissue_n(t);
-    int *im = scratch(L, 3 * (size_t)n * sizeof(int));
-    tsim_tissue_images(t, im);
-    tsimL_push_images(L, im, (size_t)n);
-    return 1;
-}
-
-static int t_radii(lua_State *L)
-{
-    tsim_tissue *t = check_tissue(L, 1);
-    int n = tsim_tissue_n(t);
-    double *r = scratch(L, (size_t)n * sizeof(double));
-    tsim_tissue_radii(t, r);
-    tsimL_push_numarray(L, r, (size_t)n);
-    return 1;
-}
-
-static int t_friction(lua_State *L)
-{
-    tsim_tissue *t = check_tissue(L, 1);
-    int n = tsim_tissue_n(t);
-    double *r = scratch(L, (size_t)n * sizeof(double));
-    tsim_tissue_friction(t, r);
-    tsimL_push_numarray(L, r, (size_t)n);
-    return 1;
-}
-
-/* t:species() -> per-cell type index (1-based, into t:types()) */
-static int t_species(lua_State *L)
-{
-    tsim_tissue *t = check_tissue(L, 1);
-    int n = tsim_tissue_n(t);
-    int *s = scratch(L, (size_t)n * sizeof(int));
-    tsim_tissue_species(t, s);
-    lua_createtable(L, n, 0);
-    for (int i = 0; i < n; i++) { lua_pushinteger(L, s[i] + 1); lua_rawseti(L, -2, i + 1); }
+    size_t n = (size_t)tsim_tissue_n(t), w = (size_t)a->width;
+    if (a->get_int) {
+        int *v = scratch(L, w * n * sizeof(int));
+        a->get_int(t, v);
+        if (w == 3) tsimL_push_images(L, v, n);
+        else tsimL_push_intarray(L, v, n, 1);
+        return 1;
+    }
+    double *v = scratch(L, w * n * sizeof(double));
+    if (a->get) {
+        a->get(t, v);
+    } else {
+        tsim_err e = {0};
+        int st = a->compute(t, v, &e);
+        if (st) return tsimL_core_error(L, NULL, st, e.msg);
+    }
+    if (w == 3) tsimL_push_points(L, v, n, 3);
+    else tsimL_push_numarray(L, v, n);
     return 1;
 }
 
@@ -764,16 +735,33 @@ static int l_isatty(lua_State *L)
     return 1;
 }
 
+/* the methods of a tissue (with the per-cell arrays of cell_arrays) */
 static const luaL_Reg tissue_methods[] = {
-    {"assign", t_assign}, {"select", t_select}, {"relax", t_relax}, {"advance", t_advance},
-    {"set_strain", t_set_strain}, {"forces", t_forces}, {"stress", t_stress},
-    {"positions", t_positions}, {"unwrapped", t_unwrapped}, {"images", t_images},
-    {"radii", t_radii}, {"friction", t_friction}, {"species", t_species}, {"types", t_types},
-    {"n", t_n}, {"box", t_box}, {"strain", t_strain}, {"offset", t_offset}, {"time", t_time},
-    {"step", t_step}, {"seed", t_seed}, {"phi", t_phi}, {"energy", t_energy},
-    {"contacts", t_contacts}, {"stability", t_stability}, {"neighbour_info", t_neighbour_info},
-    {"set_skin", t_set_skin}, {"set_position", t_set_position}, {"clone", t_clone},
-    {"checkpoint", t_checkpoint}, {"close", t_gc}, {NULL, NULL}};
+    {"assign", t_assign},
+    {"select", t_select},
+    {"relax", t_relax},
+    {"advance", t_advance},
+    {"set_strain", t_set_strain},
+    {"stress", t_stress},
+    {"types", t_types},
+    {"n", t_n},
+    {"box", t_box},
+    {"strain", t_strain},
+    {"offset", t_offset},
+    {"time", t_time},
+    {"step", t_step},
+    {"seed", t_seed},
+    {"phi", t_phi},
+    {"energy", t_energy},
+    {"contacts", t_contacts},
+    {"stability", t_stability},
+    {"neighbour_info", t_neighbour_info},
+    {"set_skin", t_set_skin},
+    {"set_position", t_set_position},
+    {"clone", t_clone},
+    {"checkpoint", t_checkpoint},
+    {"close", t_gc},
+    {NULL, NULL}};
 
 static const luaL_Reg celltype_meta[] = {
     {"__index", ct_index}, {"__tostring", ct_tostring}, {"__eq", ct_eq}, {NULL, NULL}};
@@ -800,9 +788,14 @@ int tsimL_open_tissue(lua_State *L)
     lua_pop(L, 1);
     tsimL_class(L, "tsim.Blob", NULL, NULL, blob_gc);
     tsimL_class(L, TI_MT, tissue_methods, tissue_meta, t_gc);
-    luaL_getmetatable(L, TI_MT); /* module._Tissue: the Lua layer adds methods */
+    luaL_getmetatable(L, TI_MT);
     lua_getfield(L, -1, "__index");
-    lua_setfield(L, -3, "_Tissue");
+    for (const cell_array *a = cell_arrays; a->name; a++) {
+        lua_pushlightuserdata(L, (void *)a);
+        lua_pushcclosure(L, t_cell_array, 1);
+        lua_setfield(L, -2, a->name);
+    }
+    lua_setfield(L, -3, "_Tissue"); /* module._Tissue: the Lua layer adds methods */
     lua_pop(L, 1);
     luaL_setfuncs(L, module_funcs, 0);
     tsimL_module(L, "geometry", geometry_funcs);
