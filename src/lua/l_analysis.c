@@ -728,20 +728,26 @@ static int l_track_pair(lua_State *L)
 
 /* ------------------------------------------------------------------- fits ---- */
 
-static int fit_eval(lua_State *L)
+/* f(x) or obj:f(x) for x a number or an array of numbers: the value(s) of eval(p, x) */
+static int map_numbers(lua_State *L, const char *name, double (*eval)(const void *, double), const void *p)
 {
-    const tsim_fit *r = lua_touserdata(L, lua_upvalueindex(1));
-    int a = (lua_type(L, 1) == LUA_TTABLE && lua_gettop(L) >= 2) ? 2 : 1; /* f(x) or obj:f(x) */
+    int a = (lua_type(L, 1) == LUA_TTABLE && lua_gettop(L) >= 2) ? 2 : 1;
     if (lua_type(L, a) == LUA_TNUMBER) {
-        lua_pushnumber(L, tsim_fit_eval(r, lua_tonumber(L, a)));
+        lua_pushnumber(L, eval(p, lua_tonumber(L, a)));
         return 1;
     }
     size_t n;
-    double *x = tsimL_check_numarray(L, a, "eval", "argument x", 0, &n);
-    for (size_t i = 0; i < n; i++) x[i] = tsim_fit_eval(r, x[i]);
+    double *x = tsimL_check_numarray(L, a, name, "argument x", 0, &n);
+    for (size_t i = 0; i < n; i++) x[i] = eval(p, x[i]);
     tsimL_push_numarray(L, x, n);
     return 1;
 }
+
+static double fit_value(const void *r, double x) { return tsim_fit_eval((const tsim_fit *)r, x); }
+static double gmm_value(const void *g, double x) { return tsim_gmm_density((const tsim_gmm *)g, x); }
+
+/* r.eval(x): upvalue 1 is the fit */
+static int fit_eval(lua_State *L) { return map_numbers(L, "eval", fit_value, lua_touserdata(L, lua_upvalueindex(1))); }
 
 static void push_fit(lua_State *L, const tsim_fit *r)
 {
@@ -862,19 +868,10 @@ static int l_fit_d2min_large(lua_State *L)
     return run_fit(L, "tsim.fit.d2min_large", tsim_fit_d2min_large, "x", "p", "y", "alpha", 1, 0, 1);
 }
 
+/* g.density(x): upvalue 1 is the mixture */
 static int gmm_density(lua_State *L)
 {
-    const tsim_gmm *g = lua_touserdata(L, lua_upvalueindex(1));
-    int a = (lua_type(L, 1) == LUA_TTABLE && lua_gettop(L) >= 2) ? 2 : 1; /* g.density(x) or g:density(x) */
-    if (lua_type(L, a) == LUA_TNUMBER) {
-        lua_pushnumber(L, tsim_gmm_density(g, lua_tonumber(L, a)));
-        return 1;
-    }
-    size_t n;
-    double *x = tsimL_check_numarray(L, a, "density", "argument x", 0, &n);
-    for (size_t i = 0; i < n; i++) x[i] = tsim_gmm_density(g, x[i]);
-    tsimL_push_numarray(L, x, n);
-    return 1;
+    return map_numbers(L, "density", gmm_value, lua_touserdata(L, lua_upvalueindex(1)));
 }
 
 static int l_fit_gmm(lua_State *L)

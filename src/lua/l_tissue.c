@@ -481,16 +481,21 @@ static int t_advance(lua_State *L)
     return 1;
 }
 
-static int t_set_strain(lua_State *L)
+typedef int (*tissue_setter)(tsim_tissue *, double, tsim_err *);
+
+/* t:set_<what>(x): hand x to the core setter (what != NULL: x must be finite first) */
+static int set_scalar(lua_State *L, tissue_setter set, const char *fn, const char *what)
 {
     tsim_tissue *t = check_tissue(L, 1);
-    double g = luaL_checknumber(L, 2);
-    if (!isfinite(g)) tsimL_error(L, "tissue:set_strain", "strain must be finite, got %f", g);
+    double x = luaL_checknumber(L, 2);
+    if (what && !isfinite(x)) tsimL_error(L, fn, "%s must be finite, got %f", what, x);
     tsim_err e = {0};
-    int st = tsim_tissue_set_strain(t, g, &e);
+    int st = set(t, x, &e);
     if (st) return tsimL_core_error(L, NULL, st, e.msg);
     return 0;
 }
+
+static int t_set_strain(lua_State *L) { return set_scalar(L, tsim_tissue_set_strain, "tissue:set_strain", "strain"); }
 
 static int t_stress(lua_State *L)
 {
@@ -610,15 +615,7 @@ static int t_neighbour_info(lua_State *L)
     return 1;
 }
 
-static int t_set_skin(lua_State *L)
-{
-    tsim_tissue *t = check_tissue(L, 1);
-    double s = luaL_checknumber(L, 2);
-    tsim_err e = {0};
-    int st = tsim_tissue_set_skin(t, s, &e);
-    if (st) return tsimL_core_error(L, NULL, st, e.msg);
-    return 0;
-}
+static int t_set_skin(lua_State *L) { return set_scalar(L, tsim_tissue_set_skin, "tissue:set_skin", NULL); }
 
 static int t_set_position(lua_State *L)
 {

@@ -331,33 +331,36 @@ static int get_field(lua_State *L, int idx, const char *field)
     return 0;
 }
 
+/* Check t[field] against r: 0 when absent (an error if r is required), else 1 with the
+ * value in *v (and *iv for an integer). */
+static int get_checked(lua_State *L, int idx, const char *fn, const char *field, const rule *r, double *v,
+                       long long *iv)
+{
+    if (!get_field(L, idx, field)) {
+        if (r->flags & TSIML_REQUIRED) missing(L, 1, fn, field, r);
+        return 0;
+    }
+    check_value(L, 1, fn, field, -1, r, v, iv);
+    lua_pop(L, 1);
+    return 1;
+}
+
 double tsimL_get_num(lua_State *L, int idx, const char *fn, const char *field,
                      double def, double lo, double hi, int flags)
 {
     rule r = num_rule(K_NUMBER, lo, hi, flags);
-    if (!get_field(L, idx, field)) {
-        if (flags & TSIML_REQUIRED) missing(L, 1, fn, field, &r);
-        return def;
-    }
     double v;
     long long iv;
-    check_value(L, 1, fn, field, -1, &r, &v, &iv);
-    lua_pop(L, 1);
-    return v;
+    return get_checked(L, idx, fn, field, &r, &v, &iv) ? v : def;
 }
 
 long long tsimL_get_int(lua_State *L, int idx, const char *fn, const char *field,
                         long long def, long long lo, long long hi, int flags)
 {
     rule r = num_rule(K_INTEGER, (double)lo, (double)hi, flags & ~(TSIML_LO_OPEN | TSIML_HI_OPEN));
-    if (!get_field(L, idx, field)) {
-        if (flags & TSIML_REQUIRED) missing(L, 1, fn, field, &r);
-        return def;
-    }
     double v;
     long long iv;
-    check_value(L, 1, fn, field, -1, &r, &v, &iv);
-    lua_pop(L, 1);
+    if (!get_checked(L, idx, fn, field, &r, &v, &iv)) return def;
     if (iv < lo || iv > hi) /* beyond what the double comparison resolves */
         tsimL_field_error(L, fn, field, "must be an integer in [%lld, %lld], got %lld", lo, hi, iv);
     return iv;
