@@ -81,7 +81,6 @@ end
 -- Open an H5MD output for a protocol; returns the file (to-be-closed by caller).
 local function open_output(t, o, protocol, extra)
   if not o.output then return nil end
-  if not M.h5 then error("tsim: HDF5 output is not available in this build", 3) end
   local f = M.h5.create{ path = o.output, overwrite = o.overwrite }
   f:param("protocol", protocol)
   f:param("n", t:n(), "1")
@@ -91,7 +90,7 @@ local function open_output(t, o, protocol, extra)
   f:param("dt", o.dt, "s")
   f:param("integrator", o.integrator)
   f:param("stability", o.stability)
-  f:param("tsim_version", M.version or "?")
+  f:param("tsim_version", M.version)
   for k, v in pairs(extra or {}) do f:param(k, v[1], v[2]) end
   types_to_params(f, t)
   local sp = t:species()
@@ -391,11 +390,8 @@ end
 -- Modules of the Lua layer that add functions to the module table: each returns a
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
 -- lua/observe.lua: analysis observers).
-for _, name in ipairs{ "tsim.sweep", "tsim.ensemble", "tsim.observe" } do
-  if package.preload[name] then
-    local install = require(name)
-    if type(install) == "function" then install(M) end
-  end
+for _, name in ipairs{ "tsim.sweep", "tsim.observe" } do
+  require(name)(M)
 end
 
 return M

@@ -722,7 +722,6 @@ static int l_track_pair(lua_State *L)
             j++;
         }
     }
-    (void)dim;
     return 3;
 }
 

@@ -28,8 +28,6 @@
 
 int tsimL_open_mpi(lua_State *L);
 
-static int initialized_here = 0;
-
 static void finalize_at_exit(void)
 {
     int fin = 0;
@@ -55,7 +53,6 @@ static void ensure_init(lua_State *L)
     int provided;
     if (MPI_Init_thread(NULL, NULL, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
         tsimL_error(L, "tsim.mpi.init", "MPI_Init failed");
-    initialized_here = 1;
     MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
     atexit(finalize_at_exit);
 }
@@ -194,10 +191,7 @@ static const luaL_Reg mpi_funcs[] = {{"launched", m_launched}, {"init", m_init},
 
 int tsimL_open_mpi(lua_State *L)
 {
-    (void)initialized_here;
-    lua_newtable(L);
-    luaL_setfuncs(L, mpi_funcs, 0);
-    lua_setfield(L, -2, "mpi");
+    tsimL_module(L, "mpi", mpi_funcs);
     return 0;
 }
 #else

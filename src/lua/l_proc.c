@@ -408,9 +408,7 @@ static const luaL_Reg proc_funcs[] = {
 
 int tsimL_open_proc(lua_State *L)
 {
-    lua_newtable(L);
-    luaL_setfuncs(L, proc_funcs, 0);
-    lua_setfield(L, -2, "proc");
+    tsimL_module(L, "proc", proc_funcs);
 #ifdef TSIM_MPI
     tsimL_open_mpi(L);
 #endif

@@ -28,8 +28,7 @@
 enum {
     TSIML_REQUIRED = 1, /* the field must be present (the default is ignored)      */
     TSIML_LO_OPEN = 2,  /* lower bound excluded: value > lo (default: value >= lo) */
-    TSIML_HI_OPEN = 4,  /* upper bound excluded: value < hi (default: value <= hi) */
-    TSIML_NIL_OK = 8    /* for strings/arrays: absence returns NULL                */
+    TSIML_HI_OPEN = 4   /* upper bound excluded: value < hi (default: value <= hi) */
 };
 
 /* Create the class `name` (see the top of this file).  methods, meta, release may be
