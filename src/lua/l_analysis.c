@@ -917,15 +917,31 @@ static int l_fit_gmm(lua_State *L)
 /* ------------------------------------------------------------------ opener ---- */
 
 static const luaL_Reg analysis_funcs[] = {
-    {"d2min", l_d2min},         {"histogram", l_histogram},       {"overlap", l_overlap},
-    {"chi4", l_chi4},           {"msd", l_msd},                   {"isf", l_isf},
-    {"tau_alpha", l_tau_alpha}, {"diffusion", l_diffusion},       {"rdf", l_rdf},
-    {"yield", l_yield},         {"steady_state", l_steady_state}, {"viscosity", l_viscosity},
-    {"read_tracks", l_read_tracks}, {"track_pair", l_track_pair}, {NULL, NULL}};
+    {"d2min", l_d2min},
+    {"histogram", l_histogram},
+    {"overlap", l_overlap},
+    {"chi4", l_chi4},
+    {"msd", l_msd},
+    {"isf", l_isf},
+    {"tau_alpha", l_tau_alpha},
+    {"diffusion", l_diffusion},
+    {"rdf", l_rdf},
+    {"yield", l_yield},
+    {"steady_state", l_steady_state},
+    {"viscosity", l_viscosity},
+    {"read_tracks", l_read_tracks},
+    {"track_pair", l_track_pair},
+    {NULL, NULL}};
 static const luaL_Reg fit_funcs[] = {
-    {"line", l_fit_line},           {"power_law", l_fit_power_law},     {"herschel_bulkley", l_fit_hb},
-    {"gaussian", l_fit_gaussian},   {"stretched_exp", l_fit_stretched}, {"d2min_small", l_fit_d2min_small},
-    {"d2min_large", l_fit_d2min_large}, {"gmm", l_fit_gmm},             {NULL, NULL}};
+    {"line", l_fit_line},
+    {"power_law", l_fit_power_law},
+    {"herschel_bulkley", l_fit_hb},
+    {"gaussian", l_fit_gaussian},
+    {"stretched_exp", l_fit_stretched},
+    {"d2min_small", l_fit_d2min_small},
+    {"d2min_large", l_fit_d2min_large},
+    {"gmm", l_fit_gmm},
+    {NULL, NULL}};
 static const luaL_Reg tracks_methods[] = {{"pair", l_track_pair}, {NULL, NULL}};
 
 int tsimL_open_analysis(lua_State *L)

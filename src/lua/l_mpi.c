@@ -185,9 +185,15 @@ static int m_abort(lua_State *L)
     return 0;
 }
 
-static const luaL_Reg mpi_funcs[] = {{"launched", m_launched}, {"init", m_init},   {"send", m_send},
-                                     {"recv", m_recv},         {"recv_any", m_recv_any}, {"bcast", m_bcast},
-                                     {"abort", m_abort},       {NULL, NULL}};
+static const luaL_Reg mpi_funcs[] = {
+    {"launched", m_launched},
+    {"init", m_init},
+    {"send", m_send},
+    {"recv", m_recv},
+    {"recv_any", m_recv_any},
+    {"bcast", m_bcast},
+    {"abort", m_abort},
+    {NULL, NULL}};
 
 int tsimL_open_mpi(lua_State *L)
 {

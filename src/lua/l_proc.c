@@ -400,11 +400,24 @@ int tsimL_open_mpi(lua_State *L);
 #endif
 
 static const luaL_Reg proc_funcs[] = {
-    {"ncpu", p_ncpu},   {"pid", p_pid},         {"ppid", p_ppid},   {"spawn", p_spawn},
-    {"send", p_send},   {"recv", p_recv},       {"poll", p_poll},   {"wait", p_wait},
-    {"kill", p_kill},   {"close", p_close},     {"exit", p_exit},   {"open_append", p_open_append},
-    {"write", p_write}, {"fsync", p_fsync},     {"truncate", p_truncate}, {"fnv1a", p_fnv1a},
-    {"signame", p_signame}, {NULL, NULL}};
+    {"ncpu", p_ncpu},
+    {"pid", p_pid},
+    {"ppid", p_ppid},
+    {"spawn", p_spawn},
+    {"send", p_send},
+    {"recv", p_recv},
+    {"poll", p_poll},
+    {"wait", p_wait},
+    {"kill", p_kill},
+    {"close", p_close},
+    {"exit", p_exit},
+    {"open_append", p_open_append},
+    {"write", p_write},
+    {"fsync", p_fsync},
+    {"truncate", p_truncate},
+    {"fnv1a", p_fnv1a},
+    {"signame", p_signame},
+    {NULL, NULL}};
 
 int tsimL_open_proc(lua_State *L)
 {

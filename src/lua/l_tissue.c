@@ -767,13 +767,27 @@ static const luaL_Reg geometry_meta[] = {
 static const luaL_Reg tissue_meta[] = {{"__tostring", t_tostring}, {NULL, NULL}};
 
 static const luaL_Reg module_funcs[] = {
-    {"celltype", l_celltype}, {"tissue", l_tissue}, {"restore", l_restore},
-    {"interrupt_pending", l_interrupt_pending}, {"clock", l_clock}, {"isatty", l_isatty},
-    {"threads", l_threads}, {NULL, NULL}};
+    {"celltype", l_celltype},
+    {"tissue", l_tissue},
+    {"restore", l_restore},
+    {"interrupt_pending", l_interrupt_pending},
+    {"clock", l_clock},
+    {"isatty", l_isatty},
+    {"threads", l_threads},
+    {NULL, NULL}};
 static const luaL_Reg geometry_funcs[] = {
-    {"random", g_random}, {"sphere", g_sphere}, {"shell", g_shell}, {"slab", g_slab},
-    {"all", g_all}, {"intersection", g_and}, {"union", g_or}, {"complement", g_not},
-    {"and", g_and}, {"or", g_or}, {"not", g_not}, {NULL, NULL}};
+    {"random", g_random},
+    {"sphere", g_sphere},
+    {"shell", g_shell},
+    {"slab", g_slab},
+    {"all", g_all},
+    {"intersection", g_and},
+    {"union", g_or},
+    {"complement", g_not},
+    {"and", g_and},
+    {"or", g_or},
+    {"not", g_not},
+    {NULL, NULL}};
 
 int tsimL_open_tissue(lua_State *L)
 {
