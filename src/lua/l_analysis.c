@@ -917,20 +917,20 @@ static int l_fit_gmm(lua_State *L)
 /* ------------------------------------------------------------------ opener ---- */
 
 static const luaL_Reg analysis_funcs[] = {
-    {"d2min", l_d2min},
-    {"histogram", l_histogram},
-    {"overlap", l_overlap},
-    {"chi4", l_chi4},
-    {"msd", l_msd},
-    {"isf", l_isf},
-    {"tau_alpha", l_tau_alpha},
-    {"diffusion", l_diffusion},
-    {"rdf", l_rdf},
-    {"yield", l_yield},
-    {"steady_state", l_steady_state},
-    {"viscosity", l_viscosity},
-    {"read_tracks", l_read_tracks},
-    {"track_pair", l_track_pair},
+    {"d2min", l_d2min},               /* { ref, cur, cutoff, box, ... } -> per-cell D2min */
+    {"histogram", l_histogram},       /* { data, bins, log, min, max } */
+    {"overlap", l_overlap},           /* { d2min, cutoff } -> Q, cells used */
+    {"chi4", l_chi4},                 /* { fields, cutoff } -> {Q, chi4, q, ...} */
+    {"msd", l_msd},                   /* { frames, times | dt, rate, y, ... } */
+    {"isf", l_isf},                   /* { frames, ..., k | r_max, mode } */
+    {"tau_alpha", l_tau_alpha},       /* { t, fs, level } or (isf result[, level]) */
+    {"diffusion", l_diffusion},       /* { t, msd, dim, from, to } or (msd result) */
+    {"rdf", l_rdf},                   /* { pos, box, range, bins, ... } -> {r, g, ...} */
+    {"yield", l_yield},               /* { strain, stress, smooth } -> {sigma_p, ...} */
+    {"steady_state", l_steady_state}, /* { strain, stress, from, to, blocks } */
+    {"viscosity", l_viscosity},       /* { stress, rate } -> eta */
+    {"read_tracks", l_read_tracks},   /* (path) -> tracks */
+    {"track_pair", l_track_pair},     /* (tracks, f0, f1) -> ref, cur, ids */
     {NULL, NULL}};
 static const luaL_Reg fit_funcs[] = {
     {"line", l_fit_line},

@@ -734,30 +734,30 @@ static int l_isatty(lua_State *L)
 
 /* the methods of a tissue (with the per-cell arrays of cell_arrays) */
 static const luaL_Reg tissue_methods[] = {
-    {"assign", t_assign},
-    {"select", t_select},
-    {"relax", t_relax},
-    {"advance", t_advance},
-    {"set_strain", t_set_strain},
-    {"stress", t_stress},
-    {"types", t_types},
-    {"n", t_n},
-    {"box", t_box},
-    {"strain", t_strain},
-    {"offset", t_offset},
-    {"time", t_time},
-    {"step", t_step},
-    {"seed", t_seed},
-    {"phi", t_phi},
-    {"energy", t_energy},
-    {"contacts", t_contacts},
-    {"stability", t_stability},
-    {"neighbour_info", t_neighbour_info},
-    {"set_skin", t_set_skin},
-    {"set_position", t_set_position},
-    {"clone", t_clone},
-    {"checkpoint", t_checkpoint},
-    {"close", t_gc},
+    {"assign", t_assign},             /* t:assign(type, geometry) -> cells given the type */
+    {"select", t_select},             /* t:select(geometry) -> cell indices */
+    {"relax", t_relax},               /* t:relax{ max_iter, ftol, max_step } -> stats */
+    {"advance", t_advance},           /* t:advance{ steps, dt, rate, ... } -> stats */
+    {"set_strain", t_set_strain},     /* t:set_strain(gamma) */
+    {"stress", t_stress},             /* t:stress() -> {xx, yy, zz, xy, xz, yz}, Pa */
+    {"types", t_types},               /* t:types() -> cell types */
+    {"n", t_n},                       /* t:n() -> cells */
+    {"box", t_box},                   /* t:box() -> edge, um */
+    {"strain", t_strain},             /* t:strain() -> total strain */
+    {"offset", t_offset},             /* t:offset() -> Lees-Edwards offset, um */
+    {"time", t_time},                 /* t:time() -> s */
+    {"step", t_step},                 /* t:step() -> steps taken */
+    {"seed", t_seed},                 /* t:seed() */
+    {"phi", t_phi},                   /* t:phi() -> packing fraction */
+    {"energy", t_energy},             /* t:energy() -> elastic energy */
+    {"contacts", t_contacts},         /* t:contacts() -> overlapping pairs */
+    {"stability", t_stability},       /* t:stability(dt) -> number, cell, partner */
+    {"neighbour_info", t_neighbour_info},/* t:neighbour_info() -> {pairs, rebuilds, skin, cutoff, mode} */
+    {"set_skin", t_set_skin},         /* t:set_skin(um) */
+    {"set_position", t_set_position}, /* t:set_position(i, {x, y, z}) */
+    {"clone", t_clone},               /* t:clone() -> an independent copy */
+    {"checkpoint", t_checkpoint},     /* t:checkpoint(path[, blob]) -> path */
+    {"close", t_gc},                  /* t:close() (also <close> and the collector) */
     {NULL, NULL}};
 
 static const luaL_Reg celltype_meta[] = {
