@@ -34,6 +34,10 @@ local t = tsim.tissue{ n = 10, phi = 0.5, seed = 1 }
 ok, m = pcall(function() return t:select(g) end)
 T.ok(not ok and tostring(m):find("tissue:select: argument 2 is a closed geometry", 1, true), "a closed geometry says so", tostring(m))
 T.ok(#t:select(tsim.geometry.all()) == 10, "an open geometry selects")
+local a = tsim.geometry.slab{ axis = "x", from = 0, to = 1e-9 }
+local u = a + tsim.geometry.all()
+getmetatable(a).__close(a)
+T.ok(#t:select(u) == 10, "a union outlives closing its part (it holds its own reference)")
 
 -- H5 files: close twice, then a clear error
 local path = os.tmpname()
