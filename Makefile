@@ -144,3 +144,88 @@ clean:
 	rm -rf build build-asan build-vg build-tsan build-mpi tsim
 
 -include $(wildcard $(BUILD)/obj/*/*.d $(BUILD)/tests/*.d)
+
+# ---- the installable library, make install / uninstall (docs/embedding.md) ----------
+# build/lib/libtsim.{a,so.VERSION}: the engine (src/core, analysis, io) AND the Lua
+# binding with its embedded Lua layer (src/lua: luaopen_tsim, tsim_lua.h) -- what a C
+# host links.  (build/libtsim.a above stays the core alone, for the C unit tests.)
+# The shared library exports tsim_* and luaopen_tsim only; soname libtsim.so.MAJOR.
+PREFIX     ?= /usr/local
+DESTDIR    ?=
+BINDIR     ?= $(PREFIX)/bin
+LIBDIR     ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+DATADIR    ?= $(PREFIX)/share
+MANDIR     ?= $(DATADIR)/man
+DOCDIR     ?= $(DATADIR)/doc/tsim
+PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
+# Lua 5.4's C modules: $(PREFIX)/lib/lua/5.4 is on lua5.4's default package.cpath for
+# PREFIX=/usr/local and /usr (Debian's INSTALL_CMOD, .../x86_64-linux-gnu/lua/5.4, is
+# on it only for /usr).  Override with LUA_CMOD=... .
+LUA_CMOD   ?= $(PREFIX)/lib/lua/5.4
+INSTALL    ?= install
+SOMAJOR    := $(firstword $(subst ., ,$(VERSION)))
+SONAME     := libtsim.so.$(SOMAJOR)
+LIB_OBJ    := $(CORE_OBJ) $(BIND_OBJ)
+LIB_A      := $(BUILD)/lib/libtsim.a
+LIB_SO     := $(BUILD)/lib/libtsim.so.$(VERSION)
+# installed headers: what a host needs (tsim.h and its includes, the array analyses and
+# fits, the H5MD writer/reader, the Lua host API), in the layout of src/, so that
+# `#include "core/tsim.h"` is spelled the same in the tree (-Isrc) and installed
+# (-I$(INCLUDEDIR)/tsim, from tsim.pc).
+PUB_HDR    := core/tsim.h core/err.h core/interrupt.h analysis/analysis.h analysis/fit.h \
+              io/h5md.h $(if $(wildcard src/lua/tsim_lua.h),lua/tsim_lua.h)
+DOC_FILES  := README.md $(wildcard docs/*.md docs/*.png)
+DOC_RESULTS := $(wildcard docs/results/*.md)
+DOC_FIGURES := $(wildcard docs/results/figures/*.png)
+
+.PHONY: lib install uninstall
+lib: $(LIB_A) $(LIB_SO) $(BUILD)/tsim.pc
+all: lib
+
+$(BUILD)/lib/libtsim.map: | $(BUILD)/stamp
+	@mkdir -p $(dir $@)
+	printf '{\n  global: tsim_*; luaopen_tsim;\n  local: *;\n};\n' > $@
+$(LIB_A): $(LIB_OBJ) | $(BUILD)/stamp
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+$(LIB_SO): $(LIB_OBJ) $(BUILD)/lib/libtsim.map
+	$(CC) -shared $(CFLAGS) $(EXTRA_CFLAGS) $(LDFLAGS) -Wl,-soname,$(SONAME) \
+	  -Wl,--version-script=$(BUILD)/lib/libtsim.map -o $@ $(LIB_OBJ) $(PKG_LIBS) $(EXTRA_LDLIBS) -lm -lpthread
+	ln -sf $(notdir $@) $(BUILD)/lib/$(SONAME) && ln -sf $(SONAME) $(BUILD)/lib/libtsim.so
+$(BUILD)/tsim.pc: tsim.pc.in VERSION Makefile | $(BUILD)/stamp
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
+	  -e 's|@LUA_CMOD@|$(LUA_CMOD)|g' -e 's|@VERSION@|$(VERSION)|g' tsim.pc.in > $@.tmp && mv $@.tmp $@
+# PREFIX is written into tsim.pc: rebuild it whenever it differs from the last one.
+ifneq ($(shell sed -n 's/^prefix=//p' $(BUILD)/tsim.pc 2>/dev/null),$(PREFIX))
+.PHONY: $(BUILD)/tsim.pc
+endif
+
+install: all
+	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR) $(DESTDIR)$(PKGCONFIGDIR) \
+	  $(DESTDIR)$(LUA_CMOD) $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(DOCDIR)/examples \
+	  $(DESTDIR)$(DOCDIR)/results/figures
+	$(INSTALL) -m 755 $(BUILD)/tsim $(DESTDIR)$(BINDIR)/tsim
+	$(INSTALL) -m 755 $(BUILD)/tsim.so $(DESTDIR)$(LUA_CMOD)/tsim.so
+	$(INSTALL) -m 644 $(LIB_A) $(DESTDIR)$(LIBDIR)/libtsim.a
+	$(INSTALL) -m 755 $(LIB_SO) $(DESTDIR)$(LIBDIR)/libtsim.so.$(VERSION)
+	ln -sf libtsim.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(LIBDIR)/libtsim.so
+	for h in $(PUB_HDR); do \
+	  $(INSTALL) -d $(DESTDIR)$(INCLUDEDIR)/tsim/$$(dirname $$h) && \
+	  $(INSTALL) -m 644 src/$$h $(DESTDIR)$(INCLUDEDIR)/tsim/$$h || exit 1; done
+	$(INSTALL) -m 644 $(BUILD)/tsim.pc $(DESTDIR)$(PKGCONFIGDIR)/tsim.pc
+	$(INSTALL) -m 644 docs/tsim.1 $(DESTDIR)$(MANDIR)/man1/tsim.1
+	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)
+	$(INSTALL) -m 644 $(DOC_RESULTS) $(DESTDIR)$(DOCDIR)/results
+	$(INSTALL) -m 644 $(DOC_FIGURES) $(DESTDIR)$(DOCDIR)/results/figures
+	$(INSTALL) -m 644 $(wildcard docs/examples/*) $(DESTDIR)$(DOCDIR)/examples
+	@[ -n "$(DESTDIR)" ] || ! command -v ldconfig >/dev/null || ldconfig 2>/dev/null || true
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/tsim $(DESTDIR)$(LUA_CMOD)/tsim.so \
+	  $(DESTDIR)$(LIBDIR)/libtsim.a $(DESTDIR)$(LIBDIR)/libtsim.so $(DESTDIR)$(LIBDIR)/$(SONAME) \
+	  $(DESTDIR)$(LIBDIR)/libtsim.so.$(VERSION) $(DESTDIR)$(PKGCONFIGDIR)/tsim.pc \
+	  $(DESTDIR)$(MANDIR)/man1/tsim.1
+	rm -rf $(DESTDIR)$(INCLUDEDIR)/tsim $(DESTDIR)$(DOCDIR)
+	@[ -n "$(DESTDIR)" ] || ! command -v ldconfig >/dev/null || ldconfig 2>/dev/null || true
