@@ -179,6 +179,11 @@ DOC_FILES  := README.md $(wildcard docs/*.md docs/*.png)
 DOC_RESULTS := $(wildcard docs/results/*.md)
 DOC_FIGURES := $(wildcard docs/results/figures/*.png)
 
+# after a real install (no DESTDIR) into a directory of ld.so's cache (/usr/local/lib):
+# refresh the cache, so that programs find libtsim.so.MAJOR without an rpath
+LDCONFIG = [ -n "$(DESTDIR)" ] || ! ldconfig -vN 2>/dev/null | grep -q '^$(LIBDIR):' \
+	   || ldconfig || echo "make: ldconfig failed: run it as root before using $(SONAME)"
+
 .PHONY: lib install uninstall
 lib: $(LIB_A) $(LIB_SO) $(BUILD)/tsim.pc
 all: lib
@@ -220,7 +225,7 @@ install: all
 	$(INSTALL) -m 644 $(DOC_RESULTS) $(DESTDIR)$(DOCDIR)/results
 	$(INSTALL) -m 644 $(DOC_FIGURES) $(DESTDIR)$(DOCDIR)/results/figures
 	$(INSTALL) -m 644 $(wildcard docs/examples/*) $(DESTDIR)$(DOCDIR)/examples
-	@[ -n "$(DESTDIR)" ] || ! command -v ldconfig >/dev/null || ldconfig 2>/dev/null || true
+	@$(LDCONFIG)
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/tsim $(DESTDIR)$(LUA_CMOD)/tsim.so \
@@ -228,4 +233,4 @@ uninstall:
 	  $(DESTDIR)$(LIBDIR)/libtsim.so.$(VERSION) $(DESTDIR)$(PKGCONFIGDIR)/tsim.pc \
 	  $(DESTDIR)$(MANDIR)/man1/tsim.1
 	rm -rf $(DESTDIR)$(INCLUDEDIR)/tsim $(DESTDIR)$(DOCDIR)
-	@[ -n "$(DESTDIR)" ] || ! command -v ldconfig >/dev/null || ldconfig 2>/dev/null || true
+	@$(LDCONFIG)
