@@ -1154,4 +1154,43 @@ return function(M)
   end
 
   M.task_seed = task_seed
+
+  -- The sweep's slice flags among a script's arguments (tsim script.lua ... --task I
+  -- --tasks N, or --task=I --tasks=N): removed from `arg` (before the script runs,
+  -- so arg and ... do not see them) and stored as M.slice = { task = I, tasks = N }.
+  -- Called by the runner (tsim_lua_takeargs in src/lua/host.c) with the global arg.
+  -- Errors have no position: they are about the command line.
+  function M._take_args(arg)
+    local n, out = #arg, 1
+    local val, seen = {}, {}
+    local i = 1
+    while i <= n do
+      local a = arg[i]
+      local which, v
+      if a == "--task" or a == "--tasks" then
+        which = a
+        if i < n then i = i + 1; v = arg[i] end
+      elseif type(a) == "string" and (a:sub(1, 7) == "--task=" or a:sub(1, 8) == "--tasks=") then
+        which = a:match("^(%-%-tasks?)=")
+        v = a:sub(#which + 2)
+      end
+      if which then
+        local x = type(v) == "string" and v:match("^%s*[+-]?%d+$") and math.tointeger(tonumber(v))
+        if not x or x < 1 or x > 1000000000 then
+          error(("%s needs a whole number >= 1, got '%s'"):format(which, v or ""), 0)
+        end
+        val[which], seen[which] = x, true
+      else
+        arg[out] = a
+        out = out + 1
+      end
+      i = i + 1
+    end
+    for k = out, n do arg[k] = nil end
+    if not seen["--task"] and not seen["--tasks"] then return end
+    if not seen["--task"] or not seen["--tasks"] or val["--task"] > val["--tasks"] then
+      error("give --task I and --tasks N together, with 1 <= I <= N", 0)
+    end
+    M.slice = { task = val["--task"], tasks = val["--tasks"] }
+  end
 end

@@ -26,8 +26,7 @@
 #include <lua.h>
 #include <lualib.h>
 
-#include "lua/interrupt.h"
-#include "lua/ltsim.h"
+#include "lua/tsim_lua.h"
 
 #ifndef TSIM_VERSION
 #define TSIM_VERSION "unknown"
@@ -41,19 +40,11 @@
 
 /* ---------------------------------------------------------------- signals -- */
 
-/* The state running a chunk (NULL at the prompt): the handler arms its hook. */
-static lua_State *volatile running_L = NULL;
-/* The last terminating signal caught (SIGINT, SIGTERM or SIGHUP), 0 if none. */
-static volatile sig_atomic_t caught_signal = 0;
-/* SIGINT/SIGTERM/SIGHUP caught at the prompt, SIGWINCH caught at the prompt. */
+/* The run signals (a chunk running) are src/lua/host.c's (tsim_lua_pcall); here
+ * only the prompt's: SIGINT/SIGTERM/SIGHUP and SIGWINCH caught at the prompt. */
 static volatile sig_atomic_t prompt_sigint = 0, prompt_sigterm = 0, prompt_winch = 0;
-
-static void on_run_signal(int sig)
-{
-    caught_signal = sig;
-    tsim_interrupt_request();
-    tsimL_interrupt_arm(running_L);
-}
+/* The signal (SIGTERM or SIGHUP) that ended the prompt's session, 0 if none. */
+static volatile sig_atomic_t prompt_term_signal = 0;
 
 static void on_prompt_signal(int sig)
 {
@@ -64,70 +55,42 @@ static void on_prompt_signal(int sig)
     if (sig == SIGINT) {
         prompt_sigint = 1;
     } else {
-        caught_signal = sig;
+        prompt_term_signal = sig;
         prompt_sigterm = 1;
     }
 }
 
-/* SIGTERM and SIGHUP ignored when tsim started (nohup, a parent's choice) stay
- * ignored.  SIGINT is always handled, as lua.c does. */
-static int term_ignored = 0, hup_ignored = 0;
-
-static int signal_ignored(int sig)
+/* A signal ignored (SIG_IGN) when the prompt starts stays ignored (nohup, a
+ * parent's choice). */
+static void set_signal(int sig, void (*handler)(int), int flags)
 {
     struct sigaction old;
-    return sigaction(sig, NULL, &old) == 0 && old.sa_handler == SIG_IGN;
-}
-
-static void set_signal(int sig, void (*handler)(int), int flags, struct sigaction *old)
-{
-    if ((sig == SIGTERM && term_ignored) || (sig == SIGHUP && hup_ignored)) {
-        if (old != NULL)
-            sigaction(sig, NULL, old);
+    if (sig != SIGINT && sigaction(sig, NULL, &old) == 0 && old.sa_handler == SIG_IGN)
         return;
-    }
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = handler;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = flags;
-    sigaction(sig, &sa, old);
+    sigaction(sig, &sa, NULL);
 }
 
 static const int stop_signals[3] = {SIGINT, SIGTERM, SIGHUP};
-static struct sigaction saved_actions[3];
-
-/* While a chunk runs: the first signal interrupts it, a second one (the
- * handler resets itself) kills the process, for a C loop that does not poll.
- * signals_restore() puts back what was there before (default or prompt). */
-static void signals_running(lua_State *L)
-{
-    running_L = L;
-    for (int i = 0; i < 3; i++)
-        set_signal(stop_signals[i], on_run_signal, SA_RESETHAND, &saved_actions[i]);
-}
-
-static void signals_restore(void)
-{
-    for (int i = 0; i < 3; i++)
-        sigaction(stop_signals[i], &saved_actions[i], NULL);
-    running_L = NULL;
-}
 
 static void signals_default(void)
 {
     for (int i = 0; i < 3; i++)
-        set_signal(stop_signals[i], SIG_DFL, 0, NULL);
-    set_signal(SIGWINCH, SIG_DFL, 0, NULL);
+        set_signal(stop_signals[i], SIG_DFL, 0);
+    set_signal(SIGWINCH, SIG_DFL, 0);
 }
 
 /* At the prompt: Ctrl-C clears the line, SIGTERM/SIGHUP end the session. */
 static void signals_prompt(int with_winch)
 {
     for (int i = 0; i < 3; i++)
-        set_signal(stop_signals[i], on_prompt_signal, 0, NULL);
+        set_signal(stop_signals[i], on_prompt_signal, 0);
     if (with_winch)
-        set_signal(SIGWINCH, on_prompt_signal, 0, NULL);
+        set_signal(SIGWINCH, on_prompt_signal, 0);
 }
 
 /* --------------------------------------------------------------- messages -- */
@@ -138,44 +101,11 @@ static void l_message(const char *msg)
     fflush(stderr);
 }
 
-/* Print the error message on top of the stack (if status is not OK), pop it. */
-static int report(lua_State *L, int status)
-{
-    if (status != LUA_OK) {
-        const char *msg = lua_tostring(L, -1);
-        l_message(msg != NULL ? msg : "(error object is not a string)");
-        lua_pop(L, 1);
-    }
-    return status;
-}
-
-/* Message handler: add a traceback to the error message. */
-static int msghandler(lua_State *L)
-{
-    const char *msg = lua_tostring(L, 1);
-    if (msg == NULL) {
-        if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING)
-            return 1;
-        msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
-    }
-    luaL_traceback(L, L, msg, 1);
-    return 1;
-}
-
-/* Run the function below its narg arguments on the stack, with the message
- * handler and the interrupt signals in place. */
+/* Run the function below its narg arguments with the traceback handler and the
+ * interrupt signals in place (src/lua/host.c). */
 static int docall(lua_State *L, int narg, int nres)
 {
-    int base = lua_gettop(L) - narg;
-    lua_pushcfunction(L, msghandler);
-    lua_insert(L, base);
-    tsimL_interrupt_reset(L);
-    signals_running(L);
-    int status = lua_pcall(L, narg, nres, base);
-    signals_restore();
-    tsimL_interrupt_reset(L);
-    lua_remove(L, base);
-    return status;
+    return tsim_lua_pcall(L, narg, nres, 0);
 }
 
 static void print_version(void)
@@ -225,21 +155,14 @@ static void print_usage(FILE *out)
 
 /* ----------------------------------------------------------------- chunks -- */
 
-static int dochunk(lua_State *L, int status)
-{
-    if (status == LUA_OK)
-        status = docall(L, 0, 0);
-    return report(L, status);
-}
-
 static int dofile(lua_State *L, const char *name)
 {
-    return dochunk(L, luaL_loadfile(L, name));
+    return tsim_lua_report(L, tsim_lua_dofile(L, name, 0, NULL));
 }
 
 static int dostring(lua_State *L, const char *s, const char *name)
 {
-    return dochunk(L, luaL_loadbuffer(L, s, strlen(s), name));
+    return tsim_lua_report(L, tsim_lua_dostring(L, s, name));
 }
 
 /* -l: global[name] = require(mod), for "name" or "name=mod". */
@@ -258,33 +181,17 @@ static int dolibrary(lua_State *L, char *spec)
         lua_setglobal(L, spec);
     if (eq != NULL)
         *eq = '=';
-    return report(L, status);
+    return tsim_lua_report(L, status);
 }
 
-/* Push the script's arguments (the entries after it in the global arg). */
-static int pushargs(lua_State *L)
-{
-    if (lua_getglobal(L, "arg") != LUA_TTABLE)
-        luaL_error(L, "'arg' is not a table");
-    int n = (int)luaL_len(L, -1);
-    luaL_checkstack(L, n + 3, "too many arguments to script");
-    for (int i = 1; i <= n; i++)
-        lua_rawgeti(L, -i, i);
-    lua_remove(L, -(n + 1));
-    return n;
-}
-
+/* The script argv[0] ("-": stdin, unless after "--") with the arguments already
+ * in the global arg. */
 static int handle_script(lua_State *L, char **argv)
 {
     const char *fname = argv[0];
     if (strcmp(fname, "-") == 0 && strcmp(argv[-1], "--") != 0)
         fname = NULL; /* stdin */
-    int status = luaL_loadfile(L, fname);
-    if (status == LUA_OK) {
-        int n = pushargs(L);
-        status = docall(L, n, LUA_MULTRET);
-    }
-    return report(L, status);
+    return dofile(L, fname);
 }
 
 /* ----------------------------------------------------------- command line -- */
@@ -371,71 +278,6 @@ static void createargtable(lua_State *L, char **argv, int argc, int script)
     lua_setglobal(L, "arg");
 }
 
-/* Sweep slices: "--task I" and "--tasks N" (or --task=I, --tasks=N) among the
- * script's arguments are removed from arg and set tsim.slice = {task = I, tasks = N}
- * (lua/sweep.lua).  Returns 0 after printing an error. */
-static int slice_args(lua_State *L)
-{
-    if (lua_getglobal(L, "arg") != LUA_TTABLE) {
-        lua_pop(L, 1);
-        return 1;
-    }
-    int n = (int)luaL_len(L, -1), out = 1;
-    lua_Integer val[2] = {0, 0};
-    int seen[2] = {0, 0};
-    for (int i = 1; i <= n; i++) {
-        lua_rawgeti(L, -1, i);
-        const char *a = lua_tostring(L, -1);
-        int which = -1;
-        const char *v = NULL;
-        if (a != NULL && (strcmp(a, "--task") == 0 || strcmp(a, "--tasks") == 0)) {
-            which = a[6] == 's';
-            if (i < n) {
-                lua_rawgeti(L, -2, ++i);
-                lua_replace(L, -2);
-                v = lua_tostring(L, -1);
-            }
-        } else if (a != NULL && (strncmp(a, "--task=", 7) == 0 || strncmp(a, "--tasks=", 8) == 0)) {
-            which = a[6] == 's';
-            v = a + (which ? 8 : 7);
-        }
-        if (which < 0) {
-            lua_rawseti(L, -2, out++);
-            continue;
-        }
-        char *end = NULL;
-        long long x = v != NULL ? strtoll(v, &end, 10) : 0;
-        if (v == NULL || *v == '\0' || *end != '\0' || x < 1 || x > 1000000000) {
-            fprintf(stderr, "%s: %s needs a whole number >= 1, got '%s'\n", PROGNAME,
-                    which ? "--tasks" : "--task", v != NULL ? v : "");
-            return 0;
-        }
-        val[which] = (lua_Integer)x;
-        seen[which] = 1;
-        lua_pop(L, 1);
-    }
-    for (int i = out; i <= n; i++) {
-        lua_pushnil(L);
-        lua_rawseti(L, -2, i);
-    }
-    lua_pop(L, 1);
-    if (!seen[0] && !seen[1])
-        return 1;
-    if (!seen[0] || !seen[1] || val[0] > val[1]) {
-        fprintf(stderr, "%s: give --task I and --tasks N together, with 1 <= I <= N\n", PROGNAME);
-        return 0;
-    }
-    lua_getglobal(L, "tsim");
-    lua_createtable(L, 0, 2);
-    lua_pushinteger(L, val[0]);
-    lua_setfield(L, -2, "task");
-    lua_pushinteger(L, val[1]);
-    lua_setfield(L, -2, "tasks");
-    lua_setfield(L, -2, "slice");
-    lua_pop(L, 1);
-    return 1;
-}
-
 /* --merge out.h5 slice.h5...: tsim.merge(out, slices...) (lua/sweep.lua). */
 static int handle_merge(lua_State *L, char **argv)
 {
@@ -452,7 +294,7 @@ static int handle_merge(lua_State *L, char **argv)
     luaL_checkstack(L, n, "too many files to merge");
     for (int i = 0; i < n; i++)
         lua_pushstring(L, argv[i]);
-    return report(L, docall(L, n, 0));
+    return tsim_lua_report(L, docall(L, n, 0));
 }
 
 static int handle_luainit(lua_State *L)
@@ -949,8 +791,8 @@ static void doREPL(lua_State *L)
         history_open();
     }
     prompt_sigint = prompt_sigterm = 0;
-    if (caught_signal == SIGINT)
-        caught_signal = 0; /* a script run before (-i) was interrupted and went on */
+    if (tsim_lua_signal() == SIGINT)
+        tsim_lua_signal_clear(); /* a script run before (-i) was interrupted and went on */
     signals_prompt(tty);
     int status;
     for (;;) {
@@ -967,12 +809,14 @@ static void doREPL(lua_State *L)
                 l_message(lua_pushfstring(L, "error printing the result (%s)",
                                           lua_tostring(L, -1)));
         } else {
-            report(L, status);
+            tsim_lua_report(L, status);
         }
         lua_settop(L, 0);
-        if (caught_signal == SIGTERM || caught_signal == SIGHUP)
+        if (prompt_term_signal != 0)
+            break; /* SIGTERM/SIGHUP at the prompt: end the session */
+        if (tsim_lua_signal() == SIGTERM || tsim_lua_signal() == SIGHUP)
             break; /* the command was interrupted by SIGTERM: end the session */
-        caught_signal = 0;
+        tsim_lua_signal_clear();
     }
     signals_default();
     if (tty) {
@@ -1012,11 +856,10 @@ static int pmain(lua_State *L)
         lua_pushboolean(L, 1);
         lua_setfield(L, LUA_REGISTRYINDEX, "LUA_NOENV");
     }
-    luaL_openlibs(L);
-    luaL_requiref(L, "tsim", luaopen_tsim, 1);
-    lua_pop(L, 1);
+    if (tsim_lua_report(L, tsim_lua_openlibs(L)) != LUA_OK)
+        return 0;
     createargtable(L, argv, argc, script);
-    if (!(args & HAS_MERGE) && !slice_args(L))
+    if (!(args & HAS_MERGE) && tsim_lua_report(L, tsim_lua_takeargs(L)) != LUA_OK)
         return 0;
     lua_gc(L, LUA_GCRESTART);
     lua_gc(L, LUA_GCGEN, 0, 0);
@@ -1055,8 +898,6 @@ int main(int argc, char **argv)
         argc = 1;
         argv = no_args;
     }
-    term_ignored = signal_ignored(SIGTERM);
-    hup_ignored = signal_ignored(SIGHUP);
     lua_State *L = luaL_newstate();
     if (L == NULL) {
         l_message("cannot create the Lua state: not enough memory");
@@ -1068,10 +909,11 @@ int main(int argc, char **argv)
     lua_pushlightuserdata(L, argv);
     int status = lua_pcall(L, 2, 1, 0);
     int ok = lua_toboolean(L, -1);
-    report(L, status);
+    tsim_lua_report(L, status);
     lua_close(L); /* runs the __gc of what is still open (HDF5 files...) */
     fflush(stdout);
-    if (caught_signal != 0)
-        return 128 + caught_signal;
+    int sig = prompt_term_signal != 0 ? (int)prompt_term_signal : tsim_lua_signal();
+    if (sig != 0)
+        return 128 + sig;
     return (ok && status == LUA_OK) ? EXIT_SUCCESS : EXIT_FAILURE;
 }
