@@ -174,7 +174,7 @@ LIB_SO     := $(BUILD)/lib/libtsim.so.$(VERSION)
 # `#include "core/tsim.h"` is spelled the same in the tree (-Isrc) and installed
 # (-I$(INCLUDEDIR)/tsim, from tsim.pc).
 PUB_HDR    := core/tsim.h core/err.h core/interrupt.h analysis/analysis.h analysis/fit.h \
-              io/h5md.h $(if $(wildcard src/lua/tsim_lua.h),lua/tsim_lua.h)
+              io/h5md.h lua/tsim_lua.h
 DOC_FILES  := README.md $(wildcard docs/*.md docs/*.png)
 DOC_RESULTS := $(wildcard docs/results/*.md)
 DOC_FIGURES := $(wildcard docs/results/figures/*.png)

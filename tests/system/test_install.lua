@@ -103,7 +103,7 @@ do
   T.ok(chomp(run("readlink " .. q(P .. "/lib/libtsim.so"))) == "libtsim.so." .. major
        and chomp(run("readlink " .. q(P .. "/lib/libtsim.so." .. major))) == "libtsim.so." .. version,
        "libtsim.so -> libtsim.so." .. major .. " -> libtsim.so." .. version)
-  local syms = run("nm -D --defined-only " .. q(so) .. " | awk '{print $3}'")
+  local syms = "\n" .. run("nm -D --defined-only " .. q(so) .. " | awk '{print $3}'")
   local other = {}
   for s in syms:gmatch("[^\n]+") do
     if not (s:match("^tsim_") or s == "luaopen_tsim") then other[#other + 1] = s end
