@@ -1,6 +1,6 @@
 -- LuaRocks spec for the Lua C module tsim.so (the engine, its binding and the Lua
 -- layer, all in one file).  From the source tree:
---   luarocks make                 (or: luarocks make tsim-0.1.0-1.rockspec)
+--   luarocks --lua-version=5.4 make      (Debian's luarocks defaults to Lua 5.1)
 -- builds build/tsim.so with the project's Makefile (pkg-config for Lua 5.4, GSL and
 -- HDF5: Debian's liblua5.4-dev, libgsl-dev, libhdf5-dev; scripts/install-deps.sh)
 -- and installs it into the rocks tree's C module directory, so that
