@@ -51,7 +51,7 @@ local function sh(cmd)
 end
 local function has(cmd) return os.execute("command -v " .. cmd .. " >/dev/null 2>&1") end
 -- make from inside `make test`: not the outer make's jobserver or variables
-local MAKE = "env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make --no-print-directory -C " .. q(ROOT)
+local MAKE = "env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL -u DESTDIR make --no-print-directory -C " .. q(ROOT)
 local CC = os.getenv("CC") or "cc"
 local function files_under(dir)  -- regular files and symlinks, sorted, relative
   local out = run("cd " .. q(dir) .. " 2>/dev/null && find . \\( -type f -o -type l \\) | sort")
@@ -207,9 +207,11 @@ do
   T.ok(brc == 1 and be:find("scenario:2: tsim.tissue: field 'phi' must be in (0, 1), got 1.5", 1, true),
        "host_lua: a bad scenario gives scenario:2: and the field's message, status 1", be .. " rc=" .. brc)
   -- Ctrl-C during a long engine loop: the run stops with "interrupted", status 130
+  local mark = TMP .. "/running"
   local iout, ie, irc = sh(q(TMP .. "/host_lua") .. " -e " .. q("local t = tsim.tissue{n = 200, phi = 0.8, seed = 1}; "
-    .. "io.write('running\\n'); io.flush(); t:advance{steps = 100000000, dt = 10}") .. " & pid=$!; sleep 0.5; "
-    .. "kill -INT $pid; wait $pid; echo \"rc=$?\"")
+    .. "io.write('running\\n'); io.flush(); io.open(" .. string.format("%q", mark) .. ", 'w'):close(); "
+    .. "t:advance{steps = 100000000, dt = 10}") .. " & pid=$!; i=0; while [ ! -f " .. q(mark)
+    .. " ] && [ $i -lt 400 ]; do sleep 0.05; i=$((i+1)); done; sleep 0.2; kill -INT $pid; wait $pid; echo \"rc=$?\"")
   T.ok(iout:find("running\nrc=130\n", 1, true) and ie:find("interrupted", 1, true),
        "host_lua: SIGINT stops a long t:advance with 'interrupted', status 130", iout .. ie)
 end
