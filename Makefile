@@ -178,6 +178,7 @@ PUB_HDR    := core/tsim.h core/err.h core/interrupt.h analysis/analysis.h analys
 DOC_FILES  := README.md $(wildcard docs/*.md docs/*.png)
 DOC_RESULTS := $(wildcard docs/results/*.md)
 DOC_FIGURES := $(wildcard docs/results/figures/*.png)
+DOC_EXAMPLES := $(wildcard docs/examples/*.c)
 
 # after a real install (no DESTDIR) into a directory of ld.so's cache (/usr/local/lib):
 # refresh the cache, so that programs find libtsim.so.MAJOR without an rpath
@@ -224,7 +225,7 @@ install: all
 	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)
 	$(INSTALL) -m 644 $(DOC_RESULTS) $(DESTDIR)$(DOCDIR)/results
 	$(INSTALL) -m 644 $(DOC_FIGURES) $(DESTDIR)$(DOCDIR)/results/figures
-	$(INSTALL) -m 644 $(wildcard docs/examples/*) $(DESTDIR)$(DOCDIR)/examples
+	$(INSTALL) -m 644 $(DOC_EXAMPLES) $(DESTDIR)$(DOCDIR)/examples
 	@$(LDCONFIG)
 
 uninstall:
@@ -232,5 +233,11 @@ uninstall:
 	  $(DESTDIR)$(LIBDIR)/libtsim.a $(DESTDIR)$(LIBDIR)/libtsim.so $(DESTDIR)$(LIBDIR)/$(SONAME) \
 	  $(DESTDIR)$(LIBDIR)/libtsim.so.$(VERSION) $(DESTDIR)$(PKGCONFIGDIR)/tsim.pc \
 	  $(DESTDIR)$(MANDIR)/man1/tsim.1
-	rm -rf $(DESTDIR)$(INCLUDEDIR)/tsim $(DESTDIR)$(DOCDIR)
+	rm -rf $(DESTDIR)$(INCLUDEDIR)/tsim
+	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/,$(notdir $(DOC_FILES))) \
+	  $(addprefix $(DESTDIR)$(DOCDIR)/results/,$(notdir $(DOC_RESULTS))) \
+	  $(addprefix $(DESTDIR)$(DOCDIR)/results/figures/,$(notdir $(DOC_FIGURES))) \
+	  $(addprefix $(DESTDIR)$(DOCDIR)/examples/,$(notdir $(DOC_EXAMPLES)))
+	rmdir $(DESTDIR)$(DOCDIR)/results/figures $(DESTDIR)$(DOCDIR)/results \
+	  $(DESTDIR)$(DOCDIR)/examples $(DESTDIR)$(DOCDIR) 2>/dev/null || true
 	@$(LDCONFIG)
