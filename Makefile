@@ -221,7 +221,8 @@ install: all
 	  $(INSTALL) -d $(DESTDIR)$(INCLUDEDIR)/tsim/$$(dirname $$h) && \
 	  $(INSTALL) -m 644 src/$$h $(DESTDIR)$(INCLUDEDIR)/tsim/$$h || exit 1; done
 	$(INSTALL) -m 644 $(BUILD)/tsim.pc $(DESTDIR)$(PKGCONFIGDIR)/tsim.pc
-	$(INSTALL) -m 644 docs/tsim.1 $(DESTDIR)$(MANDIR)/man1/tsim.1
+	sed '/^\.TH/s/"tsim [^"]*"/"tsim $(VERSION)"/' docs/tsim.1 > $(DESTDIR)$(MANDIR)/man1/tsim.1 \
+	  && chmod 644 $(DESTDIR)$(MANDIR)/man1/tsim.1
 	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)
 	$(INSTALL) -m 644 $(DOC_RESULTS) $(DESTDIR)$(DOCDIR)/results
 	$(INSTALL) -m 644 $(DOC_FIGURES) $(DESTDIR)$(DOCDIR)/results/figures
