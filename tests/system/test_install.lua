@@ -216,6 +216,25 @@ do
        "host_lua: SIGINT stops a long t:advance with 'interrupted', status 130", iout .. ie)
 end
 
+-- the rockspec: luarocks make into a tree under $TMP (luarocks is not a dependency of
+-- tsim: checked when it is installed) ----------------------------------------------
+do
+  local spec = "tsim-" .. version .. "-1.rockspec"
+  local text = readfile(ROOT .. "/" .. spec)
+  T.ok(text and text:find('\nversion = "' .. plain(version) .. '%-1"\n'), spec .. " exists, for VERSION")
+  if has("luarocks") and text then
+    local tree = TMP .. "/rocks"
+    local out, e2, r2 = sh("cd " .. q(ROOT) .. " && env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL HOME=" .. q(TMP)
+      .. " luarocks --lua-version=5.4 --tree " .. q(tree) .. " make " .. spec)
+    local so = tree .. "/lib/lua/5.4/tsim.so"
+    T.ok(r2 == 0 and readfile(so) == readfile(ROOT .. "/build/tsim.so"),
+         "luarocks make installs build/tsim.so into the tree's lib/lua/5.4", out .. e2)
+    out, e2 = sh("cd " .. q(TMP) .. " && eval \"$(HOME=" .. q(TMP) .. " luarocks --lua-version=5.4 --tree " .. q(tree)
+      .. " path)\" && lua5.4 -e " .. q("print(require('tsim').version, package.searchpath('tsim', package.cpath))"))
+    T.ok(out == version .. "\t" .. so .. "\n", "lua5.4 requires it with luarocks path", out .. e2)
+  end
+end
+
 -- DESTDIR: staged under $STAGE with the real prefix written in; make uninstall -------
 do
   local _, e1, r1 = sh(MAKE .. " install DESTDIR=" .. q(STAGE))
