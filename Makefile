@@ -199,13 +199,13 @@ $(LIB_SO): $(LIB_OBJ) $(BUILD)/lib/libtsim.map
 	$(CC) -shared $(CFLAGS) $(EXTRA_CFLAGS) $(LDFLAGS) -Wl,-soname,$(SONAME) \
 	  -Wl,--version-script=$(BUILD)/lib/libtsim.map -o $@ $(LIB_OBJ) $(PKG_LIBS) $(EXTRA_LDLIBS) -lm -lpthread
 	ln -sf $(notdir $@) $(BUILD)/lib/$(SONAME) && ln -sf $(SONAME) $(BUILD)/lib/libtsim.so
-$(BUILD)/tsim.pc: tsim.pc.in VERSION Makefile | $(BUILD)/stamp
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
-	  -e 's|@LUA_CMOD@|$(LUA_CMOD)|g' -e 's|@VERSION@|$(VERSION)|g' tsim.pc.in > $@.tmp && mv $@.tmp $@
-# PREFIX is written into tsim.pc: rebuild it whenever it differs from the last one.
-ifneq ($(shell sed -n 's/^prefix=//p' $(BUILD)/tsim.pc 2>/dev/null),$(PREFIX))
+# The directories are written into tsim.pc, so it is made on every run (phony) and
+# replaced only when its text changes (make install PREFIX=... after make).
 .PHONY: $(BUILD)/tsim.pc
-endif
+$(BUILD)/tsim.pc: | $(BUILD)/stamp
+	@sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
+	  -e 's|@LUA_CMOD@|$(LUA_CMOD)|g' -e 's|@VERSION@|$(VERSION)|g' tsim.pc.in > $@.tmp && \
+	  if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@ && echo "made $@ (prefix $(PREFIX))"; fi
 
 install: all
 	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR) $(DESTDIR)$(PKGCONFIGDIR) \
