@@ -59,9 +59,14 @@ all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 $(BUILD)/obj/%.o: src/%.c | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
-$(BUILD)/obj/lua/embedded.c: $(LUA_SRC) scripts/embed_lua.sh | $(BUILD)/stamp
+# The docs' sections for help() at the prompt (lua/help.lua), embedded as tsim.help_docs.
+HELP_DOCS := docs/api.md docs/analysis.md docs/sweeps.md docs/output.md
+$(BUILD)/obj/lua/help_docs.lua: $(HELP_DOCS) scripts/help_docs.sh | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
-	sh scripts/embed_lua.sh $(LUA_SRC) > $@.tmp && mv $@.tmp $@
+	sh scripts/help_docs.sh $(HELP_DOCS) > $@.tmp && mv $@.tmp $@
+$(BUILD)/obj/lua/embedded.c: $(LUA_SRC) $(BUILD)/obj/lua/help_docs.lua scripts/embed_lua.sh | $(BUILD)/stamp
+	@mkdir -p $(dir $@)
+	sh scripts/embed_lua.sh $(LUA_SRC) $(BUILD)/obj/lua/help_docs.lua > $@.tmp && mv $@.tmp $@
 $(BUILD)/obj/lua/embedded.o: $(BUILD)/obj/lua/embedded.c
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 

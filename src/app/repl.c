@@ -467,8 +467,8 @@ static int incomplete(lua_State *L, int status)
     return 0;
 }
 
-/* Print the values above index base with tostring, tab-separated (protected:
- * __tostring may fail). */
+/* Print the values on the stack with tostring, tab-separated (the fallback of
+ * tsim.repl.show; protected: __tostring may fail). */
 static int print_values(lua_State *L)
 {
     int n = lua_gettop(L);
@@ -483,6 +483,77 @@ static int print_values(lua_State *L)
     fputc('\n', stdout);
     fflush(stdout);
     return 0;
+}
+
+/* The Lua side of the prompt (lua/repl.lua, lua/help.lua): registry references to
+ * tsim.repl's show and message functions (LUA_NOREF when it could not be loaded:
+ * then the values print with tostring and errors with tsim's traceback), and the
+ * global `help` (unless the user has one). */
+static int show_ref = LUA_NOREF, message_ref = LUA_NOREF;
+
+static int load_helpers(lua_State *L)
+{
+    lua_getglobal(L, "require");
+    lua_pushliteral(L, "tsim.repl");
+    lua_call(L, 1, 1);
+    lua_getfield(L, -1, "show");
+    lua_getfield(L, -2, "message");
+    if (lua_getglobal(L, "help") == LUA_TNIL) {
+        lua_getglobal(L, "require");
+        lua_pushliteral(L, "tsim.help");
+        lua_call(L, 1, 1);
+        lua_setglobal(L, "help");
+    }
+    lua_pop(L, 1);
+    return 2; /* show, message */
+}
+
+static void helpers_open(lua_State *L)
+{
+    lua_pushcfunction(L, load_helpers);
+    if (lua_pcall(L, 0, 2, 0) != LUA_OK) {
+        l_message(lua_pushfstring(L, "the prompt's Lua helpers did not load (%s)", lua_tostring(L, -1)));
+        lua_pop(L, 2);
+        return;
+    }
+    if (lua_isfunction(L, -1) && lua_isfunction(L, -2)) {
+        message_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+        show_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    } else {
+        lua_pop(L, 2);
+    }
+}
+
+static void helpers_close(lua_State *L)
+{
+    luaL_unref(L, LUA_REGISTRYINDEX, show_ref);
+    luaL_unref(L, LUA_REGISTRYINDEX, message_ref);
+    show_ref = message_ref = LUA_NOREF;
+}
+
+/* Run the compiled line on top of the stack (alone on it) with the prompt's
+ * message handler; leaves its results, or the message. */
+static int run_line(lua_State *L)
+{
+    if (message_ref == LUA_NOREF)
+        return tsim_lua_pcall(L, 0, LUA_MULTRET, 0);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, message_ref);
+    lua_insert(L, 1);
+    int status = tsim_lua_pcall(L, 0, LUA_MULTRET, 1);
+    lua_remove(L, 1);
+    return status;
+}
+
+/* Print the values on the stack (protected: printing may run __tostring). */
+static void show_values(lua_State *L)
+{
+    if (show_ref != LUA_NOREF)
+        lua_rawgeti(L, LUA_REGISTRYINDEX, show_ref);
+    else
+        lua_pushcfunction(L, print_values);
+    lua_insert(L, 1);
+    if (lua_pcall(L, lua_gettop(L) - 1, 0, 0) != LUA_OK)
+        l_message(lua_pushfstring(L, "error printing the result (%s)", lua_tostring(L, -1)));
 }
 
 /* Read one statement (maybe several lines) and compile it: leaves the function
@@ -564,6 +635,7 @@ int repl_run(lua_State *L)
         rl_completion_word_break_hook = word_break_hook;
         history_open();
     }
+    helpers_open(L);
     prompt_sigint = prompt_sigterm = 0;
     if (tsim_lua_signal() == SIGINT)
         tsim_lua_signal_clear(); /* a script run before (-i) was interrupted and went on */
@@ -575,13 +647,9 @@ int repl_run(lua_State *L)
         if (status < 0)
             break;
         if (status == LUA_OK)
-            status = tsim_lua_pcall(L, 0, LUA_MULTRET, 0);
+            status = run_line(L);
         if (status == LUA_OK && lua_gettop(L) > 0) {
-            lua_pushcfunction(L, print_values);
-            lua_insert(L, 1);
-            if (lua_pcall(L, lua_gettop(L) - 1, 0, 0) != LUA_OK)
-                l_message(lua_pushfstring(L, "error printing the result (%s)",
-                                          lua_tostring(L, -1)));
+            show_values(L);
         } else {
             tsim_lua_report(L, status);
         }
@@ -593,6 +661,7 @@ int repl_run(lua_State *L)
         tsim_lua_signal_clear();
     }
     signals_default();
+    helpers_close(L);
     if (tty) {
         history_close();
         completion_free();

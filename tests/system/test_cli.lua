@@ -157,6 +157,45 @@ do
   T.ok(out:find("\n5\n", 1, true), "-i after -e: the prompt sees the chunk's globals", out)
 end
 
+-- what the prompt prints (lua/repl.lua, lua/help.lua) ------------------------------
+do
+  local input = table.concat({
+    "{b = {2, 3}, a = 1, s = 'x'}",
+    "t = tsim.tissue{ n = 20, seed = 2 }",
+    "t:stress()",
+    "t",
+    "help()",
+    "help \"shear\"",
+    "help(tsim.tissue)",
+    "help",
+    "t:shear{ rte = 1e-3, strain = 0.1 }",
+    "tsim.tissue{ n = 10, phi = 2 }",
+    "print('still here')",
+  }, "\n") .. "\n"
+  local out, err, rc = tsim("-i", input)
+  T.ok(out:find('\n{a = 1, b = {2, 3}, s = "x"}\n', 1, true), "prompt: a table prints with its fields", out:sub(1, 300))
+  T.ok(out:find("\n{xx = [-%d.e]+, yy = [-%d.e]+, zz = [-%d.e]+, xy = [-%d.e]+, xz = [-%d.e]+, yz = [-%d.e]+}\n"),
+       "prompt: t:stress() prints the tensor in order", out:sub(1, 400))
+  T.ok(out:find("\ntissue: 20 cells", 1, true), "prompt: a tissue prints with its size", out:sub(1, 400))
+  T.ok(out:find("Tissues (docs/api.md)", 1, true) and out:find("tsim.tissue", 1, true)
+       and out:find("t:shear", 1, true) and out:find("tsim.sweep", 1, true), "prompt: help() lists the API")
+  T.ok(out:find("\nt:shear{ rate, strain", 1, true) and out:find("Simple shear at constant rate", 1, true),
+       "prompt: help \"shear\" shows the documentation of t:shear (docs/api.md)")
+  T.ok(out:find("\ntsim.tissue{ n, phi", 1, true) and out:find("packing fraction", 1, true),
+       "prompt: help(tsim.tissue) shows its fields")
+  T.ok(out:find("help() lists the API", 1, true), "prompt: help alone says how to use it")
+  T.ok(err:find("stdin:1: tissue:shear: unknown field 'rte' (did you mean 'rate'?)", 1, true),
+       "prompt: an option error names stdin:1", err)
+  T.ok(err:find("stdin:1: tsim.tissue: field 'phi' must be in (0, 1), got 2", 1, true),
+       "prompt: an error of the C binding names stdin:1", err)
+  T.ok(not err:find("traceback", 1, true) and not err:find("lua/", 1, true) and not err:find("\t", 1, true),
+       "prompt: errors without a traceback into lua/*.lua", err)
+  T.ok(out:find("still here", 1, true) and rc == 0, "prompt: the session goes on after errors", "rc=" .. rc)
+  -- a script still gets the traceback
+  local _, serr = tsim("-e 't = tsim.tissue{ n = 10 }; t:shear{ rte = 1 }'")
+  T.ok(serr:find("stack traceback:", 1, true), "a script's error keeps its traceback", serr)
+end
+
 -- the prompt on a pseudo-terminal -------------------------------------------------
 if has("python3") then
   writefile(TMP .. "/pty_repl.py", [==[
