@@ -127,6 +127,18 @@ format = function(v, level, o, seen, indent)
     seen[v] = nil
     local line = "{" .. table.concat(parts, ", ") .. "}"
     if #line + #indent <= o.width and not line:find("\n") then return line end
+    if #v == n and not line:find("\n") then -- an array: as many entries per line as fit
+      local lines, cur = {}, nil
+      for _, p in ipairs(parts) do
+        if cur and #inner + #cur + 2 + #p > o.width then
+          lines[#lines + 1] = cur .. ","
+          cur = nil
+        end
+        cur = cur and (cur .. ", " .. p) or p
+      end
+      lines[#lines + 1] = cur
+      return "{\n" .. inner .. table.concat(lines, "\n" .. inner) .. "\n" .. indent .. "}"
+    end
     return "{\n" .. inner .. table.concat(parts, ",\n" .. inner) .. "\n" .. indent .. "}"
   end
   if tv == "function" then return "<function>" end
