@@ -421,6 +421,75 @@ int main(int argc, char **argv)
   T.ok(rc ~= 0 and err:find("bad name.lua", 1, true), "embed_lua.sh refuses a name that is no module name", err)
 end
 
+-- the host API (src/lua/tsim_lua.h): a C host linked from this build's objects ------
+do
+  writefile(TMP .. "/host.c", [[
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+#include <lauxlib.h>
+#include "lua/tsim_lua.h"
+static void mine(int sig) { (void)sig; }
+int main(int argc, char **argv)
+{
+    (void)argc;
+    struct sigaction sa, now;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = mine;
+    sigaction(SIGINT, &sa, NULL);
+    lua_State *L = luaL_newstate();
+    if (tsim_lua_openlibs(L) != LUA_OK) return tsim_lua_report(L, 1), 2;
+    int top = lua_gettop(L);
+    int st = tsim_lua_dostring(L, "local t = tsim.tissue{ n = 30, seed = 4 }; t:relax(); "
+                                  "io.write('contacts ', t:contacts(), '\\n')", "=scenario");
+    printf("ok=%d top=%d\n", st == LUA_OK, lua_gettop(L) - top);
+    st = tsim_lua_dostring(L, "\nlocal x = nil\nx.y = 1", "=scenario");
+    const char *msg = lua_tostring(L, -1);
+    printf("err=%d top=%d msg=%s\n", st == LUA_ERRRUN, lua_gettop(L) - top, msg);
+    lua_pop(L, 1);
+    char *args[] = {"one", "--task", "2", "--tasks", "3", "two"};
+    st = tsim_lua_dofile(L, argv[1], 6, args);
+    printf("file=%d top=%d\n", st == LUA_OK, lua_gettop(L) - top);
+    char *bad[] = {"--task", "0"};
+    st = tsim_lua_dofile(L, argv[1], 2, bad);
+    printf("badslice=%d msg=%s\n", st, lua_tostring(L, -1));
+    lua_pop(L, 1);
+    st = tsim_lua_dostring(L, "tsim.proc.kill(tsim.proc.pid(), 'INT'); while true do end", "=loop");
+    sigaction(SIGINT, NULL, &now);
+    printf("interrupted=%d signal=%d handler_back=%d msg=%d\n", st == LUA_ERRRUN, tsim_lua_signal() == SIGINT,
+           now.sa_handler == mine, strstr(lua_tostring(L, -1), "interrupted") != NULL);
+    lua_pop(L, 1);
+    tsim_lua_signal_clear();
+    st = tsim_lua_dostring(L, "x = = 1", "=syntax");
+    printf("syntax=%d sig=%d\n", st == LUA_ERRSYNTAX, tsim_lua_signal());
+    tsim_lua_report(L, st);
+    lua_close(L);
+    return 0;
+}
+]])
+  writefile(TMP .. "/scenario.lua", "print('args', table.concat({...}, ','), #arg, arg[0] ~= nil, tsim.slice.task, tsim.slice.tasks)\n")
+  local objs = run("ls " .. q(B) .. "/obj/lua/*.o " .. q(B) .. "/obj/core/*.o " .. q(B) .. "/obj/analysis/*.o "
+    .. q(B) .. "/obj/io/*.o 2>/dev/null"):gsub("\n", " ")
+  local cc = os.getenv("CC") or "cc"
+  local flags = run("pkg-config --cflags lua5.4 2>/dev/null"):gsub("\n", " ")
+  local libs = run("pkg-config --libs lua5.4 gsl hdf5 2>/dev/null"):gsub("\n", " ")
+  local _, err, rc = sh(cc .. SAN_FLAGS .. " -std=c11 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L -I" .. q(ROOT .. "/src")
+    .. " " .. flags .. " -o " .. q(TMP .. "/host") .. " " .. q(TMP .. "/host.c") .. " " .. objs .. " " .. libs .. " -lm -lpthread")
+  T.ok(rc == 0, "a C host compiles against src/lua/tsim_lua.h without warnings", err)
+  local out
+  out, err = sh(q(TMP .. "/host") .. " " .. q(TMP .. "/scenario.lua"))
+  T.ok(out:find("contacts %d+\nok=1 top=0\n"), "host: tsim_lua_openlibs + dostring run a scenario, stack unchanged", out .. err)
+  T.ok(out:find("err=1 top=1 msg=scenario:3: attempt to index a nil value (local 'x')\nstack traceback:", 1, true),
+       "host: an error leaves the message with a traceback on the stack", out)
+  T.ok(out:find("args\tone,two\t2\ttrue\t2\t3\nfile=1 top=0\n", 1, true),
+       "host: dofile with arguments; the slice options are taken out into tsim.slice", out)
+  T.ok(out:find("badslice=2 msg=--task needs a whole number >= 1, got '0'\n", 1, true), "host: a bad slice option", out)
+  T.ok(out:find("interrupted=1 signal=1 handler_back=1 msg=1\n", 1, true),
+       "host: SIGINT during a chunk interrupts it; the host's handler is put back", out)
+  T.ok(out:find("syntax=1 sig=0\n", 1, true) and err:find("tsim: syntax:1: unexpected symbol near '='", 1, true),
+       "host: a syntax error; tsim_lua_report prints it", out .. err)
+end
+
 -- luaopen_tsim with an embedded tsim.init: a tsim and a tsim.so linked from this
 -- build's objects with a stand-in lua/ (init.lua, protocol.lua, a broken file)
 do

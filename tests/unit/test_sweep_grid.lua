@@ -60,4 +60,35 @@ T.ok(e:find("parameter name 'bad name'", 1, true), "a bad name", e)
 e = err_of(G.ctx_from_signature, "return 1", "x.journal")
 T.ok(e:find("'x.journal' does not hold a tsim sweep signature", 1, true), "a bad signature", e)
 
+-- the slice options of the command line (tsim._take_args, lua/sweep.lua): what
+-- `tsim script.lua ... --task I --tasks N` hands to the script
+local function take(list)
+  tsim.slice = nil
+  local a = { [0] = "s.lua" }
+  for i, x in ipairs(list) do a[i] = x end
+  local ok, err = pcall(tsim._take_args, a)
+  local sl = tsim.slice
+  tsim.slice = nil
+  return ok, ok and a or err, sl
+end
+local ok, a, sl = take{ "a", "--task", "2", "--tasks", "3", "b" }
+T.ok(ok and #a == 2 and a[1] == "a" and a[2] == "b" and a[0] == "s.lua" and sl.task == 2 and sl.tasks == 3,
+     "--task 2 --tasks 3 among the arguments: taken out, tsim.slice = {task = 2, tasks = 3}")
+ok, a, sl = take{ "--tasks=4", "x", "--task=4" }
+T.ok(ok and #a == 1 and a[1] == "x" and sl.task == 4 and sl.tasks == 4, "--task=I and --tasks=N")
+ok, a, sl = take{ "x", "--taskz", "1" }
+T.ok(ok and #a == 3 and sl == nil, "no slice options: arguments unchanged, no tsim.slice")
+local errors = {
+  { { "--task", "0", "--tasks", "2" }, "--task needs a whole number >= 1, got '0'" },
+  { { "--task", "2.5", "--tasks", "3" }, "--task needs a whole number >= 1, got '2.5'" },
+  { { "--task", "1", "--tasks", "x" }, "--tasks needs a whole number >= 1, got 'x'" },
+  { { "--tasks" }, "--tasks needs a whole number >= 1, got ''" },
+  { { "--task", "3", "--tasks", "2" }, "give --task I and --tasks N together, with 1 <= I <= N" },
+  { { "--task", "1" }, "give --task I and --tasks N together, with 1 <= I <= N" },
+}
+for _, c in ipairs(errors) do
+  local okk, msg = take(c[1])
+  T.ok(not okk and msg == c[2], ("%s: %s"):format(table.concat(c[1], " "), c[2]), tostring(msg))
+end
+
 T.done()
