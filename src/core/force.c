@@ -11,12 +11,14 @@
  * same order, no FMA).  Per entry: the minimum image (branch-free, LE shift
  * first), r², the contact test r < R_i + R_j, then for every lane
  * F/r = pref·h·√h / r — computed for all 8 lanes and added under the contact mask,
- * so there is no data-dependent branch.  The kernel can also accumulate the
+ * so there is no data-dependent branch.  The law itself is hertz.h: tsim_hertz in the
+ * scalar paths, its vector twin tsim_hertz8_ in the AVX-512 kernel.  The kernel can also accumulate the
  * stability number's Σ_j k_ij in the same pass (integrate.c uses it every step).
  */
 #include <stdlib.h>
 #include <string.h>
 
+#include "hertz.h"
 #include "nlist_impl.h"
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -56,13 +58,14 @@ static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, cons
             tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
             const double r2 = dx * dx + dy * dy + dz * dz, s = Ri + pos[4 * j + 3];
             if (r2 < s * s) {
-                const double rr = sqrt(r2), h = s - rr, sh = sqrt(h), pf = P[TSIM_SLICE * k + l];
-                const double fr = pf * h * sh / rr;
+                const double rr = sqrt(r2), h = s - rr;
+                double kc;
+                const double fr = tsim_hertz(P[TSIM_SLICE * k + l], h, &kc, NULL) / rr;
                 const double cx = fr * dx, cy = fr * dy, cz = fr * dz;
                 fx += cx;
                 fy += cy;
                 fz += cz;
-                ks += 1.5 * pf * sh;
+                ks += kc;
                 if (part) {
                     sxx += dx * cx; syy += dy * cy; szz += dz * cz;
                     sxy += dx * cy; sxz += dx * cz; syz += dy * cz;
@@ -114,7 +117,6 @@ slice_avx512_(const tsim_tissue *t, const tsim_nldata *d, int g, const double *p
     load8(pos, d->rslot + g * TSIM_SLICE, &xi, &yi, &zi, &Ri);
     const __m256i len = _mm256_loadu_si256((const __m256i *)(d->rlen + g * TSIM_SLICE));
     const __m512d vL = _mm512_set1_pd(t->L), vinvL = _mm512_set1_pd(t->invL), vdel = _mm512_set1_pd(delta);
-    const __m512d c15 = _mm512_set1_pd(1.5);
     __m512d fx = _mm512_setzero_pd(), fy = _mm512_setzero_pd(), fz = _mm512_setzero_pd(), ks = _mm512_setzero_pd();
     __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, sxy = sxx, sxz = sxx, syz = sxx;
     for (int k = 0; k < w; k++) {
@@ -135,8 +137,8 @@ slice_avx512_(const tsim_tissue *t, const tsim_nldata *d, int g, const double *p
         __m512d pf = _mm512_loadu_pd(P + TSIM_SLICE * k);
         __m512d rr = _mm512_maskz_sqrt_pd(c, r2);
         __m512d h = _mm512_sub_pd(s, rr);
-        __m512d sh = _mm512_maskz_sqrt_pd(c, h);
-        __m512d fr = _mm512_maskz_div_pd(c, _mm512_mul_pd(_mm512_mul_pd(pf, h), sh), rr);
+        __m512d kc; /* the vector twin of tsim_hertz (hertz.h): the same bits per lane */
+        __m512d fr = _mm512_maskz_div_pd(c, tsim_hertz8_(c, pf, h, &kc), rr);
         const __m512d cx = _mm512_mul_pd(fr, dx), cy = _mm512_mul_pd(fr, dy), cz = _mm512_mul_pd(fr, dz);
         fx = _mm512_mask_add_pd(fx, c, fx, cx);
         fy = _mm512_mask_add_pd(fy, c, fy, cy);
@@ -149,7 +151,7 @@ slice_avx512_(const tsim_tissue *t, const tsim_nldata *d, int g, const double *p
             sxz = _mm512_mask_add_pd(sxz, c, sxz, _mm512_mul_pd(dx, cz));
             syz = _mm512_mask_add_pd(syz, c, syz, _mm512_mul_pd(dy, cz));
         }
-        if (stab_c > 0) ks = _mm512_mask_add_pd(ks, c, ks, _mm512_mul_pd(_mm512_mul_pd(c15, pf), sh));
+        if (stab_c > 0) ks = _mm512_mask_add_pd(ks, c, ks, kc);
     }
     double ax[8], ay[8], az[8], ak[8];
     _mm512_storeu_pd(ax, fx);
@@ -201,7 +203,7 @@ static double brute(const tsim_tissue *t, const double *pos, double delta, doubl
     for (int i = 0; i < n; i++) {
         for (int j = i; j < n; j++) {
             double Ri = pos[4 * i + 3], Rj = pos[4 * j + 3], sum = Ri + Rj;
-            double c = t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]] / sqrt(1 / Ri + 1 / Rj);
+            double c = tsim_hertz_pref(t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]], Ri, Rj);
             double bx = pos[4 * i] - pos[4 * j], by = pos[4 * i + 1] - pos[4 * j + 1], bz = pos[4 * i + 2] - pos[4 * j + 2];
             for (int b = -K; b <= K; b++) {
                 double sx = b * delta;
@@ -211,10 +213,10 @@ static double brute(const tsim_tissue *t, const double *pos, double delta, doubl
                         double dx = bx + a * L + sx, dy = by + b * L, dz = bz + cz * L;
                         double r2 = dx * dx + dy * dy + dz * dz;
                         if (r2 >= sum * sum) continue;
-                        double r = sqrt(r2), h = sum - r;
-                        double F = c * h * sqrt(h);
+                        double r = sqrt(r2), h = sum - r, u;
+                        double F = tsim_hertz(c, h, NULL, &u);
                         double w = (i == j) ? 0.5 : 1.0; /* self-image pairs are met twice */
-                        energy += w * 0.4 * c * h * h * sqrt(h);
+                        energy += w * u; /* w = 1/2 or 1: exact */
                         double fx = F * dx / r, fy = F * dy / r, fz = F * dz / r;
                         if (f && i != j) {
                             f[3 * i] += fx; f[3 * i + 1] += fy; f[3 * i + 2] += fz;
@@ -246,10 +248,11 @@ static double stab_mode2(const tsim_tissue *t, const double *pos, double delta, 
             tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
             double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
             if (r2 >= s * s) continue;
-            double h = s - sqrt(r2);
-            double pref = t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]] /
-                          sqrt(1 / pos[4 * i + 3] + 1 / pos[4 * j + 3]);
-            ksum += 1.5 * pref * sqrt(h);
+            double pref = tsim_hertz_pref(t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]],
+                                          pos[4 * i + 3], pos[4 * j + 3]);
+            double k;
+            tsim_hertz(pref, s - sqrt(r2), &k, NULL);
+            ksum += k;
         }
         stab_take(&sa, dt * 2.0 * t->inv_alpha[i] * ksum, i);
     }
@@ -360,8 +363,10 @@ int tsim_stiffest_partner_(tsim_tissue *t, int i)
         tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
         double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
         if (r2 >= s * s) continue;
-        double pref = t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]] / sqrt(1 / pos[4 * i + 3] + 1 / pos[4 * j + 3]);
-        double k1 = 1.5 * pref * sqrt(s - sqrt(r2));
+        double pref = tsim_hertz_pref(t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]],
+                                      pos[4 * i + 3], pos[4 * j + 3]);
+        double k1;
+        tsim_hertz(pref, s - sqrt(r2), &k1, NULL);
         if (k1 > kmax) { kmax = k1; jmax = j; }
     }
     return jmax;
@@ -421,9 +426,9 @@ static void pairs_chunk(void *arg, int c, int nk)
                 tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
                 const double r2 = dx * dx + dy * dy + dz * dz, sum = Ri + pos[4 * j + 3];
                 if (r2 >= sum * sum) continue;
-                const double pf = P[TSIM_SLICE * k + l];
-                const double h = sum - sqrt(r2);
-                en += 0.4 * pf * h * h * sqrt(h);
+                double u;
+                tsim_hertz(P[TSIM_SLICE * k + l], sum - sqrt(r2), NULL, &u);
+                en += u;
                 nc++;
             }
             double *pp = x->part + 8 * (size_t)i;

@@ -33,6 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "hertz.h"
 #include "nlist_impl.h"
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -485,7 +486,7 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
                         rc[k] = crow[ssp[q[k]]];
                         rp[k] = sinvR[q[k]];
                     }
-                    for (int k = 0; k < n1; k++) rp[k] = rc[k] / sqrt(invRi + rp[k]);
+                    for (int k = 0; k < n1; k++) rp[k] = tsim_hertz_pref_inv(rc[k], invRi, rp[k]);
                     for (int k = 0; k < n1; k++) {
                         E[TSIM_SLICE * k + l] = q[k];
                         P[TSIM_SLICE * k + l] = rp[k];

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <stdlib.h>
 
+#include "hertz.h"
 #include "tissue_impl.h"
 
 void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p)
@@ -21,7 +22,7 @@ void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p)
             double c = t->pair_c[a * TSIM_MAX_TYPES + b];
             if (c < cmin) cmin = c;
         }
-    double Fref = cmin * h * sqrt(h) / sqrt(2.0 / R);
+    double Fref = tsim_hertz(cmin, h, NULL, NULL) / sqrt(2.0 / R); /* the Hertz force of two R̄ cells at h */
     p->ftol = 1e-3 * Fref;
     p->max_step = 0.05 * R;
 }
