@@ -2,6 +2,7 @@
  * offset) and the Falk–Langer D²min with the best local affine map J = Y X⁻¹.
  * See analysis.h and docs/analysis.md. */
 #include "analysis.h"
+#include "core/minimage.h"
 
 #include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
@@ -15,7 +16,7 @@ typedef struct grid {
     const double *pos;
     size_t n;
     int dim, periodic;
-    double L[3], off;
+    double L[3], invL[3], off;
     double rc2;
     int nc[3];
     double lo[3], cw[3]; /* open: origin and cell width per axis */
@@ -93,7 +94,10 @@ static int grid_build(grid *g, const double *pos, size_t n, const tsim_geom *geo
     double cap = 4.0 * (double)n;
     if (cap < 64) cap = 64;
     if (geo->periodic) {
-        for (int a = 0; a < 3; a++) g->L[a] = a < d ? geo->box[a] : 1.0;
+        for (int a = 0; a < 3; a++) {
+            g->L[a] = a < d ? geo->box[a] : 1.0;
+            g->invL[a] = 1.0 / g->L[a];
+        }
         g->off = geo->offset;
         double w = min_width(geo);
         if (!(rc < 0.5 * w))
@@ -186,18 +190,11 @@ static void min_image(const grid *g, const double *ri, const double *rj, double 
     int dim = g->dim;
     for (int a = 0; a < 3; a++) { d[a] = a < dim ? ri[a] - rj[a] : 0.0; shift[a] = 0.0; }
     if (!g->periodic) return;
-    double sy = floor(d[1] / g->L[1] + 0.5);
-    d[1] -= sy * g->L[1];
-    d[0] -= sy * g->off;
-    double sx = floor(d[0] / g->L[0] + 0.5);
-    d[0] -= sx * g->L[0];
-    shift[0] = sx * g->L[0] + sy * g->off;
-    shift[1] = sy * g->L[1];
-    if (dim == 3) {
-        double sz = floor(d[2] / g->L[2] + 0.5);
-        d[2] -= sz * g->L[2];
-        shift[2] = sz * g->L[2];
-    }
+    double s[3];
+    tsim_le_min_image(d, g->L, g->invL, g->off, s); /* in 2D d[2] = 0 gives s[2] = 0 */
+    shift[0] = s[0] * g->L[0] + s[1] * g->off;
+    shift[1] = s[1] * g->L[1];
+    shift[2] = s[2] * g->L[2];
 }
 
 /* Call fn(j, i, d, shift, ctx) for every neighbour i of j within rc. */
@@ -302,7 +299,7 @@ static int collect(size_t j, size_t i, const double *d, const double *shift, voi
         dc[a] = a < dim ? ci[a] - cj[a] - shift[a] : 0.0;
     }
     if (b->periodic && b->strain != 0.0) {
-        double sy = floor(shift[1] / b->Ly + 0.5);
+        double sy = tsim_image_round(shift[1] / b->Ly); /* shift[1] = s_y L_y exactly */
         dc[0] -= sy * b->strain * b->Ly;
     }
     b->len++;

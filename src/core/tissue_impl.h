@@ -14,6 +14,7 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "minimage.h"
 #include "tsim.h"
 
 typedef struct tsim_nlist {
@@ -67,17 +68,18 @@ static inline double tsim_le_offset_(const tsim_tissue *t)
     return d;
 }
 
-/* Minimum-image separation r_i - r_j under Lees–Edwards (flow x, gradient y):
- * an image one box up in y is shifted by +δ in x.  Valid for any positions
- * (wrapped or not) as long as the true separation is below L/2. */
+/* Minimum-image separation r_i - r_j under Lees–Edwards in the cubic box (edge L,
+ * invL = 1/L): tsim_le_min_image (minimage.h), the one image rule.  Valid for any
+ * positions (wrapped or not) as long as the true separation is below L/2. */
 static inline void tsim_min_image_(double *dx, double *dy, double *dz, double L, double invL,
                                    double delta)
 {
-    double ny = nearbyint(*dy * invL);
-    *dy -= ny * L;
-    *dx -= ny * delta;
-    *dx -= nearbyint(*dx * invL) * L;
-    *dz -= nearbyint(*dz * invL) * L;
+    const double Lv[3] = {L, L, L}, iv[3] = {invL, invL, invL};
+    double d[3] = {*dx, *dy, *dz};
+    tsim_le_min_image(d, Lv, iv, delta, NULL);
+    *dx = d[0];
+    *dy = d[1];
+    *dz = d[2];
 }
 
 /* Internal helpers implemented across the core files. */
