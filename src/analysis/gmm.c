@@ -1,6 +1,6 @@
 /* gmm — 1D Gaussian mixture by expectation–maximisation with several seeded starts,
- * optionally on ln x.  See analysis.h and docs/analysis.md. */
-#include "analysis.h"
+ * optionally on ln x.  See gmm.h and docs/analysis.md. */
+#include "gmm.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_rng.h>

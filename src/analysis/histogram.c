@@ -1,5 +1,5 @@
-/* histogram — linear or logarithmic bins, density in x-units.  See analysis.h. */
-#include "analysis.h"
+/* histogram — linear or logarithmic bins, density in x-units.  See histogram.h. */
+#include "histogram.h"
 
 #include <math.h>
 #include <string.h>

@@ -1,6 +1,6 @@
 /* overlap — the overlap Q of a D²min field and the four-point susceptibility χ4
- * over an ensemble of fields (paper Eqs. for Q(γ) and χ4(γ)).  See analysis.h. */
-#include "analysis.h"
+ * over an ensemble of fields (paper Eqs. for Q(γ) and χ4(γ)).  See overlap.h. */
+#include "overlap.h"
 
 #include <math.h>
 

@@ -1,6 +1,6 @@
 /* rheology — yield point (σ_P, strain at the peak), steady-state stress, viscosity.
- * See analysis.h. */
-#include "analysis.h"
+ * See rheology.h. */
+#include "rheology.h"
 
 #include <math.h>
 #include <stdlib.h>
