@@ -91,15 +91,6 @@ void tsim_nlist_free_(tsim_nlist *nl)
 
 void tsim_nlist_invalidate_(tsim_tissue *t) { t->nl.valid = 0; }
 
-int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e)
-{
-    if (!(skin > 0 && isfinite(skin)))
-        return tsim_err_set(e, TSIM_EINVAL, "set_skin: skin must be > 0 (µm), got %g", skin);
-    t->nl.skin = skin;
-    tsim_nlist_invalidate_(t);
-    return TSIM_OK;
-}
-
 void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info)
 {
     info->pairs = t->nl.d && t->nl.mode != 2 ? t->nl.pairs : 0;

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "rng.h"
+#include "neighbour.h"
 #include "tissue_impl.h"
 
 static const double PI = 3.14159265358979323846;
@@ -381,6 +382,16 @@ void tsim_tissue_species(const tsim_tissue *t, int *s)
 void tsim_tissue_friction(const tsim_tissue *t, double *alpha)
 {
     for (int i = 0; i < t->n; i++) alpha[i] = 1.0 / t->inv_alpha[i];
+}
+
+/* The list's skin (read by neighbour.c at the next build). */
+int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e)
+{
+    if (!(skin > 0 && isfinite(skin)))
+        return tsim_err_set(e, TSIM_EINVAL, "set_skin: skin must be > 0 (µm), got %g", skin);
+    t->nl.skin = skin;
+    tsim_nlist_invalidate_(t);
+    return TSIM_OK;
 }
 
 /* Wrap cell i into [0,L)³ applying the Lees–Edwards rule, keeping the unwrapped

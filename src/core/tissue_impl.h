@@ -82,15 +82,12 @@ static inline void tsim_min_image_(double *dx, double *dy, double *dz, double L,
     *dz = d[2];
 }
 
-/* Internal helpers implemented across the core files. */
-int tsim_nlist_ensure_(tsim_tissue *t, tsim_err *e);      /* neighbour.c */
-void tsim_nlist_free_(tsim_nlist *nl);                     /* neighbour.c */
-void tsim_nlist_invalidate_(tsim_tissue *t);               /* neighbour.c */
-int tsim_nlist_needs_rebuild_(const tsim_tissue *t, double extra_disp); /* neighbour.c */
-int tsim_nlist_resume_(tsim_tissue *t, tsim_err *e);         /* neighbour.c: after restore */
-int tsim_nlist_spatial_order_(tsim_tissue *t, int *order, tsim_err *e); /* neighbour.c */
+/* Internal helpers of tissue.c and force.c.  The neighbour list's entry points are
+ * in neighbour.h (included below for the files that use both). */
 void tsim_compute_forces_(tsim_tissue *t, const double *pos, double delta, double *f); /* force.c */
 void tsim_refresh_friction_(tsim_tissue *t);               /* tissue.c */
 void tsim_refresh_pair_table_(tsim_tissue *t);             /* tissue.c */
 void tsim_wrap_cell_(tsim_tissue *t, int i);               /* tissue.c */
+
+#include "neighbour.h"
 #endif
