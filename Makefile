@@ -34,8 +34,11 @@ WARN    := -std=c11 -Wall -Wextra -Wshadow -Wmissing-prototypes -Wno-unused-para
 PKGS    := lua5.4 gsl hdf5
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+# The version is set here once, from the VERSION file, for every object and test
+# (the only fallback, for a compile without this Makefile, is in src/core/tsim.h).
+VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 ALL_CFLAGS = $(WARN) $(CFLAGS) $(EXTRA_CFLAGS) -fPIC -D_POSIX_C_SOURCE=200809L \
-             -Isrc -I$(BUILD) $(PKG_CFLAGS) -MMD -MP
+             -DTSIM_VERSION='"$(VERSION)"' -Isrc -I$(BUILD) $(PKG_CFLAGS) -MMD -MP
 LDLIBS  = $(PKG_LIBS) $(EXTRA_LDLIBS) -lreadline -lm -lpthread
 LDFLAGS ?=
 
@@ -51,14 +54,13 @@ MAIN_OBJ := $(APP_SRC:src/%.c=$(BUILD)/obj/%.o)
 CTEST_SRC := $(wildcard tests/unit/test_*.c)
 CTEST_BIN := $(CTEST_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 
-VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
 
 .PHONY: all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 $(BUILD)/obj/%.o: src/%.c | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
 $(BUILD)/obj/lua/embedded.c: $(LUA_SRC) scripts/embed_lua.sh | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	sh scripts/embed_lua.sh $(LUA_SRC) > $@.tmp && mv $@.tmp $@

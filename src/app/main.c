@@ -29,9 +29,6 @@
 #include "lua/interrupt.h"
 #include "lua/ltsim.h"
 
-#ifndef TSIM_VERSION
-#define TSIM_VERSION "unknown"
-#endif
 
 #define PROGNAME "tsim"
 #define PROMPT1 "> "

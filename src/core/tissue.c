@@ -330,7 +330,6 @@ double tsim_tissue_le_offset(const tsim_tissue *t) { return tsim_le_offset_(t); 
 double tsim_tissue_time(const tsim_tissue *t) { return t->time; }
 long tsim_tissue_step(const tsim_tissue *t) { return t->step; }
 uint64_t tsim_tissue_seed(const tsim_tissue *t) { return t->seed; }
-const char *tsim_tissue_error(const tsim_tissue *t) { return t->err.msg; }
 int tsim_tissue_ntypes(const tsim_tissue *t) { return t->ntypes; }
 const tsim_celltype *tsim_tissue_type(const tsim_tissue *t, int k)
 {

@@ -57,7 +57,6 @@ struct tsim_tissue {
     int sub_m;            /* current sub-steps per step (>= 1)                         */
     double sub_dt, sub_limit;
     int sub_policy, sub_valid;
-    tsim_err err;
 };
 
 /* Lees–Edwards offset δ = γL mod L in [0, L). */

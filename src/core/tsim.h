@@ -16,8 +16,10 @@
 
 #include "err.h"
 
+/* The version: the Makefile passes -DTSIM_VERSION from the VERSION file to every
+ * compile; this is the one fallback (a compile by hand). */
 #ifndef TSIM_VERSION
-#define TSIM_VERSION "0.0.0"
+#define TSIM_VERSION "unknown"
 #endif
 
 #define TSIM_MAX_TYPES 64
@@ -76,7 +78,6 @@ double tsim_tissue_time(const tsim_tissue *t);
 long tsim_tissue_step(const tsim_tissue *t);
 uint64_t tsim_tissue_seed(const tsim_tissue *t);
 double tsim_tissue_phi(const tsim_tissue *t);
-const char *tsim_tissue_error(const tsim_tissue *t);   /* last error message */
 
 /* Copy out per-cell data in cell order.  pos: 3n, wrapped into [0,L).
  * unwrapped: 3n, continuous trajectories in the sheared infinite lattice

@@ -24,9 +24,6 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#ifndef TSIM_VERSION
-#define TSIM_VERSION "unknown"
-#endif
 
 #define PARTICLES "/particles/cells"
 #define UNIT_MAX 64

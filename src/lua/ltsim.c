@@ -16,9 +16,6 @@
 #include "lua/lbind.h"
 #include "lua/ltsim.h"
 
-#ifndef TSIM_VERSION
-#define TSIM_VERSION "unknown"
-#endif
 
 /* Load an embedded file as a Lua function; on failure push the message and
  * return the load status. */
