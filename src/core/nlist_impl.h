@@ -20,6 +20,7 @@
 #define TSIM_NLIST_IMPL_H
 #include <stdint.h>
 
+#include "neighbour.h"
 #include "tissue_impl.h"
 
 #include "parallel.h"

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 
 #include "hertz.h"
+#include "neighbour.h"
 #include "tissue_impl.h"
 
 void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p)

@@ -82,11 +82,9 @@ static inline void tsim_min_image_(double *dx, double *dy, double *dz, double L,
 }
 
 /* Internal helpers of tissue.c and force.c.  The neighbour list's entry points are
- * in neighbour.h (included below for the files that use both). */
+ * in neighbour.h. */
 void tsim_compute_forces_(tsim_tissue *t, const double *pos, double delta, double *f); /* force.c */
 void tsim_refresh_friction_(tsim_tissue *t);               /* tissue.c */
 void tsim_refresh_pair_table_(tsim_tissue *t);             /* tissue.c */
 void tsim_wrap_cell_(tsim_tissue *t, int i);               /* tissue.c */
-
-#include "neighbour.h"
 #endif

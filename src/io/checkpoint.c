@@ -13,6 +13,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "core/neighbour.h"
 #include "core/tissue_impl.h"
 
 static const char MAGIC[8] = {'T', 'S', 'I', 'M', 'C', 'K', 'P', '1'};
