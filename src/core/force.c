@@ -234,26 +234,30 @@ static double brute(const tsim_tissue *t, const double *pos, double delta, doubl
     return energy;
 }
 
+/* The contact stiffness k_ij = dF/dh of cells i and j (stride-4 positions pos,
+ * minimum image), 0 when they do not touch. */
+static double pair_stiffness(const tsim_tissue *t, const double *pos, double delta, int i, int j)
+{
+    double dx = pos[4 * i] - pos[4 * j], dy = pos[4 * i + 1] - pos[4 * j + 1], dz = pos[4 * i + 2] - pos[4 * j + 2];
+    tsim_min_image_(&dx, &dy, &dz, t->L, t->invL, delta);
+    double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
+    if (r2 >= s * s) return 0.0;
+    double pref = tsim_hertz_pref(t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]], pos[4 * i + 3],
+                                  pos[4 * j + 3]);
+    double k;
+    tsim_hertz(pref, s - sqrt(r2), &k, NULL);
+    return k;
+}
+
 /* Stability number in the multi-image mode (all j, minimum image: an
  * approximation there, as documented in integrate.c). */
 static double stab_mode2(const tsim_tissue *t, const double *pos, double delta, double dt, int *imax)
 {
-    const double L = t->L, invL = t->invL;
     stab_acc sa = {0, -1};
     for (int i = 0; i < t->n; i++) {
         double ksum = 0;
-        for (int j = 0; j < t->n; j++) {
-            if (j == i) continue;
-            double dx = pos[4 * i] - pos[4 * j], dy = pos[4 * i + 1] - pos[4 * j + 1], dz = pos[4 * i + 2] - pos[4 * j + 2];
-            tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-            double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
-            if (r2 >= s * s) continue;
-            double pref = tsim_hertz_pref(t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]],
-                                          pos[4 * i + 3], pos[4 * j + 3]);
-            double k;
-            tsim_hertz(pref, s - sqrt(r2), &k, NULL);
-            ksum += k;
-        }
+        for (int j = 0; j < t->n; j++)
+            if (j != i) ksum += pair_stiffness(t, pos, delta, i, j);
         stab_take(&sa, dt * 2.0 * t->inv_alpha[i] * ksum, i);
     }
     *imax = sa.bid;
@@ -348,8 +352,7 @@ void tsim_compute_forces_(tsim_tissue *t, const double *pos, double delta, doubl
 int tsim_stiffest_partner_(tsim_tissue *t, int i)
 {
     if (i < 0 || i >= t->n) return -1;
-    const double L = t->L, invL = t->invL, delta = tsim_le_offset_(t);
-    const double *pos = t->pos;
+    const double delta = tsim_le_offset_(t);
     double kmax = 0;
     int jmax = -1;
     const tsim_nldata *d = t->nl.d;
@@ -359,14 +362,7 @@ int tsim_stiffest_partner_(tsim_tissue *t, int i)
     for (int k = 0; k < kn; k++) {
         int j = listed ? d->sid[d->gent[g][TSIM_SLICE * k + l]] : k;
         if (j == i) continue;
-        double dx = pos[4 * i] - pos[4 * j], dy = pos[4 * i + 1] - pos[4 * j + 1], dz = pos[4 * i + 2] - pos[4 * j + 2];
-        tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-        double r2 = dx * dx + dy * dy + dz * dz, s = pos[4 * i + 3] + pos[4 * j + 3];
-        if (r2 >= s * s) continue;
-        double pref = tsim_hertz_pref(t->pair_c[t->species[i] * TSIM_MAX_TYPES + t->species[j]],
-                                      pos[4 * i + 3], pos[4 * j + 3]);
-        double k1;
-        tsim_hertz(pref, s - sqrt(r2), &k1, NULL);
+        double k1 = pair_stiffness(t, t->pos, delta, i, j);
         if (k1 > kmax) { kmax = k1; jmax = j; }
     }
     return jmax;
