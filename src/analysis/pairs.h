@@ -14,7 +14,10 @@
  *   periodic = 1: orthogonal periodic box of edges box[0..dim-1] (µm), optionally with
  *   a Lees–Edwards offset: the image of a cell at y + L_y sits at x + offset (µm).
  *   The minimum image is: s_y = round(dy/L_y); dy -= s_y L_y; dx -= s_y offset;
- *   s_x = round(dx/L_x); dx -= s_x L_x; s_z likewise.
+ *   s_x = round(dx/L_x); dx -= s_x L_x; s_z likewise (tsim_le_min_image of
+ *   core/minimage.h, the engine's rule: round = nearest, ties to even).  A tie
+ *   (|d_a| = L_a/2) never decides a reported pair: the search needs rc below half
+ *   the smallest width, so such a pair lies beyond rc in either image.
  * ---------------------------------------------------------------------------------- */
 typedef struct tsim_geom {
     int dim;        /* 2 or 3 */
