@@ -14,10 +14,6 @@
 #include "app/cli.h"
 #include "lua/tsim_lua.h"
 
-#ifndef TSIM_VERSION
-#define TSIM_VERSION "unknown"
-#endif
-
 #define HISTORY_FILE ".tsim_history"
 
 void cli_version(void)

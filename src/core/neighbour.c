@@ -33,6 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "hertz.h"
 #include "nlist_impl.h"
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -89,15 +90,6 @@ void tsim_nlist_free_(tsim_nlist *nl)
 }
 
 void tsim_nlist_invalidate_(tsim_tissue *t) { t->nl.valid = 0; }
-
-int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e)
-{
-    if (!(skin > 0 && isfinite(skin)))
-        return tsim_err_set(e, TSIM_EINVAL, "set_skin: skin must be > 0 (µm), got %g", skin);
-    t->nl.skin = skin;
-    tsim_nlist_invalidate_(t);
-    return TSIM_OK;
-}
 
 void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info)
 {
@@ -485,7 +477,7 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
                         rc[k] = crow[ssp[q[k]]];
                         rp[k] = sinvR[q[k]];
                     }
-                    for (int k = 0; k < n1; k++) rp[k] = rc[k] / sqrt(invRi + rp[k]);
+                    for (int k = 0; k < n1; k++) rp[k] = tsim_hertz_pref_inv(rc[k], invRi, rp[k]);
                     for (int k = 0; k < n1; k++) {
                         E[TSIM_SLICE * k + l] = q[k];
                         P[TSIM_SLICE * k + l] = rp[k];

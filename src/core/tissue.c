@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "rng.h"
+#include "neighbour.h"
 #include "tissue_impl.h"
 
 static const double PI = 3.14159265358979323846;
@@ -329,7 +330,6 @@ double tsim_tissue_le_offset(const tsim_tissue *t) { return tsim_le_offset_(t); 
 double tsim_tissue_time(const tsim_tissue *t) { return t->time; }
 long tsim_tissue_step(const tsim_tissue *t) { return t->step; }
 uint64_t tsim_tissue_seed(const tsim_tissue *t) { return t->seed; }
-const char *tsim_tissue_error(const tsim_tissue *t) { return t->err.msg; }
 int tsim_tissue_ntypes(const tsim_tissue *t) { return t->ntypes; }
 const tsim_celltype *tsim_tissue_type(const tsim_tissue *t, int k)
 {
@@ -381,6 +381,16 @@ void tsim_tissue_species(const tsim_tissue *t, int *s)
 void tsim_tissue_friction(const tsim_tissue *t, double *alpha)
 {
     for (int i = 0; i < t->n; i++) alpha[i] = 1.0 / t->inv_alpha[i];
+}
+
+/* The list's skin (read by neighbour.c at the next build). */
+int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e)
+{
+    if (!(skin > 0 && isfinite(skin)))
+        return tsim_err_set(e, TSIM_EINVAL, "set_skin: skin must be > 0 (µm), got %g", skin);
+    t->nl.skin = skin;
+    tsim_nlist_invalidate_(t);
+    return TSIM_OK;
 }
 
 /* Wrap cell i into [0,L)³ applying the Lees–Edwards rule, keeping the unwrapped

@@ -14,6 +14,7 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "minimage.h"
 #include "tsim.h"
 
 typedef struct tsim_nlist {
@@ -56,7 +57,6 @@ struct tsim_tissue {
     int sub_m;            /* current sub-steps per step (>= 1)                         */
     double sub_dt, sub_limit;
     int sub_policy, sub_valid;
-    tsim_err err;
 };
 
 /* Lees–Edwards offset δ = γL mod L in [0, L). */
@@ -67,26 +67,22 @@ static inline double tsim_le_offset_(const tsim_tissue *t)
     return d;
 }
 
-/* Minimum-image separation r_i - r_j under Lees–Edwards (flow x, gradient y):
- * an image one box up in y is shifted by +δ in x.  Valid for any positions
- * (wrapped or not) as long as the true separation is below L/2. */
+/* Minimum-image separation r_i - r_j under Lees–Edwards in the cubic box (edge L,
+ * invL = 1/L): tsim_le_min_image (minimage.h), the one image rule.  Valid for any
+ * positions (wrapped or not) as long as the true separation is below L/2. */
 static inline void tsim_min_image_(double *dx, double *dy, double *dz, double L, double invL,
                                    double delta)
 {
-    double ny = nearbyint(*dy * invL);
-    *dy -= ny * L;
-    *dx -= ny * delta;
-    *dx -= nearbyint(*dx * invL) * L;
-    *dz -= nearbyint(*dz * invL) * L;
+    const double Lv[3] = {L, L, L}, iv[3] = {invL, invL, invL};
+    double d[3] = {*dx, *dy, *dz};
+    tsim_le_min_image(d, Lv, iv, delta, NULL);
+    *dx = d[0];
+    *dy = d[1];
+    *dz = d[2];
 }
 
-/* Internal helpers implemented across the core files. */
-int tsim_nlist_ensure_(tsim_tissue *t, tsim_err *e);      /* neighbour.c */
-void tsim_nlist_free_(tsim_nlist *nl);                     /* neighbour.c */
-void tsim_nlist_invalidate_(tsim_tissue *t);               /* neighbour.c */
-int tsim_nlist_needs_rebuild_(const tsim_tissue *t, double extra_disp); /* neighbour.c */
-int tsim_nlist_resume_(tsim_tissue *t, tsim_err *e);         /* neighbour.c: after restore */
-int tsim_nlist_spatial_order_(tsim_tissue *t, int *order, tsim_err *e); /* neighbour.c */
+/* Internal helpers of tissue.c and force.c.  The neighbour list's entry points are
+ * in neighbour.h. */
 void tsim_compute_forces_(tsim_tissue *t, const double *pos, double delta, double *f); /* force.c */
 void tsim_refresh_friction_(tsim_tissue *t);               /* tissue.c */
 void tsim_refresh_pair_table_(tsim_tissue *t);             /* tissue.c */
