@@ -180,8 +180,9 @@ LIB_SO     := $(BUILD)/lib/libtsim.so.$(VERSION)
 # fits, the H5MD writer/reader, the Lua host API), in the layout of src/, so that
 # `#include "core/tsim.h"` is spelled the same in the tree (-Isrc) and installed
 # (-I$(INCLUDEDIR)/tsim, from tsim.pc).
-PUB_HDR    := core/tsim.h core/err.h core/interrupt.h analysis/analysis.h analysis/fit.h \
-              io/h5md.h lua/tsim_lua.h
+# (every analysis header: analysis.h is the umbrella that includes them)
+PUB_HDR    := core/tsim.h core/err.h core/interrupt.h \
+              $(patsubst src/%,%,$(wildcard src/analysis/*.h)) io/h5md.h lua/tsim_lua.h
 DOC_FILES  := README.md $(wildcard docs/*.md docs/*.png)
 DOC_RESULTS := $(wildcard docs/results/*.md)
 DOC_FIGURES := $(wildcard docs/results/figures/*.png)
