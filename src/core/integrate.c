@@ -14,8 +14,13 @@
  *   3. m sub-steps of h = dt/m, each: forces at (r, δ(t)) (those of step 2 for the
  *      first); move with the noise increment µ√h ξ, ξ keyed by (seed, cell, step,
  *      sub-step) — Heun uses the same ξ in predictor and corrector; advance γ by
- *      γ̇h; wrap cells with the Lees–Edwards rule at the new offset δ(t+h);
+ *      the increment Δγ of the sub-step (γ̇h at a constant rate, γ(τ+h) − γ(τ) on a
+ *      prescribed path, γ̇_ctl·h under stress control) and move every cell by the
+ *      affine Δγ·y (Heun: Δγ·(y + y*)/2); wrap cells with the Lees–Edwards rule at
+ *      the new offset δ(t+h);
  *   4. check every coordinate is finite (else stop: step, cell, cause).
+ * Stress control samples −σxy before the step every `every` steps and sets the
+ * rate of the next ones (tsim.h: tsim_stress_control).
  * Stability number (Gershgorin bound on dt·λmax of the linearised dynamics):
  *   s = h · max_i 2 (1/α_i) Σ_j k_ij,  k_ij = dF_ij/dh = (3/2) c_ij h_ij^{1/2}/√(1/R_i+1/R_j);
  * explicit Euler is linearly stable for s <= 2.
@@ -71,6 +76,29 @@ static int check_params(const tsim_run_params *p, tsim_err *e)
     if (p->steps < 0) return tsim_err_set(e, TSIM_EINVAL, "%s: steps must be >= 0, got %ld", fn, p->steps);
     if (!(p->dt > 0 && isfinite(p->dt))) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'dt' must be > 0 (s), got %g", fn, p->dt);
     if (!isfinite(p->rate)) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'rate' must be finite (1/s), got %g", fn, p->rate);
+    if (p->path && p->control)
+        return tsim_err_set(e, TSIM_EINVAL, "%s: give a strain path or a stress control, not both", fn);
+    if (p->path) {
+        int st = tsim_path_check(p->path, fn, e);
+        if (st) return st;
+        if (!isfinite(p->path_time))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: field 'path_time' must be finite (s), got %g", fn, p->path_time);
+    }
+    if (p->control) {
+        const tsim_stress_control *c = p->control;
+        if (!isfinite(c->target))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: control field 'target' must be finite (Pa), got %g", fn, c->target);
+        if (!(c->kp >= 0 && isfinite(c->kp)))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: control field 'kp' must be >= 0 (1/(Pa s)), got %g", fn, c->kp);
+        if (!(c->ki >= 0 && isfinite(c->ki)))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: control field 'ki' must be >= 0 (1/(Pa s^2)), got %g", fn, c->ki);
+        if (!(c->rate_max > 0 && isfinite(c->rate_max)))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: control field 'rate_max' must be > 0 (1/s), got %g", fn, c->rate_max);
+        if (c->every < 1)
+            return tsim_err_set(e, TSIM_EINVAL, "%s: control field 'every' must be >= 1 (steps), got %ld", fn, c->every);
+        if (!isfinite(c->rate) || !isfinite(c->integral))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: control state is not finite (rate %g, integral %g)", fn, c->rate, c->integral);
+    }
     if (p->integrator != TSIM_EULER && p->integrator != TSIM_HEUN)
         return tsim_err_set(e, TSIM_EINVAL, "%s: unknown integrator %d", fn, (int)p->integrator);
     if (!(p->noise_grid >= 0 && isfinite(p->noise_grid)))
@@ -119,11 +147,117 @@ typedef struct {
     const tsim_run_params *p;
     const step_coeffs *c;
     double h;
+    double ga, gb; /* affine displacement of a cell at height y over the sub-step: ga·y·gb */
     uint32_t sub;
     long step;
     double m2[256], m2b[256];
     int bad[256];
 } upd_ctx;
+
+/* Run a chunked update and reduce its per-chunk outputs (exact: max and or, so
+ * the result does not depend on the thread count): *m2 = max m2, *m2b = max m2b
+ * (if asked); returns the or of bad. */
+static int par_update(tsim_tissue *t, tsim_par_fn fn, upd_ctx *x, double *m2, double *m2b)
+{
+    const int nth = tsim_nthreads_(t->n);
+    for (int k = 0; k < nth; k++) { x->m2[k] = x->m2b[k] = 0; x->bad[k] = 0; }
+    tsim_par_run_(nth, fn, x);
+    double a = 0, b = 0;
+    int bad = 0;
+    for (int k = 0; k < nth; k++) {
+        a = x->m2[k] > a ? x->m2[k] : a;
+        b = x->m2b[k] > b ? x->m2b[k] : b;
+        bad |= x->bad[k];
+    }
+    *m2 = a;
+    if (m2b) *m2b = b;
+    return bad;
+}
+
+static void upd_init(upd_ctx *x, tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h,
+                     double ga, double gb, uint32_t sub)
+{
+    x->t = t;
+    x->p = p;
+    x->c = c;
+    x->h = h;
+    x->ga = ga;
+    x->gb = gb;
+    x->sub = sub;
+    x->step = t->step;
+}
+
+/* γ(τ) of a path descriptor. */
+static double points_strain(const tsim_strain_path *p, double tau)
+{
+    const long n = p->npoints;
+    if (tau <= p->t[0]) return p->g[0];
+    if (tau >= p->t[n - 1]) return p->g[n - 1];
+    long lo = 0, hi = n - 1; /* t[lo] < tau < t[hi] */
+    while (hi - lo > 1) {
+        long mid = lo + (hi - lo) / 2;
+        if (p->t[mid] <= tau) lo = mid; else hi = mid;
+    }
+    double w = (tau - p->t[lo]) / (p->t[hi] - p->t[lo]);
+    return p->g[lo] + w * (p->g[hi] - p->g[lo]);
+}
+
+double tsim_path_strain(const tsim_strain_path *p, double tau)
+{
+    switch (p->kind) {
+    case TSIM_PATH_RATE: return p->rate * tau;
+    case TSIM_PATH_SINE: return p->amplitude * sin(6.283185307179586 * tau / p->period + p->phase);
+    case TSIM_PATH_POINTS: return p->npoints >= 1 && p->t && p->g ? points_strain(p, tau) : NAN;
+    case TSIM_PATH_FUNCTION: return p->fn ? p->fn(p->ctx, tau) : NAN;
+    }
+    return NAN;
+}
+
+int tsim_path_check(const tsim_strain_path *p, const char *fn, tsim_err *e)
+{
+    switch (p->kind) {
+    case TSIM_PATH_RATE:
+        if (!isfinite(p->rate)) return tsim_err_set(e, TSIM_EINVAL, "%s: path field 'rate' must be finite (1/s), got %g", fn, p->rate);
+        return TSIM_OK;
+    case TSIM_PATH_SINE:
+        if (!isfinite(p->amplitude))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: path field 'amplitude' must be finite, got %g", fn, p->amplitude);
+        if (!(p->period > 0 && isfinite(p->period)))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: path field 'period' must be > 0 (s), got %g", fn, p->period);
+        if (!isfinite(p->phase)) return tsim_err_set(e, TSIM_EINVAL, "%s: path field 'phase' must be finite (rad), got %g", fn, p->phase);
+        return TSIM_OK;
+    case TSIM_PATH_POINTS:
+        if (p->npoints < 1 || !p->t || !p->g)
+            return tsim_err_set(e, TSIM_EINVAL, "%s: path field 'points' must hold at least one point", fn);
+        for (long k = 0; k < p->npoints; k++) {
+            if (!isfinite(p->t[k]) || !isfinite(p->g[k]))
+                return tsim_err_set(e, TSIM_EINVAL, "%s: path point %ld is not finite", fn, k + 1);
+            if (k > 0 && !(p->t[k] > p->t[k - 1]))
+                return tsim_err_set(e, TSIM_EINVAL, "%s: path point %ld: times must increase (%g after %g)", fn, k + 1,
+                                    p->t[k], p->t[k - 1]);
+        }
+        return TSIM_OK;
+    case TSIM_PATH_FUNCTION:
+        if (!p->fn) return tsim_err_set(e, TSIM_EINVAL, "%s: path of kind function without a function", fn);
+        return TSIM_OK;
+    }
+    return tsim_err_set(e, TSIM_EINVAL, "%s: unknown path kind %d", fn, (int)p->kind);
+}
+
+/* The affine coefficients of a sub-step of h starting at path time tau: the
+ * displacement of a cell at height y is ga·y·gb and the strain increment ga·gb.
+ * At a constant rate (ga, gb) = (γ̇, h), the expressions of the constant-rate
+ * integrator term by term (bitwise the same results); on a path (Δγ, 1). */
+static void affine_coeffs(const tsim_run_params *p, double tau, double h, double *ga, double *gb)
+{
+    if (p->path) {
+        *ga = tsim_path_strain(p->path, tau + h) - tsim_path_strain(p->path, tau);
+        *gb = 1.0;
+    } else {
+        *ga = p->control ? p->control->rate : p->rate;
+        *gb = h;
+    }
+}
 
 /* Rotate ABP directions: e += √(2 D_r h) ξ × e, renormalised. */
 static void rotate_chunk(void *arg, int ch, int k)
@@ -151,13 +285,10 @@ static void rotate_chunk(void *arg, int ch, int k)
     }
 }
 
-static void rotate_orient(tsim_tissue *t, const step_coeffs *c, long step, uint32_t sub)
+static void rotate_orient(tsim_tissue *t, const step_coeffs *c, uint32_t sub)
 {
     upd_ctx x;
-    x.t = t;
-    x.c = c;
-    x.step = step;
-    x.sub = sub;
+    upd_init(&x, t, NULL, c, 0.0, 0.0, 0.0, sub);
     tsim_par_run_(tsim_nthreads_(t->n), rotate_chunk, &x);
 }
 
@@ -241,7 +372,7 @@ static void euler_chunk(void *arg, int ch, int k)
 {
     upd_ctx *x = arg;
     tsim_tissue *t = x->t;
-    const double rate = x->p->rate, L = t->L, h = x->h;
+    const double ga = x->ga, gb = x->gb, L = t->L, h = x->h;
     const int n = t->n, nb = (n + BLK - 1) / BLK;
     long b0, b1;
     tsim_par_range_(nb, ch, k, &b0, &b1);
@@ -259,7 +390,7 @@ static void euler_chunk(void *arg, int ch, int k)
             double *xp = pos + 4 * l, *d = disp + 3 * l;
             const double ux = f[3 * l] * ia[l] * h + nx[l], uy = f[3 * l + 1] * ia[l] * h + ny[l];
             const double uz = f[3 * l + 2] * ia[l] * h + nz[l];
-            xp[0] += ux + rate * xp[1] * h;
+            xp[0] += ux + ga * xp[1] * gb;
             xp[1] += uy;
             xp[2] += uz;
             d[0] += ux; d[1] += uy; d[2] += uz;
@@ -274,26 +405,16 @@ static void euler_chunk(void *arg, int ch, int k)
     x->bad[ch] = bad;
 }
 
-static int euler_update(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, uint32_t sub,
-                        double *maxd2)
+static int euler_update(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, double tau,
+                        uint32_t sub, double *maxd2)
 {
-    t->strain += p->rate * h; /* positions below are at t + h: wrap with δ(t+h) */
     upd_ctx x;
-    x.t = t;
-    x.p = p;
-    x.c = c;
-    x.h = h;
-    x.sub = sub;
-    int nth = tsim_nthreads_(t->n), bad = 0;
-    tsim_par_run_(nth, euler_chunk, &x);
-    double m2 = 0;
-    for (int k = 0; k < nth; k++) {
-        m2 = x.m2[k] > m2 ? x.m2[k] : m2;
-        bad |= x.bad[k];
-    }
-    *maxd2 = m2;
-    if (bad) return NONFINITE;
-    if (c->abp) rotate_orient(t, c, t->step, sub);
+    double ga, gb;
+    affine_coeffs(p, tau, h, &ga, &gb);
+    t->strain += ga * gb; /* positions below are at t + h: wrap with δ(t+h) */
+    upd_init(&x, t, p, c, h, ga, gb, sub);
+    if (par_update(t, euler_chunk, &x, maxd2, NULL)) return NONFINITE;
+    if (c->abp) rotate_orient(t, c, sub);
     t->time += h;
     return TSIM_OK;
 }
@@ -313,7 +434,7 @@ static void heun_pred_chunk(void *arg, int ch, int k)
 {
     upd_ctx *x = arg;
     tsim_tissue *t = x->t;
-    const double rate = x->p->rate, h = x->h;
+    const double ga = x->ga, gb = x->gb, h = x->h;
     const int n = t->n, nb = (n + BLK - 1) / BLK;
     double *q = t->pos2, *noise = t->force2;
     const double *f0 = t->force;
@@ -330,7 +451,7 @@ static void heun_pred_chunk(void *arg, int ch, int k)
             const double ia = t->inv_alpha[i];
             noise[3 * i] = nx[l]; noise[3 * i + 1] = ny[l]; noise[3 * i + 2] = nz[l];
             double ux = f0[3 * i] * ia * h + nx[l], uy = f0[3 * i + 1] * ia * h + ny[l], uz = f0[3 * i + 2] * ia * h + nz[l];
-            q[4 * i] = xp[0] + ux + rate * xp[1] * h;
+            q[4 * i] = xp[0] + ux + ga * xp[1] * gb;
             q[4 * i + 1] = xp[1] + uy;
             q[4 * i + 2] = xp[2] + uz;
             q[4 * i + 3] = xp[3];
@@ -349,7 +470,7 @@ static void heun_corr_chunk(void *arg, int ch, int k)
 {
     upd_ctx *x = arg;
     tsim_tissue *t = x->t;
-    const double rate = x->p->rate, L = t->L, h = x->h;
+    const double ga = x->ga, gb = x->gb, L = t->L, h = x->h;
     const int n = t->n, nb = (n + BLK - 1) / BLK;
     const double *q = t->pos2, *noise = t->force2, *f0 = t->force, *f1buf = t->force2 + 3 * (size_t)n;
     long b0, b1;
@@ -366,7 +487,7 @@ static void heun_corr_chunk(void *arg, int ch, int k)
             double ux = 0.5 * (f0[3 * i] + f1buf[3 * i]) * ia * h + noise[3 * i];
             double uy = 0.5 * (f0[3 * i + 1] + f1buf[3 * i + 1]) * ia * h + noise[3 * i + 1];
             double uz = 0.5 * (f0[3 * i + 2] + f1buf[3 * i + 2]) * ia * h + noise[3 * i + 2];
-            xp[0] += ux + 0.5 * rate * (xp[1] + q[4 * i + 1]) * h;
+            xp[0] += ux + 0.5 * ga * (xp[1] + q[4 * i + 1]) * gb;
             xp[1] += uy;
             xp[2] += uz;
             d[0] += ux; d[1] += uy; d[2] += uz;
@@ -381,51 +502,70 @@ static void heun_corr_chunk(void *arg, int ch, int k)
 }
 
 /* Stochastic Heun with the predictor forces in t->force. */
-static int heun_update(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, uint32_t sub,
-                       double *maxd2, tsim_err *e)
+static int heun_update(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, double h, double tau,
+                       uint32_t sub, double *maxd2, tsim_err *e)
 {
-    const double rate = p->rate;
     const int n = t->n;
-    int nth = tsim_nthreads_(n);
     upd_ctx x;
-    x.t = t;
-    x.p = p;
-    x.c = c;
-    x.h = h;
-    x.sub = sub;
-    tsim_par_run_(nth, heun_pred_chunk, &x);
-    double mdu = 0, mu = 0;
-    for (int k = 0; k < nth; k++) {
-        mdu = x.m2[k] > mdu ? x.m2[k] : mdu;
-        mu = x.m2b[k] > mu ? x.m2b[k] : mu;
-    }
-    double dg = fabs(t->strain + rate * h - t->nl.strain_at_build);
+    double ga, gb, mdu, mu;
+    affine_coeffs(p, tau, h, &ga, &gb);
+    upd_init(&x, t, p, c, h, ga, gb, sub);
+    par_update(t, heun_pred_chunk, &x, &mdu, &mu);
+    double dg = fabs(t->strain + ga * gb - t->nl.strain_at_build);
     if (t->nl.mode != 2 && 2.0 * sqrt(mdu) + dg * t->nl.rc >= t->nl.skin) {
         /* the predictor would leave the list's range: rebuild at r(t) (the forces
          * f0 do not change: the list is exact either way) and test again */
         t->nl.valid = 0;
         int st = tsim_nlist_ensure_(t, e);
         if (st) return st;
-        dg = fabs(t->strain + rate * h - t->nl.strain_at_build);
+        dg = fabs(t->strain + ga * gb - t->nl.strain_at_build);
         if (t->nl.mode != 2 && 2.0 * sqrt(mu) + dg * t->nl.rc >= t->nl.skin)
             return tsim_err_set(e, TSIM_EUNSTABLE,
                                 "tsim_advance (heun): one step moves a cell by more than half the "
                                 "neighbour skin (%g µm); reduce dt or raise skin", t->nl.skin);
     }
     /* corrector: forces at the predicted positions and δ(t+h) */
-    t->strain += rate * h;
+    t->strain += ga * gb;
     tsim_compute_forces_(t, t->pos2, tsim_le_offset_(t), t->force2 + 3 * (size_t)n);
-    tsim_par_run_(nth, heun_corr_chunk, &x);
-    double m2 = 0;
-    int bad = 0;
-    for (int k = 0; k < nth; k++) {
-        m2 = x.m2[k] > m2 ? x.m2[k] : m2;
-        bad |= x.bad[k];
-    }
-    *maxd2 = m2;
-    if (bad) return NONFINITE;
-    if (c->abp) rotate_orient(t, c, t->step, sub);
+    if (par_update(t, heun_corr_chunk, &x, maxd2, NULL)) return NONFINITE;
+    if (c->abp) rotate_orient(t, c, sub);
     t->time += h;
+    return TSIM_OK;
+}
+
+/* Stress control: sample −σxy when due and set the rate of the next steps (tsim.h). */
+static int control_update(tsim_tissue *t, const tsim_run_params *p, tsim_err *e)
+{
+    tsim_stress_control *c = p->control;
+    if (c->count % c->every != 0) return TSIM_OK;
+    double s[6];
+    int st = tsim_stress(t, s, e);
+    if (st) return st;
+    const double tau = -s[3], err = c->target - tau, dT = (double)c->every * p->dt;
+    const double integral = c->integral + err * dT;
+    double rate = c->kp * err + c->ki * integral;
+    if (fabs(rate) > c->rate_max) rate = copysign(c->rate_max, rate); /* saturated: hold the integral */
+    else c->integral = integral;
+    if (!isfinite(rate)) return tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: stress control rate is not finite at step %ld", t->step);
+    c->rate = rate;
+    c->last = tau;
+    c->samples++;
+    c->sum_e += err;
+    c->sum_e2 += err * err;
+    c->count = 0;
+    return TSIM_OK;
+}
+
+int tsim_affine_shear(tsim_tissue *t, double dgamma, tsim_err *e)
+{
+    if (!isfinite(dgamma))
+        return tsim_err_set(e, TSIM_EINVAL, "tsim_affine_shear: strain increment must be finite, got %g", dgamma);
+    t->strain += dgamma; /* wrap with the new offset */
+    for (int i = 0; i < t->n; i++) {
+        double *x = &t->pos[4 * i];
+        x[0] += dgamma * x[1];
+        if (x[0] < 0 || x[0] >= t->L) tsim_wrap_cell_(t, i);
+    }
     return TSIM_OK;
 }
 
@@ -447,6 +587,7 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
             break;
         }
         if ((st = known ? tsim_nlist_ensure_known_(t, maxd2, e) : tsim_nlist_ensure_(t, e))) break;
+        if (p->control && (st = control_update(t, p, e))) break;
         /* forces at r(t) and the stability number of this step, in one pass */
         int ci = -1;
         double sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), t->force, p->dt, &ci);
@@ -493,14 +634,15 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
         t->sub_policy = (int)p->stability;
         t->sub_valid = 1;
         if (t->sub_m != m) { m = t->sub_m; coeffs(t, p, p->dt / m, &c); }
-        double h = p->dt / m;
+        double h = p->dt / m, tau0 = p->path_time + (double)s * p->dt;
         for (int k = 0; k < m; k++) {
             if (k > 0) {
                 if ((st = tsim_nlist_ensure_known_(t, maxd2, e))) break;
                 tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), t->force);
             }
-            st = (p->integrator == TSIM_HEUN) ? heun_update(t, p, &c, h, (uint32_t)k, &maxd2, e)
-                                              : euler_update(t, p, &c, h, (uint32_t)k, &maxd2);
+            double tau = tau0 + (double)k * h;
+            st = (p->integrator == TSIM_HEUN) ? heun_update(t, p, &c, h, tau, (uint32_t)k, &maxd2, e)
+                                              : euler_update(t, p, &c, h, tau, (uint32_t)k, &maxd2);
             known = 1;
             if (st == NONFINITE) st = report_nonfinite(t, e);
             if (st) break;
@@ -509,6 +651,7 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
         substeps += m - 1;
         t->step++;
         taken++;
+        if (p->control) p->control->count++;
     }
     if (stats) {
         stats->steps += taken;

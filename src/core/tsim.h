@@ -143,10 +143,64 @@ long tsim_contacts(tsim_tissue *t);
 typedef enum { TSIM_EULER = 0, TSIM_HEUN = 1 } tsim_integrator;
 typedef enum { TSIM_STAB_SUBSTEP = 0, TSIM_STAB_ERROR = 1, TSIM_STAB_IGNORE = 2 } tsim_stab_policy;
 
+/* A prescribed strain path γ(τ) (dimensionless; τ in s since the path's origin),
+ * like LAMMPS's fix deform styles.  tsim_advance moves the Lees–Edwards offset and
+ * the affine velocity by the exact increment γ(τ+h) − γ(τ) of every (sub-)step.
+ * Constant descriptors, owned by the caller; nothing of a scripting language. */
+typedef enum {
+    TSIM_PATH_RATE = 0,   /* γ = rate·τ                                              */
+    TSIM_PATH_SINE = 1,   /* γ = amplitude·sin(2π τ/period + phase)                  */
+    TSIM_PATH_POINTS = 2, /* piecewise linear through (t[k], g[k]), t increasing;   */
+                          /* held at g[0] before t[0] and at g[n-1] after t[n-1]     */
+    TSIM_PATH_FUNCTION = 3 /* γ = fn(ctx, τ) (a C callback; must be pure)            */
+} tsim_path_kind;
+
+typedef struct tsim_strain_path {
+    tsim_path_kind kind;
+    double rate;                       /* RATE, 1/s                                  */
+    double amplitude, period, phase;   /* SINE: 1, s, rad                            */
+    const double *t, *g;               /* POINTS: times (s), strains                 */
+    long npoints;                      /* POINTS: >= 1                               */
+    double (*fn)(void *ctx, double tau); /* FUNCTION                                 */
+    void *ctx;
+} tsim_strain_path;
+/* γ(τ) of the path (NaN for a malformed descriptor). */
+double tsim_path_strain(const tsim_strain_path *path, double tau);
+/* Check a descriptor: TSIM_EINVAL naming the field (fn: the caller's name). */
+int tsim_path_check(const tsim_strain_path *path, const char *fn, tsim_err *e);
+
+/* Stress control (creep): a PI controller sets the shear rate so that the shear
+ * stress −σxy holds `target` (docs/protocols.md).  Every `every` steps, before
+ * the step, the stress is computed and, with e = target − (−σxy) (Pa) and
+ * Δt = every·dt,
+ *     integral += e·Δt,   rate = clamp(kp·e + ki·integral, ±rate_max)
+ * (when the clamp acts the integral increment is undone: no wind-up); the rate is
+ * then held for `every` steps.  The state fields carry over between calls (save
+ * them with a checkpoint to resume bitwise). */
+typedef struct tsim_stress_control {
+    double target;     /* −σxy to hold, Pa                                           */
+    double kp;         /* proportional gain, 1/(Pa·s), >= 0                          */
+    double ki;         /* integral gain, 1/(Pa·s²), >= 0                             */
+    double rate_max;   /* bound on |γ̇|, 1/s, > 0                                     */
+    long every;        /* steps between stress samples, >= 1                         */
+    /* state */
+    double rate;       /* the rate in force (1/s)                                    */
+    double integral;   /* ∫ e dt (Pa·s)                                              */
+    long count;        /* steps since the last sample (a sample is due at 0)         */
+    double last;       /* the last sampled −σxy (Pa)                                 */
+    long samples;      /* controller samples so far                                  */
+    double sum_e, sum_e2; /* Σ e and Σ e² over the samples (Pa, Pa²)                 */
+} tsim_stress_control;
+
 typedef struct tsim_run_params {
     long steps;               /* steps to take (>= 0)                                   */
     double dt;                /* s, > 0                                                 */
-    double rate;              /* shear rate γ̇, 1/s (0: no shear)                        */
+    double rate;              /* shear rate γ̇, 1/s (0: no shear); used when path and
+                                 control are NULL                                       */
+    const tsim_strain_path *path; /* non-NULL: follow γ(τ) instead of rate            */
+    double path_time;         /* τ of the path at the start of this call (s); step s,
+                                 sub-step k of h: τ = path_time + s·dt + k·h           */
+    tsim_stress_control *control; /* non-NULL: stress control (path must be NULL)     */
     tsim_integrator integrator;
     tsim_stab_policy stability; /* what to do when dt exceeds the explicit limit       */
     double stab_limit;        /* largest allowed stability number k·dt·(1/α_i+1/α_j)  */
@@ -169,6 +223,10 @@ typedef struct tsim_run_stats {
  * a NaN/inf stops with TSIM_EUNSTABLE naming step, cell and cause; stats may be
  * NULL and accumulate (not reset) otherwise. */
 int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats, tsim_err *e);
+/* Affine simple shear of the whole tissue by dgamma: x += dgamma·y for every cell
+ * (wrapped coordinates; unwrapped ones move by dgamma·y_u), the strain (and so the
+ * Lees–Edwards offset) by dgamma; the time does not advance.  A step strain. */
+int tsim_affine_shear(tsim_tissue *t, double dgamma, tsim_err *e);
 /* Largest stability number of the current contacts for step dt. */
 double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj);
 
