@@ -5,9 +5,82 @@ local M = ...
 local options = require "tsim.options"
 local serialize = require "tsim.serialize"
 local T = M._Tissue
+local layer = {}
+M._layer = layer
 
 M.options = options
 M.serialize = serialize
+
+-- ---------------------------------------------------------------- errors
+-- Errors raised by the Lua layer name the caller's file and line: the first frame
+-- outside tsim's own Lua files (the chunks "@lua/<name>.lua" embedded as
+-- package.preload["tsim.<name>"]) and outside C.
+local function internal(info)
+  if info.what == "C" then return true end
+  local base = info.source:match("^@lua/([%w_%-]+)%.lua$")
+  return base ~= nil and package.preload["tsim." .. base] ~= nil
+end
+
+-- the level, as error() counts from the function calling user_level's caller
+-- (skip = how many frames above that caller to start from), of the user's frame
+local function user_level(skip)
+  local k = 2 + (skip or 0)
+  while true do
+    local info = debug.getinfo(k + 1, "S")
+    if not info then return 1 end
+    if not internal(info) then return k end
+    k = k + 1
+  end
+end
+
+--- raise(msg): error(msg) at the line of the script that called into tsim.
+local function raise(msg)
+  error(msg, user_level())
+end
+
+--- check(fn, opts, spec): options.check with its errors at the user's line.
+local function check(fn, opts, spec)
+  local o = options.check(fn, opts, spec, user_level()) -- not a tail call: the level counts this frame
+  return o
+end
+
+--- tsim.check_output(path[, overwrite]): raise now (at the caller's line) if the
+-- output `path` exists and overwrite is not true, or if its directory is missing
+-- or not writable.  Every protocol checks its outputs this way when it is called.
+local function check_output(path, overwrite, fn)
+  fn = fn or "tsim.check_output"
+  if type(path) ~= "string" or path == "" then raise(("%s: the output path must be a non-empty string, got %s"):format(fn, type(path))) end
+  local f = io.open(path, "rb")
+  if f then
+    f:close()
+    if not overwrite then
+      raise(("%s: output '%s' exists (give overwrite = true to replace it)"):format(fn, path))
+    end
+    local w, err = io.open(path, "ab")
+    if not w then raise(("%s: output '%s' is not writable: %s"):format(fn, path, err)) end
+    w:close()
+    return path
+  end
+  local dir = path:match("^(.*)/[^/]*$") or "."
+  if dir == "" then dir = "/" end
+  local probe = ("%s/.tsim-check-%d-%d"):format(dir, math.floor(M.clock() * 1e6) % 1000000000, math.random(1, 1e9))
+  local w, err = io.open(probe, "wb")
+  if not w then
+    local d = io.open(dir, "rb")
+    if d then d:close() end
+    raise(("%s: cannot write output '%s': %s"):format(fn, path,
+          d and ("directory '" .. dir .. "' is not writable") or ("directory '" .. dir .. "' does not exist")))
+  end
+  w:close()
+  os.remove(probe)
+  return path
+end
+function M.check_output(path, overwrite)
+  if overwrite ~= nil and type(overwrite) ~= "boolean" then
+    raise("tsim.check_output: argument 2 (overwrite) must be a boolean, got " .. type(overwrite))
+  end
+  return check_output(path, overwrite)
+end
 
 -- ---------------------------------------------------------------- restart
 -- tsim.restore(path) returns the tissue and the protocol state saved with it (if
@@ -25,8 +98,8 @@ end
 -- If the checkpoint `path` exists, restore it (a protocol run with the same
 -- options then continues where the checkpoint was written); else call build().
 function M.resumable(path, build)
-  if type(path) ~= "string" then error("tsim.resumable: argument 1 must be a checkpoint path", 2) end
-  if type(build) ~= "function" then error("tsim.resumable: argument 2 must be a function that builds the tissue", 2) end
+  if type(path) ~= "string" then raise("tsim.resumable: argument 1 must be a checkpoint path") end
+  if type(build) ~= "function" then raise("tsim.resumable: argument 2 must be a function that builds the tissue") end
   local f = io.open(path, "rb")
   if f then
     f:close()
@@ -81,7 +154,7 @@ end
 -- Open an H5MD output for a protocol; returns the file (to-be-closed by caller).
 local function open_output(t, o, protocol, extra)
   if not o.output then return nil end
-  if not M.h5 then error("tsim: HDF5 output is not available in this build", 3) end
+  if not M.h5 then raise("tsim: HDF5 output is not available in this build") end
   local f = M.h5.create{ path = o.output, overwrite = o.overwrite }
   f:param("protocol", protocol)
   f:param("n", t:n(), "1")
@@ -113,23 +186,28 @@ local function write_xyz_frame(path, t, append)
                offset = t:offset(), step = t:step(), time = t:time(), append = append }
 end
 
-local function write_sample(f, r, k)
+-- sample k of r to the series; time: the tissue's time of the sample (s)
+local function write_sample(f, r, k, time)
   local s = r.sigma[k]
-  f:series("stress", "Pa", r.step[k], r.time[k], { s.xx, s.yy, s.zz, s.xy, s.xz, s.yz })
-  f:series("shear_stress", "Pa", r.step[k], r.time[k], r.stress[k])
-  f:series("strain", "1", r.step[k], r.time[k], r.strain[k])
+  f:series("stress", "Pa", r.step[k], time, { s.xx, s.yy, s.zz, s.xy, s.xz, s.yz })
+  f:series("shear_stress", "Pa", r.step[k], time, r.stress[k])
+  f:series("strain", "1", r.step[k], time, r.strain[k])
 end
 
 -- On resume, the output is written anew: the series of every sample up to the
--- checkpoint (from the saved results) and the frames written by then, copied from
--- the interrupted file (flushed at every sample, so it holds them).
-local function resume_output(t, o, protocol, extra, r, nframes)
+-- checkpoint (from the saved results; times[k] the tissue's time of sample k) and
+-- the frames written by then, copied from the interrupted file (flushed at every
+-- sample, so it holds them).
+local function resume_output(t, o, protocol, extra, r, nframes, times)
   local old = o.output .. ".interrupted"
   local had = os.rename(o.output, old)
   local f = open_output(t, setmetatable({ overwrite = true }, { __index = o }), protocol, extra)
-  for k = 1, #r.strain do write_sample(f, r, k) end
+  for k = 1, #r.strain do
+    write_sample(f, r, k, times[k])
+    if r.segment then f:series("segment", "1", r.step[k], times[k], r.segment[k]) end
+  end
   if nframes > 0 then
-    if not had then error(("tissue:shear: cannot resume the frames of '%s': the file is gone"):format(o.output), 3) end
+    if not had then raise(("%s: cannot resume the frames of '%s': the file is gone"):format(protocol, o.output)) end
     local rd <close> = M.h5.open(old)
     for k = 1, nframes do
       local fr = rd:frame(k)
@@ -142,6 +220,22 @@ local function resume_output(t, o, protocol, extra, r, nframes)
   return f
 end
 
+-- keep only the first nframes frames of an extended-XYZ file (on resume)
+local function truncate_xyz(path, nframes, n)
+  local keep, lines = nframes * (n + 2), {}
+  local fin = io.open(path, "r")
+  if fin then
+    for line in fin:lines() do
+      if #lines >= keep then break end
+      lines[#lines + 1] = line
+    end
+    fin:close()
+  end
+  local fout, err = io.open(path, "w")
+  if not fout then raise(("cannot rewrite '%s': %s"):format(path, err)) end
+  if #lines > 0 then fout:write(table.concat(lines, "\n"), "\n") end
+  fout:close()
+end
 
 local function merge_stats(acc, s)
   acc.steps = acc.steps + s.steps
@@ -150,15 +244,6 @@ local function merge_stats(acc, s)
   if s.max_stability > acc.max_stability then
     acc.max_stability, acc.worst_cell, acc.worst_partner = s.max_stability, s.worst_cell, s.worst_partner
   end
-end
-
-local function sample_record(r, t, gamma, s)
-  local k = #r.strain + 1
-  r.strain[k] = gamma
-  r.time[k] = t:time()
-  r.step[k] = t:step()
-  r.stress[k] = -s.xy
-  r.sigma[k] = s
 end
 
 local function find_peak(r)
@@ -186,41 +271,25 @@ local age_spec = {
 }
 
 --- t:age{ time = s | steps = n, dt = 10, every = s, observe = fn(t, sample), output = path }
--- Active dynamics without shear (the paper's ageing before shear).
+-- Active dynamics without shear (the paper's ageing before shear): a rest step of
+-- the protocol driver (lua/protocol.lua).  With `every`, the stress is sampled
+-- every `every` s (samples.stress, samples.sigma).
 function T:age(opts)
-  local o = options.check("tissue:age", opts, age_spec)
+  local o = check("tissue:age", opts, age_spec)
   if (o.time == nil) == (o.steps == nil) then
-    error("tissue:age: give exactly one of 'time' (s) or 'steps'", 2)
+    raise("tissue:age: give exactly one of 'time' (s) or 'steps'")
   end
   local nsteps = o.steps or math.floor(o.time / o.dt + 0.5)
   local chunk = o.every and math.max(1, math.floor(o.every / o.dt + 0.5)) or math.max(1, nsteps // 100)
-  local show, done = progress_line(want_progress(o.progress, nsteps * self:n()))
-  local f <close> = open_output(self, o, "age")
-  local stats = { steps = 0, substeps = 0, rebuilds = 0, max_stability = 0 }
-  local taken, frames = 0, 0
-  local samples = { time = {}, step = {} }
-  local function sample()
-    local k = #samples.time + 1
-    samples.time[k], samples.step[k] = self:time(), self:step()
-    if o.observe then o.observe(self, { index = k, time = self:time(), step = self:step() }) end
-    if f then
-      if o.frames and (k - 1) % o.frames == 0 then write_frame(f, self); frames = frames + 1 end
-      f:flush()
-    end
-  end
-  if o.every then sample() end
-  while taken < nsteps do
-    local n = math.min(chunk, nsteps - taken)
-    merge_stats(stats, self:advance{ steps = n, dt = o.dt, integrator = o.integrator,
-                                     stability = o.stability, stability_limit = o.stability_limit,
-                                     noise = o.noise, tolerance = o.tolerance })
-    taken = taken + n
-    if o.every then sample() end
-    show(taken / nsteps, ("step %d/%d"):format(taken, nsteps))
-  end
-  done()
+  local seg = { kind = "rest", o = {}, dt = o.dt, steps = nsteps, plan = { per = chunk },
+                phases = { { mode = "rate", rate = 0, steps = nsteps, dt = o.dt } } }
+  local ctx = { fn = "tissue:age", protocol = "age", abs_time = true, sampling = o.every ~= nil,
+                info = { dt = o.dt, steps = nsteps, box = self:box(), n = self:n() },
+                progress_text = function(st) return ("step %d/%d"):format(st.offset, nsteps) end }
+  local r, f = layer.drive(self, { seg }, o, ctx)
   if f then f:close{ complete = true } end
-  return { steps = taken, time = self:time(), stats = stats, samples = samples }
+  return { steps = r.stats.steps, time = self:time(), stats = r.stats,
+           samples = { time = r.time, step = r.step, stress = r.stress, sigma = r.sigma } }
 end
 
 
@@ -248,150 +317,59 @@ local shear_spec = {
 }
 
 --- r = t:shear{ rate = 1/s, strain = γ, dt = 10, every = 0.005, output = "run.h5", ... }
--- Simple shear at constant rate with Lees–Edwards boundaries.  The stress is
--- sampled every `every` of strain (and at γ = 0).  r.strain[k] is the strain since
--- the start of this call, r.stress[k] the shear stress −σxy in Pa, r.sigma[k] the
--- whole tensor, r.peak = {stress, strain}.
+-- Simple shear at constant rate with Lees–Edwards boundaries: a steady step of the
+-- protocol driver (lua/protocol.lua).  The stress is sampled every `every` of
+-- strain (and at γ = 0).  r.strain[k] is the strain since the start of this call,
+-- r.stress[k] the shear stress −σxy in Pa, r.sigma[k] the whole tensor,
+-- r.peak = {stress, strain}.
 function T:shear(opts)
-  local o = options.check("tissue:shear", opts, shear_spec)
+  local o = check("tissue:shear", opts, shear_spec)
   local nsteps = math.floor(o.strain / (o.rate * o.dt) + 0.5)
   if nsteps < 1 then
-    error(("tissue:shear: strain %g at rate %g 1/s and dt %g s is less than one step"):format(o.strain, o.rate, o.dt), 2)
+    raise(("tissue:shear: strain %g at rate %g 1/s and dt %g s is less than one step"):format(o.strain, o.rate, o.dt))
   end
   local per = math.max(1, math.floor(o.every / (o.rate * o.dt) + 0.5))
-  -- observers: functions are called at every sample; observer objects
-  -- (tsim.observe.*) plan the steps they need (plan) and are called there (at)
-  local observers, events = {}, {}
-  local ev_obs = {}
-  for i, ob in ipairs(o.observers or {}) do
-    if type(ob) == "function" then observers[#observers + 1] = ob
-    elseif type(ob) == "table" and type(ob.plan) == "function" and type(ob.at) == "function" then
-      ev_obs[#ev_obs + 1] = ob
-    else
-      error(("tissue:shear: observers[%d] must be a function(t, sample) or an observer (tsim.observe.*), got %s"):format(i, type(ob)), 2)
-    end
-  end
-  if o.observe then observers[#observers + 1] = o.observe end
-  local plan_info = { rate = o.rate, dt = o.dt, steps = nsteps, every = o.every, box = self:box(), n = self:n() }
-  for _, ob in ipairs(ev_obs) do
-    for _, k in ipairs(ob:plan(plan_info)) do
-      if math.type(k) ~= "integer" then error("tissue:shear: an observer planned a non-integer step", 2) end
-      if k >= 0 and k <= nsteps then
-        events[k] = events[k] or {}
-        table.insert(events[k], ob)
-      end
-    end
-  end
-  local ev_steps = {}
-  for k in pairs(events) do ev_steps[#ev_steps + 1] = k end
-  table.sort(ev_steps)
-  local show, done = progress_line(want_progress(o.progress, nsteps * self:n()))
-  local extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } }
-  -- resuming from a checkpoint written by this protocol with the same options
-  local signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
-                                    o.stability_limit, o.tolerance or -1, o.noise_grid or -1, o.noise, o.frames or 0, o.output or "", o.xyz or "" }
-  if o.xyz and not o.frames then error("tissue:shear: field 'xyz' needs 'frames' (write a frame every that many samples)", 2) end
-  local resume = pending[self]
-  pending[self] = nil
-  if resume and resume.protocol == "shear" and resume.signature ~= signature then
-    error("tissue:shear: this tissue was restored from a checkpoint of a shear with other options; " ..
-          "call shear with the same options to continue it, or use a fresh tissue", 2)
-  end
-  if resume and resume.protocol ~= "shear" then resume = nil end
-  if resume and #ev_obs > 0 then
-    error("tissue:shear: observer objects cannot be resumed from a checkpoint (their stored frames are not saved); " ..
-          "resume without them or rerun from the start", 2)
-  end
-  local f <close> = (resume and o.output) and resume_output(self, o, "shear", extra, resume.r, resume.nframes)
-                    or open_output(self, o, "shear", extra)
+  local seg = { kind = "steady", o = { rate = o.rate, strain = o.strain }, dt = o.dt, steps = nsteps, plan = { per = per },
+                phases = { { mode = "rate", rate = o.rate, steps = nsteps, dt = o.dt } } }
   local gamma0 = self:strain()
-  local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, rate = o.rate, dt = o.dt,
-              units = { strain = "1", stress = "Pa", time = "s" } }
-  local stats = { steps = 0, substeps = 0, rebuilds = 0, max_stability = 0 }
-  local wall0 = M.clock()
-  local nsample, taken, nframes = 0, 0, 0
-  if resume then
-    r, stats, gamma0 = resume.r, resume.stats, resume.gamma0
-    nsample, taken, nframes = resume.nsample, resume.taken, resume.nframes
-    if o.xyz then -- keep only the frames written by the checkpoint
-      local keep, lines = nframes * (self:n() + 2), {}
-      local fin = io.open(o.xyz, "r")
-      if fin then
-        for line in fin:lines() do
-          if #lines >= keep then break end
-          lines[#lines + 1] = line
-        end
-        fin:close()
-      end
-      local fout = assert(io.open(o.xyz, "w"))
-      if #lines > 0 then fout:write(table.concat(lines, "\n"), "\n") end
-      fout:close()
-    end
-  end
-  local function save_checkpoint()
-    self:checkpoint(o.checkpoint, serialize.dump{ protocol = "shear", signature = signature, r = r,
-      stats = stats, gamma0 = gamma0, nsample = nsample, taken = taken, nframes = nframes })
-  end
-  local function sample()
-    local s = self:stress()
-    local g = taken * o.rate * o.dt -- nominal strain since the start (no rounding drift)
-    sample_record(r, self, g, s)
-    nsample = nsample + 1
-    for _, obs in ipairs(observers) do obs(self, { index = nsample, strain = g, time = self:time(), stress = -s.xy, sigma = s }) end
-    if o.frames and (nsample - 1) % o.frames == 0 then
-      if f then write_frame(f, self) end
-      if o.xyz then write_xyz_frame(o.xyz, self, nframes > 0) end
-      nframes = nframes + 1
-    end
-    if f then
-      write_sample(f, r, #r.strain)
-      f:flush()
-    end
-  end
-  local function fire(k)
-    for _, ob in ipairs(events[k] or {}) do
-      ob:at(self, { offset = k, strain = k * o.rate * o.dt, time = self:time(), step = self:step() })
-    end
-  end
-  if nsample == 0 then
-    fire(0)
-    sample()
-  end
-  local ei = 1
-  while taken < nsteps do
-    local target = math.min((taken // per + 1) * per, nsteps)
-    while ev_steps[ei] and ev_steps[ei] <= taken do ei = ei + 1 end
-    if ev_steps[ei] and ev_steps[ei] < target then target = ev_steps[ei] end
-    merge_stats(stats, self:advance{ steps = target - taken, dt = o.dt, rate = o.rate, integrator = o.integrator,
-                                     stability = o.stability, stability_limit = o.stability_limit,
-                                     noise = o.noise, tolerance = o.tolerance, noise_grid = o.noise_grid })
-    taken = target
-    fire(taken)
-    if taken % per == 0 or taken == nsteps then
-      sample()
-      if o.checkpoint and (nsample - 1) % (o.checkpoint_every or 10) == 0 then save_checkpoint() end
-    end
-    show(taken / nsteps, ("strain %.4f/%g"):format(self:strain() - gamma0, o.strain))
-  end
-  done()
+  local ctx = {
+    fn = "tissue:shear", protocol = "shear", kind = "shear", abs_time = true,
+    info = { rate = o.rate, dt = o.dt, steps = nsteps, every = o.every, box = self:box(), n = self:n() },
+    extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } },
+    -- resuming from a checkpoint written by this protocol with the same options
+    signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
+                                o.stability_limit, o.tolerance or -1, o.noise_grid or -1, o.noise, o.frames or 0,
+                                o.output or "", o.xyz or "" },
+    ev_strain = function(k) return k * o.rate * o.dt end,
+    r_extra = { rate = o.rate },
+    progress_text = function() return ("strain %.4f/%g"):format(self:strain() - gamma0, o.strain) end,
+  }
+  local r, f = layer.drive(self, { seg }, o, ctx)
   r.peak = find_peak(r)
-  r.stats = stats
-  r.wall = M.clock() - wall0
   if f then
     f:param("peak_stress", r.peak.stress, "Pa")
     f:param("peak_strain", r.peak.strain, "1")
-    f:param("substeps", stats.substeps, "1")
-    f:param("max_stability", stats.max_stability, "1")
+    f:param("substeps", r.stats.substeps, "1")
+    f:param("max_stability", r.stats.max_stability, "1")
     f:close{ complete = true }
   end
   return r
 end
 
+-- ---------------------------------------------------------------- layer
+-- The helpers the driver (lua/protocol.lua) and the observers share; internal.
+layer.raise, layer.check, layer.user_level, layer.check_output = raise, check, user_level, check_output
+layer.pending = pending
+layer.progress_line, layer.want_progress = progress_line, want_progress
+layer.open_output, layer.resume_output, layer.truncate_xyz = open_output, resume_output, truncate_xyz
+layer.write_frame, layer.write_xyz_frame, layer.write_sample = write_frame, write_xyz_frame, write_sample
+layer.merge_stats = merge_stats
+
 -- ---------------------------------------------------------------- extensions
 -- Modules of the Lua layer that add functions to the module table: each returns a
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
 -- lua/observe.lua: analysis observers).
-for _, name in ipairs{ "tsim.sweep", "tsim.ensemble", "tsim.observe" } do
+for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.ensemble", "tsim.observe" } do
   if package.preload[name] then
     local install = require(name)
     if type(install) == "function" then install(M) end

@@ -452,6 +452,35 @@ static int t_relax(lua_State *L)
     return 1;
 }
 
+/* The run parameters common to t:advance and t:advance_path (table at index 2). */
+static void read_run_params(lua_State *L, const char *fn, tsim_run_params *p)
+{
+    static const char *const integ[] = {"euler", "heun", "adaptive", NULL};
+    static const char *const stab[] = {"substep", "error", "ignore", NULL};
+    tsim_run_params_default(p);
+    p->steps = (long)tsimL_get_int(L, 2, fn, "steps", 0, 0, 1000000000000LL, TSIML_REQUIRED);
+    p->dt = tsimL_get_num(L, 2, fn, "dt", p->dt, 0, 1e9, TSIML_LO_OPEN);
+    int ik = tsimL_get_choice(L, 2, fn, "integrator", "euler", integ);
+    /* "adaptive": Heun with sub-steps chosen by a displacement tolerance (default 0.02 µm) */
+    p->integrator = ik == 2 ? TSIM_HEUN : (tsim_integrator)ik;
+    p->tolerance = tsimL_get_num(L, 2, fn, "tolerance", ik == 2 ? 0.02 : 0.0, 0, 1e6, 0);
+    p->noise_grid = tsimL_get_num(L, 2, fn, "noise_grid", 0.0, 0, 1e9, 0);
+    p->stability = (tsim_stab_policy)tsimL_get_choice(L, 2, fn, "stability", "substep", stab);
+    p->stab_limit = tsimL_get_num(L, 2, fn, "stability_limit", p->stab_limit, 0, 1e6, TSIML_LO_OPEN);
+    p->noise = tsimL_get_bool(L, 2, fn, "noise", 1);
+}
+
+static void push_run_stats(lua_State *L, const tsim_run_stats *s)
+{
+    lua_createtable(L, 0, 7);
+    tsimL_set_int(L, "steps", s->steps);
+    tsimL_set_int(L, "substeps", s->substeps);
+    tsimL_set_int(L, "rebuilds", s->rebuilds);
+    tsimL_set_num(L, "max_stability", s->max_stability);
+    tsimL_set_int(L, "worst_cell", s->worst_i + 1);
+    tsimL_set_int(L, "worst_partner", s->worst_j + 1);
+}
+
 /* t:advance{ steps =, dt =, rate =, integrator =, stability =, stability_limit =, noise = }
  * The primitive under t:age and t:shear (lua/init.lua). Returns a stats table. */
 static int t_advance(lua_State *L)
@@ -459,35 +488,164 @@ static int t_advance(lua_State *L)
     const char *fn = "tissue:advance";
     tsim_tissue *t = check_tissue(L, 1);
     static const char *const keys[] = {"steps", "dt", "rate", "integrator", "stability", "stability_limit", "noise", "tolerance", "noise_grid", NULL};
-    static const char *const integ[] = {"euler", "heun", "adaptive", NULL};
-    static const char *const stab[] = {"substep", "error", "ignore", NULL};
     tsimL_check_fields(L, 2, fn, keys);
     tsim_run_params p;
-    tsim_run_params_default(&p);
-    p.steps = (long)tsimL_get_int(L, 2, fn, "steps", 0, 0, 1000000000000LL, TSIML_REQUIRED);
-    p.dt = tsimL_get_num(L, 2, fn, "dt", p.dt, 0, 1e9, TSIML_LO_OPEN);
+    read_run_params(L, fn, &p);
     p.rate = tsimL_get_num(L, 2, fn, "rate", 0, -1e3, 1e3, 0);
-    int ik = tsimL_get_choice(L, 2, fn, "integrator", "euler", integ);
-    /* "adaptive": Heun with sub-steps chosen by a displacement tolerance (default 0.02 µm) */
-    p.integrator = ik == 2 ? TSIM_HEUN : (tsim_integrator)ik;
-    p.tolerance = tsimL_get_num(L, 2, fn, "tolerance", ik == 2 ? 0.02 : 0.0, 0, 1e6, 0);
-    p.noise_grid = tsimL_get_num(L, 2, fn, "noise_grid", 0.0, 0, 1e9, 0);
-    p.stability = (tsim_stab_policy)tsimL_get_choice(L, 2, fn, "stability", "substep", stab);
-    p.stab_limit = tsimL_get_num(L, 2, fn, "stability_limit", p.stab_limit, 0, 1e6, TSIML_LO_OPEN);
-    p.noise = tsimL_get_bool(L, 2, fn, "noise", 1);
     tsim_run_stats s = {0};
     tsim_err e = {0};
     int st = tsim_advance(t, &p, &s, &e);
     if (st) return core_error(L, st, &e);
-    lua_createtable(L, 0, 6);
-    tsimL_set_int(L, "steps", s.steps);
-    tsimL_set_int(L, "substeps", s.substeps);
-    tsimL_set_int(L, "rebuilds", s.rebuilds);
-    tsimL_set_num(L, "max_stability", s.max_stability);
-    tsimL_set_int(L, "worst_cell", s.worst_i + 1);
-    tsimL_set_int(L, "worst_partner", s.worst_j + 1);
+    push_run_stats(L, &s);
     return 1;
 }
+
+/* ==== protocol layer (issue 13): strain paths, stress control, affine jumps ====
+ * Methods the protocol driver (lua/protocol.lua) is built on; kept in one block. */
+
+/* Read the path table at index idx into *path; the point arrays are userdata
+ * pushed on the stack (they live until the call returns). */
+static void read_path(lua_State *L, int idx, const char *fn, tsim_strain_path *path)
+{
+    static const char *const kinds[] = {"rate", "sine", "points", NULL};
+    static const char *const keys[] = {"kind", "rate", "amplitude", "period", "phase", "t", "strain", NULL};
+    char what[64];
+    snprintf(what, sizeof what, "%s: path", fn);
+    tsimL_check_fields(L, idx, what, keys);
+    memset(path, 0, sizeof *path);
+    path->kind = (tsim_path_kind)tsimL_get_choice(L, idx, what, "kind", "rate", kinds);
+    if (path->kind == TSIM_PATH_RATE) {
+        path->rate = tsimL_get_num(L, idx, what, "rate", 0, -1e3, 1e3, TSIML_REQUIRED);
+    } else if (path->kind == TSIM_PATH_SINE) {
+        path->amplitude = tsimL_get_num(L, idx, what, "amplitude", 0, -1e6, 1e6, TSIML_REQUIRED);
+        path->period = tsimL_get_num(L, idx, what, "period", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+        path->phase = tsimL_get_num(L, idx, what, "phase", 0, -HUGE_VAL, HUGE_VAL, 0);
+    } else {
+        size_t nt, ng;
+        lua_getfield(L, idx, "t");
+        if (!lua_istable(L, -1)) tsimL_field_error(L, what, "t", "must be an array of times (s)");
+        path->t = tsimL_check_numarray(L, lua_gettop(L), what, "field 't'", 1, &nt);
+        lua_remove(L, -2);
+        lua_getfield(L, idx, "strain");
+        if (!lua_istable(L, -1)) tsimL_field_error(L, what, "strain", "must be an array of strains");
+        path->g = tsimL_check_numarray(L, lua_gettop(L), what, "field 'strain'", 1, &ng);
+        lua_remove(L, -2);
+        if (nt != ng) tsimL_error(L, what, "fields 't' and 'strain' must have the same length (%d and %d)", (int)nt, (int)ng);
+        path->npoints = (long)nt;
+    }
+}
+
+static const char *const control_keys[] = {"target", "kp", "ki", "rate_max", "every", "rate", "integral",
+                                            "count", "last", "samples", "sum_e", "sum_e2", NULL};
+
+static void read_control(lua_State *L, int idx, const char *fn, tsim_stress_control *c)
+{
+    char what[64];
+    snprintf(what, sizeof what, "%s: control", fn);
+    tsimL_check_fields(L, idx, what, control_keys);
+    memset(c, 0, sizeof *c);
+    c->target = tsimL_get_num(L, idx, what, "target", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+    c->kp = tsimL_get_num(L, idx, what, "kp", 0, 0, HUGE_VAL, TSIML_REQUIRED);
+    c->ki = tsimL_get_num(L, idx, what, "ki", 0, 0, HUGE_VAL, TSIML_REQUIRED);
+    c->rate_max = tsimL_get_num(L, idx, what, "rate_max", 0, 0, 1e3, TSIML_REQUIRED | TSIML_LO_OPEN);
+    c->every = (long)tsimL_get_int(L, idx, what, "every", 1, 1, 1000000000, 0);
+    c->rate = tsimL_get_num(L, idx, what, "rate", 0, -1e3, 1e3, 0);
+    c->integral = tsimL_get_num(L, idx, what, "integral", 0, -HUGE_VAL, HUGE_VAL, 0);
+    c->count = (long)tsimL_get_int(L, idx, what, "count", 0, 0, 1000000000, 0);
+    c->last = tsimL_get_num(L, idx, what, "last", 0, -HUGE_VAL, HUGE_VAL, 0);
+    c->samples = (long)tsimL_get_int(L, idx, what, "samples", 0, 0, 1000000000000LL, 0);
+    c->sum_e = tsimL_get_num(L, idx, what, "sum_e", 0, -HUGE_VAL, HUGE_VAL, 0);
+    c->sum_e2 = tsimL_get_num(L, idx, what, "sum_e2", 0, 0, HUGE_VAL, 0);
+}
+
+static void push_control(lua_State *L, const tsim_stress_control *c)
+{
+    lua_createtable(L, 0, 12);
+    tsimL_set_num(L, "target", c->target);
+    tsimL_set_num(L, "kp", c->kp);
+    tsimL_set_num(L, "ki", c->ki);
+    tsimL_set_num(L, "rate_max", c->rate_max);
+    tsimL_set_int(L, "every", c->every);
+    tsimL_set_num(L, "rate", c->rate);
+    tsimL_set_num(L, "integral", c->integral);
+    tsimL_set_int(L, "count", c->count);
+    tsimL_set_num(L, "last", c->last);
+    tsimL_set_int(L, "samples", c->samples);
+    tsimL_set_num(L, "sum_e", c->sum_e);
+    tsimL_set_num(L, "sum_e2", c->sum_e2);
+}
+
+/* t:advance_path{ steps, dt, path = {kind = "rate"|"sine"|"points", ...}, path_time = τ0,
+ *                 control = {target, kp, ki, rate_max, every, <state>}, integrator, ... }
+ * -> stats (with stats.control: the controller's state after the call).  Exactly
+ * one of path and control. */
+static int t_advance_path(lua_State *L)
+{
+    const char *fn = "tissue:advance_path";
+    tsim_tissue *t = check_tissue(L, 1);
+    static const char *const keys[] = {"steps", "dt", "path", "path_time", "control", "integrator", "stability",
+                                       "stability_limit", "noise", "tolerance", "noise_grid", NULL};
+    tsimL_check_fields(L, 2, fn, keys);
+    tsim_run_params p;
+    read_run_params(L, fn, &p);
+    tsim_strain_path path;
+    tsim_stress_control ctl;
+    int has_path = lua_getfield(L, 2, "path") != LUA_TNIL;
+    int has_ctl = lua_getfield(L, 2, "control") != LUA_TNIL;
+    if (has_path == has_ctl) tsimL_error(L, fn, "give exactly one of 'path' (a strain path) or 'control' (stress control)");
+    if (has_path) {
+        if (!lua_istable(L, -2)) tsimL_field_error(L, fn, "path", "must be a table, got %s", luaL_typename(L, -2));
+        read_path(L, lua_gettop(L) - 1, fn, &path);
+        p.path = &path;
+        p.path_time = tsimL_get_num(L, 2, fn, "path_time", 0, -HUGE_VAL, HUGE_VAL, 0);
+    } else {
+        if (!lua_istable(L, -1)) tsimL_field_error(L, fn, "control", "must be a table, got %s", luaL_typename(L, -1));
+        read_control(L, lua_gettop(L), fn, &ctl);
+        p.control = &ctl;
+    }
+    tsim_run_stats s = {0};
+    tsim_err e = {0};
+    int st = tsim_advance(t, &p, &s, &e);
+    if (st) return core_error(L, st, &e);
+    push_run_stats(L, &s);
+    if (has_ctl) {
+        push_control(L, &ctl);
+        lua_setfield(L, -2, "control");
+    }
+    return 1;
+}
+
+/* t:affine(dγ): affine simple shear by dγ (x += dγ·y, strain += dγ; time unchanged). */
+static int t_affine(lua_State *L)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    double g = luaL_checknumber(L, 2);
+    if (!isfinite(g)) tsimL_error(L, "tissue:affine", "the strain increment must be finite, got %f", g);
+    tsim_err e = {0};
+    int st = tsim_affine_shear(t, g, &e);
+    if (st) return core_error(L, st, &e);
+    return 0;
+}
+
+/* t:path_strain(path, τ) -> γ(τ) of a path table (the core's own evaluation). */
+static int t_path_strain(lua_State *L)
+{
+    const char *fn = "tissue:path_strain";
+    check_tissue(L, 1);
+    luaL_checktype(L, 2, LUA_TTABLE);
+    double tau = luaL_checknumber(L, 3);
+    tsim_strain_path path;
+    read_path(L, 2, fn, &path);
+    tsim_err e = {0};
+    int st = tsim_path_check(&path, fn, &e);
+    if (st) return core_error(L, st, &e);
+    lua_pushnumber(L, tsim_path_strain(&path, tau));
+    return 1;
+}
+
+static const luaL_Reg protocol_methods[] = {
+    {"advance_path", t_advance_path}, {"affine", t_affine}, {"path_strain", t_path_strain}, {NULL, NULL}};
+/* ==== end of the protocol layer block ==== */
 
 static int t_set_strain(lua_State *L)
 {
@@ -821,6 +979,7 @@ int tsimL_open_tissue(lua_State *L)
     /* Tissue */
     luaL_newmetatable(L, TI_MT);
     luaL_newlib(L, tissue_methods);
+    luaL_setfuncs(L, protocol_methods, 0); /* the protocol layer's methods */
     lua_pushvalue(L, -1);
     lua_setfield(L, -4, "_Tissue"); /* module._Tissue: the Lua layer adds methods */
     lua_setfield(L, -2, "__index");
