@@ -1,28 +1,51 @@
 -- tsim.observe — analysis observers attached to a protocol: they ask for the steps
 -- they need (plan) and are called there (at), so a run stores only the reference
--- frames its analyses need.
+-- frames its analyses need.  They are keyed by time (s since the start of the run)
+-- or step, so they work when the strain is not monotonic (t:run of any protocol);
+-- keys by strain need a constant-rate run (t:shear, or t:run of one steady step).
 --
 --   local d = tsim.observe.d2min{ strains = {0.1, 0.2}, lag = 100 }      -- Δt = 100 s
 --   local r = t:shear{ rate = 1e-5, strain = 0.3, observers = { d } }
 --   d.results[1].d2min[i], d.results[1].mean, d.results[1].strain
+--
+-- An observer object is a table with plan(info) -> array of run steps (offsets from
+-- the start of the run, 0 … info.steps) and at(t, ev), called after each planned
+-- step with ev = { offset, strain, time, step, segment }.  info = { dt, steps, box,
+-- n, rate (constant-rate runs only), segments = { {kind, first, steps, dt, period,
+-- cycles}, ... } (t:run) }.
 return function(M)
-  local options = M.options
+  local L = M._layer
+  local raise, check = L.raise, L.check
   local O = {}
   M.observe = O
 
-  local function step_of(strain, info)
-    return math.floor(strain / (info.rate * info.dt) + 0.5)
+  local function step_of_strain(strain, info, fn)
+    if not info.rate or info.rate == 0 then
+      raise(fn .. ": strain-keyed observers need a constant-rate run (t:shear, or t:run of one steady step); " ..
+            "key it by 'times' (s since the start of the run)")
+    end
+    return math.floor(strain / (math.abs(info.rate) * info.dt) + 0.5)
+  end
+  local function step_of_time(time, info) return math.floor(time / info.dt + 0.5) end
+  local function check_list(fn, field, list)
+    for i, g in ipairs(list) do
+      if type(g) ~= "number" or g < 0 or g ~= g or g == math.huge then
+        raise(("%s: %s[%d] must be a finite number >= 0, got %s"):format(fn, field, i, tostring(g)))
+      end
+    end
+    if #list == 0 then raise(("%s: field '%s' must not be empty"):format(fn, field)) end
   end
 
   local d2min_spec = {
-    strains = { kind = "table", required = true },
+    strains = { kind = "table" },
+    times = { kind = "table" },
     lag = { kind = "number", min = 0, min_open = true, unit = "s" },
     cutoff = { kind = "number", min = 0, min_open = true, unit = "um" },
     select = { kind = "any" },
     keep = { kind = "boolean", default = true },
   }
 
-  --- tsim.observe.d2min{ strains = {γ1, ...}, lag = Δt (s) | nil, cutoff = µm, select = geometry }
+  --- tsim.observe.d2min{ strains = {γ1, ...} | times = {t1, ...}, lag = Δt (s) | nil, cutoff = µm, select = geometry }
   -- D²min of every cell at each strain γk (since the start of the shear), between
   -- the configuration at γk and the one Δt earlier (lag), or the unstrained one
   -- at the start of the shear (no lag) — the paper's D²min(t, Δt) and D²min(0, Δt).
@@ -31,30 +54,32 @@ return function(M)
   --                values (valid cells), na_x, na_y, na_z, mean, cutoff, n_valid,
   --                selected (cell indices if select was given) }
   function O.d2min(opts)
-    local o = options.check("tsim.observe.d2min", opts, d2min_spec)
-    for i, g in ipairs(o.strains) do
-      if type(g) ~= "number" or g < 0 or g ~= g then
-        error(("tsim.observe.d2min: strains[%d] must be a number >= 0, got %s"):format(i, tostring(g)), 2)
-      end
-    end
-    if #o.strains == 0 then error("tsim.observe.d2min: field 'strains' must not be empty", 2) end
+    local fn = "tsim.observe.d2min"
+    local o = check(fn, opts, d2min_spec)
+    if (o.strains == nil) == (o.times == nil) then raise(fn .. ": give exactly one of 'strains' or 'times' (s)") end
+    local keys = o.strains or o.times
+    check_list(fn, o.strains and "strains" or "times", keys)
     local obs = { kind = "d2min", results = {}, options = o }
     local refs, jobs = {}, {}
     function obs:plan(info)
       local steps = {}
       refs, jobs = {}, {}
-      for k, g in ipairs(o.strains) do
-        local cur = step_of(g, info)
+      for k, g in ipairs(keys) do
+        local cur = o.strains and step_of_strain(g, info, fn) or step_of_time(g, info)
+        local what = o.strains and "strain" or "time"
         if cur > info.steps then
-          error(("tsim.observe.d2min: strain %g is beyond the shear's end (%g)"):format(g, info.steps * info.rate * info.dt), 0)
+          if o.strains then
+            raise(("%s: strain %g is beyond the shear's end (%g)"):format(fn, g, info.steps * math.abs(info.rate) * info.dt))
+          end
+          raise(("%s: time %g s is beyond the run's end (%g s)"):format(fn, g, info.steps * info.dt))
         end
         local ref = o.lag and (cur - math.floor(o.lag / info.dt + 0.5)) or 0
         if ref < 0 then
-          error(("tsim.observe.d2min: strain %g minus lag %g s is before the start of the shear"):format(g, o.lag), 0)
+          raise(("%s: %s %g minus lag %g s is before the start of the run"):format(fn, what, g, o.lag))
         end
         refs[ref] = true
         jobs[cur] = jobs[cur] or {}
-        table.insert(jobs[cur], { index = k, ref = ref, strain = g })
+        table.insert(jobs[cur], { index = k, ref = ref, strain = o.strains and g or nil, time = o.times and g or nil })
         steps[#steps + 1] = ref
         steps[#steps + 1] = cur
       end
@@ -82,7 +107,7 @@ return function(M)
           for _, v in ipairs(d.values) do sum = sum + v end
           d.mean = #d.values > 0 and sum / #d.values or 0 / 0
         end
-        d.strain, d.lag = job.strain, o.lag
+        d.strain, d.time, d.lag = job.strain or ev.strain, job.time or ev.time, o.lag
         if not o.keep then d.J = nil end
         self.results[job.index] = d
       end
@@ -101,21 +126,29 @@ return function(M)
   local frames_spec = {
     strains = { kind = "table" },
     every = { kind = "number", min = 0, min_open = true, unit = "strain" },
+    times = { kind = "table" },
+    interval = { kind = "number", min = 0, min_open = true, unit = "s" },
   }
-  --- tsim.observe.frames{ every = Δγ | strains = {...} }: keeps unwrapped positions
-  -- (and y for the affine correction) at those strains, for MSD/F_s after the run.
-  -- frames[k] = positions, times[k], strain[k]
+  --- tsim.observe.frames{ every = Δγ | strains = {...} | interval = Δt (s) | times = {...} }:
+  -- keeps unwrapped positions at those strains or times, for MSD/F_s after the run.
+  -- frames[k] = positions, times[k] (the tissue's time), strain[k]
   function O.frames(opts)
-    local o = options.check("tsim.observe.frames", opts, frames_spec)
-    if (o.every == nil) == (o.strains == nil) then error("tsim.observe.frames: give exactly one of 'every' or 'strains'", 2) end
+    local fn = "tsim.observe.frames"
+    local o = check(fn, opts, frames_spec)
+    local given = (o.every and 1 or 0) + (o.strains and 1 or 0) + (o.times and 1 or 0) + (o.interval and 1 or 0)
+    if given ~= 1 then raise(fn .. ": give exactly one of 'every' (strain), 'strains', 'interval' (s) or 'times' (s)") end
+    if o.strains then check_list(fn, "strains", o.strains) end
+    if o.times then check_list(fn, "times", o.times) end
     local obs = { kind = "frames", frames = {}, times = {}, strain = {} }
     function obs:plan(info)
       local steps = {}
-      if o.every then
-        local per = math.max(1, step_of(o.every, info))
+      if o.every or o.interval then
+        local per = math.max(1, o.every and step_of_strain(o.every, info, fn) or step_of_time(o.interval, info))
         for k = 0, info.steps, per do steps[#steps + 1] = k end
+      elseif o.strains then
+        for _, g in ipairs(o.strains) do steps[#steps + 1] = step_of_strain(g, info, fn) end
       else
-        for _, g in ipairs(o.strains) do steps[#steps + 1] = step_of(g, info) end
+        for _, g in ipairs(o.times) do steps[#steps + 1] = step_of_time(g, info) end
       end
       return steps
     end

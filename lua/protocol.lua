@@ -92,8 +92,8 @@ return function(M)
   local creep_spec = with_sampling({
     stress = { kind = "number", required = true, min = -1e9, max = 1e9, unit = "Pa" },
     time = { kind = "number", required = true, min = 0, min_open = true, unit = "s" },
-    control_every = { kind = "integer", default = 10, min = 1, max = 1e6, unit = "steps" },
-    gain = { kind = "number", default = 0.3, min = 0, min_open = true, max = 2, unit = "1" },
+    control_every = { kind = "integer", default = 5, min = 1, max = 1e6, unit = "steps" },
+    gain = { kind = "number", default = 0.5, min = 0, min_open = true, max = 2, unit = "1" },
     integral_time = { kind = "number", min = 0, min_open = true, unit = "s" },
     rate_max = { kind = "number", min = 0, min_open = true, max = 1e3, unit = "1/s" },
   }, true)
@@ -239,9 +239,9 @@ return function(M)
   end
   -- log_samples = k: k times log-spaced from dt to the end, as whole steps (unique)
   local function plan_log(nsteps, k)
-    local set, list = { [0] = true }, { 0 }
-    for i = 0, k - 1 do
-      local s = round(math.exp(math.log(nsteps) * i / (k - 1)))
+    local set, list = { [0] = true, [nsteps] = true }, { 0, nsteps }
+    for i = 0, k - 3 do -- the start, then k − 1 times from one step to the end
+      local s = round(math.exp(math.log(nsteps) * i / (k - 2)))
       s = math.max(1, math.min(nsteps, s))
       if not set[s] then set[s] = true; list[#list + 1] = s end
     end
@@ -400,7 +400,7 @@ return function(M)
     local every = o.control_every
     local dtc = every * dt
     local kp = o.gain / (G_used * dtc)
-    local ti = o.integral_time or 10 * dtc
+    local ti = o.integral_time or 20 * dtc
     return { target = o.stress, kp = kp, ki = kp / ti, rate_max = o.rate_max or 0.01 / dt, every = every,
              rate = 0, integral = 0, count = 0, last = 0, samples = 0, sum_e = 0, sum_e2 = 0 }, G
   end

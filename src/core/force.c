@@ -487,6 +487,24 @@ int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e)
     return TSIM_OK;
 }
 
+int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6])
+{
+    if (t->nl.mode == 2) {
+        *sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f, stab_dt, imax);
+        return tsim_stress(t, s, NULL);
+    }
+    tsim_nldata *d = t->nl.d;
+    const int n = t->n;
+    if (!d->part && !(d->part = malloc(8 * (size_t)n * sizeof(double)))) return TSIM_ENOMEM;
+    *sn = forces_stab_part(t, t->pos, tsim_le_offset_(t), f, stab_dt, imax, d->part);
+    double a[6] = {0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 6; c++) a[c] += d->part[8 * (size_t)i + c];
+    for (int c = 0; c < 6; c++) s[c] = 0.5 * a[c];
+    scale_stress(t, s);
+    return TSIM_OK;
+}
+
 double tsim_energy(tsim_tissue *t)
 {
     if (tsim_nlist_ensure_(t, NULL)) return NAN;

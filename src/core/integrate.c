@@ -533,14 +533,11 @@ static int heun_update(tsim_tissue *t, const tsim_run_params *p, const step_coef
     return TSIM_OK;
 }
 
-/* Stress control: sample −σxy when due and set the rate of the next steps (tsim.h). */
-static int control_update(tsim_tissue *t, const tsim_run_params *p, tsim_err *e)
+/* Stress control: with the stress s sampled at the start of the step (Pa), set
+ * the rate of this step and the next every − 1 (tsim.h). */
+static int control_update(tsim_tissue *t, const tsim_run_params *p, const double s[6], tsim_err *e)
 {
     tsim_stress_control *c = p->control;
-    if (c->count % c->every != 0) return TSIM_OK;
-    double s[6];
-    int st = tsim_stress(t, s, e);
-    if (st) return st;
     const double tau = -s[3], err = c->target - tau, dT = (double)c->every * p->dt;
     const double integral = c->integral + err * dT;
     double rate = c->kp * err + c->ki * integral;
@@ -587,10 +584,20 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
             break;
         }
         if ((st = known ? tsim_nlist_ensure_known_(t, maxd2, e) : tsim_nlist_ensure_(t, e))) break;
-        if (p->control && (st = control_update(t, p, e))) break;
-        /* forces at r(t) and the stability number of this step, in one pass */
+        /* forces at r(t) and the stability number of this step, in one pass (and the
+         * stress when the stress control samples it) */
         int ci = -1;
-        double sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), t->force, p->dt, &ci);
+        double sn;
+        if (p->control && p->control->count % p->control->every == 0) {
+            double sig[6];
+            if ((st = tsim_forces_stab_stress_(t, t->force, p->dt, &ci, &sn, sig))) {
+                tsim_err_set(e, st, "tsim_advance: out of memory (stress control)");
+                break;
+            }
+            if ((st = control_update(t, p, sig, e))) break;
+        } else {
+            sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), t->force, p->dt, &ci);
+        }
         if (sn > smax) { smax = sn; wi = ci; wj = tsim_stiffest_partner_(t, ci); }
         if (sn > p->stab_limit && p->stability == TSIM_STAB_ERROR) {
             double safe = p->dt * p->stab_limit / sn;

@@ -86,6 +86,10 @@ extern int tsim_simd_enabled_;
  * its cell in *imax, −1 if 0); otherwise returns 0. */
 double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double *f, double stab_dt,
                          int *imax);
+/* The same at the current state (t->pos, δ(t)) and, in the same pass, the stress
+ * of tsim_stress (the same bits) into s (Pa); *sn the stability number.  For the
+ * stress control of tsim_advance.  Returns a TSIM_* status. */
+int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6]);
 /* The stiffest contact partner of cell i (argmax_j k_ij, first in id order), −1 if none. */
 int tsim_stiffest_partner_(tsim_tissue *t, int i);
 /* neighbour.c: ensure the list with a known max_i |disp_i|² (from the integrator). */
