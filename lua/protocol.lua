@@ -604,13 +604,13 @@ return function(M)
             L.merge_stats(st.stats, advance(ph, st.k, n))
             st.k, st.kseg, st.offset = target, st.kseg + n, st.offset + n
             st.gnow = st.gseg0 + nominal(seg, ph, st.k)
+            if ex and ex.settle and not ex.settled and st.kseg >= ex.settle and st.ctl then
+              ex.settled = { samples = st.ctl.samples, sum_e = st.ctl.sum_e, sum_e2 = st.ctl.sum_e2 }
+            end
             fire(st.offset)
             if ctx.sampling ~= false and due(seg.plan, st.kseg, seg.steps) then
               sample()
               if o.checkpoint and (st.nsample - 1) % (o.checkpoint_every or 10) == 0 then save_checkpoint() end
-            end
-            if ex and ex.settle and not ex.settled and st.kseg >= ex.settle and st.ctl then
-              ex.settled = { samples = st.ctl.samples, sum_e = st.ctl.sum_e, sum_e2 = st.ctl.sum_e2 }
             end
             show(total > 0 and st.offset / total or 1, ctx.progress_text and ctx.progress_text(st) or
                  ("segment %d/%d (%s)  strain %.4f"):format(st.seg, #segs, seg.kind, st.gnow))
