@@ -294,11 +294,9 @@ end
 
 
 -- ---------------------------------------------------------------- shear
-local shear_spec = {
-  rate = { kind = "number", required = true, min = 0, min_open = true, max = 1e3, unit = "1/s" },
-  strain = { kind = "number", required = true, min = 0, min_open = true, unit = "1" },
+-- the run options shared by t:shear and t:run (lua/protocol.lua adds its own)
+local run_fields = {
   dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
-  every = { kind = "number", default = 0.005, min = 0, min_open = true, unit = "strain" },
   integrator = { kind = "string", default = "euler", choices = integrators },
   stability = { kind = "string", default = "substep", choices = policies },
   stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
@@ -314,6 +312,19 @@ local shear_spec = {
   noise = { kind = "boolean", default = true },
   checkpoint = { kind = "string" },
   checkpoint_every = { kind = "integer", min = 1 },
+}
+-- a spec of the run fields and the given ones
+local function run_spec_with(extra)
+  local spec = {}
+  for k, v in pairs(run_fields) do spec[k] = v end
+  for k, v in pairs(extra) do spec[k] = v end
+  return spec
+end
+
+local shear_spec = run_spec_with{
+  rate = { kind = "number", required = true, min = 0, min_open = true, max = 1e3, unit = "1/s" },
+  strain = { kind = "number", required = true, min = 0, min_open = true, unit = "1" },
+  every = { kind = "number", default = 0.005, min = 0, min_open = true, unit = "strain" },
 }
 
 --- r = t:shear{ rate = 1/s, strain = γ, dt = 10, every = 0.005, output = "run.h5", ... }
@@ -364,6 +375,7 @@ layer.progress_line, layer.want_progress = progress_line, want_progress
 layer.open_output, layer.resume_output, layer.truncate_xyz = open_output, resume_output, truncate_xyz
 layer.write_frame, layer.write_xyz_frame, layer.write_sample = write_frame, write_xyz_frame, write_sample
 layer.merge_stats = merge_stats
+layer.run_spec_with = run_spec_with
 
 -- ---------------------------------------------------------------- extensions
 -- Modules of the Lua layer that add functions to the module table: each returns a

@@ -360,27 +360,9 @@ return function(M)
   end
 
   -- ------------------------------------------------------------ the driver
-  local integrators = { "euler", "heun", "adaptive" }
-  local policies = { "substep", "error", "ignore" }
-  local run_spec = {
-    dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
+  local run_spec = L.run_spec_with{
     every = { kind = "number", min = 0, min_open = true, unit = "s" },
     log_samples = { kind = "integer", min = 2, max = 1e6 },
-    integrator = { kind = "string", default = "euler", choices = integrators },
-    stability = { kind = "string", default = "substep", choices = policies },
-    stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
-    tolerance = { kind = "number", min = 0, unit = "um" },
-    noise_grid = { kind = "number", min = 0, unit = "s" },
-    noise = { kind = "boolean", default = true },
-    observe = { kind = "function" },
-    observers = { kind = "table" },
-    output = { kind = "string" },
-    overwrite = { kind = "boolean", default = false },
-    frames = { kind = "integer", min = 1 },
-    xyz = { kind = "string" },
-    progress = { kind = "boolean" },
-    checkpoint = { kind = "string" },
-    checkpoint_every = { kind = "integer", min = 1 },
   }
   P.run_spec = run_spec
 
@@ -505,13 +487,20 @@ return function(M)
                    time = ctx.abs_time and t:time() or t:time() - st.time0, step = t:step(), segment = st.seg })
       end
     end
+    -- a failure of the engine (an unstable step, an interruption) is raised again at
+    -- the caller's line
+    local function call(method, arg)
+      local ok, res = pcall(method, t, arg)
+      if not ok then raise(tostring(res)) end
+      return res
+    end
     local adv = { dt = o.dt, integrator = o.integrator, stability = o.stability, stability_limit = o.stability_limit,
                   noise = o.noise, tolerance = o.tolerance, noise_grid = o.noise_grid }
     local function advance(ph, k0, n)
       adv.steps, adv.dt = n, ph.dt
       if ph.mode == "rate" then
         adv.rate = ph.rate
-        local s = t:advance(adv)
+        local s = call(t.advance, adv)
         adv.rate = nil
         return s
       end
@@ -534,7 +523,7 @@ return function(M)
       elseif ph.mode == "control" then
         a.control = st.ctl
       end
-      local s = t:advance_path(a)
+      local s = call(t.advance_path, a)
       if s.control then st.ctl = s.control end
       return s
     end
@@ -583,7 +572,7 @@ return function(M)
             st.k = st.k + 1
             t:affine(ph.incs[st.k])
             local eb = t:energy()
-            local rr = t:relax{ ftol = seg.o.ftol, max_iter = seg.o.max_iter }
+            local rr = call(t.relax, { ftol = seg.o.ftol, max_iter = seg.o.max_iter })
             local j = #ex.energy + 1
             ex.energy[j], ex.energy_before[j], ex.iterations[j], ex.converged[j] = rr.energy, eb, rr.iterations, rr.converged
             st.kseg = st.kseg + 1

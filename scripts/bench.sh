@@ -148,6 +148,10 @@ while [ $r -le $REPS ]; do
     r=$((r + 1))
 done
 
+# ---- protocols side by side (scripts/bench_protocols.lua; numbers in docs/protocols.md)
+if [ $QUICK = 1 ]; then PQ=--quick; else PQ=; fi
+TSIM_THREADS=1 "$TSIM" scripts/bench_protocols.lua $PQ "$OUT/protocols.md"
+
 # ---- memory
 for n in $NMEM; do TSIM_THREADS=1 "$TSIM" scripts/bench.lua memory "$OUT" "$n"; done
 

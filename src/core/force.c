@@ -460,6 +460,16 @@ static double list_pairs(tsim_tissue *t, long *ncontact)
     return energy;
 }
 
+/* The rows' virials (part[8 i + 0..5]) added in cell-id order, halved, in Pa. */
+static void sum_part_stress(const tsim_tissue *t, const double *part, double s[6])
+{
+    double a[6] = {0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < t->n; i++)
+        for (int c = 0; c < 6; c++) a[c] += part[8 * (size_t)i + c];
+    for (int c = 0; c < 6; c++) s[c] = 0.5 * a[c];
+    scale_stress(t, s);
+}
+
 /* The stress through the force kernel: each row's Σ_j r_ij^a F_ij^b over its
  * contacts in partner-id order (every pair is met twice, from i and from j, with
  * the same product), rows added in cell-id order, halved. */
@@ -479,11 +489,7 @@ int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e)
     if (!d->fscratch && !(d->fscratch = malloc(3 * (size_t)n * sizeof(double))))
         return tsim_err_set(e, TSIM_ENOMEM, "stress: out of memory");
     forces_stab_part(t, t->pos, tsim_le_offset_(t), d->fscratch, 0.0, NULL, d->part);
-    double a[6] = {0, 0, 0, 0, 0, 0};
-    for (int i = 0; i < n; i++)
-        for (int c = 0; c < 6; c++) a[c] += d->part[8 * (size_t)i + c];
-    for (int c = 0; c < 6; c++) s[c] = 0.5 * a[c];
-    scale_stress(t, s);
+    sum_part_stress(t, d->part, s);
     return TSIM_OK;
 }
 
@@ -497,11 +503,7 @@ int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *ima
     const int n = t->n;
     if (!d->part && !(d->part = malloc(8 * (size_t)n * sizeof(double)))) return TSIM_ENOMEM;
     *sn = forces_stab_part(t, t->pos, tsim_le_offset_(t), f, stab_dt, imax, d->part);
-    double a[6] = {0, 0, 0, 0, 0, 0};
-    for (int i = 0; i < n; i++)
-        for (int c = 0; c < 6; c++) a[c] += d->part[8 * (size_t)i + c];
-    for (int c = 0; c < 6; c++) s[c] = 0.5 * a[c];
-    scale_stress(t, s);
+    sum_part_stress(t, d->part, s);
     return TSIM_OK;
 }
 
