@@ -546,8 +546,9 @@ return function(M)
         ex.control = { target = seg.o.stress, G_affine = G, kp = ctl.kp, ki = ctl.ki, every = ctl.every, rate_max = ctl.rate_max }
         ex.settle = math.max(1, round(0.1 * seg.steps))
       elseif seg.kind == "aqs" then
+        local e_pre = t:energy()
         local rr = t:relax{ ftol = seg.o.ftol, max_iter = seg.o.max_iter }
-        ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol = { t:energy() }, { rr.energy }, { rr.iterations }, { rr.converged }, rr.ftol
+        ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol = { rr.energy }, { e_pre }, { rr.iterations }, { rr.converged }, rr.ftol
       end
     end
     local function phase_start(seg, ph)

@@ -68,6 +68,8 @@ exact("cyclic (triangle at |rate|)", P.cyclic{ amplitude = 0.2, rate = 1e-3, cyc
       end, { every = 20 })
 exact("steady with a negative rate", P.steady{ rate = -2e-3, strain = 1.3 },
       function(s) return -2e-3 * s end)
+exact("oscillate with the Heun integrator", P.oscillate{ amplitude = 0.3, period = 400, cycles = 1 },
+      function(s) return 0.3 * math.sin(two_pi * s / 400) end, { integrator = "heun" })
 local _, tr = exact("reversal: steady +, steady − (returns to the start)",
       P.sequence{ P.steady{ rate = 1e-3, strain = 0.6 }, P.steady{ rate = -1e-3, strain = 0.6 } },
       function(s) return s <= 600 and 1e-3 * s or 1e-3 * (1200 - s) end)
@@ -112,6 +114,17 @@ do
   for k, ramp in ipairs{ 30, 3, 0.3, 0.03 } do d[k] = math.abs(final(ramp) - s0) end
   T.ok(d[1] > d[2] and d[2] > d[3] and d[3] > d[4] and d[4] < 1e-3 * math.abs(s0),
        ("step: ramp 30, 3, 0.3, 0.03 s -> |σ − σ(jump)| = %.3g, %.3g, %.3g, %.3g Pa (σ = %.3g)"):format(d[1], d[2], d[3], d[4], s0))
+end
+
+-- with stability sub-steps, each sub-step takes its exact increment: the strain
+-- ends on the closed form (a dense tissue at dt = 40 s needs sub-steps)
+do
+  local t = base:clone()
+  local g0 = t:strain()
+  local r = t:run(P.oscillate{ amplitude = 0.05, period = 2000, cycles = 1.3 }, { dt = 40, every = 400 })
+  local want = g0 + 0.05 * math.sin(two_pi * 1.3)
+  T.ok(r.stats.substeps > 0 and math.abs(t:strain() - want) < 1e-14,
+       ("oscillate with %d sub-steps: strain %.17g vs γ0 sin(2π·1.3) = %.17g"):format(r.stats.substeps, t:strain(), want))
 end
 
 -- the first sample of a step is just after the jump: it equals the stress of the
