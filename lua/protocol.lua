@@ -680,10 +680,11 @@ return function(M)
     local total, first = 0, {}
     local info_segs = {}
     for k, s in ipairs(segs) do
+      local steps = s.kind == "aqs" and 0 or s.steps -- AQS increments take no time steps
       first[k] = total
-      info_segs[k] = { kind = s.kind, first = total, steps = s.steps, dt = s.phases[1].dt,
+      info_segs[k] = { kind = s.kind, first = total, steps = steps, dt = s.phases[1].dt,
                        period = (s.kind == "oscillate" and s.o.period) or s.period, cycles = s.o.cycles }
-      total = total + s.steps
+      total = total + steps
     end
     local info = { dt = o.dt, steps = total, box = self:box(), n = self:n(), segments = info_segs }
     if #segs == 1 and segs[1].kind == "steady" then info.rate = segs[1].o.rate end
