@@ -272,6 +272,13 @@ raises_here(function() tsim.observe.d2min{ strains = {} } end, { "tsim.observe.d
 raises_here(function() tsim.observe.frames{} end, { "tsim.observe.frames: give exactly one of" }, "observe.frames: error at the caller's line")
 raises_here(function() t:run(P.oscillate{ amplitude = 0.01, period = 100, cycles = 1 }, { observers = { tsim.observe.frames{ every = 0.01 } } }) end,
             { "strain-keyed observers need a constant-rate run" }, "strain-keyed observer refused on an oscillation, at the caller's line")
+raises_here(function() dilute():run(P.path{ strain = function(s) return s > 50 and "x" or 0 end, time = 100 }, { noise = false }) end,
+            { "tsim.protocol.path: field 'strain' must return a finite number, got x at t = 60 s" }, "path: a function returning a non-number")
+do -- creep without contacts: no stress to hold, the rate goes to its bound (0.01/dt)
+  local tt = dilute()
+  local r = tt:run(P.creep{ stress = 1, time = 1000 }, { noise = false })
+  T.near(r.strain[#r.strain], 1e-3 * 1000, 1e-12, "creep without contacts: strain at rate_max = 0.01/dt")
+end
 do -- time-keyed observers work on any protocol
   local fr = tsim.observe.frames{ times = { 0, 50, 100 } }
   local d = tsim.observe.d2min{ times = { 100 }, lag = 50, cutoff = 16 }
