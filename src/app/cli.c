@@ -184,6 +184,14 @@ void cli_argtable(lua_State *L, char **argv, int argc, int script)
 }
 
 /* --merge out.h5 slice.h5...: tsim.merge(out, slices...) (lua/sweep.lua). */
+/* --merge is a command, not a script: its errors (a missing slice, another sweep's
+ * journal) print as the message alone, without a traceback into lua/. */
+static int plain_message(lua_State *L)
+{
+    luaL_tolstring(L, 1, NULL);
+    return 1;
+}
+
 int cli_merge(lua_State *L, char **argv)
 {
     int n = 0;
@@ -193,13 +201,17 @@ int cli_merge(lua_State *L, char **argv)
         fprintf(stderr, "%s: usage: %s --merge out.h5 slice1.h5 slice2.h5 ...\n", PROGNAME, PROGNAME);
         return LUA_ERRRUN;
     }
+    lua_pushcfunction(L, plain_message);
+    int handler = lua_gettop(L);
     lua_getglobal(L, "tsim");
     lua_getfield(L, -1, "merge");
     lua_remove(L, -2);
     luaL_checkstack(L, n, "too many files to merge");
     for (int i = 0; i < n; i++)
         lua_pushstring(L, argv[i]);
-    return tsim_lua_report(L, tsim_lua_pcall(L, n, 0, 0));
+    int status = tsim_lua_pcall(L, n, 0, handler);
+    lua_remove(L, handler);
+    return tsim_lua_report(L, status);
 }
 
 int cli_luainit(lua_State *L)
