@@ -1,5 +1,6 @@
-/* h5md — tsim's HDF5 output in the H5MD 1.1 layout, a small reader for stored runs,
- * and plain-text frame export for OVITO and VMD (extended XYZ, LAMMPS dump).
+/* h5md — tsim's HDF5 output in the H5MD 1.1 layout (h5md_write.c) and a small reader
+ * for stored runs (h5md_read.c); shared helpers in h5md_common.c (private header
+ * h5md_impl.h).  Plain-text frame export is in xyz.h.
  *
  * The file layout, every dataset with its unit, and the Lees–Edwards convention are
  * described in docs/output.md.  In short:
@@ -81,8 +82,6 @@ int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e);
 
 /* The last error of h (code TSIM_OK and empty message if none). */
 const tsim_err *tsim_h5_error(const tsim_h5 *h);
-/* The path h writes to. */
-const char *tsim_h5_path(const tsim_h5 *h);
 /* Number of frames written so far. */
 long tsim_h5_nframes(const tsim_h5 *h);
 
@@ -124,20 +123,4 @@ int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_er
 /* Close and free; NULL-safe. */
 void tsim_h5r_close(tsim_h5r *r);
 
-/* ---- frame export (src/xyz.c) ---------------------------------------------------- */
-/* Extended XYZ, one frame (appended when append != 0).  Columns: species x y z radius;
- * comment line: Lattice="L 0 0 δ L 0 0 0 L" (cell vectors a, b, c: the Lees–Edwards
- * image lattice, δ = offset wrapped into [-L/2, L/2)), Origin="0 0 0",
- * Properties=species:I:1:pos:R:3:radius:R:1, pbc="T T T", Time (s), Step, strain and
- * the units.  species NULL -> 0; radius NULL -> no radius column. */
-int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
-                   const int *species, const double *radius, double L, double le_offset,
-                   tsim_err *e);
-/* LAMMPS text dump, one frame: ITEM: TIMESTEP, NUMBER OF ATOMS,
- * BOX BOUNDS xy xz yz pp pp pp (xy = δ as above), ATOMS id type x y z [radius], with
- * id = 1..n and type = species + 1 (LAMMPS types start at 1).  time is not written
- * (no ITEM: TIME block, which some readers reject); it is accepted for symmetry. */
-int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
-                    const int *species, const double *radius, double L, double le_offset,
-                    tsim_err *e);
 #endif

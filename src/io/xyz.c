@@ -1,5 +1,5 @@
 /* xyz — plain-text frame export that OVITO and VMD read: extended XYZ and LAMMPS text
- * dump.  Declarations and the format in h5md.h; the conventions in docs/output.md.
+ * dump.  Declarations and the format in xyz.h; the conventions in docs/output.md.
  *
  * The Lees–Edwards box is written as the triclinic cell of its image lattice:
  *   a = (L, 0, 0), b = (δ, L, 0), c = (0, 0, L),
@@ -9,7 +9,7 @@
  * as given (the engine keeps them in the orthogonal box [0, L)³, which tiles space with
  * the same lattice, so periodic images and distances are right either way).
  */
-#include "h5md.h"
+#include "xyz.h"
 
 #include <errno.h>
 #include <math.h>

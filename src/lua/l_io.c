@@ -1,4 +1,4 @@
-/* l_io — Lua binding of the H5MD writer/reader and the frame export (src/h5md.h).
+/* l_io — Lua binding of the H5MD writer/reader and the frame export (src/io/h5md.h, src/io/xyz.h).
  *
  *   local f = tsim.h5.create{ path = "run.h5", overwrite = false }
  *   f:param("phi", 0.77); f:param("types/A/E", 1e-3, "MPa"); f:param("integrator", "euler")
@@ -22,6 +22,7 @@
  */
 #include "lua/lbind.h"
 #include "io/h5md.h"
+#include "io/xyz.h"
 
 #include <math.h>
 #include <string.h>

@@ -2,6 +2,7 @@
  * the XYZ / LAMMPS-dump export.  Files go to a fresh folder under $TMPDIR (or /tmp). */
 #include "check.h"
 #include "io/h5md.h"
+#include "io/xyz.h"
 
 #include <hdf5.h>
 

@@ -1,5 +1,6 @@
-/* h5md — HDF5 output in the H5MD 1.1 layout, and its reader.  See h5md.h and
- * docs/output.md for the layout.
+/* h5md_write — the H5MD writer: create, parameters, particles, frames, observables,
+ * datasets under /tsim, flush, close.  Layout in h5md.h and docs/output.md; helpers
+ * shared with the reader in h5md_common.c.
  *
  * Implementation notes
  *  - Every entry point switches HDF5's automatic error printing off (it is per thread
@@ -11,12 +12,11 @@
  *    along the first axis, chunked.  Appends write value first, then time, then step; a
  *    reader takes the shortest of the three, so a torn append is never read.
  */
-#include "h5md.h"
-
-#include <hdf5.h>
+#include "h5md_impl.h"
 
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,62 +28,8 @@
 #define TSIM_VERSION "unknown"
 #endif
 
-#define PARTICLES "/particles/cells"
-#define UNIT_MAX 64
-
 /* ------------------------------------------------------------------------------ */
-/* HDF5 error helpers                                                               */
-
-
-static herr_t walk_cb(unsigned n, const H5E_error2_t *d, void *data)
-{
-    char *buf = (char *)data;
-    if (n == 0 && d && d->desc) { /* upward walk: n = 0 is the innermost error */
-        const char *s = d->desc, *m = strstr(s, "error message = '");
-        if (m) {
-            m += strlen("error message = '");
-            const char *q = strchr(m, '\'');
-            size_t len = q ? (size_t)(q - m) : strlen(m);
-            if (len > 255) len = 255;
-            memcpy(buf, m, len);
-            buf[len] = '\0';
-        } else {
-            snprintf(buf, 256, "%s", s);
-        }
-    }
-    return 0;
-}
-
-/* The innermost message of the current HDF5 error stack ("" if none). buf: 256 chars. */
-static void h5_reason(char *buf)
-{
-    buf[0] = '\0';
-    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk_cb, buf);
-    H5Eclear2(H5E_DEFAULT);
-}
-
-/* Every HDF5 API call clears the error stack, so helpers that clean up after a failure
- * save its reason first; h5fail uses it when the stack is empty by then. */
-static _Thread_local char saved_reason[256];
-static void save_reason(void)
-{
-    char b[256];
-    h5_reason(b);
-    if (b[0]) memcpy(saved_reason, b, sizeof b);
-}
-/* At every entry point: no automatic error printing, no stale saved reason. */
-static void h5_quiet(void)
-{
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    saved_reason[0] = '\0';
-}
-
-static void take_reason(char *buf)
-{
-    h5_reason(buf);
-    if (!buf[0] && saved_reason[0]) memcpy(buf, saved_reason, sizeof saved_reason);
-    saved_reason[0] = '\0';
-}
+/* small HDF5 writers (return <0 on failure, HDF5 error stack left for h5fail)      */
 
 /* ------------------------------------------------------------------------------ */
 /* writer state                                                                     */
@@ -138,7 +84,7 @@ static int h5fail(tsim_h5 *h, const char *fn, const char *fmt, ...)
 static int h5fail(tsim_h5 *h, const char *fn, const char *fmt, ...)
 {
     char why[256], op[256];
-    take_reason(why);
+    h5i_take_reason(why);
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(op, sizeof op, fmt, ap);
@@ -165,20 +111,6 @@ static int inval(tsim_h5 *h, const char *fmt, ...)
     return TSIM_EINVAL;
 }
 
-/* ------------------------------------------------------------------------------ */
-/* small HDF5 writers (return <0 on failure, HDF5 error stack left for h5fail)      */
-
-static hid_t vlen_str_type(void)
-{
-    hid_t t = H5Tcopy(H5T_C_S1);
-    if (t < 0) return t;
-    if (H5Tset_size(t, H5T_VARIABLE) < 0 || H5Tset_cset(t, H5T_CSET_UTF8) < 0) {
-        H5Tclose(t);
-        return -1;
-    }
-    return t;
-}
-
 /* Create or overwrite a scalar attribute. */
 static int attr_write(hid_t obj, const char *name, hid_t ftype, hid_t mtype, int nvals,
                       const void *buf)
@@ -197,7 +129,7 @@ static int attr_write(hid_t obj, const char *name, hid_t ftype, hid_t mtype, int
     if (H5Awrite(a, mtype, buf) < 0) goto out;
     rc = 0;
 out:
-    if (rc) save_reason();
+    if (rc) h5i_save_reason();
     if (a >= 0) H5Aclose(a);
     if (s >= 0) H5Sclose(s);
     return rc;
@@ -205,7 +137,7 @@ out:
 
 static int attr_str(hid_t obj, const char *name, const char *v)
 {
-    hid_t t = vlen_str_type();
+    hid_t t = h5i_vlen_str_type();
     if (t < 0) return -1;
     int rc = attr_write(obj, name, t, t, 0, &v);
     H5Tclose(t);
@@ -214,7 +146,7 @@ static int attr_str(hid_t obj, const char *name, const char *v)
 
 static int attr_strs(hid_t obj, const char *name, const char *const *v, int n)
 {
-    hid_t t = vlen_str_type();
+    hid_t t = h5i_vlen_str_type();
     if (t < 0) return -1;
     int rc = attr_write(obj, name, t, t, n, v);
     H5Tclose(t);
@@ -232,46 +164,9 @@ static hid_t group_create(hid_t loc, const char *path)
     if (lcpl < 0) return -1;
     H5Pset_create_intermediate_group(lcpl, 1);
     hid_t g = H5Gcreate2(loc, path, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-    if (g < 0) save_reason();
+    if (g < 0) h5i_save_reason();
     H5Pclose(lcpl);
     return g;
-}
-
-/* Does every component of the absolute path exist?  1 yes, 0 no. */
-static int path_exists(hid_t file, const char *path)
-{
-    char buf[512];
-    size_t len = strlen(path);
-    if (len >= sizeof buf) return 0;
-    memcpy(buf, path, len + 1);
-    for (size_t i = 1; i <= len; i++) {
-        if (buf[i] == '/' || buf[i] == '\0') {
-            char c = buf[i];
-            buf[i] = '\0';
-            htri_t ex = H5Lexists(file, buf, H5P_DEFAULT);
-            buf[i] = c;
-            if (ex <= 0) {
-                H5Eclear2(H5E_DEFAULT);
-                return 0;
-            }
-        }
-    }
-    return 1;
-}
-
-/* Is the object at path (which exists) a group? */
-static int is_group(hid_t file, const char *path)
-{
-    H5O_info_t info;
-#if H5_VERSION_GE(1, 12, 0)
-    if (H5Oget_info_by_name3(file, path, &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
-#else
-    if (H5Oget_info_by_name2(file, path, &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
-#endif
-        H5Eclear2(H5E_DEFAULT);
-        return 0;
-    }
-    return info.type == H5O_TYPE_GROUP;
 }
 
 /* Rows of a chunk along the first axis: about 64 KiB per chunk, 1..1024 rows. */
@@ -304,13 +199,13 @@ static hid_t ext_dataset(hid_t loc, const char *name, hid_t ftype, int trank, co
     if (s < 0) return -1;
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     if (dcpl < 0 || H5Pset_chunk(dcpl, trank + 1, chunk) < 0) {
-        save_reason();
+        h5i_save_reason();
         if (dcpl >= 0) H5Pclose(dcpl);
         H5Sclose(s);
         return -1;
     }
     hid_t d = H5Dcreate2(loc, name, ftype, s, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-    if (d < 0) save_reason();
+    if (d < 0) h5i_save_reason();
     H5Pclose(dcpl);
     H5Sclose(s);
     return d;
@@ -336,7 +231,7 @@ static int ext_append(hid_t ds, hsize_t k, int trank, const hsize_t *tdims, hid_
     if (H5Dwrite(ds, mtype, ms, fs, H5P_DEFAULT, buf) < 0) goto out;
     rc = 0;
 out:
-    if (rc) save_reason();
+    if (rc) h5i_save_reason();
     if (ms >= 0) H5Sclose(ms);
     H5Sclose(fs);
     return rc;
@@ -363,7 +258,7 @@ static int ts_create(tsim_h5 *h, tseries *t, const char *fn, const char *gpath, 
     H5Gclose(g);
     return TSIM_OK;
 fail:;
-    save_reason();
+    h5i_save_reason();
     int rc = h5fail(h, fn, "creating time series %s", gpath);
     H5Gclose(g);
     ts_close(t);
@@ -380,39 +275,6 @@ static int ts_append(tsim_h5 *h, tseries *t, const char *fn, const char *what, l
         return h5fail(h, fn, "appending to %s", what);
     t->count++;
     return TSIM_OK;
-}
-
-/* ------------------------------------------------------------------------------ */
-/* names and units                                                                  */
-
-static int name_char(char c)
-{
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-           c == '.' || c == '-' || c == '+';
-}
-
-/* A name of [A-Za-z0-9_.+-]+ components separated by single '/' (allow_slash), no
- * component "." or "..".  1 valid. */
-static int valid_key(const char *k, int allow_slash)
-{
-    if (!k || !*k || strlen(k) > 200) return 0;
-    const char *c = k;
-    while (*c) {
-        const char *start = c;
-        while (*c && *c != '/') {
-            if (!name_char(*c)) return 0;
-            c++;
-        }
-        size_t len = (size_t)(c - start);
-        if (len == 0) return 0;
-        if ((len == 1 && start[0] == '.') || (len == 2 && start[0] == '.' && start[1] == '.')) return 0;
-        if (*c == '/') {
-            if (!allow_slash) return 0;
-            c++;
-            if (!*c) return 0;
-        }
-    }
-    return 1;
 }
 
 static int valid_unit(const char *u)
@@ -486,7 +348,7 @@ static void h_free(tsim_h5 *h)
 tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_version, tsim_err *e)
 {
     static const char *fn = "tsim_h5_create";
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(e);
     if (!path || !*path) {
         tsim_err_set(e, TSIM_EINVAL, "%s: path must be a non-empty string", fn);
@@ -515,15 +377,9 @@ tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_versio
     ts_zero(&h->pos); ts_zero(&h->img); ts_zero(&h->edges); ts_zero(&h->le_off);
     ts_zero(&h->le_dir); ts_zero(&h->le_norm); ts_zero(&h->strain);
 
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    if (fapl >= 0) H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
-    errno = 0;
-    h->file = H5Fcreate(path, overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT,
-                        fapl >= 0 ? fapl : H5P_DEFAULT);
-    int err_no = errno;
-    char why[256] = "";
-    if (h->file < 0) h5_reason(why); /* before any other HDF5 call clears the stack */
-    if (fapl >= 0) H5Pclose(fapl);
+    int err_no = 0;
+    char why[256];
+    h->file = h5i_open_file(path, overwrite ? H5I_CREATE_TRUNC : H5I_CREATE_EXCL, why, &err_no);
     if (h->file < 0) {
         if (!overwrite && err_no == EEXIST)
             tsim_err_set(e, TSIM_EEXIST,
@@ -550,7 +406,7 @@ int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e)
     static const char *fn = "tsim_h5_close";
     tsim_err_clear(e);
     if (!h) return TSIM_OK;
-    h5_quiet();
+    h5i_quiet();
     int rc = TSIM_OK;
     /* everything else is on disk before the marker is set */
     if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) rc = h5fail(h, fn, "flushing");
@@ -578,7 +434,7 @@ int tsim_h5_close(tsim_h5 *h, int complete) { return tsim_h5_close_e(h, complete
 int tsim_h5_flush(tsim_h5 *h)
 {
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
     if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) return h5fail(h, "tsim_h5_flush", "H5Fflush");
     return TSIM_OK;
@@ -590,7 +446,6 @@ const tsim_err *tsim_h5_error(const tsim_h5 *h)
     return h ? &h->err : &none;
 }
 
-const char *tsim_h5_path(const tsim_h5 *h) { return h ? h->path : NULL; }
 long tsim_h5_nframes(const tsim_h5 *h) { return h ? h->nframes : 0; }
 
 /* ------------------------------------------------------------------------------ */
@@ -606,14 +461,14 @@ static int prepare_link(tsim_h5 *h, const char *fn, const char *path)
     for (char *c = buf + 1; *c; c++) {
         if (*c != '/') continue;
         *c = '\0';
-        if (path_exists(h->file, buf) && !is_group(h->file, buf)) {
+        if (h5i_path_exists(h->file, buf) && !h5i_is_group(h->file, buf)) {
             int rc = inval(h, "%s: cannot write '%s': '%s' is a dataset, not a group", fn, path, buf);
             return rc;
         }
         *c = '/';
     }
-    if (path_exists(h->file, path)) {
-        if (is_group(h->file, path))
+    if (h5i_path_exists(h->file, path)) {
+        if (h5i_is_group(h->file, path))
             return inval(h, "%s: cannot write '%s': it is a group (of parameters or results)", fn, path);
         if (H5Ldelete(h->file, path, H5P_DEFAULT) < 0) return h5fail(h, fn, "replacing %s", path);
     }
@@ -648,7 +503,7 @@ fail:
 
 static int param_path(tsim_h5 *h, const char *fn, const char *key, char *out, size_t len)
 {
-    if (!valid_key(key, 1))
+    if (!h5i_valid_key(key, 1))
         return inval(h, "%s: key must be names of [A-Za-z0-9_.+-] separated by '/' (e.g. \"types/A/E\"), "
                         "got \"%s\"", fn, key ? key : "(null)");
     snprintf(out, len, "/parameters/%s", key);
@@ -659,7 +514,7 @@ int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit)
 {
     static const char *fn = "tsim_h5_param_num";
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
     char path[256];
     int rc = param_path(h, fn, key, path, sizeof path);
@@ -673,7 +528,7 @@ int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit
 {
     static const char *fn = "tsim_h5_param_int";
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
     char path[256];
     int rc = param_path(h, fn, key, path, sizeof path);
@@ -688,13 +543,13 @@ int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v)
 {
     static const char *fn = "tsim_h5_param_str";
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
     char path[256];
     int rc = param_path(h, fn, key, path, sizeof path);
     if (rc) return rc;
     if (!v) return inval(h, "%s: value for \"%s\" is NULL", fn, key);
-    hid_t t = vlen_str_type();
+    hid_t t = h5i_vlen_str_type();
     if (t < 0) return h5fail(h, fn, "making a string type");
     rc = write_dataset(h, fn, path, t, t, 0, NULL, &v, NULL);
     H5Tclose(t);
@@ -706,9 +561,9 @@ int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double
 {
     static const char *fn = "tsim_h5_dataset";
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
-    if (!path || strncmp(path, "/tsim/", 6) != 0 || !valid_key(path + 6, 1))
+    if (!path || strncmp(path, "/tsim/", 6) != 0 || !h5i_valid_key(path + 6, 1))
         return inval(h, "%s: path must be \"/tsim/\" followed by names of [A-Za-z0-9_.+-] separated "
                         "by '/', got \"%s\"", fn, path ? path : "(null)");
     if (!unit) unit = "1";
@@ -771,7 +626,7 @@ int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radiu
 {
     static const char *fn = "tsim_h5_particles";
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
     if (h->have_particles) return inval(h, "%s: particles were already written to '%s'", fn, h->path);
     if (n < 1) return inval(h, "%s: n must be >= 1, got %d", fn, n);
@@ -825,7 +680,7 @@ int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, 
 {
     static const char *fn = "tsim_h5_frame";
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
     if (n < 1) return inval(h, "%s: n must be >= 1, got %d", fn, n);
     if (h->n && n != h->n)
@@ -864,9 +719,9 @@ int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, do
 {
     static const char *fn = "tsim_h5_series";
     if (!h) return TSIM_EINVAL;
-    h5_quiet();
+    h5i_quiet();
     tsim_err_clear(&h->err);
-    if (!valid_key(name, 0) || strlen(name) >= sizeof h->obs[0].name)
+    if (!h5i_valid_key(name, 0) || strlen(name) >= sizeof h->obs[0].name)
         return inval(h, "%s: name must be 1..95 characters of [A-Za-z0-9_.+-], got \"%s\"", fn,
                      name ? name : "(null)");
     if (!unit) unit = "1";
@@ -906,439 +761,3 @@ int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, do
     return ts_append(h, t, fn, what, step, time, value);
 }
 
-/* ------------------------------------------------------------------------------ */
-/* reader                                                                           */
-
-struct tsim_h5r {
-    hid_t file;
-    char *path;
-    tsim_h5r_info info;
-};
-
-static int r_fail(const tsim_h5r *r, tsim_err *e, const char *fn, const char *op)
-{
-    char why[256];
-    h5_reason(why);
-    return tsim_err_set(e, TSIM_EIO, "%s: '%s': %s failed%s%s", fn, r->path, op, why[0] ? ": " : "", why);
-}
-
-/* Length of axis 0 of dataset path, or -1 if absent; *rank and dims (up to 3) if wanted. */
-static long r_len(hid_t file, const char *path, int *rank, hsize_t *dims)
-{
-    if (!path_exists(file, path)) return -1;
-    hid_t d = H5Dopen2(file, path, H5P_DEFAULT);
-    if (d < 0) {
-        H5Eclear2(H5E_DEFAULT);
-        return -1;
-    }
-    hid_t s = H5Dget_space(d);
-    hsize_t dd[H5S_MAX_RANK];
-    int rk = s >= 0 ? H5Sget_simple_extent_dims(s, dd, NULL) : -1;
-    if (s >= 0) H5Sclose(s);
-    H5Dclose(d);
-    if (rk < 0) {
-        H5Eclear2(H5E_DEFAULT);
-        return -1;
-    }
-    if (rank) *rank = rk;
-    if (dims)
-        for (int i = 0; i < rk && i < 3; i++) dims[i] = dd[i];
-    return rk == 0 ? 1 : (long)dd[0];
-}
-
-/* Shortest of step, time, value of the time series at gpath (-1 if absent). */
-static long r_series_len(hid_t file, const char *gpath, int *rank, hsize_t *dims)
-{
-    char p[256];
-    snprintf(p, sizeof p, "%s/value", gpath);
-    long n = r_len(file, p, rank, dims);
-    if (n < 0) return -1;
-    snprintf(p, sizeof p, "%s/step", gpath);
-    long m = r_len(file, p, NULL, NULL);
-    if (m >= 0 && m < n) n = m;
-    snprintf(p, sizeof p, "%s/time", gpath);
-    m = r_len(file, p, NULL, NULL);
-    if (m >= 0 && m < n) n = m;
-    return n;
-}
-
-static int read_attr_int(hid_t file, const char *obj, const char *name, int *v)
-{
-    if (H5Aexists_by_name(file, obj, name, H5P_DEFAULT) <= 0) {
-        H5Eclear2(H5E_DEFAULT);
-        return -1;
-    }
-    hid_t a = H5Aopen_by_name(file, obj, name, H5P_DEFAULT, H5P_DEFAULT);
-    if (a < 0) return -1;
-    herr_t r = H5Aread(a, H5T_NATIVE_INT, v);
-    H5Aclose(a);
-    return r < 0 ? -1 : 0;
-}
-
-/* A string attribute (variable or fixed length) into buf; -1 if absent. */
-static int read_attr_str(hid_t file, const char *obj, const char *name, char *buf, size_t len)
-{
-    if (len) buf[0] = '\0';
-    if (H5Aexists_by_name(file, obj, name, H5P_DEFAULT) <= 0) {
-        H5Eclear2(H5E_DEFAULT);
-        return -1;
-    }
-    hid_t a = H5Aopen_by_name(file, obj, name, H5P_DEFAULT, H5P_DEFAULT);
-    if (a < 0) return -1;
-    hid_t ft = H5Aget_type(a);
-    int rc = -1;
-    if (ft >= 0 && H5Tget_class(ft) == H5T_STRING) {
-        if (H5Tis_variable_str(ft) > 0) {
-            hid_t mt = vlen_str_type();
-            char *s = NULL;
-            if (mt >= 0 && H5Aread(a, mt, &s) >= 0 && s) {
-                snprintf(buf, len, "%s", s);
-                H5free_memory(s);
-                rc = 0;
-            }
-            if (mt >= 0) H5Tclose(mt);
-        } else {
-            size_t sz = H5Tget_size(ft);
-            char *s = calloc(1, sz + 1);
-            hid_t mt = H5Tcopy(H5T_C_S1);
-            if (s && mt >= 0 && H5Tset_size(mt, sz + 1) >= 0 && H5Aread(a, mt, s) >= 0) {
-                snprintf(buf, len, "%s", s);
-                rc = 0;
-            }
-            if (mt >= 0) H5Tclose(mt);
-            free(s);
-        }
-    }
-    if (ft >= 0) H5Tclose(ft);
-    H5Aclose(a);
-    return rc;
-}
-
-tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
-{
-    static const char *fn = "tsim_h5_open_read";
-    h5_quiet();
-    tsim_err_clear(e);
-    if (!path || !*path) {
-        tsim_err_set(e, TSIM_EINVAL, "%s: path must be a non-empty string", fn);
-        return NULL;
-    }
-    struct stat st;
-    if (stat(path, &st) != 0) {
-        tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s': %s", fn, path, strerror(errno));
-        return NULL;
-    }
-    tsim_h5r *r = calloc(1, sizeof *r);
-    if (!r || !(r->path = malloc(strlen(path) + 1))) {
-        free(r);
-        tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
-        return NULL;
-    }
-    strcpy(r->path, path);
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    if (fapl >= 0) H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
-    r->file = H5Fopen(path, H5F_ACC_RDONLY, fapl >= 0 ? fapl : H5P_DEFAULT);
-    char why[256] = "";
-    if (r->file < 0) h5_reason(why);
-    if (fapl >= 0) H5Pclose(fapl);
-    if (r->file < 0) {
-        tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s' as HDF5: %s", fn, path, why[0] ? why : "HDF5 error");
-        free(r->path);
-        free(r);
-        return NULL;
-    }
-    tsim_h5r_info *in = &r->info;
-    int c = 0;
-    if (!path_exists(r->file, "/tsim") || read_attr_int(r->file, "/tsim", "complete", &c) < 0) {
-        tsim_err_set(e, TSIM_EIO, "%s: '%s' is not a tsim file (no /tsim group with a 'complete' attribute)",
-                     fn, path);
-        tsim_h5r_close(r);
-        return NULL;
-    }
-    in->complete = c ? 1 : 0;
-    read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version);
-    in->box_edge = NAN;
-    if (path_exists(r->file, "/tsim/box_edge")) {
-        hid_t d = H5Dopen2(r->file, "/tsim/box_edge", H5P_DEFAULT);
-        if (d >= 0) {
-            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &in->box_edge);
-            H5Dclose(d);
-        }
-        H5Eclear2(H5E_DEFAULT);
-    }
-    int rank = 0;
-    hsize_t dims[3] = {0, 0, 0};
-    long nf = r_series_len(r->file, PARTICLES "/position", &rank, dims);
-    if (nf >= 0) {
-        if (rank != 3 || dims[2] != 3) {
-            tsim_err_set(e, TSIM_EIO, "%s: '%s': " PARTICLES "/position/value must have shape (frames, n, 3)",
-                         fn, path);
-            tsim_h5r_close(r);
-            return NULL;
-        }
-        in->n = (int)dims[1];
-        static const char *const others[] = {PARTICLES "/box/edges", PARTICLES "/lees_edwards/offset",
-                                             PARTICLES "/lees_edwards/strain", PARTICLES "/image", NULL};
-        for (int i = 0; others[i]; i++) {
-            long m = r_series_len(r->file, others[i], NULL, NULL);
-            if (i == 3) in->has_image = m >= 0;
-            if (m >= 0 && m < nf) nf = m;
-            if (m < 0 && i < 3) nf = 0; /* a frame needs its box */
-        }
-        in->nframes = nf;
-    }
-    long ns = r_len(r->file, PARTICLES "/species", NULL, NULL);
-    if (ns > 0) {
-        in->has_particles = 1;
-        if (!in->n) in->n = (int)ns;
-        in->has_radius = r_len(r->file, PARTICLES "/radius", NULL, NULL) == ns;
-    }
-    return r;
-}
-
-void tsim_h5r_info_get(const tsim_h5r *r, tsim_h5r_info *info)
-{
-    if (r && info) *info = r->info;
-}
-
-/* Read rows [k, k+count) of dataset path (row shape from the file) into buf. */
-static int r_read_rows(tsim_h5r *r, const char *path, hsize_t k, hsize_t count, hid_t mtype, void *buf)
-{
-    hid_t d = H5Dopen2(r->file, path, H5P_DEFAULT);
-    if (d < 0) return -1;
-    hid_t fs = H5Dget_space(d), ms = -1;
-    int rc = -1;
-    hsize_t dims[H5S_MAX_RANK], start[H5S_MAX_RANK] = {0}, cnt[H5S_MAX_RANK];
-    int rk = fs >= 0 ? H5Sget_simple_extent_dims(fs, dims, NULL) : -1;
-    if (rk < 1 || k + count > dims[0]) goto out;
-    start[0] = k;
-    cnt[0] = count;
-    for (int i = 1; i < rk; i++) cnt[i] = dims[i];
-    if (H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0) goto out;
-    ms = H5Screate_simple(rk, cnt, NULL);
-    if (ms < 0 || H5Dread(d, mtype, ms, fs, H5P_DEFAULT, buf) < 0) goto out;
-    rc = 0;
-out:
-    if (ms >= 0) H5Sclose(ms);
-    if (fs >= 0) H5Sclose(fs);
-    H5Dclose(d);
-    return rc;
-}
-
-int tsim_h5r_frame(tsim_h5r *r, long k, double *pos, int *image, long *step, double *time, double *L,
-                   double *le_offset, double *strain, tsim_err *e)
-{
-    static const char *fn = "tsim_h5r_frame";
-    tsim_err_clear(e);
-    if (!r) return tsim_err_set(e, TSIM_EINVAL, "%s: NULL reader", fn);
-    h5_quiet();
-    if (k < 0 || k >= r->info.nframes)
-        return tsim_err_set(e, TSIM_EINVAL, "%s: frame %ld out of range [0, %ld) in '%s'%s", fn, k,
-                            r->info.nframes, r->path, r->info.complete ? "" : " (file is incomplete)");
-    hsize_t kk = (hsize_t)k;
-    if (pos && r_read_rows(r, PARTICLES "/position/value", kk, 1, H5T_NATIVE_DOUBLE, pos) < 0)
-        return r_fail(r, e, fn, "reading position");
-    if (image) {
-        if (r->info.has_image) {
-            if (r_read_rows(r, PARTICLES "/image/value", kk, 1, H5T_NATIVE_INT, image) < 0)
-                return r_fail(r, e, fn, "reading image");
-        } else {
-            memset(image, 0, (size_t)r->info.n * 3 * sizeof(int));
-        }
-    }
-    if (step) {
-        int64_t s;
-        if (r_read_rows(r, PARTICLES "/position/step", kk, 1, H5T_NATIVE_INT64, &s) < 0)
-            return r_fail(r, e, fn, "reading position/step");
-        *step = (long)s;
-    }
-    if (time && r_read_rows(r, PARTICLES "/position/time", kk, 1, H5T_NATIVE_DOUBLE, time) < 0)
-        return r_fail(r, e, fn, "reading position/time");
-    if (L) {
-        double ed[3];
-        if (r_read_rows(r, PARTICLES "/box/edges/value", kk, 1, H5T_NATIVE_DOUBLE, ed) < 0)
-            return r_fail(r, e, fn, "reading box/edges");
-        *L = ed[0];
-    }
-    if (le_offset && r_read_rows(r, PARTICLES "/lees_edwards/offset/value", kk, 1, H5T_NATIVE_DOUBLE,
-                                 le_offset) < 0)
-        return r_fail(r, e, fn, "reading lees_edwards/offset");
-    if (strain && r_read_rows(r, PARTICLES "/lees_edwards/strain/value", kk, 1, H5T_NATIVE_DOUBLE,
-                              strain) < 0)
-        return r_fail(r, e, fn, "reading lees_edwards/strain");
-    return TSIM_OK;
-}
-
-int tsim_h5r_particles(tsim_h5r *r, int *species, double *radius, tsim_err *e)
-{
-    static const char *fn = "tsim_h5r_particles";
-    tsim_err_clear(e);
-    if (!r) return tsim_err_set(e, TSIM_EINVAL, "%s: NULL reader", fn);
-    h5_quiet();
-    if (!r->info.has_particles)
-        return tsim_err_set(e, TSIM_EINVAL, "%s: '%s' has no " PARTICLES "/species", fn, r->path);
-    hsize_t n = (hsize_t)r_len(r->file, PARTICLES "/species", NULL, NULL);
-    if (species && r_read_rows(r, PARTICLES "/species", 0, n, H5T_NATIVE_INT, species) < 0)
-        return r_fail(r, e, fn, "reading species");
-    if (radius) {
-        if (!r->info.has_radius)
-            return tsim_err_set(e, TSIM_EINVAL, "%s: '%s' has no " PARTICLES "/radius", fn, r->path);
-        if (r_read_rows(r, PARTICLES "/radius", 0, n, H5T_NATIVE_DOUBLE, radius) < 0)
-            return r_fail(r, e, fn, "reading radius");
-    }
-    return TSIM_OK;
-}
-
-static int r_series_path(tsim_h5r *r, const char *fn, const char *name, char *g, size_t len, tsim_err *e)
-{
-    if (!r) return tsim_err_set(e, TSIM_EINVAL, "%s: NULL reader", fn);
-    if (!valid_key(name, 0))
-        return tsim_err_set(e, TSIM_EINVAL, "%s: bad series name \"%s\"", fn, name ? name : "(null)");
-    snprintf(g, len, "/observables/%s", name);
-    return TSIM_OK;
-}
-
-int tsim_h5r_series_info(tsim_h5r *r, const char *name, long *nsamples, int *ncomp, char *unit,
-                         int unit_len, tsim_err *e)
-{
-    static const char *fn = "tsim_h5r_series_info";
-    tsim_err_clear(e);
-    char g[160], v[176];
-    int rc = r_series_path(r, fn, name, g, sizeof g, e);
-    if (rc) return rc;
-    h5_quiet();
-    int rank = 0;
-    hsize_t dims[3] = {0, 0, 0};
-    long ns = r_series_len(r->file, g, &rank, dims);
-    if (ns < 0)
-        return tsim_err_set(e, TSIM_EINVAL, "%s: '%s' has no series %s", fn, r->path, g);
-    if (nsamples) *nsamples = ns;
-    if (ncomp) *ncomp = rank <= 1 ? 1 : (int)dims[1];
-    if (unit && unit_len > 0) {
-        snprintf(v, sizeof v, "%s/value", g);
-        if (read_attr_str(r->file, v, "unit", unit, (size_t)unit_len) < 0) unit[0] = '\0';
-    }
-    return TSIM_OK;
-}
-
-int tsim_h5r_series(tsim_h5r *r, const char *name, long *step, double *time, double *value,
-                    tsim_err *e)
-{
-    static const char *fn = "tsim_h5r_series";
-    long ns;
-    int nc;
-    int rc = tsim_h5r_series_info(r, name, &ns, &nc, NULL, 0, e);
-    if (rc) return rc;
-    if (ns == 0) return TSIM_OK;
-    char p[192];
-    if (value) {
-        snprintf(p, sizeof p, "/observables/%s/value", name);
-        if (r_read_rows(r, p, 0, (hsize_t)ns, H5T_NATIVE_DOUBLE, value) < 0) return r_fail(r, e, fn, p);
-    }
-    if (time) {
-        snprintf(p, sizeof p, "/observables/%s/time", name);
-        if (r_read_rows(r, p, 0, (hsize_t)ns, H5T_NATIVE_DOUBLE, time) < 0) return r_fail(r, e, fn, p);
-    }
-    if (step) {
-        snprintf(p, sizeof p, "/observables/%s/step", name);
-        int64_t *tmp = malloc((size_t)ns * sizeof *tmp);
-        if (!tmp) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
-        if (r_read_rows(r, p, 0, (hsize_t)ns, H5T_NATIVE_INT64, tmp) < 0) {
-            free(tmp);
-            return r_fail(r, e, fn, p);
-        }
-        for (long i = 0; i < ns; i++) step[i] = (long)tmp[i];
-        free(tmp);
-    }
-    return TSIM_OK;
-}
-
-static int r_param_open(tsim_h5r *r, const char *fn, const char *key, hid_t *d, tsim_err *e)
-{
-    if (!r) return tsim_err_set(e, TSIM_EINVAL, "%s: NULL reader", fn);
-    if (!valid_key(key, 1))
-        return tsim_err_set(e, TSIM_EINVAL, "%s: bad parameter key \"%s\"", fn, key ? key : "(null)");
-    h5_quiet();
-    char p[256];
-    snprintf(p, sizeof p, "/parameters/%s", key);
-    if (!path_exists(r->file, p) || is_group(r->file, p))
-        return tsim_err_set(e, TSIM_EINVAL, "%s: '%s' has no parameter \"%s\"", fn, r->path, key);
-    *d = H5Dopen2(r->file, p, H5P_DEFAULT);
-    if (*d < 0) return r_fail(r, e, fn, p);
-    return TSIM_OK;
-}
-
-int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int unit_len, tsim_err *e)
-{
-    static const char *fn = "tsim_h5r_param_num";
-    tsim_err_clear(e);
-    hid_t d;
-    int rc = r_param_open(r, fn, key, &d, e);
-    if (rc) return rc;
-    hid_t t = H5Dget_type(d);
-    H5T_class_t cl = t >= 0 ? H5Tget_class(t) : H5T_NO_CLASS;
-    if (t >= 0) H5Tclose(t);
-    if (cl != H5T_FLOAT && cl != H5T_INTEGER) {
-        H5Dclose(d);
-        return tsim_err_set(e, TSIM_EINVAL, "%s: parameter \"%s\" in '%s' is not a number", fn, key, r->path);
-    }
-    double x;
-    if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &x) < 0) {
-        H5Dclose(d);
-        return r_fail(r, e, fn, "reading a parameter");
-    }
-    if (v) *v = x;
-    if (unit && unit_len > 0) {
-        char u[UNIT_MAX];
-        if (read_attr_str(d, ".", "unit", u, sizeof u) < 0) u[0] = '\0';
-        snprintf(unit, (size_t)unit_len, "%s", u);
-    }
-    H5Dclose(d);
-    return TSIM_OK;
-}
-
-int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_err *e)
-{
-    static const char *fn = "tsim_h5r_param_str";
-    tsim_err_clear(e);
-    hid_t d;
-    int rc = r_param_open(r, fn, key, &d, e);
-    if (rc) return rc;
-    hid_t ft = H5Dget_type(d);
-    rc = TSIM_OK;
-    if (ft < 0 || H5Tget_class(ft) != H5T_STRING) {
-        rc = tsim_err_set(e, TSIM_EINVAL, "%s: parameter \"%s\" in '%s' is not a string", fn, key, r->path);
-    } else if (H5Tis_variable_str(ft) > 0) {
-        hid_t mt = vlen_str_type();
-        char *s = NULL;
-        if (mt < 0 || H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, &s) < 0 || !s) {
-            rc = r_fail(r, e, fn, "reading a string parameter");
-        } else {
-            if (buf && len > 0) snprintf(buf, (size_t)len, "%s", s);
-            H5free_memory(s);
-        }
-        if (mt >= 0) H5Tclose(mt);
-    } else {
-        size_t sz = H5Tget_size(ft);
-        char *s = calloc(1, sz + 1);
-        hid_t mt = H5Tcopy(H5T_C_S1);
-        if (!s || mt < 0 || H5Tset_size(mt, sz + 1) < 0 || H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, s) < 0)
-            rc = r_fail(r, e, fn, "reading a string parameter");
-        else if (buf && len > 0)
-            snprintf(buf, (size_t)len, "%s", s);
-        if (mt >= 0) H5Tclose(mt);
-        free(s);
-    }
-    if (ft >= 0) H5Tclose(ft);
-    H5Dclose(d);
-    return rc;
-}
-
-void tsim_h5r_close(tsim_h5r *r)
-{
-    if (!r) return;
-    h5_quiet();
-    if (r->file >= 0) H5Fclose(r->file);
-    free(r->path);
-    free(r);
-}

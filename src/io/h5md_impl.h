@@ -1,0 +1,42 @@
+/* h5md_impl — private to src/io/h5md_*.c: the helpers the H5MD writer (h5md_write.c)
+ * and reader (h5md_read.c) share (h5md_common.c), and the paths of the layout.
+ * Not installed, not included outside src/io. */
+#ifndef TSIM_H5MD_IMPL_H
+#define TSIM_H5MD_IMPL_H
+#include "h5md.h"
+
+#include <hdf5.h>
+#include <stddef.h>
+
+#define PARTICLES "/particles/cells"
+#define UNIT_MAX 64
+
+/* HDF5 errors.  h5i_quiet at every entry point: no automatic error printing (per
+ * thread), no stale saved reason.  h5i_reason: the innermost message of the current
+ * error stack into buf (256 chars; "" if none), stack cleared.  Every HDF5 call clears
+ * the stack, so code that cleans up after a failure calls h5i_save_reason first;
+ * h5i_take_reason returns the current reason, else the saved one. */
+void h5i_quiet(void);
+void h5i_reason(char *buf);
+void h5i_save_reason(void);
+void h5i_take_reason(char *buf);
+
+/* The one file-open routine of the writer and the reader: H5F_CLOSE_STRONG, the
+ * default (oldest compatible) format.  mode H5I_READ (read-only), H5I_CREATE_EXCL,
+ * H5I_CREATE_TRUNC.  Returns the file id or <0 with why (256 chars) the HDF5 reason and
+ * *err_no the errno of the attempt (err_no may be NULL). */
+enum { H5I_READ = 0, H5I_CREATE_EXCL = 1, H5I_CREATE_TRUNC = 2 };
+hid_t h5i_open_file(const char *path, int mode, char *why, int *err_no);
+
+/* A variable-length string type (UTF-8 cset; for string datasets). */
+hid_t h5i_vlen_str_type(void);
+/* A string attribute (is_attr) or scalar string dataset, variable or fixed length, in
+ * any character set, into buf.  0 or -1. */
+int h5i_read_str(hid_t obj, int is_attr, char *buf, size_t len);
+
+/* Does every component of the absolute path exist?  Is the object at path a group? */
+int h5i_path_exists(hid_t file, const char *path);
+int h5i_is_group(hid_t file, const char *path);
+/* Names of [A-Za-z0-9_.+-] separated by single '/' (allow_slash), no "." or "..". */
+int h5i_valid_key(const char *k, int allow_slash);
+#endif
