@@ -52,13 +52,20 @@ CTEST_SRC := $(wildcard tests/unit/test_*.c)
 CTEST_BIN := $(CTEST_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
+# The commit tsim is built from, recorded in every H5MD file (/tsim git_commit):
+# build/git_commit.h, rewritten only when the commit changes.
+GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
 
-.PHONY: all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
+.PHONY: FORCE test-viewers all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 $(BUILD)/obj/%.o: src/%.c | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -DTSIM_VERSION='"$(VERSION)"' -c $< -o $@
+$(BUILD)/git_commit.h: FORCE | $(BUILD)/stamp
+	@echo '#define TSIM_GIT "$(GIT_COMMIT)"' > $@.tmp; if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv -f $@.tmp $@; fi
+$(BUILD)/obj/io/h5md_write.o: $(BUILD)/git_commit.h
+FORCE:
 $(BUILD)/obj/lua/embedded.c: $(LUA_SRC) scripts/embed_lua.sh | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	sh scripts/embed_lua.sh $(LUA_SRC) > $@.tmp && mv $@.tmp $@

@@ -4,6 +4,7 @@
 local M = ...
 local options = require "tsim.options"
 local serialize = require "tsim.serialize"
+local output = require "tsim.output"
 local T = M._Tissue
 
 M.options = options
@@ -64,54 +65,10 @@ end
 local integrators = { "euler", "heun", "adaptive" }
 local policies = { "substep", "error", "ignore" }
 
-local function types_to_params(f, t)
-  for k, ct in ipairs(t:types()) do
-    local p = "types/" .. k .. "/"
-    f:param(p .. "name", ct.name)
-    f:param(p .. "E", ct.E, "MPa")
-    f:param(p .. "nu", ct.nu, "1")
-    f:param(p .. "mu", ct.mu, "um/s^0.5")
-    f:param(p .. "eta", ct.eta, "uN s/um^2")
-    f:param(p .. "eta_spread", ct.eta_spread, "1")
-    f:param(p .. "v0", ct.v0, "um/s")
-    f:param(p .. "Dr", ct.Dr, "1/s")
-  end
-end
-
--- Open an H5MD output for a protocol; returns the file (to-be-closed by caller).
-local function open_output(t, o, protocol, extra)
-  if not o.output then return nil end
-  if not M.h5 then error("tsim: HDF5 output is not available in this build", 3) end
-  local f = M.h5.create{ path = o.output, overwrite = o.overwrite }
-  f:param("protocol", protocol)
-  f:param("n", t:n(), "1")
-  f:param("box", t:box(), "um")
-  f:param("phi", t:phi(), "1")
-  f:param("seed", t:seed(), "1")
-  f:param("dt", o.dt, "s")
-  f:param("integrator", o.integrator)
-  f:param("stability", o.stability)
-  f:param("tsim_version", M.version or "?")
-  for k, v in pairs(extra or {}) do f:param(k, v[1], v[2]) end
-  types_to_params(f, t)
-  local sp = t:species()
-  for i = 1, #sp do sp[i] = sp[i] - 1 end
-  f:particles{ species = sp, radius = t:radii(), box = t:box() }
-  return f
-end
-
-local function write_frame(f, t)
-  f:frame{ step = t:step(), time = t:time(), positions = t:positions(), image = t:images(),
-           box = t:box(), offset = t:offset(), strain = t:strain() }
-end
-
--- Extended-XYZ frame (OVITO, VMD, ASE): appended to path; species are 0-based.
-local function write_xyz_frame(path, t, append)
-  local sp = t:species()
-  for i = 1, #sp do sp[i] = sp[i] - 1 end
-  M.write_xyz{ path = path, positions = t:positions(), species = sp, radius = t:radii(), box = t:box(),
-               offset = t:offset(), step = t:step(), time = t:time(), append = append }
-end
+-- Output files (lua/output.lua): H5MD with provenance, XYZ and LAMMPS dump frames.
+local function open_output(t, o, protocol, extra) return output.open(M, t, o, protocol, extra) end
+local write_frame = output.frame
+local function write_xyz_frame(path, t, append) output.xyz(M, path, t, append) end
 
 local function write_sample(f, r, k)
   local s = r.sigma[k]
@@ -180,6 +137,7 @@ local age_spec = {
   observe = { kind = "function" },
   output = { kind = "string" },
   overwrite = { kind = "boolean", default = false },
+  author = { kind = "string" },
   frames = { kind = "integer", min = 1 },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
@@ -241,6 +199,8 @@ local shear_spec = {
   overwrite = { kind = "boolean", default = false },
   frames = { kind = "integer", min = 1 },
   xyz = { kind = "string" },
+  dump = { kind = "string" },
+  author = { kind = "string" },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
   checkpoint = { kind = "string" },
@@ -289,8 +249,9 @@ function T:shear(opts)
   local extra = { rate = { o.rate, "1/s" }, strain_target = { o.strain, "1" }, every = { o.every, "1" } }
   -- resuming from a checkpoint written by this protocol with the same options
   local signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
-                                    o.stability_limit, o.tolerance or -1, o.noise_grid or -1, o.noise, o.frames or 0, o.output or "", o.xyz or "" }
+                                    o.stability_limit, o.tolerance or -1, o.noise_grid or -1, o.noise, o.frames or 0, o.output or "", o.xyz or "", o.dump }
   if o.xyz and not o.frames then error("tissue:shear: field 'xyz' needs 'frames' (write a frame every that many samples)", 2) end
+  if o.dump and not o.frames then error("tissue:shear: field 'dump' needs 'frames' (write a frame every that many samples)", 2) end
   local resume = pending[self]
   pending[self] = nil
   if resume and resume.protocol == "shear" and resume.signature ~= signature then
@@ -327,6 +288,7 @@ function T:shear(opts)
       if #lines > 0 then fout:write(table.concat(lines, "\n"), "\n") end
       fout:close()
     end
+    if o.dump then output.truncate(o.dump, nframes * (self:n() + 9)) end
   end
   local function save_checkpoint()
     self:checkpoint(o.checkpoint, serialize.dump{ protocol = "shear", signature = signature, r = r,
@@ -341,6 +303,7 @@ function T:shear(opts)
     if o.frames and (nsample - 1) % o.frames == 0 then
       if f then write_frame(f, self) end
       if o.xyz then write_xyz_frame(o.xyz, self, nframes > 0) end
+      if o.dump then output.dump(M, o.dump, self, nframes > 0) end
       nframes = nframes + 1
     end
     if f then
@@ -391,6 +354,7 @@ end
 -- Modules of the Lua layer that add functions to the module table: each returns a
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
 -- lua/observe.lua: analysis observers).
+output.install(M) -- provenance: tsim.tissue, t:relax, t:age, ... record themselves
 for _, name in ipairs{ "tsim.sweep", "tsim.ensemble", "tsim.observe" } do
   if package.preload[name] then
     local install = require(name)

@@ -15,6 +15,7 @@ step/time/value may then differ by the samples written after the last flush).
 The layout is described in docs/output.md.
 """
 import argparse
+import re
 import sys
 
 try:
@@ -25,6 +26,10 @@ except ImportError as exc:  # pragma: no cover
     sys.exit(1)
 
 PARTICLES = "particles/cells"
+# A unit string of H5MD's units module: factors separated by one space, each a symbol
+# with an optional signed integer power, at most one number, first ("um+2 s-1", "60 s").
+_FACTOR = r"[A-Za-z]+(?:[+-][1-9][0-9]*)?"
+UNIT_RE = re.compile(rf"^(?:[0-9]+(?:\.[0-9]+)?(?: {_FACTOR})*|{_FACTOR}(?: {_FACTOR})*)$")
 
 
 def as_str(v):
@@ -44,6 +49,7 @@ class Checker:
         self.warnings = []
         self.complete = None
         self.torn_ok = False
+        self.layout = 1
 
     def fail(self, msg):
         self.problems.append(msg)
@@ -54,8 +60,13 @@ class Checker:
     # -- pieces -------------------------------------------------------------------
     def unit_of(self, ds):
         if "unit" not in ds.attrs:
+            if "tsim_unit" in ds.attrs:  # a unit H5MD's grammar cannot spell (fractional power)
+                return as_str(ds.attrs["tsim_unit"])
             return None
-        return as_str(ds.attrs["unit"])
+        u = as_str(ds.attrs["unit"])
+        if self.layout >= 2 and u is not None and not UNIT_RE.match(u):
+            self.fail(f"{ds.name}: unit {u!r} is not in the grammar of H5MD's units module")
+        return u
 
     def want_unit(self, ds, unit):
         u = self.unit_of(ds)
@@ -152,7 +163,22 @@ class Checker:
                 self.fail(f"/{PARTICLES}/box/edges: missing")
             elif isinstance(b["edges"], h5py.Group):
                 n, v = self.series(b["edges"], "f", "um")
-                if v is not None and (v.ndim != 2 or v.shape[1] != 3):
+                if self.layout >= 2:  # the 3x3 matrix of the sheared lattice (rows a, b, c)
+                    if v is not None and (v.ndim != 3 or v.shape[1:] != (3, 3)):
+                        self.fail(f"{v.name}: shape must be (frames, 3, 3), got {v.shape}")
+                    elif v is not None and n:
+                        e = v[:n]
+                        d = e[:, [0, 1, 2], [0, 1, 2]]
+                        if np.any(d <= 0):
+                            self.fail(f"{v.name}: diagonal must be > 0")
+                        off = e.copy()
+                        off[:, [0, 1, 2], [0, 1, 2]] = 0
+                        off[:, 1, 0] = 0
+                        if np.any(off != 0):
+                            self.fail(f"{v.name}: only the xy tilt (row b, column x) may be non-zero")
+                        if np.any(np.abs(e[:, 1, 0]) > 0.5 * d[:, 0] + 1e-12 * d[:, 0]):
+                            self.fail(f"{v.name}: tilt outside [-L/2, L/2)")
+                elif v is not None and (v.ndim != 2 or v.shape[1] != 3):
                     self.fail(f"{v.name}: shape must be (frames, 3), got {v.shape}")
                 elif v is not None and n and np.any(v[:n] <= 0):
                     self.fail(f"{v.name}: box edges must be > 0")
@@ -197,7 +223,7 @@ class Checker:
                         elif "box" in p and "edges" in p["box"] and isinstance(p["box/edges"], h5py.Group):
                             e = p["box/edges/value"]
                             if e.shape[0] >= n:
-                                L = e[n - 1]
+                                L = e[n - 1] if e.ndim == 2 else np.diag(e[n - 1])
                                 tol = 1e-9 * L
                                 if np.any(last < -tol) or np.any(last > L + tol):
                                     self.warn(f"{v.name}: last frame has positions outside [0, L]")
@@ -210,11 +236,19 @@ class Checker:
                 n2, im = self.series(p["image"], "i", None)
                 if im is not None and v is not None and im.shape[1:] != v.shape[1:]:
                     self.fail(f"{im.name}: shape {im.shape} does not match position {v.shape}")
+            if self.layout >= 2 and v is not None:  # H5MD: step and time shared, hard-linked
+                for k in ("box/edges", "image"):
+                    if k in p and isinstance(p[k], h5py.Group):
+                        for s in ("step", "time"):
+                            if s in p[k] and p[f"{k}/{s}"].id != p[f"position/{s}"].id:
+                                self.fail(f"/{PARTICLES}/{k}/{s}: not a hard link to position/{s}")
         # static per-cell data
         if "species" in p:
             s = p["species"]
             if not isinstance(s, h5py.Dataset) or s.dtype.kind not in "iu" or s.ndim != 1:
                 self.fail(f"{s.name}: must be a 1-D integer dataset")
+            elif self.layout >= 2 and h5py.check_enum_dtype(s.dtype) is None:
+                self.fail(f"{s.name}: must be an enumeration carrying the type names")
             else:
                 if ncells and s.shape[0] != ncells:
                     self.fail(f"{s.name}: {s.shape[0]} entries but {ncells} cells per frame")
@@ -247,6 +281,21 @@ class Checker:
                     self.fail(f"{v.name}: no unit attribute")
         return count
 
+    def check_ascii_attributes(self, f):
+        """H5MD: string attributes are fixed-length ASCII (layout 2 on)."""
+        def check(name, obj):
+            for a in obj.attrs:
+                t = obj.attrs.get_id(a).get_type()
+                if isinstance(t, h5py.h5t.TypeStringID):
+                    if t.is_variable_str() or t.get_cset() != h5py.h5t.CSET_ASCII:
+                        self.fail(f"/{name}: attribute {a} is not a fixed-length ASCII string")
+        check("", f)
+        f.visititems(check)
+        if "h5md/modules/units" not in f:
+            self.fail("/h5md/modules/units: missing (H5MD's units module)")
+        elif as_str(f["h5md/modules/units"].attrs.get("system")) in (None, ""):
+            self.fail("/h5md/modules/units: attribute system missing")
+
     def check_units_everywhere(self, f):
         """Every floating-point dataset carries a non-empty ASCII unit."""
         def visit(name, obj):
@@ -265,8 +314,12 @@ class Checker:
             self.fail(f"cannot open as HDF5: {exc}")
             return self.report(0, 0, 0)
         with f:
+            if "tsim" in f:
+                self.layout = int(np.asarray(f["tsim"].attrs.get("layout_version", 1)))
             self.check_header(f)
             self.check_tsim(f)
+            if self.layout >= 2:
+                self.check_ascii_attributes(f)
             nframes, ncells = self.check_particles(f)
             nseries = self.check_observables(f)
             self.check_units_everywhere(f)

@@ -8,7 +8,8 @@
 #   --mpi    also MPI (libopenmpi-dev openmpi-bin)
 # Called by `make deps` (and so by `make test`, `make demo`).
 PKGS="build-essential pkg-config liblua5.4-dev lua5.4 libgsl-dev libhdf5-dev hdf5-tools
-librandom123-dev libreadline-dev python3-matplotlib python3-h5py python3-numpy"
+librandom123-dev libreadline-dev python3-matplotlib python3-h5py python3-numpy
+python3-mdanalysis python3-ase"
 BENCH_PKGS="lammps"
 MPI_PKGS="libopenmpi-dev openmpi-bin"
 me="install-deps.sh"

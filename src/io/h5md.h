@@ -5,13 +5,16 @@
  * The file layout, every dataset with its unit, and the Lees–Edwards convention are
  * described in docs/output.md.  In short:
  *
- *   /h5md                          version = [1, 1]; author/name; creator/name = "tsim", version
+ *   /h5md                          version = [1, 1]; author/name; creator/name = "tsim", version;
+ *                                  modules/units (system "SI"; unit strings in its grammar)
  *   /particles/cells/position      {step, time, value[frames][n][3]}  value unit "um" (µm)
- *   /particles/cells/image         {step, time, value[frames][n][3]}  int, optional
+ *   /particles/cells/image         {value[frames][n][3]}  int, optional; R = r + image·edges
  *   /particles/cells/box           dimension = 3, boundary = periodic ×3
- *   /particles/cells/box/edges     {step, time, value[frames][3]}     unit "um"
+ *   /particles/cells/box/edges     {value[frames][3][3]}  rows: the sheared lattice's vectors
+ *                                  (step and time of position, image, box/edges: one dataset,
+ *                                  hard-linked)
  *   /particles/cells/lees_edwards/ offset, direction, normal (as ESPResSo), strain (tsim)
- *   /particles/cells/species       int[n]
+ *   /particles/cells/species       enum int32[n] (members: the type names)
  *   /particles/cells/radius        double[n]                           unit "um"
  *   /observables/<name>            {step, time, value[samples](...)}   unit given by caller
  *   /parameters/...                scene parameters, one scalar dataset each (with unit)
@@ -34,10 +37,17 @@
 /* ---- writer ---------------------------------------------------------------------- */
 typedef struct tsim_h5 tsim_h5;
 
+/* The layout written (/tsim layout_version): 1 until tsim 0.x of 2026-12 (box/edges a
+ * vector, species plain int, engine image counts), 2 since (docs/output.md). */
+#define TSIM_H5_LAYOUT 2
+
 /* Create path.  overwrite = 0 and the path exists -> NULL, e->code = TSIM_EEXIST.
  * tsim_version may be NULL (then TSIM_VERSION or "unknown").  The H5MD author name is
- * taken from the environment variable TSIM_AUTHOR, else USER, else "unknown". */
+ * taken from the environment variable TSIM_AUTHOR, else USER, else "unknown"
+ * (tsim_h5_author replaces it). */
 tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_version, tsim_err *e);
+/* /h5md/author: name (non-empty) and, if email is not NULL or "", email. */
+int tsim_h5_author(tsim_h5 *h, const char *name, const char *email);
 
 /* Scene parameters under /parameters.  key: names separated by '/', each of
  * [A-Za-z0-9_.+-] (e.g. "types/A/E"); subgroups are created as needed; writing a key
@@ -46,10 +56,18 @@ int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit);
 int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit);
 int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v);
 
-/* Static per-cell data: /particles/cells/species (int) and /particles/cells/radius (µm);
- * box_L (µm) is the box edge at that moment, kept as /tsim/box_edge.  At most once per
- * file; fixes n (later frames must have the same n).  radius may be NULL. */
-int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L);
+/* The same under /tsim/<key> (tsim's own metadata: /tsim/provenance/...); key as above. */
+int tsim_h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit);
+int tsim_h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit);
+int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v);
+
+/* Static per-cell data: /particles/cells/species (an HDF5 enumeration over int32 whose
+ * member k is the name of type k: names[k], k < ntypes; names NULL -> "type<k>") and
+ * /particles/cells/radius (µm); box_L (µm) is the box edge at that moment, kept as
+ * /tsim/box_edge.  At most once per file; fixes n (later frames must have the same n).
+ * radius may be NULL. */
+int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L,
+                      int ntypes, const char *const *names);
 
 /* One frame: positions n×3 row-major (µm, wrapped into the box), image counts n×3
  * (may be NULL; then never stored, and it must be NULL in every frame), box edge L (µm),
@@ -70,6 +88,12 @@ int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, do
  * reclaimed).  unit NULL -> "1". */
 int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data, int rank,
                     const long *dims);
+
+/* The XDMF sidecar (docs/output.md), written by close when the file has frames, beside
+ * the file ("run.h5" -> "run.xdmf"), for ParaView: its HDF5 path relative (the file's
+ * name; default), absolute, or no sidecar. */
+enum { TSIM_XDMF_NONE = 0, TSIM_XDMF_RELATIVE = 1, TSIM_XDMF_ABSOLUTE = 2 };
+void tsim_h5_xdmf(tsim_h5 *h, int mode);
 
 /* H5Fflush: every sample appended so far is on disk. */
 int tsim_h5_flush(tsim_h5 *h);
@@ -96,6 +120,8 @@ typedef struct tsim_h5r_info {
     int has_particles;  /* species (and maybe radius) present                            */
     int has_radius;
     double box_edge;    /* /tsim/box_edge (µm) or NaN                                    */
+    int layout;         /* /tsim layout_version (1 if absent)                            */
+    int ntypes;         /* members of the species enumeration (layout 2), else 0         */
     char version[64];   /* tsim version that wrote it                                    */
 } tsim_h5r_info;
 
@@ -104,7 +130,8 @@ typedef struct tsim_h5r_info {
 tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e);
 void tsim_h5r_info_get(const tsim_h5r *r, tsim_h5r_info *info);
 /* Frame k (0-based, < nframes).  pos: n×3 doubles.  Every output may be NULL; image
- * needs has_image (else it is filled with zeros). */
+ * needs has_image (else it is filled with zeros).  image are the engine's counts (x
+ * counted against the unbounded strain, as t:images()) in every layout; L the box edge. */
 int tsim_h5r_frame(tsim_h5r *r, long k, double *pos, int *image, long *step, double *time,
                    double *L, double *le_offset, double *strain, tsim_err *e);
 /* species (n ints) and radius (n doubles); either may be NULL. */
@@ -120,6 +147,9 @@ int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int 
                        tsim_err *e);
 /* /parameters/<key>: a string parameter. */
 int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_err *e);
+/* The name of species k (0-based): a member of the species enumeration (layout 2), else
+ * /parameters/types/<k+1>/name (layout 1, as t:shear wrote it).  TSIM_EINVAL if none. */
+int tsim_h5r_type_name(tsim_h5r *r, int k, char *buf, int len, tsim_err *e);
 /* Close and free; NULL-safe. */
 void tsim_h5r_close(tsim_h5r *r);
 

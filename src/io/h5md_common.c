@@ -203,3 +203,75 @@ out:
     if (ft >= 0) H5Tclose(ft);
     return rc;
 }
+
+/* ------------------------------------------------------------------------------ */
+/* unit strings                                                                     */
+
+/* One unit factor "sym", "sym^p", "sym+p", "sym-p" (p an integer), or a number. */
+typedef struct { char sym[24]; int pow; } ufac;
+
+int h5i_unit_canon(const char *in, char *out, size_t len)
+{
+    ufac f[16];
+    int nf = 0, denom = 0;
+    char num[32] = "";
+    const char *c = in;
+    if (!in || !*in || !out || len < 2) return -1;
+    while (*c) {
+        if (*c == ' ' || *c == '*' || *c == '.') { c++; continue; }
+        if (*c == '/') {
+            if (denom) return -1; /* a/b/c: ambiguous */
+            denom = 1;
+            c++;
+            continue;
+        }
+        if ((*c >= '0' && *c <= '9')) { /* a numeric factor: only first, only in the numerator */
+            const char *s = c;
+            while ((*c >= '0' && *c <= '9') || *c == '.') c++;
+            if (nf || num[0] || denom || (size_t)(c - s) >= sizeof num) return -1;
+            memcpy(num, s, (size_t)(c - s));
+            num[c - s] = '\0';
+            continue;
+        }
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z'))) return -1;
+        const char *s = c;
+        while ((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z')) c++;
+        size_t sl = (size_t)(c - s);
+        if (sl >= sizeof f[0].sym) return -1;
+        long p = 1;
+        if (*c == '^' || *c == '+' || *c == '-') {
+            if (*c == '^') c++;
+            int neg = 0;
+            if (*c == '+' || *c == '-') neg = *c++ == '-';
+            if (!(*c >= '0' && *c <= '9')) return -1;
+            p = 0;
+            while (*c >= '0' && *c <= '9') { p = 10 * p + (*c - '0'); if (p > 99) return -1; c++; }
+            if (*c == '.') return -1; /* fractional power: not in the grammar */
+            if (neg) p = -p;
+        }
+        if (*c && *c != ' ' && *c != '*' && *c != '/' && *c != '.') return -1;
+        if (denom) p = -p;
+        int k;
+        for (k = 0; k < nf; k++)
+            if (strlen(f[k].sym) == sl && memcmp(f[k].sym, s, sl) == 0) break;
+        if (k == nf) {
+            if (nf == 16) return -1;
+            memcpy(f[nf].sym, s, sl);
+            f[nf].sym[sl] = '\0';
+            f[nf++].pow = 0;
+        }
+        f[k].pow += (int)p;
+    }
+    size_t o = 0;
+    out[0] = '\0';
+    if (num[0] && !(strcmp(num, "1") == 0)) o += (size_t)snprintf(out + o, len - o, "%s", num);
+    for (int k = 0; k < nf && o < len; k++) {
+        if (f[k].pow == 0) continue;
+        const char *sep = o ? " " : "";
+        if (f[k].pow == 1) o += (size_t)snprintf(out + o, len - o, "%s%s", sep, f[k].sym);
+        else o += (size_t)snprintf(out + o, len - o, "%s%s%+d", sep, f[k].sym, f[k].pow);
+    }
+    if (o >= len) return -1;
+    if (!o) snprintf(out, len, "1");
+    return 0;
+}

@@ -39,4 +39,9 @@ int h5i_path_exists(hid_t file, const char *path);
 int h5i_is_group(hid_t file, const char *path);
 /* Names of [A-Za-z0-9_.+-] separated by single '/' (allow_slash), no "." or "..". */
 int h5i_valid_key(const char *k, int allow_slash);
+/* A unit string in the grammar of H5MD's units module: factors separated by one space,
+ * each a symbol with an optional signed integer power ("um+2 s-1"), at most one numeric
+ * factor, first; "1" if dimensionless.  Accepts tsim's older spellings ("1/s", "um/s",
+ * "uN s/um^2", "um^2").  -1 if it cannot (a fractional power, "um/s^0.5"). */
+int h5i_unit_canon(const char *in, char *out, size_t len);
 #endif

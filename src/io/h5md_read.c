@@ -18,6 +18,7 @@ struct tsim_h5r {
     hid_t file;
     char *path;
     tsim_h5r_info info;
+    int edges_matrix;       /* box/edges/value is [frames][3][3] (layout 2), else [frames][3] */
 };
 
 static int r_fail(const tsim_h5r *r, tsim_err *e, const char *fn, const char *op)
@@ -133,6 +134,9 @@ tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
         return NULL;
     }
     in->complete = c ? 1 : 0;
+    in->layout = 1;
+    int lv = 0;
+    if (read_attr_int(r->file, "/tsim", "layout_version", &lv) == 0 && lv >= 1) in->layout = lv;
     read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version);
     in->box_edge = NAN;
     if (h5i_path_exists(r->file, "/tsim/box_edge")) {
@@ -163,9 +167,19 @@ tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
             if (m < 0 && i < 3) nf = 0; /* a frame needs its box */
         }
         in->nframes = nf;
+        int erank = 0;
+        hsize_t edims[3] = {0, 0, 0};
+        if (r_len(r->file, PARTICLES "/box/edges/value", &erank, edims) >= 0)
+            r->edges_matrix = erank == 3 && edims[1] == 3 && edims[2] == 3;
     }
     long ns = r_len(r->file, PARTICLES "/species", NULL, NULL);
     if (ns > 0) {
+        hid_t d = H5Dopen2(r->file, PARTICLES "/species", H5P_DEFAULT);
+        hid_t t = d >= 0 ? H5Dget_type(d) : -1;
+        if (t >= 0 && H5Tget_class(t) == H5T_ENUM) in->ntypes = H5Tget_nmembers(t);
+        if (t >= 0) H5Tclose(t);
+        if (d >= 0) H5Dclose(d);
+        H5Eclear2(H5E_DEFAULT);
         in->has_particles = 1;
         if (!in->n) in->n = (int)ns;
         in->has_radius = r_len(r->file, PARTICLES "/radius", NULL, NULL) == ns;
@@ -215,10 +229,24 @@ int tsim_h5r_frame(tsim_h5r *r, long k, double *pos, int *image, long *step, dou
     hsize_t kk = (hsize_t)k;
     if (pos && r_read_rows(r, PARTICLES "/position/value", kk, 1, H5T_NATIVE_DOUBLE, pos) < 0)
         return r_fail(r, e, fn, "reading position");
+    double ed[9] = {0}, st = 0;
+    int need_box = L || (image && r->info.has_image && r->edges_matrix);
+    if (need_box && r_read_rows(r, PARTICLES "/box/edges/value", kk, 1, H5T_NATIVE_DOUBLE, ed) < 0)
+        return r_fail(r, e, fn, "reading box/edges");
+    if ((strain || (image && r->edges_matrix)) &&
+        r_read_rows(r, PARTICLES "/lees_edwards/strain/value", kk, 1, H5T_NATIVE_DOUBLE, &st) < 0)
+        return r_fail(r, e, fn, "reading lees_edwards/strain");
     if (image) {
         if (r->info.has_image) {
             if (r_read_rows(r, PARTICLES "/image/value", kk, 1, H5T_NATIVE_INT, image) < 0)
                 return r_fail(r, e, fn, "reading image");
+            if (r->edges_matrix) {
+                /* layout 2 stores x-images against the tilt of box/edges (R = r + image·edges):
+                 * back to the engine's count against the unbounded γL = tilt + mL */
+                double Lb = ed[0], tilt = ed[3];
+                long m = lround((st * Lb - tilt) / Lb);
+                for (int i = 0; i < r->info.n; i++) image[3 * i] -= (int)(m * image[3 * i + 1]);
+            }
         } else {
             memset(image, 0, (size_t)r->info.n * 3 * sizeof(int));
         }
@@ -231,18 +259,11 @@ int tsim_h5r_frame(tsim_h5r *r, long k, double *pos, int *image, long *step, dou
     }
     if (time && r_read_rows(r, PARTICLES "/position/time", kk, 1, H5T_NATIVE_DOUBLE, time) < 0)
         return r_fail(r, e, fn, "reading position/time");
-    if (L) {
-        double ed[3];
-        if (r_read_rows(r, PARTICLES "/box/edges/value", kk, 1, H5T_NATIVE_DOUBLE, ed) < 0)
-            return r_fail(r, e, fn, "reading box/edges");
-        *L = ed[0];
-    }
+    if (L) *L = ed[0]; /* L of the vector (L, L, L) or of the matrix's first row (L, 0, 0) */
     if (le_offset && r_read_rows(r, PARTICLES "/lees_edwards/offset/value", kk, 1, H5T_NATIVE_DOUBLE,
                                  le_offset) < 0)
         return r_fail(r, e, fn, "reading lees_edwards/offset");
-    if (strain && r_read_rows(r, PARTICLES "/lees_edwards/strain/value", kk, 1, H5T_NATIVE_DOUBLE,
-                              strain) < 0)
-        return r_fail(r, e, fn, "reading lees_edwards/strain");
+    if (strain) *strain = st;
     return TSIM_OK;
 }
 
@@ -391,6 +412,38 @@ int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_er
         rc = r_fail(r, e, fn, "reading a string parameter");
     H5Dclose(d);
     return rc;
+}
+
+int tsim_h5r_type_name(tsim_h5r *r, int k, char *buf, int len, tsim_err *e)
+{
+    static const char *fn = "tsim_h5r_type_name";
+    tsim_err_clear(e);
+    if (!r) return tsim_err_set(e, TSIM_EINVAL, "%s: NULL reader", fn);
+    h5i_quiet();
+    if (buf && len > 0) buf[0] = '\0';
+    if (r->info.ntypes > 0) {
+        hid_t d = H5Dopen2(r->file, PARTICLES "/species", H5P_DEFAULT);
+        hid_t t = d >= 0 ? H5Dget_type(d) : -1;
+        hid_t nt = t >= 0 ? H5Tget_native_type(t, H5T_DIR_DEFAULT) : -1; /* base: native int32 */
+        int rc = -1;
+        char nm[256];
+        int32_t v32 = k; /* the member whose value is k */
+        if (nt >= 0 && H5Tget_size(nt) == sizeof v32 && H5Tenum_nameof(nt, &v32, nm, sizeof nm) >= 0) rc = 0;
+        if (nt >= 0) H5Tclose(nt);
+        if (t >= 0) H5Tclose(t);
+        if (d >= 0) H5Dclose(d);
+        H5Eclear2(H5E_DEFAULT);
+        if (rc == 0) {
+            if (buf && len > 0) snprintf(buf, (size_t)len, "%s", nm);
+            return TSIM_OK;
+        }
+        return tsim_err_set(e, TSIM_EINVAL, "%s: species %d has no name in '%s'", fn, k, r->path);
+    }
+    char key[64];
+    snprintf(key, sizeof key, "types/%d/name", k + 1);
+    tsim_err e2;
+    if (tsim_h5r_param_str(r, key, buf, len, &e2) == TSIM_OK) return TSIM_OK;
+    return tsim_err_set(e, TSIM_EINVAL, "%s: species %d has no name in '%s'", fn, k, r->path);
 }
 
 void tsim_h5r_close(tsim_h5r *r)

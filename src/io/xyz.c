@@ -16,7 +16,7 @@
 #include <stdio.h>
 #include <string.h>
 
-static double wrap_tilt(double d, double L)
+double tsim_le_tilt(double d, double L)
 {
     double t = d - L * floor(d / L + 0.5); /* [-L/2, L/2) */
     if (t >= 0.5 * L) t -= L;
@@ -57,8 +57,19 @@ static int finish(const char *fn, const char *path, FILE *f, tsim_err *e)
     return TSIM_OK;
 }
 
+/* The name of type k (0-based) for a text column: names[k] with blanks and control
+ * characters as '_', or "type<k>" when there is none. */
+static void type_name(char *buf, size_t len, const char *const *names, int ntypes, int k)
+{
+    if (names && k >= 0 && k < ntypes && names[k] && *names[k]) snprintf(buf, len, "%s", names[k]);
+    else snprintf(buf, len, "type%d", k);
+    for (char *c = buf; *c; c++)
+        if ((unsigned char)*c <= 0x20 || *c == '"' || (unsigned char)*c == 0x7f) *c = '_';
+}
+
 int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
-                   const int *species, const double *radius, double L, double le_offset, tsim_err *e)
+                   const int *species, const double *radius, const char *const *names, int ntypes,
+                   double L, double le_offset, tsim_err *e)
 {
     static const char *fn = "tsim_write_xyz";
     tsim_err_clear(e);
@@ -66,25 +77,28 @@ int tsim_write_xyz(const char *path, int append, long step, double time, int n, 
     if (rc) return rc;
     FILE *f = open_out(fn, path, append, e);
     if (!f) return TSIM_EIO;
-    double d = wrap_tilt(le_offset, L);
+    double d = tsim_le_tilt(le_offset, L);
     fprintf(f, "%d\n", n);
     fprintf(f,
             "Lattice=\"%.17g 0 0 %.17g %.17g 0 0 0 %.17g\" Origin=\"0 0 0\" "
-            "Properties=species:I:1:pos:R:3%s pbc=\"T T T\" Time=%.17g Step=%ld "
+            "Properties=type:S:1:pos:R:3%s:type_id:I:1 pbc=\"T T T\" Time=%.17g Step=%ld "
             "lees_edwards_offset=%.17g units=\"length:um time:s\"\n",
             L, d, L, L, radius ? ":radius:R:1" : "", time, step, le_offset);
     for (int i = 0; i < n; i++) {
         const double *p = pos + 3 * (size_t)i;
-        fprintf(f, "%d %.10g %.10g %.10g", species ? species[i] : 0, p[0], p[1], p[2]);
+        int s = species ? species[i] : 0;
+        char nm[128];
+        type_name(nm, sizeof nm, names, ntypes, s);
+        fprintf(f, "%s %.10g %.10g %.10g", nm, p[0], p[1], p[2]);
         if (radius) fprintf(f, " %.10g", radius[i]);
-        fputc('\n', f);
+        fprintf(f, " %d\n", s);
     }
     return finish(fn, path, f, e);
 }
 
 int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
-                    const int *species, const double *radius, double L, double le_offset,
-                    tsim_err *e)
+                    const int *species, const double *radius, const char *const *names, int ntypes,
+                    double L, double le_offset, tsim_err *e)
 {
     static const char *fn = "tsim_write_dump";
     tsim_err_clear(e);
@@ -92,10 +106,24 @@ int tsim_write_dump(const char *path, int append, long step, double time, int n,
     if (rc) return rc;
     FILE *f = open_out(fn, path, append, e);
     if (!f) return TSIM_EIO;
-    double xy = wrap_tilt(le_offset, L);
+    double xy = tsim_le_tilt(le_offset, L);
     /* LAMMPS triclinic bounds: xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy) */
     double xlo = xy < 0 ? xy : 0.0, xhi = L + (xy > 0 ? xy : 0.0);
-    fprintf(f, "ITEM: TIMESTEP\n%ld\n", step);
+    /* time and type names on the TIMESTEP line: the readers take the line by its
+     * "ITEM: TIMESTEP" and skip the rest (an extra line would break MDAnalysis, which
+     * counts n + 9 lines per frame; an `element` column would make ASE look up
+     * chemical symbols) */
+    int smax = -1;
+    for (int i = 0; i < n; i++)
+        if ((species ? species[i] : 0) > smax) smax = species ? species[i] : 0;
+    if (ntypes - 1 > smax) smax = ntypes - 1;
+    fprintf(f, "ITEM: TIMESTEP time = %.17g s; types", time);
+    for (int k = 0; k <= smax; k++) {
+        char nm[128];
+        type_name(nm, sizeof nm, names, ntypes, k);
+        fprintf(f, " %d %s", k + 1, nm);
+    }
+    fprintf(f, "\n%ld\n", step);
     fprintf(f, "ITEM: NUMBER OF ATOMS\n%d\n", n);
     fprintf(f, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n");
     fprintf(f, "%.17g %.17g %.17g\n", xlo, xhi, xy);

@@ -4,19 +4,24 @@
 #define TSIM_XYZ_H
 #include "core/err.h"
 
-/* Extended XYZ, one frame (appended when append != 0).  Columns: species x y z radius;
- * comment line: Lattice="L 0 0 δ L 0 0 0 L" (cell vectors a, b, c: the Lees–Edwards
- * image lattice, δ = offset wrapped into [-L/2, L/2)), Origin="0 0 0",
- * Properties=species:I:1:pos:R:3:radius:R:1, pbc="T T T", Time (s), Step, strain and
- * the units.  species NULL -> 0; radius NULL -> no radius column. */
+/* Extended XYZ, one frame (appended when append != 0).  Columns: type (the type's name,
+ * OVITO's Particle Type) x y z radius type_id (the 0-based species); comment line:
+ * Lattice="L 0 0 δ L 0 0 0 L" (cell vectors a, b, c: the Lees–Edwards image lattice,
+ * δ = offset wrapped into [-L/2, L/2)), Origin="0 0 0",
+ * Properties=type:S:1:pos:R:3:radius:R:1:type_id:I:1, pbc="T T T", Time (s), Step, the
+ * offset and the units.  species NULL -> 0; radius NULL -> no radius column; names[k]
+ * (k < ntypes) the name of species k, NULL or missing -> "type<k>". */
 int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
-                   const int *species, const double *radius, double L, double le_offset,
-                   tsim_err *e);
-/* LAMMPS text dump, one frame: ITEM: TIMESTEP, NUMBER OF ATOMS,
+                   const int *species, const double *radius, const char *const *names, int ntypes,
+                   double L, double le_offset, tsim_err *e);
+/* LAMMPS text dump, one frame: ITEM: TIMESTEP (followed, on the same line, by
+ * "time = <s> s; types 1 <name> 2 <name> ..."), NUMBER OF ATOMS,
  * BOX BOUNDS xy xz yz pp pp pp (xy = δ as above), ATOMS id type x y z [radius], with
- * id = 1..n and type = species + 1 (LAMMPS types start at 1).  time is not written
- * (no ITEM: TIME block, which some readers reject); it is accepted for symmetry. */
+ * id = 1..n and type = species + 1 (LAMMPS types start at 1). */
 int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
-                    const int *species, const double *radius, double L, double le_offset,
-                    tsim_err *e);
+                    const int *species, const double *radius, const char *const *names, int ntypes,
+                    double L, double le_offset, tsim_err *e);
+/* The Lees–Edwards offset d as the tilt of the image lattice, wrapped into [-L/2, L/2)
+ * (never -0): the box of the XYZ, dump and H5MD (box/edges) files. */
+double tsim_le_tilt(double d, double L);
 #endif

@@ -133,6 +133,40 @@ static const char *file_path(lua_State *L, int idx)
     return p ? p : "?";
 }
 
+/* Field `field` of the table at idx: an array of strings (the type names), or NULL and
+ * *n = 0 when absent.  The strings stay on the Lua stack's table (not popped). */
+static const char **field_names(lua_State *L, int idx, const char *fn, const char *field, int *n)
+{
+    *n = 0;
+    if (lua_getfield(L, idx, field) == LUA_TNIL) {
+        lua_pop(L, 1);
+        return NULL;
+    }
+    if (!lua_istable(L, -1)) {
+        tsimL_error(L, fn, "field '%s' must be an array of strings (the type names)", field);
+        return NULL;
+    }
+    lua_Integer len = luaL_len(L, -1);
+    if (len < 0 || len > 100000) {
+        tsimL_error(L, fn, "field '%s' has %lld entries (at most 100000)", field, (long long)len);
+        return NULL;
+    }
+    const char **v = (const char **)lua_newuserdatauv(L, (size_t)(len ? len : 1) * sizeof *v, 0);
+    lua_pushvalue(L, -2);
+    for (lua_Integer k = 1; k <= len; k++) {
+        if (lua_rawgeti(L, -1, k) != LUA_TSTRING) {
+            tsimL_error(L, fn, "field '%s'[%lld] must be a string, got %s", field, (long long)k, luaL_typename(L, -1));
+            return NULL;
+        }
+        v[k - 1] = lua_tostring(L, -1); /* kept alive by the table */
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    lua_remove(L, -2); /* the table stays referenced by the argument table; the array on top */
+    *n = (int)len;
+    return v;
+}
+
 static tsim_h5 *check_file(lua_State *L, const char *fn)
 {
     lh5 *u = (lh5 *)luaL_checkudata(L, 1, H5FILE_MT);
@@ -148,8 +182,9 @@ static int fail_h5(lua_State *L, const char *fn, tsim_h5 *h)
 static int l_create(lua_State *L)
 {
     static const char *fn = "tsim.h5.create";
-    static const char *const keys[] = {"path", "overwrite", NULL};
-    const char *path;
+    static const char *const keys[] = {"path", "overwrite", "author", "email", "xdmf", NULL};
+    static const char *const xdmf_modes[] = {"relative", "absolute", "none", NULL};
+    const char *path, *author = NULL, *email = NULL, *xdmf = "relative";
     int overwrite = 0;
     if (lua_type(L, 1) == LUA_TSTRING) {
         path = lua_tostring(L, 1);
@@ -157,6 +192,13 @@ static int l_create(lua_State *L)
         tsimL_check_fields(L, 1, fn, keys);
         path = tsimL_get_str(L, 1, fn, "path", NULL, TSIML_REQUIRED);
         overwrite = tsimL_get_bool(L, 1, fn, "overwrite", 0);
+        author = tsimL_get_str(L, 1, fn, "author", NULL, 0);
+        email = tsimL_get_str(L, 1, fn, "email", NULL, 0);
+        xdmf = tsimL_get_str(L, 1, fn, "xdmf", "relative", 0);
+        int ok = 0;
+        for (int i = 0; xdmf_modes[i]; i++) ok |= strcmp(xdmf, xdmf_modes[i]) == 0;
+        if (!ok) return tsimL_error(L, fn, "field 'xdmf' must be \"relative\", \"absolute\" or \"none\", got \"%s\"", xdmf);
+        if (author && !*author) return tsimL_error(L, fn, "field 'author' must be a non-empty string");
     }
     lh5 *u = (lh5 *)lua_newuserdatauv(L, sizeof *u, 1);
     u->h = NULL;
@@ -166,33 +208,42 @@ static int l_create(lua_State *L)
     tsim_err e;
     u->h = tsim_h5_create(path, overwrite, NULL, &e);
     if (!u->h) return raise_core(L, fn, e.msg);
+    if (author && tsim_h5_author(u->h, author, email)) return fail_h5(L, fn, u->h);
+    tsim_h5_xdmf(u->h, strcmp(xdmf, "none") == 0 ? TSIM_XDMF_NONE
+                       : strcmp(xdmf, "absolute") == 0 ? TSIM_XDMF_ABSOLUTE : TSIM_XDMF_RELATIVE);
     return 1;
 }
 
 /* f:param(key, value [, unit]) */
-static int f_param(lua_State *L)
+typedef struct {
+    int (*num)(tsim_h5 *, const char *, double, const char *);
+    int (*i)(tsim_h5 *, const char *, long long, const char *);
+    int (*str)(tsim_h5 *, const char *, const char *);
+} put_fns;
+
+/* f:param / f:meta: one scalar dataset (number, integer, string or boolean) */
+static int put_scalar(lua_State *L, const char *fn, const put_fns *p)
 {
-    static const char *fn = "tsim.H5File:param";
     tsim_h5 *h = check_file(L, fn);
     const char *key = arg_str(L, 2, fn, "key", 0);
     const char *unit = arg_str(L, 4, fn, "unit", 1);
     int rc;
     switch (lua_type(L, 3)) {
     case LUA_TNUMBER:
-        if (lua_isinteger(L, 3)) rc = tsim_h5_param_int(h, key, (long long)lua_tointeger(L, 3), unit);
+        if (lua_isinteger(L, 3)) rc = p->i(h, key, (long long)lua_tointeger(L, 3), unit);
         else {
             double v = lua_tonumber(L, 3);
             if (!isfinite(v)) return tsimL_error(L, fn, "value of \"%s\" must be finite, got %g", key, v);
-            rc = tsim_h5_param_num(h, key, v, unit);
+            rc = p->num(h, key, v, unit);
         }
         break;
     case LUA_TSTRING:
         if (unit) return tsimL_error(L, fn, "a string parameter (\"%s\") takes no unit", key);
-        rc = tsim_h5_param_str(h, key, lua_tostring(L, 3));
+        rc = p->str(h, key, lua_tostring(L, 3));
         break;
     case LUA_TBOOLEAN:
         if (unit) return tsimL_error(L, fn, "a boolean parameter (\"%s\") takes no unit", key);
-        rc = tsim_h5_param_str(h, key, lua_toboolean(L, 3) ? "true" : "false");
+        rc = p->str(h, key, lua_toboolean(L, 3) ? "true" : "false");
         break;
     default:
         return tsimL_error(L, fn, "value of \"%s\" must be a number, string or boolean, got %s", key,
@@ -203,11 +254,24 @@ static int f_param(lua_State *L)
     return 1;
 }
 
+static int f_param(lua_State *L)
+{
+    static const put_fns p = {tsim_h5_param_num, tsim_h5_param_int, tsim_h5_param_str};
+    return put_scalar(L, "tsim.H5File:param", &p);
+}
+
+/* f:meta(key, value [, unit]): /tsim/<key> (provenance) */
+static int f_meta(lua_State *L)
+{
+    static const put_fns p = {tsim_h5_meta_num, tsim_h5_meta_int, tsim_h5_meta_str};
+    return put_scalar(L, "tsim.H5File:meta", &p);
+}
+
 /* f:particles{ species =, radius =, box = } */
 static int f_particles(lua_State *L)
 {
     static const char *fn = "tsim.H5File:particles";
-    static const char *const keys[] = {"species", "radius", "box", NULL};
+    static const char *const keys[] = {"species", "radius", "box", "names", NULL};
     tsim_h5 *h = check_file(L, fn);
     tsimL_check_fields(L, 2, fn, keys);
     double box = tsimL_get_num(L, 2, fn, "box", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
@@ -218,7 +282,9 @@ static int f_particles(lua_State *L)
     if (rad && nr != ns)
         return tsimL_error(L, fn, "field 'radius' has %zu entries but 'species' has %zu", nr, ns);
     if (ns > 2147483647u) return tsimL_error(L, fn, "too many cells (%zu)", ns);
-    if (tsim_h5_particles(h, (int)ns, sp, rad, box)) return fail_h5(L, fn, h);
+    int nn = 0;
+    const char **names = field_names(L, 2, fn, "names", &nn);
+    if (tsim_h5_particles(h, (int)ns, sp, rad, box, nn, names)) return fail_h5(L, fn, h);
     lua_settop(L, 1);
     return 1;
 }
@@ -452,6 +518,7 @@ static void push_info(lua_State *L, const tsim_h5r_info *in)
     lua_setfield(L, -2, "has_particles");
     if (isfinite(in->box_edge)) tsimL_set_num(L, "box", in->box_edge);
     tsimL_set_str(L, "version", in->version);
+    tsimL_set_int(L, "layout", in->layout);
 }
 
 static int r_info(lua_State *L)
@@ -525,6 +592,19 @@ static int r_particles(lua_State *L)
         lua_setfield(L, -2, "radius");
     }
     if (isfinite(in.box_edge)) tsimL_set_num(L, "box", in.box_edge);
+    int smax = -1;
+    for (size_t i = 0; i < n; i++)
+        if (sp[i] > smax) smax = sp[i];
+    if (in.ntypes - 1 > smax) smax = in.ntypes - 1;
+    lua_createtable(L, smax + 1, 0); /* names[k + 1]: the name of species k, if the file has it */
+    for (int k = 0; k <= smax; k++) {
+        char nm[256];
+        if (tsim_h5r_type_name(r, k, nm, sizeof nm, &e) == TSIM_OK) {
+            lua_pushstring(L, nm);
+            lua_rawseti(L, -2, k + 1);
+        }
+    }
+    lua_setfield(L, -2, "names");
     return 1;
 }
 
@@ -630,12 +710,12 @@ static int r_tostring(lua_State *L)
 /* tsim.write_xyz / tsim.write_dump                                                     */
 
 typedef int (*frame_writer)(const char *, int, long, double, int, const double *, const int *,
-                            const double *, double, double, tsim_err *);
+                            const double *, const char *const *, int, double, double, tsim_err *);
 
 static int write_frame(lua_State *L, const char *fn, frame_writer w)
 {
     static const char *const keys[] = {"path", "positions", "species", "radius", "box", "offset",
-                                       "step", "time", "append", NULL};
+                                       "step", "time", "append", "names", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     const char *path = tsimL_get_str(L, 1, fn, "path", NULL, TSIML_REQUIRED);
     double box = tsimL_get_num(L, 1, fn, "box", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
@@ -655,7 +735,10 @@ static int write_frame(lua_State *L, const char *fn, frame_writer w)
     if (rad && nr != n) return tsimL_error(L, fn, "field 'radius' has %zu entries but 'positions' has %zu", nr, n);
     if (n > 2147483647u) return tsimL_error(L, fn, "too many cells (%zu)", n);
     tsim_err e;
-    if (w(path, append, (long)step, time, (int)n, pos, sp, rad, box, off, &e)) return raise_core(L, fn, e.msg);
+    int nn = 0;
+    const char **names = field_names(L, 1, fn, "names", &nn);
+    if (w(path, append, (long)step, time, (int)n, pos, sp, rad, names, nn, box, off, &e))
+        return raise_core(L, fn, e.msg);
     lua_pushboolean(L, 1);
     return 1;
 }
@@ -666,7 +749,7 @@ static int l_write_dump(lua_State *L) { return write_frame(L, "tsim.write_dump",
 /* ---------------------------------------------------------------------------------- */
 
 static const luaL_Reg file_methods[] = {
-    {"param", f_param}, {"particles", f_particles}, {"frame", f_frame}, {"series", f_series},
+    {"param", f_param}, {"meta", f_meta}, {"particles", f_particles}, {"frame", f_frame}, {"series", f_series},
     {"dataset", f_dataset}, {"flush", f_flush}, {"close", f_close}, {"path", f_path},
     {"nframes", f_nframes}, {"isopen", f_isopen}, {NULL, NULL}};
 static const luaL_Reg file_meta[] = {

@@ -31,6 +31,7 @@ static int same_bits(const void *a, const void *b, size_t n) { return memcmp(a, 
 enum { N = 5 };
 static double pos0[N * 3], pos1[N * 3], rad[N];
 static int img0[N * 3], img1[N * 3], spe[N];
+static const char *const names2[2] = {"normal", "stiff"};
 
 static void make_data(void)
 {
@@ -101,8 +102,8 @@ static void test_roundtrip(void)
     CHECK(tsim_h5_param_num(h, "x", 1.0, "µm") == TSIM_EINVAL, "non-ASCII unit rejected");
     CHECK(strstr(tsim_h5_error(h)->msg, "\"um\"") != NULL, "unit message says how to write µm");
 
-    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0) == TSIM_OK, "particles");
-    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0) == TSIM_EINVAL, "particles only once");
+    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2) == TSIM_OK, "particles");
+    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2) == TSIM_EINVAL, "particles only once");
     CHECK(tsim_h5_frame(h, 0, 0.0, N, pos0, img0, 79.0, 0.0, 0.0) == TSIM_OK, "frame 0");
     CHECK(tsim_h5_frame(h, 10, 100.0, N, pos1, img1, 79.0, 79.0 * 1e-3 / 3, 1e-3 / 3) == TSIM_OK, "frame 1");
     CHECK(tsim_h5_frame(h, 20, 200.0, N - 1, pos1, img1, 79.0, 0, 0) == TSIM_EINVAL, "frame with another n rejected");
@@ -291,7 +292,7 @@ static void test_killed_writer(void)
         tsim_err e;
         tsim_h5 *h = tsim_h5_create(path, 0, NULL, &e);
         if (!h) _exit(2);
-        if (tsim_h5_particles(h, N, spe, rad, 79.0) || tsim_h5_frame(h, 0, 0, N, pos0, NULL, 79, 0, 0) ||
+        if (tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2) || tsim_h5_frame(h, 0, 0, N, pos0, NULL, 79, 0, 0) ||
             tsim_h5_frame(h, 10, 100, N, pos1, NULL, 79, 0.5, 0.25))
             _exit(3);
         double s = 1.5;
@@ -387,26 +388,30 @@ static void test_frames_export(void)
     tsim_err e;
     const char *x = tmp("f.xyz"), *d = tmp("f.dump");
     double L = 10.0, off = 7.0; /* tilt wraps to -3 */
-    CHECK(tsim_write_xyz(x, 0, 5, 50.0, N, pos0, spe, rad, L, off, &e) == TSIM_OK, "write xyz");
-    CHECK(tsim_write_xyz(x, 1, 6, 60.0, N, pos1, spe, rad, L, off, &e) == TSIM_OK, "append xyz");
+    CHECK(tsim_write_xyz(x, 0, 5, 50.0, N, pos0, spe, rad, names2, 2, L, off, &e) == TSIM_OK, "write xyz");
+    CHECK(tsim_write_xyz(x, 1, 6, 60.0, N, pos1, spe, rad, names2, 2, L, off, &e) == TSIM_OK, "append xyz");
     CHECK(file_contains(x, "Lattice=\"10 0 0 -3 10 0 0 0 10\""), "xyz Lattice with wrapped tilt");
-    CHECK(file_contains(x, "Properties=species:I:1:pos:R:3:radius:R:1"), "xyz Properties");
+    CHECK(file_contains(x, "Properties=type:S:1:pos:R:3:radius:R:1:type_id:I:1"), "xyz Properties");
+    CHECK(file_contains(x, "\nnormal ") && file_contains(x, "\nstiff ") && file_contains(x, " 1\n"),
+          "xyz type column holds the names, type_id the 0-based species");
     CHECK(file_contains(x, "Step=6"), "xyz second frame appended");
     FILE *f = fopen(x, "r");
     int lines = 0, c;
     while (f && (c = fgetc(f)) != EOF) lines += c == '\n';
     if (f) fclose(f);
     CHECK(lines == 2 * (N + 2), "xyz has two frames of N + 2 lines");
-    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, spe, rad, L, 2.0, &e) == TSIM_OK, "write dump");
+    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, spe, rad, names2, 2, L, 2.0, &e) == TSIM_OK, "write dump");
     CHECK(file_contains(d, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 12 2\n0 10 0\n0 10 0\n"), "dump triclinic bounds");
     CHECK(file_contains(d, "ITEM: ATOMS id type x y z radius\n1 1 "), "dump atoms header, type = species + 1");
-    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, NULL, NULL, L, -2.0, &e) == TSIM_OK &&
+    CHECK(file_contains(d, "ITEM: TIMESTEP time = 50 s; types 1 normal 2 stiff\n5\n"),
+          "dump TIMESTEP line carries the time and the type names");
+    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, NULL, NULL, NULL, 0, L, -2.0, &e) == TSIM_OK &&
               file_contains(d, "\n-2 10 -2\n") && file_contains(d, "ITEM: ATOMS id type x y z\n"),
           "dump negative tilt, no radius column");
-    CHECK(tsim_write_xyz("/nonexistent-tsim-dir/f.xyz", 0, 0, 0, N, pos0, spe, rad, L, 0, &e) == TSIM_EIO &&
+    CHECK(tsim_write_xyz("/nonexistent-tsim-dir/f.xyz", 0, 0, 0, N, pos0, spe, rad, names2, 2, L, 0, &e) == TSIM_EIO &&
               strstr(e.msg, "/nonexistent-tsim-dir/f.xyz"),
           "xyz to an unwritable path -> TSIM_EIO naming it");
-    CHECK(tsim_write_xyz(x, 0, 0, 0, N, pos0, spe, rad, 0.0, 0, &e) == TSIM_EINVAL, "xyz with box 0 rejected");
+    CHECK(tsim_write_xyz(x, 0, 0, 0, N, pos0, spe, rad, names2, 2, 0.0, 0, &e) == TSIM_EINVAL, "xyz with box 0 rejected");
 }
 
 static void rm_rf(const char *d)

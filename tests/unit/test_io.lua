@@ -192,11 +192,14 @@ local text = readfile(xyz) or ""
 local nlines = select(2, text:gsub("\n", ""))
 T.ok(nlines == 2 * (N + 2), "xyz: two frames appended", nlines)
 T.ok(text:find('Lattice="20 0 0 -5 20 0 0 0 20"', 1, true) ~= nil, "xyz: Lees-Edwards tilt wrapped to [-L/2, L/2)")
-T.ok(text:find("Properties=species:I:1:pos:R:3:radius:R:1", 1, true) ~= nil, "xyz: properties line")
+T.ok(text:find("Properties=type:S:1:pos:R:3:radius:R:1:type_id:I:1", 1, true) ~= nil, "xyz: properties line")
+T.ok(text:find("\ntype1 ", 1, true) and text:find("\ntype0 ", 1, true), "xyz: type names default to type<k>")
+tsim.write_xyz { path = xyz, positions = P0, species = species, radius = radius, box = L, names = { "normal", "stiff" } }
+T.ok((readfile(xyz) or ""):find("\nstiff ", 1, true), "xyz: names = {...} name the types")
 local dump = tmp("frames.dump")
 tsim.write_dump { path = dump, positions = P0, species = species, box = L, offset = 2, step = 7 }
 local dt = readfile(dump) or ""
-T.ok(dt:find("ITEM: TIMESTEP\n7\n", 1, true) and dt:find("ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 22 2\n", 1, true)
+T.ok(dt:find("ITEM: TIMESTEP time = 0 s; types 1 type0 2 type1\n7\n", 1, true) and dt:find("ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 22 2\n", 1, true)
   and dt:find("ITEM: ATOMS id type x y z\n1 1 ", 1, true), "dump: timestep, triclinic bounds, atoms")
 T.raises(function() tsim.write_xyz { path = "/nonexistent-tsim-dir/a.xyz", positions = P0, box = L } end,
   { "tsim.write_xyz", "/nonexistent-tsim-dir/a.xyz", "No such file" }, "xyz to an unwritable path raises")

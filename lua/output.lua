@@ -1,0 +1,216 @@
+-- tsim.output — the output files of the protocols (H5MD, extended XYZ, LAMMPS dump) and
+-- the provenance record a tissue carries (docs/output.md).  Used by lua/init.lua:
+--   local output = require "tsim.output"
+--   output.install(M)                 -- once, after the protocols are defined
+--   local f = output.open(M, t, o, protocol, extra)   -- o.output, o.overwrite, o.author
+--   output.frame(f, t); output.xyz(path, t, append); output.dump(path, t, append)
+-- The provenance record: tsim.provenance(t) -> the list of preparation steps of t
+-- (tissue creation with its radii, relax with settings and result, age with protocol
+-- and time, ...), each a flat table; every H5MD file a protocol writes stores it under
+-- /tsim/provenance with the script, the version, the commit, threads and host.
+local serialize = require "tsim.serialize"
+local O = {}
+
+-- tissue -> { steps = { {kind = ..., ...}, ... } } (weak keys: dies with the tissue)
+local records = setmetatable({}, { __mode = "k" })
+
+function O.note(t, step)
+  local r = records[t]
+  if not r then r = { steps = {} }; records[t] = r end
+  r.steps[#r.steps + 1] = step
+  return step
+end
+
+function O.steps(t)
+  local r = records[t]
+  return r and r.steps or {}
+end
+
+local function radii_stats(t)
+  local rad = t:radii()
+  local n, s, s2 = #rad, 0, 0
+  for i = 1, n do s = s + rad[i]; s2 = s2 + rad[i] * rad[i] end
+  local mean = n > 0 and s / n or 0
+  local var = n > 0 and math.max(0, s2 / n - mean * mean) or 0
+  return mean, (mean > 0) and math.sqrt(var) / mean or 0
+end
+
+-- Type names in species order (species k + 1 -> names[k + 1]).
+local function type_names(t)
+  local names = {}
+  for k, ct in ipairs(t:types()) do names[k] = ct.name end
+  return names
+end
+
+local function species0(t)
+  local sp = t:species()
+  for i = 1, #sp do sp[i] = sp[i] - 1 end
+  return sp
+end
+
+local function copy_scalars(src, dst, prefix)
+  for k, v in pairs(src or {}) do
+    local tv = type(v)
+    if (tv == "number" or tv == "string" or tv == "boolean") and type(k) == "string" then
+      dst[(prefix or "") .. k] = v
+    end
+  end
+  return dst
+end
+
+-- The script that runs (arg[0] of the tsim command line), its path and text.
+local function script_info()
+  local path = rawget(_G, "arg") and arg[0]
+  if type(path) ~= "string" then return nil, nil end
+  local f = io.open(path, "rb")
+  if not f then return path, nil end
+  local text = f:read("a")
+  f:close()
+  return path, text
+end
+
+local function key_ok(s) return (tostring(s):gsub("[^A-Za-z0-9_.+-]", "_")) end
+
+-- Write the provenance of t into the open file f under /tsim/provenance.
+function O.write_provenance(M, f, t, protocol, o)
+  local P = "provenance/"
+  f:meta(P .. "tsim_version", M.version or "unknown")
+  if M.threads then f:meta(P .. "threads", M.threads(), "1") end
+  f:meta(P .. "protocol", protocol)
+  local path, text = script_info()
+  if path then f:meta(P .. "script/path", path) end
+  if text then f:meta(P .. "script/text", text) end
+  local mean, pd = radii_stats(t)
+  f:meta(P .. "now/n", t:n(), "1")
+  f:meta(P .. "now/phi", t:phi(), "1")
+  f:meta(P .. "now/mean_radius", mean, "um")
+  f:meta(P .. "now/polydispersity", pd, "1")
+  f:meta(P .. "now/time", t:time(), "s")
+  local steps = O.steps(t)
+  f:meta(P .. "nsteps", #steps, "1")
+  for k, st in ipairs(steps) do
+    local base = P .. "steps/" .. k .. "/"
+    for name, v in pairs(st) do
+      local unit = type(v) == "number" and (st.units and st.units[name] or "1") or nil
+      if name ~= "units" then f:meta(base .. key_ok(name), v, unit) end
+    end
+  end
+  f:meta(P .. "record", serialize.dump(steps)) -- the same, as one Lua table (tsim.serialize.load)
+end
+
+-- Open an H5MD output for a protocol; returns the file (to-be-closed by the caller) or nil.
+function O.open(M, t, o, protocol, extra)
+  if not o.output then return nil end
+  local f = M.h5.create{ path = o.output, overwrite = o.overwrite, author = o.author }
+  f:param("protocol", protocol)
+  f:param("n", t:n(), "1")
+  f:param("box", t:box(), "um")
+  f:param("phi", t:phi(), "1")
+  f:param("seed", t:seed(), "1")
+  f:param("dt", o.dt, "s")
+  f:param("integrator", o.integrator)
+  f:param("stability", o.stability)
+  f:param("tsim_version", M.version or "?")
+  for k, v in pairs(extra or {}) do f:param(k, v[1], v[2]) end
+  for k, ct in ipairs(t:types()) do
+    local p = "types/" .. k .. "/"
+    f:param(p .. "name", ct.name)
+    f:param(p .. "E", ct.E, "MPa")
+    f:param(p .. "nu", ct.nu, "1")
+    f:param(p .. "mu", ct.mu, "um/s^0.5")
+    f:param(p .. "eta", ct.eta, "uN s/um^2")
+    f:param(p .. "eta_spread", ct.eta_spread, "1")
+    f:param(p .. "v0", ct.v0, "um/s")
+    f:param(p .. "Dr", ct.Dr, "1/s")
+  end
+  O.write_provenance(M, f, t, protocol, o)
+  f:particles{ species = species0(t), radius = t:radii(), box = t:box(), names = type_names(t) }
+  return f
+end
+
+function O.frame(f, t)
+  f:frame{ step = t:step(), time = t:time(), positions = t:positions(), image = t:images(),
+           box = t:box(), offset = t:offset(), strain = t:strain() }
+end
+
+local function text_frame(writer, path, t, append)
+  writer{ path = path, positions = t:positions(), species = species0(t), radius = t:radii(),
+          names = type_names(t), box = t:box(), offset = t:offset(), step = t:step(), time = t:time(),
+          append = append }
+end
+
+-- Extended-XYZ frame (OVITO, ASE, VMD) and LAMMPS dump frame, appended to path.
+function O.xyz(M, path, t, append) text_frame(M.write_xyz, path, t, append) end
+function O.dump(M, path, t, append) text_frame(M.write_dump, path, t, append) end
+
+-- Keep the first `keep` lines of a text file (resume: the frames written by the checkpoint).
+function O.truncate(path, keep)
+  local lines = {}
+  local fin = io.open(path, "r")
+  if fin then
+    for line in fin:lines() do
+      if #lines >= keep then break end
+      lines[#lines + 1] = line
+    end
+    fin:close()
+  end
+  local fout = assert(io.open(path, "w"))
+  if #lines > 0 then fout:write(table.concat(lines, "\n"), "\n") end
+  fout:close()
+end
+
+-- Wrap the preparation calls so that the tissue records them (tsim.tissue, t:relax,
+-- t:age, t:assign, tsim.restore), and add tsim.provenance(t).
+function O.install(M)
+  local T = M._Tissue
+  local c_tissue = M.tissue
+  M.tissue = function(opts, ...)
+    local t = c_tissue(opts, ...)
+    local mean, pd = radii_stats(t)
+    local st = copy_scalars(type(opts) == "table" and opts or nil, { kind = "tissue" }, "asked_")
+    st.asked_type = nil
+    st.n, st.phi, st.seed, st.box = t:n(), t:phi(), t:seed(), t:box()
+    st.mean_radius, st.polydispersity = mean, pd
+    st.units = { mean_radius = "um", box = "um", asked_radius = "um" }
+    O.note(t, st)
+    return t
+  end
+  local c_relax = T.relax
+  T.relax = function(self, opts, ...)
+    local r = c_relax(self, opts, ...)
+    local st = copy_scalars(type(opts) == "table" and opts or nil, { kind = "relax" }, "asked_")
+    copy_scalars(type(r) == "table" and r or nil, st)
+    st.phi = self:phi()
+    O.note(self, st)
+    return r
+  end
+  local lua_age = T.age
+  T.age = function(self, opts, ...)
+    local t0 = self:time()
+    local r = lua_age(self, opts, ...)
+    local st = copy_scalars(type(opts) == "table" and opts or nil, { kind = "age" }, "asked_")
+    st.duration = self:time() - t0
+    st.time = self:time()
+    st.units = { duration = "s", time = "s", asked_time = "s", asked_dt = "s", asked_every = "s" }
+    O.note(self, st)
+    return r
+  end
+  if T.assign then
+    local c_assign = T.assign
+    T.assign = function(self, ct, ...)
+      local r = c_assign(self, ct, ...)
+      local ok, name = pcall(function() return ct.name end)
+      O.note(self, { kind = "assign", type = ok and type(name) == "string" and name or tostring(ct) })
+      return r
+    end
+  end
+  local restore = M.restore
+  M.restore = function(path, ...)
+    local t, state = restore(path, ...)
+    O.note(t, { kind = "restore", path = tostring(path) })
+    return t, state
+  end
+  M.provenance = function(t) return O.steps(t) end
+end
+
+return O
