@@ -11,6 +11,7 @@
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
 #   make tsan       ThreadSanitizer over the threaded paths (tests/unit/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
+#   make test-viewers  ParaView (pvpython) on the XDMF sidecars; installs paraview on demand
 #
 # Layout (docs/architecture.md): src/core the engine, src/analysis the analyses, src/io the
 # files (together libtsim, no Lua), src/lua the Lua binding, src/app the executable,
@@ -102,6 +103,13 @@ test: deps
 	@$(MAKE) --no-print-directory build-tests
 	@[ "$(BUILD)" != build ] || $(MAKE) --no-print-directory valgrind-build >/dev/null
 	@sh tests/run_all.sh $(BUILD) $(T)
+
+# ParaView's pvpython on the XDMF sidecars (both XDMF readers, relative and absolute
+# paths): heavy, so not in `make test`; installs paraview on demand (docs/output.md).
+test-viewers:
+	@sh scripts/install-deps.sh --paraview
+	@$(MAKE) --no-print-directory all
+	@sh tests/system/test_viewers_paraview.sh $(BUILD)
 
 # A build without AVX-512 (valgrind 3.19 cannot run it) for the memcheck test.
 valgrind-build:

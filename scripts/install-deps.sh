@@ -1,24 +1,27 @@
 #!/bin/sh
-# install-deps.sh [--bench] [--mpi] — install the Debian packages tsim needs.
+# install-deps.sh [--bench] [--mpi] [--paraview] — install the Debian packages tsim needs.
 #
 # Quiet and idempotent: asks dpkg-query which packages are missing and, only if
 # some are, runs apt-get update + apt-get install (through sudo when not root).
 # Prints one line saying what it did; exits non-zero if the installation fails.
 #   --bench  also the benchmark peers (lammps)
 #   --mpi    also MPI (libopenmpi-dev openmpi-bin)
+#   --paraview  also ParaView (pvpython, for make test-viewers; large)
 # Called by `make deps` (and so by `make test`, `make demo`).
 PKGS="build-essential pkg-config liblua5.4-dev lua5.4 libgsl-dev libhdf5-dev hdf5-tools
 librandom123-dev libreadline-dev python3-matplotlib python3-h5py python3-numpy
 python3-mdanalysis python3-ase"
 BENCH_PKGS="lammps"
 MPI_PKGS="libopenmpi-dev openmpi-bin"
+PARAVIEW_PKGS="paraview"
 me="install-deps.sh"
 
 for a in "$@"; do
     case $a in
         --bench) PKGS="$PKGS $BENCH_PKGS" ;;
         --mpi) PKGS="$PKGS $MPI_PKGS" ;;
-        -h | --help) sed -n '2,9s/^# \{0,1\}//p' "$0"; exit 0 ;;
+        --paraview) PKGS="$PKGS $PARAVIEW_PKGS" ;;
+        -h | --help) sed -n '2,10s/^# \{0,1\}//p' "$0"; exit 0 ;;
         *) echo "$me: unknown option '$a' (try --help)" >&2; exit 2 ;;
     esac
 done

@@ -529,9 +529,43 @@ static void xml_put(FILE *f, const char *s)
  * its rows of position (a hyperslab), the radius and the species from the H5MD file.
  * Written to a temporary name and renamed, so a reader never sees half of it.  Both
  * of ParaView's XDMF readers (the legacy XDMF 2 and Xdmf3) read it. */
+/* Frame k's positions as a dataset of its own: /tsim/xdmf/position/<k>, an HDF5 virtual
+ * dataset (n, 3) mapping row k of position/value (no copy).  The XDMF sidecar points at
+ * these: ParaView's two XDMF readers agree on plain datasets, not on hyperslabs (the
+ * legacy reader takes only ItemType="HyperSlab", Xdmf3 only the "path|start:..." form). */
+static int frame_views(tsim_h5 *h, const char *fn)
+{
+    hsize_t n = (hsize_t)h->n, vd[2] = {n, 3}, sd[3] = {(hsize_t)h->nframes, n, 3};
+    hsize_t cnt[3] = {1, n, 3};
+    hid_t g = group_create(h->file, "/tsim/xdmf/position");
+    if (g < 0) return h5fail(h, fn, "creating /tsim/xdmf/position");
+    hid_t vs = H5Screate_simple(2, vd, NULL), ss = H5Screate_simple(3, sd, NULL);
+    int rc = TSIM_OK;
+    for (long k = 0; k < h->nframes && rc == TSIM_OK; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "%ld", k);
+        if (H5Lexists(g, name, H5P_DEFAULT) > 0) continue; /* written by an earlier close attempt */
+        hsize_t start[3] = {(hsize_t)k, 0, 0};
+        hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE), d = -1;
+        if (dcpl < 0 || H5Sselect_all(vs) < 0 || H5Sselect_hyperslab(ss, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0 ||
+            H5Pset_virtual(dcpl, vs, ".", PARTICLES "/position/value", ss) < 0 ||
+            (d = H5Dcreate2(g, name, H5T_IEEE_F64LE, vs, H5P_DEFAULT, dcpl, H5P_DEFAULT)) < 0 ||
+            put_unit(d, "um") < 0)
+            rc = h5fail(h, fn, "creating the frame view /tsim/xdmf/position/%ld", k);
+        if (d >= 0) H5Dclose(d);
+        if (dcpl >= 0) H5Pclose(dcpl);
+    }
+    H5Sclose(vs);
+    H5Sclose(ss);
+    H5Gclose(g);
+    return rc;
+}
+
 static int write_xdmf(tsim_h5 *h, const char *fn)
 {
     if (h->xdmf == TSIM_XDMF_NONE || h->nframes < 1 || !h->frames_ready) return TSIM_OK;
+    int vrc = frame_views(h, fn);
+    if (vrc) return vrc;
     char *x = xdmf_path(h->path);
     if (!x) return tsim_err_set(&h->err, TSIM_ENOMEM, "%s: out of memory", fn);
     const char *ref = h->path;
@@ -565,11 +599,9 @@ static int write_xdmf(tsim_h5 *h, const char *fn)
         fprintf(f, "    <Time Value=\"%.17g\"/>\n", h->ftime[k]);
         fprintf(f, "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%ld\" NodesPerElement=\"1\"/>\n", n);
         fprintf(f, "    <Geometry GeometryType=\"XYZ\">\n");
-        fprintf(f, "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"%ld 3\" Type=\"HyperSlab\">\n", n);
-        fprintf(f, "      <DataItem Dimensions=\"3 3\" Format=\"XML\">%ld 0 0 1 1 1 1 %ld 3</DataItem>\n", k, n);
-        fprintf(f, "      <DataItem Dimensions=\"%ld %ld 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">", nf, n);
+        fprintf(f, "     <DataItem Dimensions=\"%ld 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">", n);
         xml_put(f, ref);
-        fprintf(f, ":" PARTICLES "/position/value</DataItem>\n     </DataItem>\n    </Geometry>\n");
+        fprintf(f, ":/tsim/xdmf/position/%ld</DataItem>\n    </Geometry>\n", k);
         if (h->has_radius) {
             fprintf(f, "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n");
             fprintf(f, "     <DataItem Dimensions=\"%ld\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">", n);
