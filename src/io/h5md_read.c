@@ -314,7 +314,9 @@ int tsim_h5r_series_info(tsim_h5r *r, const char *name, long *nsamples, int *nco
     if (ncomp) *ncomp = rank <= 1 ? 1 : (int)dims[1];
     if (unit && unit_len > 0) {
         snprintf(v, sizeof v, "%s/value", g);
-        if (read_attr_str(r->file, v, "unit", unit, (size_t)unit_len) < 0) unit[0] = '\0';
+        if (read_attr_str(r->file, v, "unit", unit, (size_t)unit_len) < 0 &&
+            read_attr_str(r->file, v, "tsim_unit", unit, (size_t)unit_len) < 0)
+            unit[0] = '\0';
     }
     return TSIM_OK;
 }
@@ -388,7 +390,8 @@ int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int 
     if (v) *v = x;
     if (unit && unit_len > 0) {
         char u[UNIT_MAX];
-        if (read_attr_str(d, ".", "unit", u, sizeof u) < 0) u[0] = '\0';
+        if (read_attr_str(d, ".", "unit", u, sizeof u) < 0 && read_attr_str(d, ".", "tsim_unit", u, sizeof u) < 0)
+            u[0] = '\0';
         snprintf(unit, (size_t)unit_len, "%s", u);
     }
     H5Dclose(d);

@@ -3,6 +3,8 @@
 #include "check.h"
 #include "io/h5md.h"
 #include "io/xyz.h"
+#include "io/h5md_impl.h" /* h5i_unit_canon */
+#include <math.h>
 
 #include <hdf5.h>
 
@@ -414,6 +416,142 @@ static void test_frames_export(void)
     CHECK(tsim_write_xyz(x, 0, 0, 0, N, pos0, spe, rad, names2, 2, 0.0, 0, &e) == TSIM_EINVAL, "xyz with box 0 rejected");
 }
 
+/* Layout 2: the sheared lattice as box/edges, images against it, shared step/time,
+ * units module, ASCII attributes, species enumeration, author, XDMF sidecar. */
+static void test_layout2(void)
+{
+    tsim_err e;
+    const char *path = tmp("layout2.h5");
+    tsim_h5 *h = tsim_h5_create(path, 0, "9.9.9-test", &e);
+    CHECK(h != NULL, "layout 2: create");
+    if (!h) return;
+    CHECK(tsim_h5_author(h, "A. Author", "a@example.org") == TSIM_OK, "author set");
+    const double L = 79.0, g = 1.7; /* offset = 0.7 L, tilt = -0.3 L, m = 2 */
+    double off = fmod(g * L, L);
+    CHECK(tsim_h5_particles(h, N, spe, rad, L, 2, names2) == TSIM_OK, "particles with names");
+    CHECK(tsim_h5_frame(h, 7, 70.0, N, pos1, img1, L, off, g) == TSIM_OK, "frame at strain 1.7");
+    CHECK(tsim_h5_param_num(h, "rate", 1e-4, "1/s") == TSIM_OK && tsim_h5_param_num(h, "mu", 0.045, "um/s^0.5") == TSIM_OK,
+          "params with units to translate");
+    CHECK(tsim_h5_close_e(h, 1, &e) == TSIM_OK, "close");
+
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    CHECK(f >= 0, "open with HDF5");
+    if (f < 0) return;
+    double ed[9], tilt = off - L;
+    hid_t d = H5Dopen2(f, "/particles/cells/box/edges/value", H5P_DEFAULT);
+    CHECK(d >= 0 && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ed) >= 0, "read box/edges");
+    H5Dclose(d);
+    CHECK(ed[0] == L && ed[1] == 0 && ed[2] == 0 && ed[3] == tilt && ed[4] == L && ed[5] == 0 && ed[6] == 0 &&
+              ed[7] == 0 && ed[8] == L,
+          "box/edges = rows (L,0,0), (offset - L, L, 0), (0,0,L)");
+    int im[N * 3];
+    d = H5Dopen2(f, "/particles/cells/image/value", H5P_DEFAULT);
+    CHECK(d >= 0 && H5Dread(d, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, im) >= 0, "read image");
+    H5Dclose(d);
+    /* R = r + image.edges must be the engine's unwrapping x + n_x L + n_y g L, y + n_y L, z + n_z L */
+    double worst = 0;
+    for (int i = 0; i < N; i++) {
+        const double *r = pos1 + 3 * i;
+        const int *n = img1 + 3 * i, *s = im + 3 * i;
+        double want[3] = {r[0] + n[0] * L + n[1] * g * L, r[1] + n[1] * L, r[2] + n[2] * L};
+        for (int c = 0; c < 3; c++) {
+            double got = r[c] + s[0] * ed[c] + s[1] * ed[3 + c] + s[2] * ed[6 + c];
+            if (fabs(got - want[c]) > worst) worst = fabs(got - want[c]);
+        }
+    }
+    CHECK(worst < 1e-12 * L, "H5MD unwrapping R = r + image.edges equals the engine's (strain 1.7)");
+    CHECK(im[3 * 2] == img1[3 * 2] + 2 * img1[3 * 2 + 1], "stored x-image = n_x + m n_y with m = 2");
+    H5O_info_t oi;
+#if H5_VERSION_GE(1, 12, 0)
+    herr_t st = H5Oget_info_by_name3(f, "/particles/cells/position/step", &oi, H5O_INFO_BASIC, H5P_DEFAULT);
+#else
+    herr_t st = H5Oget_info_by_name2(f, "/particles/cells/position/step", &oi, H5O_INFO_BASIC, H5P_DEFAULT);
+#endif
+    CHECK(st >= 0 && oi.rc == 3, "step: one dataset, three hard links (box/edges, position, image)");
+    hid_t a = H5Aopen_by_name(f, "/h5md/modules/units", "system", H5P_DEFAULT, H5P_DEFAULT);
+    hid_t at = a >= 0 ? H5Aget_type(a) : -1;
+    CHECK(at >= 0 && H5Tis_variable_str(at) == 0 && H5Tget_cset(at) == H5T_CSET_ASCII,
+          "units module present; its attribute a fixed-length ASCII string");
+    if (at >= 0) H5Tclose(at);
+    if (a >= 0) H5Aclose(a);
+    d = H5Dopen2(f, "/particles/cells/species", H5P_DEFAULT);
+    hid_t dt = H5Dget_type(d);
+    char nm[32] = "";
+    int v1 = 1;
+    CHECK(H5Tget_class(dt) == H5T_ENUM && H5Tget_nmembers(dt) == 2 && H5Tenum_nameof(dt, &v1, nm, sizeof nm) >= 0 &&
+              strcmp(nm, "stiff") == 0,
+          "species is an enumeration carrying the names");
+    H5Tclose(dt);
+    H5Dclose(d);
+    H5Fclose(f);
+
+    tsim_h5r *r = tsim_h5_open_read(path, &e);
+    CHECK(r != NULL, "reader opens layout 2");
+    if (r) {
+        tsim_h5r_info in;
+        tsim_h5r_info_get(r, &in);
+        double Lr, offr, gr;
+        int back[N * 3];
+        char name[32];
+        CHECK(in.layout == 2 && in.ntypes == 2, "info: layout 2, 2 types");
+        CHECK(tsim_h5r_frame(r, 0, NULL, back, NULL, NULL, &Lr, &offr, &gr, &e) == TSIM_OK &&
+                  same_bits(back, img1, sizeof back) && Lr == L && offr == off && gr == g,
+              "reader gives back the engine's images, L, offset, strain");
+        CHECK(tsim_h5r_type_name(r, 1, name, sizeof name, &e) == TSIM_OK && strcmp(name, "stiff") == 0,
+              "type name of species 1");
+        char u[64];
+        double v;
+        CHECK(tsim_h5r_param_num(r, "rate", &v, u, sizeof u, &e) == TSIM_OK && strcmp(u, "s-1") == 0,
+              "unit 1/s written as s-1");
+        CHECK(tsim_h5r_param_num(r, "mu", &v, u, sizeof u, &e) == TSIM_OK && strcmp(u, "um/s^0.5") == 0,
+              "a fractional power kept as tsim_unit");
+        tsim_h5r_close(r);
+    }
+    char x[600];
+    snprintf(x, sizeof x, "%s/layout2.xdmf", dir);
+    CHECK(file_contains(x, "<DataItem Dimensions=\"5 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">layout2.h5:/tsim/xdmf/position/0</DataItem>") &&
+              file_contains(x, "<Time Value=\"70\"/>"),
+          "XDMF sidecar beside the file, relative path, the frame's time");
+
+    /* tsim's reader on a file of layout 1 (written by the engine before layout 2) */
+    r = tsim_h5_open_read("tests/fixtures/layout1.h5", &e);
+    CHECK(r != NULL, "reader opens the layout-1 fixture");
+    if (r) {
+        tsim_h5r_info in;
+        tsim_h5r_info_get(r, &in);
+        int img[40 * 3];
+        double Lr;
+        char name[32];
+        CHECK(in.layout == 1 && in.nframes == 4 && in.n == 40 && in.ntypes == 0, "layout-1: 4 frames, 40 cells");
+        CHECK(tsim_h5r_frame(r, 3, NULL, img, NULL, NULL, &Lr, NULL, NULL, &e) == TSIM_OK && fabs(Lr - 28.0577656) < 1e-6,
+              "layout-1 frame: L from the edges vector");
+        /* h5dump -d /particles/cells/image/value -s "3,0,0" -c "1,4,3" tests/fixtures/layout1.h5 */
+        static const int raw[12] = {0, 0, 0, 0, 0, -1, 1, 0, 0, 0, 1, 0};
+        CHECK(same_bits(img, raw, sizeof raw), "layout-1 images as stored (engine counts)");
+        CHECK(tsim_h5r_type_name(r, 1, name, sizeof name, &e) == TSIM_OK && strcmp(name, "stiff") == 0,
+              "layout-1 type name from /parameters/types/2/name");
+        tsim_h5r_close(r);
+    }
+}
+
+static void test_units(void)
+{
+    static const char *const in[] = {"um", "1", "1/s", "um/s", "uN s/um^2", "um^2", "um+2 s-1", "Pa", "MPa", "60 s", NULL};
+    static const char *const out[] = {"um", "1", "s-1", "um s-1", "uN s um-2", "um+2", "um+2 s-1", "Pa", "MPa", "60 s"};
+    int good = 1;
+    for (int i = 0; in[i]; i++) {
+        char o[64];
+        if (h5i_unit_canon(in[i], o, sizeof o) != 0 || strcmp(o, out[i]) != 0) {
+            printf("# %s -> %s, want %s\n", in[i], o, out[i]);
+            good = 0;
+        }
+    }
+    CHECK(good, "unit strings translated into the units module's grammar");
+    char o[64];
+    CHECK(h5i_unit_canon("um/s^0.5", o, sizeof o) == -1 && h5i_unit_canon("a/b/c", o, sizeof o) == -1,
+          "fractional powers and a/b/c refused");
+}
+
 static void rm_rf(const char *d)
 {
     char cmd[600];
@@ -435,6 +573,8 @@ int main(void)
     test_killed_writer();
     test_write_failure();
     test_frames_export();
+    test_layout2();
+    test_units();
     if (check_failures_ == 0) rm_rf(dir);
     else printf("# files kept in %s\n", dir);
     CHECK_DONE();

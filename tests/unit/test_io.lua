@@ -246,5 +246,35 @@ else
   end
 end
 
+------------------------------------------------------------------------------------
+-- layout 2 options: author, xdmf, f:meta, names; provenance of a tissue
+do
+  local p = tmp("opts.h5")
+  local g = tsim.h5.create { path = p, author = "Ada", xdmf = "none" }
+  T.ok(g:meta("provenance/note", "hello") == g and g:meta("provenance/x", 1.5, "um") == g, "f:meta writes under /tsim")
+  g:particles { species = { 0, 1 }, radius = { 4, 5 }, box = 20, names = { "a", "b" } }
+  g:frame { step = 0, time = 0, positions = { { 1, 2, 3 }, { 4, 5, 6 } }, box = 20 }
+  g:close { complete = true }
+  T.ok(readfile(tmp("opts.xdmf")) == nil, "xdmf = \"none\": no sidecar")
+  local out = run(("h5dump -a /h5md/author/name %s; h5dump -d /tsim/provenance/x %s"):format(q(p), q(p)))
+  T.ok(out:find('"Ada"', 1, true) and out:find("1.5", 1, true), "author and meta stored", out)
+  local rr <close> = tsim.h5.open(p)
+  T.ok(rr:particles().names[2] == "b", "names read back")
+  local ok1, e1 = pcall(tsim.h5.create, { path = tmp("bad.h5"), xdmf = "sideways" })
+  T.ok(not ok1 and tostring(e1):find("field 'xdmf' must be", 1, true), "bad xdmf mode rejected", e1)
+  local ok2, e2 = pcall(g.particles, tsim.h5.create { path = tmp("bad2.h5") },
+                        { species = { 0 }, box = 20, names = { 1 } })
+  T.ok(not ok2 and tostring(e2):find("field 'names'[1] must be a string", 1, true), "names must be strings", e2)
+end
+do
+  local t = tsim.tissue { n = 30, phi = 0.7, radius = 4.5, polydispersity = 0.1, seed = 2 }
+  t:relax { max_iter = 300 }
+  t:age { steps = 2, dt = 10 }
+  local st = tsim.provenance(t)
+  T.ok(#st == 3 and st[1].kind == "tissue" and st[2].kind == "relax" and st[3].kind == "age",
+    "tsim.provenance: tissue, relax, age", #st)
+  T.ok(st[1].asked_polydispersity == 0.1 and st[1].mean_radius > 0 and st[2].asked_max_iter == 300 and
+       st[2].iterations ~= nil and st[3].duration == 20, "provenance records settings and results")
+end
 os.execute("rm -rf " .. q(TMP))
 T.done()
