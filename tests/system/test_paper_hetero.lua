@@ -30,7 +30,7 @@ with h5py.File(h5, "r") as f:
             n += 1
             a = np.asarray(obj[()], dtype=float)
             if not np.all(np.isfinite(a)): bad.append(name)
-            if "unit" not in obj.attrs: bad.append(name + " (no unit)")
+            if "unit" not in obj.attrs and "tsim_unit" not in obj.attrs: bad.append(name + " (no unit)")
     f.visititems(visit)
 print("datasets", n)
 print("bad", len(bad), " ".join(bad[:5]))
