@@ -69,12 +69,34 @@ local function script_info()
   return path, text
 end
 
+-- The provenance as one line (for the XYZ comment line and the dump's TIMESTEP line).
+function O.summary(M, t)
+  local path = script_info()
+  local parts = { ("tsim %s commit %s host %s threads %s script %s"):format(M.version or "unknown",
+    M.h5.git_commit or "unknown", M.h5.hostname and M.h5.hostname() or "unknown",
+    M.threads and M.threads() or "?", path or "?") }
+  for _, st in ipairs(O.steps(t)) do
+    local keys = {}
+    for k, v in pairs(st) do if k ~= "kind" and k ~= "units" then keys[#keys + 1] = k end end
+    table.sort(keys)
+    local s = { st.kind }
+    for _, k in ipairs(keys) do
+      local v = st[k]
+      s[#s + 1] = ("%s=%s"):format(k, type(v) == "number" and ("%.6g"):format(v) or tostring(v))
+    end
+    parts[#parts + 1] = table.concat(s, " ")
+  end
+  return table.concat(parts, " | ")
+end
+
 local function key_ok(s) return (tostring(s):gsub("[^A-Za-z0-9_.+-]", "_")) end
 
 -- Write the provenance of t into the open file f under /tsim/provenance.
 function O.write_provenance(M, f, t, protocol, o)
   local P = "provenance/"
   f:meta(P .. "tsim_version", M.version or "unknown")
+  f:meta(P .. "git_commit", M.h5.git_commit or "unknown")
+  f:meta(P .. "host", M.h5.hostname())
   if M.threads then f:meta(P .. "threads", M.threads(), "1") end
   f:meta(P .. "protocol", protocol)
   local path, text = script_info()
@@ -133,15 +155,16 @@ function O.frame(f, t)
            box = t:box(), offset = t:offset(), strain = t:strain() }
 end
 
-local function text_frame(writer, path, t, append)
+-- The first frame of a file (append = false) carries the provenance summary.
+local function text_frame(M, writer, path, t, append)
   writer{ path = path, positions = t:positions(), species = species0(t), radius = t:radii(),
           names = type_names(t), box = t:box(), offset = t:offset(), step = t:step(), time = t:time(),
-          append = append }
+          append = append, info = not append and O.summary(M, t) or nil }
 end
 
 -- Extended-XYZ frame (OVITO, ASE, VMD) and LAMMPS dump frame, appended to path.
-function O.xyz(M, path, t, append) text_frame(M.write_xyz, path, t, append) end
-function O.dump(M, path, t, append) text_frame(M.write_dump, path, t, append) end
+function O.xyz(M, path, t, append) text_frame(M, M.write_xyz, path, t, append) end
+function O.dump(M, path, t, append) text_frame(M, M.write_dump, path, t, append) end
 
 -- Keep the first `keep` lines of a text file (resume: the frames written by the checkpoint).
 function O.truncate(path, keep)

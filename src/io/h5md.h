@@ -34,6 +34,8 @@
 #define TSIM_H5MD_H
 #include "core/err.h"
 
+#include <stddef.h>
+
 /* ---- writer ---------------------------------------------------------------------- */
 typedef struct tsim_h5 tsim_h5;
 
@@ -46,6 +48,10 @@ typedef struct tsim_h5 tsim_h5;
  * taken from the environment variable TSIM_AUTHOR, else USER, else "unknown"
  * (tsim_h5_author replaces it). */
 tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_version, tsim_err *e);
+/* The commit this library was built from (git rev-parse --short HEAD, or "unknown") and
+ * the host name (or "unknown"): what /tsim git_commit and host record. */
+const char *tsim_h5_git_commit(void);
+void tsim_h5_hostname(char *buf, size_t len);
 /* /h5md/author: name (non-empty) and, if email is not NULL or "", email. */
 int tsim_h5_author(tsim_h5 *h, const char *name, const char *email);
 

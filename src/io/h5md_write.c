@@ -384,10 +384,9 @@ static int write_header(tsim_h5 *h, const char *version)
     const char *author = getenv("TSIM_AUTHOR");
     if (!author || !*author) author = getenv("USER");
     if (!author || !*author) author = "unknown";
-    char created[64], host[256] = "unknown";
+    char created[64], host[256];
     iso_now(created, sizeof created);
-    if (gethostname(host, sizeof host - 1) != 0) snprintf(host, sizeof host, "unknown");
-    host[sizeof host - 1] = '\0';
+    tsim_h5_hostname(host, sizeof host);
 
     g = H5Gcreate2(h->file, "/h5md", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     if (g < 0 || attr_write(g, "version", H5T_STD_I32LE, H5T_NATIVE_INT, 2, ver) < 0) goto fail;
@@ -680,6 +679,15 @@ const tsim_err *tsim_h5_error(const tsim_h5 *h)
 }
 
 long tsim_h5_nframes(const tsim_h5 *h) { return h ? h->nframes : 0; }
+
+const char *tsim_h5_git_commit(void) { return TSIM_GIT; }
+
+void tsim_h5_hostname(char *buf, size_t len)
+{
+    if (!buf || !len) return;
+    if (gethostname(buf, len - 1) != 0 || !buf[0]) snprintf(buf, len, "unknown");
+    buf[len - 1] = '\0';
+}
 
 int tsim_h5_author(tsim_h5 *h, const char *name, const char *email)
 {

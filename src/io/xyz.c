@@ -67,9 +67,15 @@ static void type_name(char *buf, size_t len, const char *const *names, int ntype
         if ((unsigned char)*c <= 0x20 || *c == '"' || (unsigned char)*c == 0x7f) *c = '_';
 }
 
+/* info on one line: control characters as ' ', '"' as '\'' */
+static void put_clean(FILE *f, const char *s)
+{
+    for (; *s; s++) fputc((unsigned char)*s < 0x20 ? ' ' : *s == '"' ? '\'' : *s, f);
+}
+
 int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
                    const int *species, const double *radius, const char *const *names, int ntypes,
-                   double L, double le_offset, tsim_err *e)
+                   double L, double le_offset, const char *info, tsim_err *e)
 {
     static const char *fn = "tsim_write_xyz";
     tsim_err_clear(e);
@@ -82,8 +88,14 @@ int tsim_write_xyz(const char *path, int append, long step, double time, int n, 
     fprintf(f,
             "Lattice=\"%.17g 0 0 %.17g %.17g 0 0 0 %.17g\" Origin=\"0 0 0\" "
             "Properties=type:S:1:pos:R:3%s:type_id:I:1 pbc=\"T T T\" Time=%.17g Step=%ld "
-            "lees_edwards_offset=%.17g units=\"length:um time:s\"\n",
+            "lees_edwards_offset=%.17g units=\"length:um time:s\"",
             L, d, L, L, radius ? ":radius:R:1" : "", time, step, le_offset);
+    if (info && *info) {
+        fputs(" tsim_info=\"", f);
+        put_clean(f, info);
+        fputc('"', f);
+    }
+    fputc('\n', f);
     for (int i = 0; i < n; i++) {
         const double *p = pos + 3 * (size_t)i;
         int s = species ? species[i] : 0;
@@ -98,7 +110,7 @@ int tsim_write_xyz(const char *path, int append, long step, double time, int n, 
 
 int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
                     const int *species, const double *radius, const char *const *names, int ntypes,
-                    double L, double le_offset, tsim_err *e)
+                    double L, double le_offset, const char *info, tsim_err *e)
 {
     static const char *fn = "tsim_write_dump";
     tsim_err_clear(e);
@@ -122,6 +134,10 @@ int tsim_write_dump(const char *path, int append, long step, double time, int n,
         char nm[128];
         type_name(nm, sizeof nm, names, ntypes, k);
         fprintf(f, " %d %s", k + 1, nm);
+    }
+    if (info && *info) {
+        fputs("; ", f);
+        put_clean(f, info);
     }
     fprintf(f, "\n%ld\n", step);
     fprintf(f, "ITEM: NUMBER OF ATOMS\n%d\n", n);

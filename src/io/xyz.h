@@ -10,17 +10,19 @@
  * δ = offset wrapped into [-L/2, L/2)), Origin="0 0 0",
  * Properties=type:S:1:pos:R:3:radius:R:1:type_id:I:1, pbc="T T T", Time (s), Step, the
  * offset and the units.  species NULL -> 0; radius NULL -> no radius column; names[k]
- * (k < ntypes) the name of species k, NULL or missing -> "type<k>". */
+ * (k < ntypes) the name of species k, NULL or missing -> "type<k>".  info (may be NULL):
+ * one more key tsim_info="<info>" on the comment line (the provenance summary). */
 int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
                    const int *species, const double *radius, const char *const *names, int ntypes,
-                   double L, double le_offset, tsim_err *e);
+                   double L, double le_offset, const char *info, tsim_err *e);
 /* LAMMPS text dump, one frame: ITEM: TIMESTEP (followed, on the same line, by
  * "time = <s> s; types 1 <name> 2 <name> ..."), NUMBER OF ATOMS,
  * BOX BOUNDS xy xz yz pp pp pp (xy = δ as above), ATOMS id type x y z [radius], with
- * id = 1..n and type = species + 1 (LAMMPS types start at 1). */
+ * id = 1..n and type = species + 1 (LAMMPS types start at 1).  info (may be NULL):
+ * appended to the TIMESTEP line after "; ". */
 int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
                     const int *species, const double *radius, const char *const *names, int ntypes,
-                    double L, double le_offset, tsim_err *e);
+                    double L, double le_offset, const char *info, tsim_err *e);
 /* The Lees–Edwards offset d as the tilt of the image lattice, wrapped into [-L/2, L/2)
  * (never -0): the box of the XYZ, dump and H5MD (box/edges) files. */
 double tsim_le_tilt(double d, double L);

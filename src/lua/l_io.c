@@ -710,12 +710,13 @@ static int r_tostring(lua_State *L)
 /* tsim.write_xyz / tsim.write_dump                                                     */
 
 typedef int (*frame_writer)(const char *, int, long, double, int, const double *, const int *,
-                            const double *, const char *const *, int, double, double, tsim_err *);
+                            const double *, const char *const *, int, double, double, const char *,
+                            tsim_err *);
 
 static int write_frame(lua_State *L, const char *fn, frame_writer w)
 {
     static const char *const keys[] = {"path", "positions", "species", "radius", "box", "offset",
-                                       "step", "time", "append", "names", NULL};
+                                       "step", "time", "append", "names", "info", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     const char *path = tsimL_get_str(L, 1, fn, "path", NULL, TSIML_REQUIRED);
     double box = tsimL_get_num(L, 1, fn, "box", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
@@ -737,9 +738,19 @@ static int write_frame(lua_State *L, const char *fn, frame_writer w)
     tsim_err e;
     int nn = 0;
     const char **names = field_names(L, 1, fn, "names", &nn);
-    if (w(path, append, (long)step, time, (int)n, pos, sp, rad, names, nn, box, off, &e))
+    const char *info = tsimL_get_str(L, 1, fn, "info", NULL, 0);
+    if (w(path, append, (long)step, time, (int)n, pos, sp, rad, names, nn, box, off, info, &e))
         return raise_core(L, fn, e.msg);
     lua_pushboolean(L, 1);
+    return 1;
+}
+
+/* tsim.h5.hostname() -> the host name */
+static int l_hostname(lua_State *L)
+{
+    char b[256];
+    tsim_h5_hostname(b, sizeof b);
+    lua_pushstring(L, b);
     return 1;
 }
 
@@ -779,6 +790,10 @@ int tsimL_open_io(lua_State *L)
     lua_setfield(L, -2, "create");
     lua_pushcfunction(L, l_open);
     lua_setfield(L, -2, "open");
+    lua_pushcfunction(L, l_hostname);
+    lua_setfield(L, -2, "hostname");
+    lua_pushstring(L, tsim_h5_git_commit());
+    lua_setfield(L, -2, "git_commit");
     lua_setfield(L, -2, "h5");
     lua_pushcfunction(L, l_write_xyz);
     lua_setfield(L, -2, "write_xyz");

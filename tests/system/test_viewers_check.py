@@ -133,6 +133,9 @@ ok(np.array_equal(np.array(a.cell), lattice), "ASE (XYZ): the tilted cell", np.a
 ok(list(a.arrays["type"]) == list(names) and np.allclose(a.arrays["radius"], radius, rtol=1e-9),
    "ASE (XYZ): types (names) and radii")
 ok(list(a.arrays["type_id"]) == list(species), "ASE (XYZ): type_id = species")
+info0 = fr[0].info.get("tsim_info", "")
+ok("| tissue " in info0 and "| relax " in info0 and "polydispersity=" in info0 and "commit " in info0,
+   "ASE (XYZ): the first frame's tsim_info carries the provenance", info0[:200])
 ok(abs(a.info["Time"] - times[-1]) <= 1e-12 * times[-1], "ASE (XYZ): time", a.info["Time"])
 i, j, dist = neighbor_list("ijd", a, 2 * rmax)
 ok(count_contacts(np.c_[i, j], dist) == contacts, "ASE (XYZ): neighbor_list finds t:contacts() contacts",
@@ -142,7 +145,10 @@ ok(count_contacts(np.c_[i, j], dist) == contacts, "ASE (XYZ): neighbor_list find
 dump = os.path.join(D, "frames.dump")
 dump_times = [float(m.group(1)) for m in re.finditer(r"ITEM: TIMESTEP time = (\S+) s", open(dump).read())]
 ok(np.allclose(dump_times, times, rtol=1e-15), "dump: time on each TIMESTEP line")
-ok("types 1 normal 2 stiff" in open(dump).readline(), "dump: type names on the TIMESTEP line")
+line0 = open(dump).readline()
+ok("types 1 normal 2 stiff" in line0, "dump: type names on the TIMESTEP line")
+ok("| tissue " in line0 and "| relax " in line0 and "mean_radius=" in line0,
+   "dump: the first TIMESTEP line carries the provenance", line0[:200])
 ud = mda.Universe(dump, format="LAMMPSDUMP")
 ok(ud.trajectory.n_frames == nframes, "MDAnalysis (dump): every frame", ud.trajectory.n_frames)
 ts = ud.trajectory[nframes - 1]

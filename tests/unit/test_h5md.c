@@ -390,8 +390,9 @@ static void test_frames_export(void)
     tsim_err e;
     const char *x = tmp("f.xyz"), *d = tmp("f.dump");
     double L = 10.0, off = 7.0; /* tilt wraps to -3 */
-    CHECK(tsim_write_xyz(x, 0, 5, 50.0, N, pos0, spe, rad, names2, 2, L, off, &e) == TSIM_OK, "write xyz");
-    CHECK(tsim_write_xyz(x, 1, 6, 60.0, N, pos1, spe, rad, names2, 2, L, off, &e) == TSIM_OK, "append xyz");
+    CHECK(tsim_write_xyz(x, 0, 5, 50.0, N, pos0, spe, rad, names2, 2, L, off, NULL, &e) == TSIM_OK, "write xyz");
+    CHECK(tsim_write_xyz(x, 1, 6, 60.0, N, pos1, spe, rad, names2, 2, L, off, "prep \"a\"\nb", &e) == TSIM_OK, "append xyz");
+    CHECK(file_contains(x, " tsim_info=\"prep 'a' b\"\n"), "xyz info key, quotes and newlines made safe");
     CHECK(file_contains(x, "Lattice=\"10 0 0 -3 10 0 0 0 10\""), "xyz Lattice with wrapped tilt");
     CHECK(file_contains(x, "Properties=type:S:1:pos:R:3:radius:R:1:type_id:I:1"), "xyz Properties");
     CHECK(file_contains(x, "\nnormal ") && file_contains(x, "\nstiff ") && file_contains(x, " 1\n"),
@@ -402,18 +403,18 @@ static void test_frames_export(void)
     while (f && (c = fgetc(f)) != EOF) lines += c == '\n';
     if (f) fclose(f);
     CHECK(lines == 2 * (N + 2), "xyz has two frames of N + 2 lines");
-    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, spe, rad, names2, 2, L, 2.0, &e) == TSIM_OK, "write dump");
+    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, spe, rad, names2, 2, L, 2.0, NULL, &e) == TSIM_OK, "write dump");
     CHECK(file_contains(d, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 12 2\n0 10 0\n0 10 0\n"), "dump triclinic bounds");
     CHECK(file_contains(d, "ITEM: ATOMS id type x y z radius\n1 1 "), "dump atoms header, type = species + 1");
     CHECK(file_contains(d, "ITEM: TIMESTEP time = 50 s; types 1 normal 2 stiff\n5\n"),
           "dump TIMESTEP line carries the time and the type names");
-    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, NULL, NULL, NULL, 0, L, -2.0, &e) == TSIM_OK &&
+    CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, NULL, NULL, NULL, 0, L, -2.0, NULL, &e) == TSIM_OK &&
               file_contains(d, "\n-2 10 -2\n") && file_contains(d, "ITEM: ATOMS id type x y z\n"),
           "dump negative tilt, no radius column");
-    CHECK(tsim_write_xyz("/nonexistent-tsim-dir/f.xyz", 0, 0, 0, N, pos0, spe, rad, names2, 2, L, 0, &e) == TSIM_EIO &&
+    CHECK(tsim_write_xyz("/nonexistent-tsim-dir/f.xyz", 0, 0, 0, N, pos0, spe, rad, names2, 2, L, 0, NULL, &e) == TSIM_EIO &&
               strstr(e.msg, "/nonexistent-tsim-dir/f.xyz"),
           "xyz to an unwritable path -> TSIM_EIO naming it");
-    CHECK(tsim_write_xyz(x, 0, 0, 0, N, pos0, spe, rad, names2, 2, 0.0, 0, &e) == TSIM_EINVAL, "xyz with box 0 rejected");
+    CHECK(tsim_write_xyz(x, 0, 0, 0, N, pos0, spe, rad, names2, 2, 0.0, 0, NULL, &e) == TSIM_EINVAL, "xyz with box 0 rejected");
 }
 
 /* Layout 2: the sheared lattice as box/edges, images against it, shared step/time,
