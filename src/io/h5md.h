@@ -39,8 +39,8 @@
 /* ---- writer ---------------------------------------------------------------------- */
 typedef struct tsim_h5 tsim_h5;
 
-/* The layout written (/tsim layout_version): 1 until tsim 0.x of 2026-12 (box/edges a
- * vector, species plain int, engine image counts), 2 since (docs/output.md). */
+/* The layout written (/tsim layout_version): 1 up to commit a38c344 (box/edges a vector,
+ * species plain int, engine image counts, UTF-8 attributes), 2 since (docs/output.md). */
 #define TSIM_H5_LAYOUT 2
 
 /* Create path.  overwrite = 0 and the path exists -> NULL, e->code = TSIM_EEXIST.

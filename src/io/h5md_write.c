@@ -543,7 +543,6 @@ static int frame_views(tsim_h5 *h, const char *fn)
     for (long k = 0; k < h->nframes && rc == TSIM_OK; k++) {
         char name[32];
         snprintf(name, sizeof name, "%ld", k);
-        if (H5Lexists(g, name, H5P_DEFAULT) > 0) continue; /* written by an earlier close attempt */
         hsize_t start[3] = {(hsize_t)k, 0, 0};
         hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE), d = -1;
         if (dcpl < 0 || H5Sselect_all(vs) < 0 || H5Sselect_hyperslab(ss, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0 ||
