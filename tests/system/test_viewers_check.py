@@ -46,6 +46,7 @@ if tilt >= 0.5 * L:
 lattice = np.array([[L, 0, 0], [tilt, L, 0], [0, 0, L]])
 times = np.array(ref["frame_time"])
 rmax = radius.max()
+print(f"# {n} cells, {contacts} contacts (t:contacts()), L = {L:.6g} um, offset {offset:.6g} um, tilt {tilt:.6g} um")
 ok(abs(tilt) > 1e-6 and abs(tilt - offset) > 1e-6, "setup: the tilt is wrapped (offset past L/2)",
    f"offset {offset} tilt {tilt}")
 
