@@ -11,6 +11,7 @@
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
 #   make tsan       ThreadSanitizer over the threaded paths (tests/unit/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
+#   make test-viewers  ParaView (pvpython) on the XDMF sidecars; installs paraview on demand
 #
 # Layout (docs/architecture.md): src/core the engine, src/analysis the analyses, src/io the
 # files (together libtsim, no Lua), src/lua the Lua binding, src/app the executable,
@@ -54,13 +55,20 @@ MAIN_OBJ := $(APP_SRC:src/%.c=$(BUILD)/obj/%.o)
 CTEST_SRC := $(wildcard tests/unit/test_*.c)
 CTEST_BIN := $(CTEST_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 
+# The commit tsim is built from, recorded in every H5MD file (/tsim git_commit):
+# build/git_commit.h, rewritten only when the commit changes.
+GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
 
-.PHONY: all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
+.PHONY: FORCE test-viewers all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 $(BUILD)/obj/%.o: src/%.c | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
+$(BUILD)/git_commit.h: FORCE | $(BUILD)/stamp
+	@echo '#define TSIM_GIT "$(GIT_COMMIT)"' > $@.tmp; if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv -f $@.tmp $@; fi
+$(BUILD)/obj/io/h5md_write.o: $(BUILD)/git_commit.h
+FORCE:
 # The docs' sections for help() at the prompt (lua/help.lua), embedded as tsim.help_docs.
 HELP_DOCS := docs/api.md docs/analysis.md docs/sweeps.md docs/output.md
 $(BUILD)/obj/lua/help_docs.lua: $(HELP_DOCS) scripts/help_docs.sh | $(BUILD)/stamp
@@ -102,6 +110,13 @@ test: deps
 	@$(MAKE) --no-print-directory build-tests
 	@[ "$(BUILD)" != build ] || $(MAKE) --no-print-directory valgrind-build >/dev/null
 	@sh tests/run_all.sh $(BUILD) $(T)
+
+# ParaView's pvpython on the XDMF sidecars (both XDMF readers, relative and absolute
+# paths): heavy, so not in `make test`; installs paraview on demand (docs/output.md).
+test-viewers:
+	@sh scripts/install-deps.sh --paraview
+	@$(MAKE) --no-print-directory all
+	@sh tests/system/test_viewers_paraview.sh $(BUILD)
 
 # A build without AVX-512 (valgrind 3.19 cannot run it) for the memcheck test.
 valgrind-build:

@@ -4,6 +4,7 @@
 local M = ...
 local options = require "tsim.options"
 local serialize = require "tsim.serialize"
+local output = require "tsim.output"
 local T = M._Tissue
 local layer = {}
 M._layer = layer
@@ -137,53 +138,10 @@ end
 local integrators = { "euler", "heun", "adaptive" }
 local policies = { "substep", "error", "ignore" }
 
-local function types_to_params(f, t)
-  for k, ct in ipairs(t:types()) do
-    local p = "types/" .. k .. "/"
-    f:param(p .. "name", ct.name)
-    f:param(p .. "E", ct.E, "MPa")
-    f:param(p .. "nu", ct.nu, "1")
-    f:param(p .. "mu", ct.mu, "um/s^0.5")
-    f:param(p .. "eta", ct.eta, "uN s/um^2")
-    f:param(p .. "eta_spread", ct.eta_spread, "1")
-    f:param(p .. "v0", ct.v0, "um/s")
-    f:param(p .. "Dr", ct.Dr, "1/s")
-  end
-end
-
--- Open an H5MD output for a protocol; returns the file (to-be-closed by caller).
-local function open_output(t, o, protocol, extra)
-  if not o.output then return nil end
-  local f = M.h5.create{ path = o.output, overwrite = o.overwrite }
-  f:param("protocol", protocol)
-  f:param("n", t:n(), "1")
-  f:param("box", t:box(), "um")
-  f:param("phi", t:phi(), "1")
-  f:param("seed", t:seed(), "1")
-  f:param("dt", o.dt, "s")
-  f:param("integrator", o.integrator)
-  f:param("stability", o.stability)
-  f:param("tsim_version", M.version)
-  for k, v in pairs(extra or {}) do f:param(k, v[1], v[2]) end
-  types_to_params(f, t)
-  local sp = t:species()
-  for i = 1, #sp do sp[i] = sp[i] - 1 end
-  f:particles{ species = sp, radius = t:radii(), box = t:box() }
-  return f
-end
-
-local function write_frame(f, t)
-  f:frame{ step = t:step(), time = t:time(), positions = t:positions(), image = t:images(),
-           box = t:box(), offset = t:offset(), strain = t:strain() }
-end
-
--- Extended-XYZ frame (OVITO, VMD, ASE): appended to path; species are 0-based.
-local function write_xyz_frame(path, t, append)
-  local sp = t:species()
-  for i = 1, #sp do sp[i] = sp[i] - 1 end
-  M.write_xyz{ path = path, positions = t:positions(), species = sp, radius = t:radii(), box = t:box(),
-               offset = t:offset(), step = t:step(), time = t:time(), append = append }
-end
+-- Output files (lua/output.lua): H5MD with provenance, XYZ and LAMMPS dump frames.
+local function open_output(t, o, protocol, extra) return output.open(M, t, o, protocol, extra) end
+local write_frame = output.frame
+local function write_xyz_frame(path, t, append) output.xyz(M, path, t, append) end
 
 -- sample k of r to the series; time: the tissue's time of the sample (s)
 local function write_sample(f, r, k, time)
@@ -264,6 +222,7 @@ local age_spec = {
   observe = { kind = "function" },
   output = { kind = "string" },
   overwrite = { kind = "boolean", default = false },
+  author = { kind = "string" },
   frames = { kind = "integer", min = 1 },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
@@ -307,6 +266,8 @@ local run_fields = {
   overwrite = { kind = "boolean", default = false },
   frames = { kind = "integer", min = 1 },
   xyz = { kind = "string" },
+  dump = { kind = "string" },
+  author = { kind = "string" },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
   checkpoint = { kind = "string" },
@@ -349,7 +310,7 @@ function T:shear(opts)
     -- resuming from a checkpoint written by this protocol with the same options
     signature = serialize.dump{ o.rate, o.strain, o.dt, o.every, o.integrator, o.stability,
                                 o.stability_limit, o.tolerance or -1, o.noise_grid or -1, o.noise, o.frames or 0,
-                                o.output or "", o.xyz or "" },
+                                o.output or "", o.xyz or "", o.dump },
     ev_strain = function(k) return k * o.rate * o.dt end,
     r_extra = { rate = o.rate },
     progress_text = function() return ("strain %.4f/%g"):format(self:strain() - gamma0, o.strain) end,
@@ -373,6 +334,8 @@ layer.pending = pending
 layer.progress_line, layer.want_progress = progress_line, want_progress
 layer.open_output, layer.resume_output, layer.truncate_xyz = open_output, resume_output, truncate_xyz
 layer.write_frame, layer.write_xyz_frame, layer.write_sample = write_frame, write_xyz_frame, write_sample
+layer.truncate_dump = output.truncate
+layer.write_dump_frame = function(path, t, append) output.dump(M, path, t, append) end
 layer.merge_stats = merge_stats
 layer.run_spec_with = run_spec_with
 
@@ -380,6 +343,7 @@ layer.run_spec_with = run_spec_with
 -- Modules of the Lua layer that add functions to the module table: each returns a
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
 -- lua/observe.lua: analysis observers).
+output.install(M) -- provenance: tsim.tissue, t:relax, t:age, ... record themselves
 for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe" } do
   require(name)(M)
 end

@@ -419,6 +419,7 @@ return function(M)
     for k in pairs(events) do ev_steps[#ev_steps + 1] = k end
     table.sort(ev_steps)
     if o.xyz and not o.frames then raise(fn .. ": field 'xyz' needs 'frames' (write a frame every that many samples)") end
+    if o.dump and not o.frames then raise(fn .. ": field 'dump' needs 'frames' (write a frame every that many samples)") end
     local resume = L.pending[t]
     L.pending[t] = nil
     if resume and resume.protocol == ctx.protocol and resume.signature ~= ctx.signature then
@@ -433,6 +434,7 @@ return function(M)
     if not resume then
       if o.output then L.check_output(o.output, o.overwrite, fn) end
       if o.xyz then L.check_output(o.xyz, true, fn) end
+      if o.dump then L.check_output(o.dump, true, fn) end
     end
     local show, done = L.progress_line(L.want_progress(o.progress, total * t:n()))
     local f = (resume and o.output) and L.resume_output(t, o, ctx.protocol, ctx.extra, resume.r, resume.nframes, resume.st.tabs)
@@ -451,6 +453,7 @@ return function(M)
     if resume then
       r, st = resume.r, resume.st
       if o.xyz then L.truncate_xyz(o.xyz, st.nframes, t:n()) end
+      if o.dump then L.truncate_dump(o.dump, st.nframes * (t:n() + 9)) end
     end
     local function save_checkpoint()
       t:checkpoint(o.checkpoint, serialize.dump{ protocol = ctx.protocol, signature = ctx.signature, r = r, st = st,
@@ -473,6 +476,7 @@ return function(M)
       if o.frames and (st.nsample - 1) % o.frames == 0 then
         if f then L.write_frame(f, t) end
         if o.xyz then L.write_xyz_frame(o.xyz, t, st.nframes > 0) end
+        if o.dump then L.write_dump_frame(o.dump, t, st.nframes > 0) end
         st.nframes = st.nframes + 1
       end
       if f then
@@ -692,7 +696,7 @@ return function(M)
     local desc = describe(protocol)
     local signature = serialize.dump{ desc, o.dt, o.every or -1, o.log_samples or -1, o.integrator, o.stability,
                                       o.stability_limit, o.tolerance or -1, o.noise_grid or -1, o.noise, o.frames or 0,
-                                      o.output or "", o.xyz or "" }
+                                      o.output or "", o.xyz or "", o.dump }
     local ctx = { fn = fn, protocol = "run", kind = "run", signature = signature, segment_series = true, info = info,
                   extra = { program = { serialize.dump(desc) } } }
     local r, f, st = drive(self, segs, o, ctx)

@@ -192,11 +192,14 @@ local text = readfile(xyz) or ""
 local nlines = select(2, text:gsub("\n", ""))
 T.ok(nlines == 2 * (N + 2), "xyz: two frames appended", nlines)
 T.ok(text:find('Lattice="20 0 0 -5 20 0 0 0 20"', 1, true) ~= nil, "xyz: Lees-Edwards tilt wrapped to [-L/2, L/2)")
-T.ok(text:find("Properties=species:I:1:pos:R:3:radius:R:1", 1, true) ~= nil, "xyz: properties line")
+T.ok(text:find("Properties=type:S:1:pos:R:3:radius:R:1:type_id:I:1", 1, true) ~= nil, "xyz: properties line")
+T.ok(text:find("\ntype1 ", 1, true) and text:find("\ntype0 ", 1, true), "xyz: type names default to type<k>")
+tsim.write_xyz { path = xyz, positions = P0, species = species, radius = radius, box = L, names = { "normal", "stiff" } }
+T.ok((readfile(xyz) or ""):find("\nstiff ", 1, true), "xyz: names = {...} name the types")
 local dump = tmp("frames.dump")
 tsim.write_dump { path = dump, positions = P0, species = species, box = L, offset = 2, step = 7 }
 local dt = readfile(dump) or ""
-T.ok(dt:find("ITEM: TIMESTEP\n7\n", 1, true) and dt:find("ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 22 2\n", 1, true)
+T.ok(dt:find("ITEM: TIMESTEP time = 0 s; types 1 type0 2 type1\n7\n", 1, true) and dt:find("ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 22 2\n", 1, true)
   and dt:find("ITEM: ATOMS id type x y z\n1 1 ", 1, true), "dump: timestep, triclinic bounds, atoms")
 T.raises(function() tsim.write_xyz { path = "/nonexistent-tsim-dir/a.xyz", positions = P0, box = L } end,
   { "tsim.write_xyz", "/nonexistent-tsim-dir/a.xyz", "No such file" }, "xyz to an unwritable path raises")
@@ -243,5 +246,35 @@ else
   end
 end
 
+------------------------------------------------------------------------------------
+-- layout 2 options: author, xdmf, f:meta, names; provenance of a tissue
+do
+  local p = tmp("opts.h5")
+  local g = tsim.h5.create { path = p, author = "Ada", xdmf = "none" }
+  T.ok(g:meta("provenance/note", "hello") == g and g:meta("provenance/x", 1.5, "um") == g, "f:meta writes under /tsim")
+  g:particles { species = { 0, 1 }, radius = { 4, 5 }, box = 20, names = { "a", "b" } }
+  g:frame { step = 0, time = 0, positions = { { 1, 2, 3 }, { 4, 5, 6 } }, box = 20 }
+  g:close { complete = true }
+  T.ok(readfile(tmp("opts.xdmf")) == nil, "xdmf = \"none\": no sidecar")
+  local out = run(("h5dump -a /h5md/author/name %s; h5dump -d /tsim/provenance/x %s"):format(q(p), q(p)))
+  T.ok(out:find('"Ada"', 1, true) and out:find("1.5", 1, true), "author and meta stored", out)
+  local rr <close> = tsim.h5.open(p)
+  T.ok(rr:particles().names[2] == "b", "names read back")
+  local ok1, e1 = pcall(tsim.h5.create, { path = tmp("bad.h5"), xdmf = "sideways" })
+  T.ok(not ok1 and tostring(e1):find("field 'xdmf' must be", 1, true), "bad xdmf mode rejected", e1)
+  local ok2, e2 = pcall(g.particles, tsim.h5.create { path = tmp("bad2.h5") },
+                        { species = { 0 }, box = 20, names = { 1 } })
+  T.ok(not ok2 and tostring(e2):find("field 'names'[1] must be a string", 1, true), "names must be strings", e2)
+end
+do
+  local t = tsim.tissue { n = 30, phi = 0.7, radius = 4.5, polydispersity = 0.1, seed = 2 }
+  t:relax { max_iter = 300 }
+  t:age { steps = 2, dt = 10 }
+  local st = tsim.provenance(t)
+  T.ok(#st == 3 and st[1].kind == "tissue" and st[2].kind == "relax" and st[3].kind == "age",
+    "tsim.provenance: tissue, relax, age", #st)
+  T.ok(st[1].asked_polydispersity == 0.1 and st[1].mean_radius > 0 and st[2].asked_max_iter == 300 and
+       st[2].iterations ~= nil and st[3].duration == 20, "provenance records settings and results")
+end
 os.execute("rm -rf " .. q(TMP))
 T.done()
