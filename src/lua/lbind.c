@@ -39,12 +39,53 @@ void tsimL_module(lua_State *L, const char *name, const luaL_Reg *funcs)
 
 /* ---- errors --------------------------------------------------------------------- */
 
-/* Raise "<position of level lvl><fn>: <message>". */
+/* Is the function at level lvl tsim's own: a C function, or a chunk of the embedded
+ * Lua layer ("@lua/<name>.lua" registered as package.preload["tsim.<name>"])?  The
+ * same rule as lua/init.lua's internal(). */
+static int internal_frame(lua_State *L, lua_Debug *ar)
+{
+    if (!lua_getinfo(L, "S", ar)) return 0;
+    if (ar->what[0] == 'C') return 1;
+    const char *src = ar->source;
+    size_t n = strlen(src);
+    if (strncmp(src, "@lua/", 5) != 0 || n < 10 || strcmp(src + n - 4, ".lua") != 0) return 0;
+    char mod[96];
+    int len = (int)(n - 9);
+    if (len <= 0 || len > 80) return 0;
+    snprintf(mod, sizeof mod, "tsim.%.*s", len, src + 5);
+    int found = 0;
+    if (lua_getglobal(L, "package") == LUA_TTABLE) {
+        if (lua_getfield(L, -1, "preload") == LUA_TTABLE) {
+            found = lua_getfield(L, -1, mod) != LUA_TNIL;
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    return found;
+}
+
+/* Push the position "file:line: " of the user's code: the first frame from level
+ * lvl up that is not tsim's own (so an error of a C function called by the Lua layer
+ * names the script's line); the position of level lvl if every frame is tsim's. */
+static void user_where(lua_State *L, int lvl)
+{
+    lua_Debug ar;
+    for (int k = lvl; lua_getstack(L, k, &ar); k++) {
+        if (!internal_frame(L, &ar)) {
+            luaL_where(L, k);
+            return;
+        }
+    }
+    luaL_where(L, lvl);
+}
+
+/* Raise "<position of the user's code from level lvl><fn>: <message>". */
 static int verror_at(lua_State *L, int lvl, const char *fn, const char *fmt, va_list ap)
 {
     char msg[768];
     vsnprintf(msg, sizeof msg, fmt, ap);
-    luaL_where(L, lvl);
+    user_where(L, lvl);
     lua_pushfstring(L, "%s: %s", fn, msg);
     lua_concat(L, 2);
     return lua_error(L);
@@ -92,7 +133,7 @@ int tsimL_core_error(lua_State *L, const char *fn, int st, const char *msg)
     if (st == TSIM_EINTR) return tsimL_interrupted(L);
     if (!msg[0] && st) msg = tsim_strerror(st);
     if (!fn) {
-        luaL_where(L, 1);
+        user_where(L, 1);
         lua_pushstring(L, msg);
         lua_concat(L, 2);
         return lua_error(L);
