@@ -1,11 +1,13 @@
 /* fit — least-squares fits of the paper's model curves.  See fit.h, docs/analysis.md.
  *
- * Where the model is linear in its free parameters in the fit space (line; power law,
- * Herschel–Bulkley and the small-x form with the exponent fixed; log-space power laws and
- * log-space stretched exponentials with the exponent fixed) the weighted linear least
- * squares is solved exactly (gsl_multifit_wlinear).  Otherwise a trust-region
- * Levenberg–Marquardt (gsl_multifit_nlinear) starts from a closed-form or grid-searched
- * initial guess.  */
+ * Each model is one descriptor (MODELS[] below): its name, parameter names, value and
+ * gradient, which parameter may be held fixed, and its "linearisation" — the exact
+ * weighted linear least squares (gsl_multifit_wlinear) where the model is linear in its
+ * free parameters in the fit space (line; power law, Herschel–Bulkley and the small-x
+ * form with the exponent fixed; log-space power laws and log-space stretched
+ * exponentials with the exponent fixed), otherwise a closed-form or grid-searched
+ * initial guess for a trust-region Levenberg–Marquardt (gsl_multifit_nlinear).
+ * Adding a model = one eval, one linearisation, one row of MODELS[].  */
 #include "fit.h"
 
 #include <gsl/gsl_blas.h>
@@ -16,20 +18,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const MODEL_NAME[] = {"line", "power_law", "herschel_bulkley", "gaussian",
-                                         "stretched_exp", "d2min_small", "d2min_large"};
-static const int MODEL_NP[] = {2, 2, 3, 3, 3, 2, 3};
-static const char *const PNAME[][TSIM_FIT_MAXP] = {
-    {"a", "b", NULL, NULL},         {"a", "beta", NULL, NULL}, {"sigma0", "K", "n", NULL},
-    {"A", "mean", "sd", NULL},      {"A", "B", "alpha", NULL}, {"C1", "Ng", NULL, NULL},
-    {"C2", "D", "alpha", NULL}};
-/* index of the fixable parameter, or -1 */
-static const int FIXABLE[] = {-1, 1, 2, -1, 2, 1, 2};
-
-const char *tsim_fit_model_name(int model)
-{
-    return model >= 0 && model <= TSIM_FIT_D2MIN_LARGE ? MODEL_NAME[model] : "unknown";
-}
+/* the model table MODELS[] is defined after the solvers that use it */
+static double model_value(int model, double x, const double *p, double *g);
+static int model_np(int model);
 
 void tsim_fit_opts_init(tsim_fit_opts *o)
 {
@@ -39,58 +30,7 @@ void tsim_fit_opts_init(tsim_fit_opts *o)
     o->xmax = NAN;
 }
 
-/* value of model at x, gradient wrt all parameters into g (may be NULL) */
-static double model_eval(int model, double x, const double *p, double *g)
-{
-    double f, u, E;
-    switch (model) {
-    case TSIM_FIT_LINE:
-        if (g) { g[0] = 1; g[1] = x; }
-        return p[0] + p[1] * x;
-    case TSIM_FIT_POWER_LAW:
-        u = pow(x, p[1]);
-        f = p[0] * u;
-        if (g) { g[0] = u; g[1] = f * log(x); }
-        return f;
-    case TSIM_FIT_HERSCHEL_BULKLEY:
-        u = pow(x, p[2]);
-        if (g) { g[0] = 1; g[1] = u; g[2] = p[1] * u * log(x); }
-        return p[0] + p[1] * u;
-    case TSIM_FIT_GAUSSIAN: {
-        double d = x - p[1], s2 = p[2] * p[2];
-        E = exp(-d * d / (2 * s2));
-        f = p[0] * E;
-        if (g) { g[0] = E; g[1] = f * d / s2; g[2] = f * d * d / (s2 * p[2]); }
-        return f;
-    }
-    case TSIM_FIT_STRETCHED_EXP: {
-        double ax = fabs(x);
-        u = ax > 0 ? pow(ax, p[2]) : 0.0;
-        E = exp(-p[1] * u);
-        f = p[0] * E;
-        if (g) { g[0] = E; g[1] = -p[0] * u * E; g[2] = ax > 0 ? -p[0] * p[1] * u * log(ax) * E : 0.0; }
-        return f;
-    }
-    case TSIM_FIT_D2MIN_SMALL:
-        u = pow(x, 0.5 * p[1] - 1);
-        f = p[0] * u;
-        if (g) { g[0] = u; g[1] = 0.5 * f * log(x); }
-        return f;
-    case TSIM_FIT_D2MIN_LARGE:
-        u = pow(x, 0.5 * p[2]);
-        E = exp(-p[1] * u);
-        f = p[0] * E;
-        if (g) { g[0] = E; g[1] = -p[0] * u * E; g[2] = -0.5 * p[0] * p[1] * u * log(x) * E; }
-        return f;
-    }
-    return NAN;
-}
-
-double tsim_fit_eval(const tsim_fit *r, double x)
-{
-    if (!r) return NAN;
-    return model_eval(r->model, x, r->p, NULL);
-}
+typedef double (*model_eval_fn)(double x, const double *p, double *g);
 
 /* ----------------------------------------------------------- data selection ---- */
 
@@ -249,7 +189,7 @@ static void unpack(const lmctx *c, const gsl_vector *v, double *p)
 static double resid(const lmctx *c, size_t i, const double *p, double *g)
 {
     const pts *P = c->P;
-    double v = model_eval(c->model, P->x[i], p, g);
+    double v = model_value(c->model, P->x[i], p, g);
     double F = v;
     if (P->logspace) {
         F = v > 0 ? log(v) : NAN;
@@ -309,7 +249,7 @@ static int run_lm(const char *fn, int model, const pts *P, const int *fixed, dou
     c.model = model;
     c.P = P;
     memcpy(c.pfull, p, sizeof c.pfull);
-    int np = MODEL_NP[model];
+    int np = model_np(model);
     for (int k = 0; k < np; k++)
         if (!fixed[k]) c.freeidx[c.nfree++] = k;
     size_t nf = (size_t)c.nfree;
@@ -397,31 +337,6 @@ static void finish(tsim_fit *r, const pts *P, const double *covfree)
     }
     r->logspace = P->logspace;
     r->weighted = P->weighted;
-    r->tau_c = r->tau_c_se = NAN;
-    if (r->model == TSIM_FIT_HERSCHEL_BULKLEY) {
-        double s0 = r->p[0], K = r->p[1], n = r->p[2];
-        if (s0 > 0 && K > 0 && n != 0) {
-            double tau = pow(K / s0, 1 / n);
-            double g[3] = {-tau / (n * s0), tau / (n * K), -tau * log(K / s0) / (n * n)};
-            double v = 0;
-            for (int a = 0; a < 3; a++)
-                for (int b = 0; b < 3; b++) v += g[a] * g[b] * r->cov[a * TSIM_FIT_MAXP + b];
-            r->tau_c = tau;
-            r->tau_c_se = v >= 0 ? sqrt(v) : NAN;
-        }
-    }
-}
-
-/* ------------------------------------------------------------------ driver ---- */
-
-static void init_result(tsim_fit *r, int model)
-{
-    memset(r, 0, sizeof *r);
-    r->model = model;
-    r->np = MODEL_NP[model];
-    for (int k = 0; k < r->np; k++) r->name[k] = PNAME[model][k];
-    for (int k = 0; k < TSIM_FIT_MAXP; k++) r->p[k] = r->se[k] = NAN;
-    r->tau_c = r->tau_c_se = NAN;
 }
 
 /* log-space linear stretched fit (ln A, B) at exponent ex over positive-y points */
@@ -450,34 +365,387 @@ static int stretched_init(const pts *P, double ex, double *A, double *B, double 
     return 0;
 }
 
+
+/* start of a·x^b: the log-log line through the positive points (else the mean, b = 0) */
+static void loglog_start(const pts *P, double *a0, double *b0)
+{
+    double s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    *a0 = 0; *b0 = 0;
+    for (size_t i = 0; i < P->n; i++)
+        if (P->y[i] > 0) {
+            double lx = log(P->x[i]), ly = log(P->y[i]);
+            s1++; sx += lx; sy += ly; sxx += lx * lx; sxy += lx * ly;
+        }
+    double det = s1 * sxx - sx * sx;
+    if (s1 >= 2 && fabs(det) > 1e-300) { *b0 = (s1 * sxy - sx * sy) / det; *a0 = exp((sy - *b0 * sx) / s1); }
+    else { double m = 0; for (size_t i = 0; i < P->n; i++) m += P->y[i]; *a0 = m / P->n; *b0 = 0; }
+}
+
+
+/* ------------------------------------------------------------ the models ---- */
+
+/* Each eval returns the model at x and, if g is not NULL, its gradient with respect to
+ * every parameter. */
+static double eval_line(double x, const double *p, double *g)
+{
+    if (g) { g[0] = 1; g[1] = x; }
+    return p[0] + p[1] * x;
+}
+
+static double eval_power_law(double x, const double *p, double *g)
+{
+    double u = pow(x, p[1]), f = p[0] * u;
+    if (g) { g[0] = u; g[1] = f * log(x); }
+    return f;
+}
+
+static double eval_hb(double x, const double *p, double *g)
+{
+    double u = pow(x, p[2]);
+    if (g) { g[0] = 1; g[1] = u; g[2] = p[1] * u * log(x); }
+    return p[0] + p[1] * u;
+}
+
+static double eval_gaussian(double x, const double *p, double *g)
+{
+    double d = x - p[1], s2 = p[2] * p[2];
+    double E = exp(-d * d / (2 * s2)), f = p[0] * E;
+    if (g) { g[0] = E; g[1] = f * d / s2; g[2] = f * d * d / (s2 * p[2]); }
+    return f;
+}
+
+static double eval_stretched(double x, const double *p, double *g)
+{
+    double ax = fabs(x);
+    double u = ax > 0 ? pow(ax, p[2]) : 0.0;
+    double E = exp(-p[1] * u), f = p[0] * E;
+    if (g) { g[0] = E; g[1] = -p[0] * u * E; g[2] = ax > 0 ? -p[0] * p[1] * u * log(ax) * E : 0.0; }
+    return f;
+}
+
+static double eval_d2min_small(double x, const double *p, double *g)
+{
+    double u = pow(x, 0.5 * p[1] - 1), f = p[0] * u;
+    if (g) { g[0] = u; g[1] = 0.5 * f * log(x); }
+    return f;
+}
+
+static double eval_d2min_large(double x, const double *p, double *g)
+{
+    double u = pow(x, 0.5 * p[2]);
+    double E = exp(-p[1] * u), f = p[0] * E;
+    if (g) { g[0] = E; g[1] = -p[0] * u * E; g[2] = -0.5 * p[0] * p[1] * u * log(x) * E; }
+    return f;
+}
+
+/* What a linearisation sees and sets. */
+typedef struct fit_start {
+    const char *fn;
+    const pts *P;        /* the points in the fit space */
+    const pts *Q;        /* the same points in linear space (starts of log-space fits) */
+    const int *fixed;    /* fixed[k]: parameter k is held at p[k] */
+    double *p;           /* in: the fixed values; out: the solution or the start */
+    double *covfree;     /* out, when linear: covariance of the free parameters */
+    int linear;          /* out: 1 if p is the exact least-squares solution (no LM) */
+} fit_start;
+
+/* a·x^b in log space is the line ln a + b ln x; in linear space with b fixed the
+ * one-parameter basis x^b.  Shared by power_law (b = beta) and d2min_small
+ * (b = Ng/2 − 1, Ng = 2(b + 1)): jb is d(parameter 1)/db. */
+static int lin_power(fit_start *s, int sm, tsim_err *e)
+{
+    const pts *P = s->P;
+    double *p = s->p, *covfree = s->covfree, c[TSIM_FIT_MAXP], cc[TSIM_FIT_MAXP * TSIM_FIT_MAXP];
+    double beta_fix = s->fixed[1] ? (sm ? 0.5 * p[1] - 1 : p[1]) : NAN, tb = sm ? 2.0 : 1.0;
+    bctx bc = {0, 0};
+    int st;
+    if (P->logspace) {
+        if (s->fixed[1]) {
+            bc.kind = 4; bc.e = beta_fix;
+            if ((st = wlin(s->fn, P, 1, basis, &bc, c, cc, NULL, e))) return st;
+            p[0] = exp(c[0]);
+            covfree[0] = p[0] * p[0] * cc[0];
+        } else {
+            bc.kind = 3;
+            if ((st = wlin(s->fn, P, 2, basis, &bc, c, cc, NULL, e))) return st;
+            p[0] = exp(c[0]);
+            p[1] = sm ? 2 * (c[1] + 1) : c[1];
+            double t[2] = {p[0], tb};
+            for (int a = 0; a < 2; a++)
+                for (int b = 0; b < 2; b++) covfree[a * 2 + b] = t[a] * t[b] * cc[a * 2 + b];
+        }
+        s->linear = 1;
+    } else if (s->fixed[1]) {
+        bc.kind = 1; bc.e = beta_fix;
+        if ((st = wlin(s->fn, P, 1, basis, &bc, c, cc, NULL, e))) return st;
+        p[0] = c[0];
+        covfree[0] = cc[0];
+        s->linear = 1;
+    } else {
+        double a0, b0;
+        loglog_start(P, &a0, &b0);
+        p[0] = a0;
+        p[1] = sm ? 2 * (b0 + 1) : b0;
+    }
+    return TSIM_OK;
+}
+
+static int lin_line(fit_start *s, tsim_err *e)
+{
+    double c[TSIM_FIT_MAXP], cc[TSIM_FIT_MAXP * TSIM_FIT_MAXP];
+    bctx bc = {0, 0};
+    int st = wlin(s->fn, s->Q, 2, basis, &bc, c, cc, NULL, e);
+    if (st) return st;
+    s->p[0] = c[0]; s->p[1] = c[1];
+    if (!s->P->logspace) { s->linear = 1; memcpy(s->covfree, cc, 4 * sizeof(double)); }
+    return TSIM_OK;
+}
+
+static int lin_power_law(fit_start *s, tsim_err *e) { return lin_power(s, 0, e); }
+static int lin_d2min_small(fit_start *s, tsim_err *e) { return lin_power(s, 1, e); }
+
+static int lin_hb(fit_start *s, tsim_err *e)
+{
+    const pts *P = s->P;
+    double *p = s->p, c[TSIM_FIT_MAXP], cc[TSIM_FIT_MAXP * TSIM_FIT_MAXP];
+    bctx bc = {0, 0};
+    int st;
+    if (s->fixed[0]) { /* sigma0 held (at the bound 0 of nonnegative): K γ̇^n */
+        if (s->fixed[2]) {
+            bc.kind = 1; bc.e = p[2];
+            if ((st = wlin(s->fn, s->Q, 1, basis, &bc, c, cc, NULL, e))) return st;
+            p[1] = c[0];
+            if (!P->logspace) { s->linear = 1; s->covfree[0] = cc[0]; }
+        } else {
+            double a0, b0;
+            loglog_start(P, &a0, &b0);
+            p[1] = a0; p[2] = b0 > 0 ? b0 : 0.5;
+        }
+        return TSIM_OK;
+    }
+    if (s->fixed[2]) {
+        bc.kind = 2; bc.e = p[2];
+        if ((st = wlin(s->fn, s->Q, 2, basis, &bc, c, cc, NULL, e))) return st;
+        p[0] = c[0]; p[1] = c[1];
+        if (!P->logspace) { s->linear = 1; memcpy(s->covfree, cc, 4 * sizeof(double)); }
+        return TSIM_OK;
+    }
+    /* grid over n of the linear solutions (in linear space), then LM */
+    double best = INFINITY, pb[3] = {NAN, NAN, NAN};
+    for (int k = 1; k <= 60; k++) {
+        double nn = 0.05 * k, cs;
+        bc.kind = 2; bc.e = nn;
+        tsim_err e2;
+        if (wlin(s->fn, s->Q, 2, basis, &bc, c, cc, &cs, &e2)) continue;
+        double pt[3] = {c[0], c[1], nn};
+        double ch = P->logspace ? chi2_of(TSIM_FIT_HERSCHEL_BULKLEY, P, pt) : cs;
+        if (ch < best) { best = ch; memcpy(pb, pt, sizeof pb); }
+    }
+    if (!isfinite(best)) return tsim_err_set(e, TSIM_ESINGULAR, "%s: no initial guess (all rates equal?)", s->fn);
+    memcpy(p, pb, sizeof pb);
+    return TSIM_OK;
+}
+
+static int lin_gaussian(fit_start *s, tsim_err *e)
+{
+    const pts *P = s->P;
+    double sw = 0, swx = 0, ymax = -INFINITY;
+    for (size_t i = 0; i < P->n; i++) {
+        double w = P->y[i] > 0 ? P->y[i] : 0;
+        sw += w; swx += w * P->x[i];
+        if (P->y[i] > ymax) ymax = P->y[i];
+    }
+    if (!(sw > 0)) return tsim_err_set(e, TSIM_EINVAL, "%s: y must have positive values for a Gaussian", s->fn);
+    double m = swx / sw, v = 0;
+    for (size_t i = 0; i < P->n; i++) {
+        double w = P->y[i] > 0 ? P->y[i] : 0;
+        v += w * (P->x[i] - m) * (P->x[i] - m);
+    }
+    v /= sw;
+    if (!(v > 0)) v = 1e-6 * (fabs(m) + 1);
+    s->p[0] = ymax; s->p[1] = m; s->p[2] = sqrt(v);
+    return TSIM_OK;
+}
+
+/* A exp(−B|x|^a): shared by stretched_exp (a = alpha) and d2min_large (a = alpha/2) */
+static int lin_stretched_common(fit_start *s, int lg, tsim_err *e)
+{
+    const pts *P = s->P;
+    double *p = s->p, A, B, c[TSIM_FIT_MAXP], cc[TSIM_FIT_MAXP * TSIM_FIT_MAXP];
+    int model = lg ? TSIM_FIT_D2MIN_LARGE : TSIM_FIT_STRETCHED_EXP, st;
+    if (s->fixed[2]) {
+        double ex = lg ? 0.5 * p[2] : p[2];
+        if (P->logspace) {
+            bctx bc = {ex, 5};
+            if ((st = wlin(s->fn, P, 2, basis, &bc, c, cc, NULL, e))) return st;
+            p[0] = exp(c[0]); p[1] = c[1];
+            double t[2] = {p[0], 1};
+            for (int a = 0; a < 2; a++)
+                for (int b = 0; b < 2; b++) s->covfree[a * 2 + b] = t[a] * t[b] * cc[a * 2 + b];
+            s->linear = 1;
+        } else if (stretched_init(P, ex, &A, &B, NULL) == 0) {
+            p[0] = A; p[1] = B;
+        } else {
+            double ym = 0, xm = 0;
+            for (size_t i = 0; i < P->n; i++) { if (P->y[i] > ym) ym = P->y[i]; xm += fabs(P->x[i]); }
+            xm /= P->n;
+            p[0] = ym; p[1] = xm > 0 ? 1 / pow(xm, ex) : 1;
+        }
+        return TSIM_OK;
+    }
+    double best = INFINITY;
+    for (int k = 0; k <= 190; k++) {
+        double al = 0.2 + 0.02 * k, ss;
+        if (stretched_init(P, al, &A, &B, &ss)) continue;
+        double pt[3] = {A, B, al};
+        double ch = P->logspace ? ss : chi2_of(model, P, pt);
+        if (ch < best) { best = ch; p[0] = A; p[1] = B; p[2] = al; }
+    }
+    if (!isfinite(best)) {
+        double ym = 0, xm = 0;
+        for (size_t i = 0; i < P->n; i++) { if (P->y[i] > ym) ym = P->y[i]; xm += fabs(P->x[i]); }
+        xm /= P->n;
+        p[0] = ym; p[2] = 1.5; p[1] = xm > 0 ? 1 / pow(xm, 1.5) : 1;
+    }
+    return TSIM_OK;
+}
+
+static int lin_stretched(fit_start *s, tsim_err *e) { return lin_stretched_common(s, 0, e); }
+static int lin_d2min_large(fit_start *s, tsim_err *e) { return lin_stretched_common(s, 1, e); }
+
+static void tidy_gaussian(double *p) { p[2] = fabs(p[2]); }
+
+/* Herschel–Bulkley: τ_c = (K/σ0)^(1/n), the inverse of the rate γ̇_c = (σ0/K)^(1/n) at
+ * which the rate-dependent part K γ̇ⁿ equals the yield stress; its se by the delta
+ * method with the full covariance.  NaN when σ0 ≤ 0 or K ≤ 0 (the note says which). */
+static void derived_hb(tsim_fit *r)
+{
+    double s0 = r->p[0], K = r->p[1], n = r->p[2];
+    if (s0 > 0 && K > 0 && n != 0) {
+        double tau = pow(K / s0, 1 / n);
+        double g[3] = {-tau / (n * s0), tau / (n * K), -tau * log(K / s0) / (n * n)};
+        double v = 0;
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) v += g[a] * g[b] * r->cov[a * TSIM_FIT_MAXP + b];
+        r->tau_c = tau;
+        r->tau_c_se = v >= 0 ? sqrt(v) : NAN;
+    } else if (s0 < 0) {
+        r->tau_c_note = "tau_c = (K/sigma0)^(1/n) is undefined (NaN): sigma0 < 0";
+    } else if (s0 == 0) {
+        r->tau_c_note = "tau_c = (K/sigma0)^(1/n) is undefined (NaN): sigma0 = 0, no yield stress, "
+                        "so no crossover rate";
+    } else {
+        r->tau_c_note = "tau_c = (K/sigma0)^(1/n) is undefined (NaN): K <= 0";
+    }
+    if (s0 < 0 && !r->at_bound)
+        r->warning = "sigma0 < 0: the fit extrapolates to a negative yield stress (not physical); "
+                     "refit with nonnegative = true to constrain sigma0 >= 0";
+}
+
+typedef struct model_desc {
+    const char *name;
+    int np;
+    const char *pname[TSIM_FIT_MAXP];
+    int fixable;          /* index of the parameter opts.fixed may hold, or -1 */
+    int fix_positive;     /* a fixed value must be > 0 */
+    int fix_required;     /* opts.fixed must be given */
+    int x_positive;       /* every x must be > 0 */
+    int bounded;          /* index of the parameter opts.nonnegative keeps >= 0, or -1 */
+    model_eval_fn eval;
+    int (*linearise)(fit_start *s, tsim_err *e);
+    void (*tidy)(double *p);        /* after the solve, before the statistics, or NULL */
+    void (*derived)(tsim_fit *r);   /* derived quantities after the statistics, or NULL */
+} model_desc;
+
+static const model_desc MODELS[] = {
+    [TSIM_FIT_LINE] = {"line", 2, {"a", "b"}, -1, 0, 0, 0, -1, eval_line, lin_line, NULL, NULL},
+    [TSIM_FIT_POWER_LAW] = {"power_law", 2, {"a", "beta"}, 1, 0, 0, 1, -1, eval_power_law, lin_power_law, NULL, NULL},
+    [TSIM_FIT_HERSCHEL_BULKLEY] = {"herschel_bulkley", 3, {"sigma0", "K", "n"}, 2, 1, 0, 1, 0, eval_hb, lin_hb, NULL,
+                                   derived_hb},
+    [TSIM_FIT_GAUSSIAN] = {"gaussian", 3, {"A", "mean", "sd"}, -1, 0, 0, 0, -1, eval_gaussian, lin_gaussian,
+                           tidy_gaussian, NULL},
+    [TSIM_FIT_STRETCHED_EXP] = {"stretched_exp", 3, {"A", "B", "alpha"}, 2, 1, 0, 0, -1, eval_stretched,
+                                lin_stretched, NULL, NULL},
+    [TSIM_FIT_D2MIN_SMALL] = {"d2min_small", 2, {"C1", "Ng"}, 1, 1, 0, 1, -1, eval_d2min_small, lin_d2min_small,
+                              NULL, NULL},
+    [TSIM_FIT_D2MIN_LARGE] = {"d2min_large", 3, {"C2", "D", "alpha"}, 2, 1, 1, 1, -1, eval_d2min_large,
+                              lin_d2min_large, NULL, NULL},
+};
+#define NMODELS ((int)(sizeof MODELS / sizeof MODELS[0]))
+
+static double model_value(int model, double x, const double *p, double *g) { return MODELS[model].eval(x, p, g); }
+static int model_np(int model) { return MODELS[model].np; }
+
+const char *tsim_fit_model_name(int model)
+{
+    return model >= 0 && model < NMODELS ? MODELS[model].name : "unknown";
+}
+
+double tsim_fit_eval(const tsim_fit *r, double x)
+{
+    if (!r || r->model < 0 || r->model >= NMODELS) return NAN;
+    return MODELS[r->model].eval(x, r->p, NULL);
+}
+
+/* ------------------------------------------------------------------ driver ---- */
+
+static void init_result(tsim_fit *r, int model)
+{
+    memset(r, 0, sizeof *r);
+    r->model = model;
+    r->np = MODELS[model].np;
+    for (int k = 0; k < r->np; k++) r->name[k] = MODELS[model].pname[k];
+    for (int k = 0; k < TSIM_FIT_MAXP; k++) r->p[k] = r->se[k] = NAN;
+    r->tau_c = r->tau_c_se = NAN;
+}
+
+/* linearise, then LM unless the linearisation solved it; fills r on success */
+static int solve(const char *fn, const model_desc *M, int model, pts *P, pts *Q, const int *fixed, int max_iter,
+                 tsim_fit *r, tsim_err *e)
+{
+    double covfree[TSIM_FIT_MAXP * TSIM_FIT_MAXP] = {0};
+    fit_start st = {fn, P, Q, fixed, r->p, covfree, 0};
+    int s = M->linearise(&st, e);
+    if (!s && !st.linear) s = run_lm(fn, model, P, fixed, r->p, max_iter, covfree, &r->iterations, e);
+    if (s) return s;
+    if (M->tidy) M->tidy(r->p);
+    for (int k = 0; k < r->np; k++) r->fixed[k] = fixed[k];
+    r->linear = st.linear;
+    finish(r, P, covfree);
+    return TSIM_OK;
+}
+
 static int do_fit(const char *fn, int model, const char *xn, const char *yn, const double *x,
                   const double *y, size_t n, const tsim_fit_opts *oin, tsim_fit *r, tsim_err *e)
 {
     gsl_set_error_handler_off();
     if (!r) return tsim_err_set(e, TSIM_EINVAL, "%s: result must not be NULL", fn);
     init_result(r, model);
+    const model_desc *M = &MODELS[model];
     tsim_fit_opts od;
     tsim_fit_opts_init(&od);
     const tsim_fit_opts *o = oin ? oin : &od;
     int max_iter = o->max_iter > 0 ? o->max_iter : 500;
-    int fx = FIXABLE[model];
+    int fx = M->fixable;
     double fixv = o->fixed;
     if (fx < 0 && !isnan(fixv))
         return tsim_err_set(e, TSIM_EINVAL, "%s: this model has no fixable parameter (fixed must be NaN)", fn);
     if (fx >= 0 && !isnan(fixv)) {
-        int need_pos = model != TSIM_FIT_POWER_LAW;
+        int need_pos = M->fix_positive;
         if (!isfinite(fixv) || (need_pos && !(fixv > 0)))
-            return tsim_err_set(e, TSIM_EINVAL, "%s: fixed %s must be a finite number%s, got %g", fn, PNAME[model][fx],
+            return tsim_err_set(e, TSIM_EINVAL, "%s: fixed %s must be a finite number%s, got %g", fn, M->pname[fx],
                                 need_pos ? " > 0" : "", fixv);
     }
-    if (model == TSIM_FIT_D2MIN_LARGE && isnan(fixv))
+    if (M->fix_required && isnan(fixv))
         return tsim_err_set(e, TSIM_EINVAL,
                             "%s: alpha is required (the exponent from the stretched-exponential fit of P(x_NA)), "
                             "a finite number > 0", fn);
-    int need_xpos = model == TSIM_FIT_POWER_LAW || model == TSIM_FIT_HERSCHEL_BULKLEY ||
-                    model == TSIM_FIT_D2MIN_SMALL || model == TSIM_FIT_D2MIN_LARGE;
+    if (o->nonnegative != 0 && o->nonnegative != 1)
+        return tsim_err_set(e, TSIM_EINVAL, "%s: nonnegative must be 0 or 1, got %d", fn, o->nonnegative);
+    if (o->nonnegative && M->bounded < 0)
+        return tsim_err_set(e, TSIM_EINVAL, "%s: this model has no parameter that nonnegative can bound", fn);
     pts P;
-    int s = select_points(fn, xn, yn, x, y, n, o, need_xpos, &P, e);
+    int s = select_points(fn, xn, yn, x, y, n, o, M->x_positive, &P, e);
     if (s) return s;
     int fixed[TSIM_FIT_MAXP] = {0, 0, 0, 0};
     double *p = r->p;
@@ -499,147 +767,22 @@ static int do_fit(const char *fn, int model, const char *xn, const char *yn, con
     Q.Y = P.y;
     Q.S = Sl;
     Q.logspace = 0;
-    double covfree[TSIM_FIT_MAXP * TSIM_FIT_MAXP] = {0}, c[TSIM_FIT_MAXP], cc[TSIM_FIT_MAXP * TSIM_FIT_MAXP];
-    int linear = 0, need_lm = 1;
-    bctx bc = {0, 0};
-    switch (model) {
-    case TSIM_FIT_LINE:
-        bc.kind = 0;
-        if ((s = wlin(fn, &Q, 2, basis, &bc, c, cc, NULL, e))) break;
-        p[0] = c[0]; p[1] = c[1];
-        if (!P.logspace) { linear = 1; memcpy(covfree, cc, 4 * sizeof(double)); need_lm = 0; }
-        break;
-    case TSIM_FIT_POWER_LAW:
-    case TSIM_FIT_D2MIN_SMALL: {
-        /* both are a·x^beta; d2min_small has beta = Ng/2 - 1, Ng = 2(beta + 1) */
-        int sm = model == TSIM_FIT_D2MIN_SMALL;
-        double beta_fix = fixed[1] ? (sm ? 0.5 * fixv - 1 : fixv) : NAN, tb = sm ? 2.0 : 1.0;
-        if (P.logspace) {
-            if (fixed[1]) {
-                bc.kind = 4; bc.e = beta_fix;
-                if ((s = wlin(fn, &P, 1, basis, &bc, c, cc, NULL, e))) break;
-                p[0] = exp(c[0]);
-                covfree[0] = p[0] * p[0] * cc[0];
-            } else {
-                bc.kind = 3;
-                if ((s = wlin(fn, &P, 2, basis, &bc, c, cc, NULL, e))) break;
-                p[0] = exp(c[0]);
-                p[1] = sm ? 2 * (c[1] + 1) : c[1];
-                double t[2] = {p[0], tb};
-                for (int a = 0; a < 2; a++)
-                    for (int b = 0; b < 2; b++) covfree[a * 2 + b] = t[a] * t[b] * cc[a * 2 + b];
-            }
-            linear = 1; need_lm = 0;
-        } else if (fixed[1]) {
-            bc.kind = 1; bc.e = beta_fix;
-            if ((s = wlin(fn, &P, 1, basis, &bc, c, cc, NULL, e))) break;
-            p[0] = c[0];
-            covfree[0] = cc[0];
-            linear = 1; need_lm = 0;
-        } else {
-            /* initial guess: log-log line through the positive points */
-            double a0 = 0, b0 = 0, s1 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
-            for (size_t i = 0; i < P.n; i++)
-                if (P.y[i] > 0) {
-                    double lx = log(P.x[i]), ly = log(P.y[i]);
-                    s1++; sx += lx; sy += ly; sxx += lx * lx; sxy += lx * ly;
-                }
-            double det = s1 * sxx - sx * sx;
-            if (s1 >= 2 && fabs(det) > 1e-300) { b0 = (s1 * sxy - sx * sy) / det; a0 = exp((sy - b0 * sx) / s1); }
-            else { double m = 0; for (size_t i = 0; i < P.n; i++) m += P.y[i]; a0 = m / P.n; b0 = 0; }
-            p[0] = a0;
-            p[1] = sm ? 2 * (b0 + 1) : b0;
-        }
-        break;
+    s = solve(fn, M, model, &P, &Q, fixed, max_iter, r, e);
+    /* nonnegative: a least-squares minimum below the bound moves onto it (the sum of
+     * squares restricted to the bound has its minimum there); refit with it held at 0 */
+    int b = M->bounded;
+    if (!s && o->nonnegative && b >= 0 && r->p[b] < 0) {
+        double keep[TSIM_FIT_MAXP];
+        memcpy(keep, p, sizeof keep);
+        init_result(r, model);
+        memcpy(p, keep, sizeof keep);
+        fixed[b] = 1;
+        p[b] = 0;
+        s = solve(fn, M, model, &P, &Q, fixed, max_iter, r, e);
+        r->fixed[b] = 0; /* not fixed by the caller: held by the bound (at_bound) */
+        r->at_bound = 1;
     }
-    case TSIM_FIT_HERSCHEL_BULKLEY:
-        if (fixed[2]) {
-            bc.kind = 2; bc.e = p[2];
-            if ((s = wlin(fn, &Q, 2, basis, &bc, c, cc, NULL, e))) break;
-            p[0] = c[0]; p[1] = c[1];
-            if (!P.logspace) { linear = 1; memcpy(covfree, cc, 4 * sizeof(double)); need_lm = 0; }
-        } else {
-            /* grid over n of the linear solutions (in linear space), then LM */
-            double best = INFINITY, pb[3] = {NAN, NAN, NAN};
-            for (int k = 1; k <= 60; k++) {
-                double nn = 0.05 * k, cs;
-                bc.kind = 2; bc.e = nn;
-                tsim_err e2;
-                if (wlin(fn, &Q, 2, basis, &bc, c, cc, &cs, &e2)) continue;
-                double pt[3] = {c[0], c[1], nn};
-                double ch = P.logspace ? chi2_of(model, &P, pt) : cs;
-                if (ch < best) { best = ch; memcpy(pb, pt, sizeof pb); }
-            }
-            if (!isfinite(best)) { s = tsim_err_set(e, TSIM_ESINGULAR, "%s: no initial guess (all rates equal?)", fn); break; }
-            memcpy(p, pb, sizeof pb);
-        }
-        break;
-    case TSIM_FIT_GAUSSIAN: {
-        double sw = 0, swx = 0, ymax = -INFINITY;
-        for (size_t i = 0; i < P.n; i++) {
-            double w = P.y[i] > 0 ? P.y[i] : 0;
-            sw += w; swx += w * P.x[i];
-            if (P.y[i] > ymax) ymax = P.y[i];
-        }
-        if (!(sw > 0)) { s = tsim_err_set(e, TSIM_EINVAL, "%s: y must have positive values for a Gaussian", fn); break; }
-        double m = swx / sw, v = 0;
-        for (size_t i = 0; i < P.n; i++) {
-            double w = P.y[i] > 0 ? P.y[i] : 0;
-            v += w * (P.x[i] - m) * (P.x[i] - m);
-        }
-        v /= sw;
-        if (!(v > 0)) v = 1e-6 * (fabs(m) + 1);
-        p[0] = ymax; p[1] = m; p[2] = sqrt(v);
-        break;
-    }
-    case TSIM_FIT_STRETCHED_EXP:
-    case TSIM_FIT_D2MIN_LARGE: {
-        int lg = model == TSIM_FIT_D2MIN_LARGE;
-        double A, B;
-        if (fixed[2]) {
-            double ex = lg ? 0.5 * p[2] : p[2];
-            if (P.logspace) {
-                bc.kind = 5; bc.e = ex;
-                if ((s = wlin(fn, &P, 2, basis, &bc, c, cc, NULL, e))) break;
-                p[0] = exp(c[0]); p[1] = c[1];
-                double t[2] = {p[0], 1};
-                for (int a = 0; a < 2; a++)
-                    for (int b = 0; b < 2; b++) covfree[a * 2 + b] = t[a] * t[b] * cc[a * 2 + b];
-                linear = 1; need_lm = 0;
-            } else if (stretched_init(&P, ex, &A, &B, NULL) == 0) {
-                p[0] = A; p[1] = B;
-            } else {
-                double ym = 0, xm = 0;
-                for (size_t i = 0; i < P.n; i++) { if (P.y[i] > ym) ym = P.y[i]; xm += fabs(P.x[i]); }
-                xm /= P.n;
-                p[0] = ym; p[1] = xm > 0 ? 1 / pow(xm, ex) : 1;
-            }
-        } else {
-            double best = INFINITY;
-            for (int k = 0; k <= 190; k++) {
-                double al = 0.2 + 0.02 * k, ss;
-                if (stretched_init(&P, al, &A, &B, &ss)) continue;
-                double pt[3] = {A, B, al};
-                double ch = P.logspace ? ss : chi2_of(model, &P, pt);
-                if (ch < best) { best = ch; p[0] = A; p[1] = B; p[2] = al; }
-            }
-            if (!isfinite(best)) {
-                double ym = 0, xm = 0;
-                for (size_t i = 0; i < P.n; i++) { if (P.y[i] > ym) ym = P.y[i]; xm += fabs(P.x[i]); }
-                xm /= P.n;
-                p[0] = ym; p[2] = 1.5; p[1] = xm > 0 ? 1 / pow(xm, 1.5) : 1;
-            }
-        }
-        break;
-    }
-    }
-    if (!s && need_lm) s = run_lm(fn, model, &P, fixed, p, max_iter, covfree, &r->iterations, e);
-    if (!s) {
-        if (model == TSIM_FIT_GAUSSIAN) p[2] = fabs(p[2]);
-        for (int k = 0; k < r->np; k++) r->fixed[k] = fixed[k];
-        r->linear = linear;
-        finish(r, &P, covfree);
-    }
+    if (!s && M->derived) M->derived(r);
     free(Sl);
     pts_free(&P);
     return s;

@@ -5,7 +5,12 @@
  *   line              y = a + b x                          a, b
  *   power_law         y = a x^beta                         a, beta (fixable)        x > 0
  *   herschel_bulkley  σ = sigma0 + K γ̇^n                   sigma0, K, n (fixable)  γ̇ > 0
- *                     derived: tau_c = (K/sigma0)^(1/n) with its delta-method se
+ *                     derived: tau_c = (K/sigma0)^(1/n) (s) with its delta-method se: the
+ *                     inverse of the rate (sigma0/K)^(1/n) where K γ̇^n equals sigma0;
+ *                     NaN when sigma0 <= 0 or K <= 0 (tau_c_note says which).
+ *                     opts.nonnegative = 1 constrains sigma0 >= 0 (a minimum below 0 is
+ *                     refitted with sigma0 held at 0: at_bound = 1, se(sigma0) = 0);
+ *                     without it a negative sigma0 sets `warning`.
  *   gaussian          y = A exp(-(x-mean)²/(2 sd²))        A, mean, sd
  *   stretched_exp     y = A exp(-B |x|^alpha)              A, B, alpha (fixable)
  *   d2min_small       P = C1 x^(Ng/2 - 1)                  C1, Ng (fixable)         x > 0
@@ -43,6 +48,7 @@ typedef struct tsim_fit_opts {
     double xmin, xmax;    /* only points with x in [xmin, xmax]; NaN: no bound        */
     int drop_nonpositive; /* logspace: skip points with y <= 0 instead of failing    */
     int max_iter;         /* 0 -> 500                                                  */
+    int nonnegative;      /* 1: Herschel–Bulkley sigma0 >= 0 (other models: error)     */
 } tsim_fit_opts;
 void tsim_fit_opts_init(tsim_fit_opts *o);
 
@@ -57,6 +63,9 @@ typedef struct tsim_fit {
     double chi2, dof, chi2_dof, r2;
     int logspace, weighted, iterations, linear; /* linear: solved in closed form  */
     double tau_c, tau_c_se;          /* Herschel–Bulkley only (else NaN)          */
+    int at_bound;                    /* the nonnegative bound holds sigma0 at 0   */
+    const char *warning;             /* static text, or NULL: e.g. sigma0 < 0     */
+    const char *tau_c_note;          /* static text when tau_c is NaN (HB), or NULL */
 } tsim_fit;
 
 int tsim_fit_line(const double *x, const double *y, size_t n, const tsim_fit_opts *o,

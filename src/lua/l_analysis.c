@@ -832,7 +832,10 @@ static void push_fit(lua_State *L, const tsim_fit *r)
     if (r->model == TSIM_FIT_HERSCHEL_BULKLEY) {
         tsimL_set_num(L, "tau_c", r->tau_c);
         tsimL_set_num(L, "tau_c_se", r->tau_c_se);
+        if (r->tau_c_note) tsimL_set_str(L, "tau_c_note", r->tau_c_note);
+        set_bool(L, "at_bound", r->at_bound);
     }
+    if (r->warning) tsimL_set_str(L, "warning", r->warning);
     tsimL_set_str(L, "model", tsim_fit_model_name(r->model));
     tsimL_set_num(L, "chi2", r->chi2);
     tsimL_set_num(L, "dof", r->dof);
@@ -854,7 +857,8 @@ typedef int (*fit_fn)(const double *, const double *, size_t, const tsim_fit_opt
 /* shared driver: xname/yname the data fields (yalt an accepted alias for yname),
  * fixname the fixable parameter's field (or NULL), required: it must be given */
 static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, const char *yname,
-                   const char *yalt, const char *fixname, int fix_required, double fix_lo, int fix_open)
+                   const char *yalt, const char *fixname, int fix_required, double fix_lo, int fix_open,
+                   int bounded)
 {
     const char *keys[16];
     int nk = 0;
@@ -862,6 +866,7 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
     keys[nk++] = yname;
     if (yalt) keys[nk++] = yalt;
     if (fixname) keys[nk++] = fixname;
+    if (bounded) keys[nk++] = "nonnegative";
     static const char *const common[] = {"sigma", "log", "xmin", "xmax", "drop_zeros", "max_iter", NULL};
     for (int i = 0; common[i]; i++) keys[nk++] = common[i];
     keys[nk] = NULL;
@@ -890,6 +895,7 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
     o.xmax = tsimL_get_num(L, 1, fn, "xmax", NAN, -HUGE_VAL, HUGE_VAL, 0);
     o.drop_nonpositive = tsimL_get_bool(L, 1, fn, "drop_zeros", 0);
     o.max_iter = (int)tsimL_get_int(L, 1, fn, "max_iter", 500, 1, 1000000, 0);
+    if (bounded) o.nonnegative = tsimL_get_bool(L, 1, fn, "nonnegative", 0);
     if (fixname)
         o.fixed = tsimL_get_num(L, 1, fn, fixname, NAN, fix_lo, HUGE_VAL,
                                 (fix_required ? TSIML_REQUIRED : 0) | (fix_open ? TSIML_LO_OPEN : 0));
@@ -902,31 +908,31 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
 
 static int l_fit_line(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.line", tsim_fit_line, "x", "y", NULL, NULL, 0, 0, 0);
+    return run_fit(L, "tsim.fit.line", tsim_fit_line, "x", "y", NULL, NULL, 0, 0, 0, 0);
 }
 static int l_fit_power_law(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.power_law", tsim_fit_power_law, "x", "y", NULL, "beta", 0, -HUGE_VAL, 0);
+    return run_fit(L, "tsim.fit.power_law", tsim_fit_power_law, "x", "y", NULL, "beta", 0, -HUGE_VAL, 0, 0);
 }
 static int l_fit_hb(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.herschel_bulkley", tsim_fit_herschel_bulkley, "rate", "stress", NULL, "n", 0, 0, 1);
+    return run_fit(L, "tsim.fit.herschel_bulkley", tsim_fit_herschel_bulkley, "rate", "stress", NULL, "n", 0, 0, 1, 1);
 }
 static int l_fit_gaussian(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.gaussian", tsim_fit_gaussian, "x", "y", NULL, NULL, 0, 0, 0);
+    return run_fit(L, "tsim.fit.gaussian", tsim_fit_gaussian, "x", "y", NULL, NULL, 0, 0, 0, 0);
 }
 static int l_fit_stretched(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.stretched_exp", tsim_fit_stretched_exp, "x", "p", "y", "alpha", 0, 0, 1);
+    return run_fit(L, "tsim.fit.stretched_exp", tsim_fit_stretched_exp, "x", "p", "y", "alpha", 0, 0, 1, 0);
 }
 static int l_fit_d2min_small(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.d2min_small", tsim_fit_d2min_small, "x", "p", "y", "Ng", 0, 0, 1);
+    return run_fit(L, "tsim.fit.d2min_small", tsim_fit_d2min_small, "x", "p", "y", "Ng", 0, 0, 1, 0);
 }
 static int l_fit_d2min_large(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.d2min_large", tsim_fit_d2min_large, "x", "p", "y", "alpha", 1, 0, 1);
+    return run_fit(L, "tsim.fit.d2min_large", tsim_fit_d2min_large, "x", "p", "y", "alpha", 1, 0, 1, 0);
 }
 
 static int gmm_density(lua_State *L)

@@ -184,6 +184,77 @@ static void test_herschel_bulkley(void)
     CHECK(s == TSIM_EINVAL && strstr(e.msg, "at least 3"), "HB error: too few points");
 }
 
+
+/* sum of squares of K x^n − y with K at its closed form K(n) = Σ x^n y / Σ x^2n */
+static double hb0_ss(const double *x, const double *y, int n, double nn, double *K)
+{
+    double a = 0, b = 0, ss = 0;
+    for (int i = 0; i < n; i++) { double z = pow(x[i], nn); a += z * y[i]; b += z * z; }
+    *K = a / b;
+    for (int i = 0; i < n; i++) { double d = *K * pow(x[i], nn) - y[i]; ss += d * d; }
+    return ss;
+}
+
+/* nonnegative = 1: the constrained minimum against a brute-force search; the warning
+ * and the tau_c note without it */
+static void test_hb_nonnegative(void)
+{
+    enum { N = 12 };
+    double rate[N], sig[N];
+    for (int i = 0; i < N; i++) { /* exact data with a negative intercept: sigma0 = -50 */
+        rate[i] = 1e-6 * pow(10.0, 2.0 * i / (N - 1));
+        sig[i] = -50 + 2e4 * pow(rate[i], 0.4);
+    }
+    tsim_fit r;
+    tsim_err e;
+    int s = tsim_fit_herschel_bulkley(rate, sig, N, NULL, &r, &e);
+    CHECK(s == 0 && fabs(r.p[0] + 50) < 1e-6 && fabs(r.p[2] - 0.4) < 1e-9, "HB unconstrained: recovers sigma0 = -50 of exact data");
+    CHECK(r.warning && strstr(r.warning, "sigma0 < 0") && strstr(r.warning, "nonnegative"), "HB unconstrained: sigma0 < 0 comes with a warning");
+    CHECK(isnan(r.tau_c) && r.tau_c_note && strstr(r.tau_c_note, "sigma0 < 0"), "HB: tau_c NaN is explained (sigma0 < 0)");
+    CHECK(!r.at_bound, "HB unconstrained: not at the bound");
+    tsim_fit_opts o;
+    tsim_fit_opts_init(&o);
+    o.nonnegative = 1;
+    s = tsim_fit_herschel_bulkley(rate, sig, N, &o, &r, &e);
+    /* brute force: golden-section search of the profile SS(n) on [0.05, 3] */
+    double lo = 0.05, hi = 3, K;
+    const double gr = 0.5 * (sqrt(5.0) - 1);
+    for (int it = 0; it < 200; it++) {
+        double a = hi - gr * (hi - lo), b = lo + gr * (hi - lo), Ka, Kb;
+        if (hb0_ss(rate, sig, N, a, &Ka) < hb0_ss(rate, sig, N, b, &Kb)) hi = b; else lo = a;
+    }
+    double nb = 0.5 * (lo + hi), ssb = hb0_ss(rate, sig, N, nb, &K);
+    printf("# HB nonnegative: sigma0 = %g, K = %.8g (brute %.8g), n = %.8g (brute %.8g), chi2 %.6g (brute %.6g)\n",
+           r.p[0], r.p[1], K, r.p[2], nb, r.chi2, ssb);
+    CHECK(s == 0 && r.at_bound && r.p[0] == 0 && r.se[0] == 0 && !r.fixed[0], "HB nonnegative: sigma0 held at the bound 0");
+    CHECK_REL(r.p[2], nb, 1e-6, "HB nonnegative: n = brute-force minimum with sigma0 = 0");
+    CHECK_REL(r.p[1], K, 1e-6, "HB nonnegative: K = brute-force minimum with sigma0 = 0");
+    CHECK(r.chi2 <= ssb * (1 + 1e-9), "HB nonnegative: chi2 no larger than the brute-force minimum");
+    double g0 = 0;
+    for (int i = 0; i < N; i++) g0 += tsim_fit_eval(&r, rate[i]) - sig[i];
+    CHECK(g0 >= 0, "HB nonnegative: KKT, dSS/dsigma0 >= 0 at the bound");
+    CHECK(r.warning == NULL && r.tau_c_note && strstr(r.tau_c_note, "sigma0 = 0"), "HB nonnegative: no warning, tau_c NaN explained");
+    CHECK(r.dof == N - 2, "HB nonnegative: dof counts the two free parameters");
+    /* n fixed and the bound active: K = Σ z y / Σ z², exactly */
+    o.fixed = 0.3;
+    s = tsim_fit_herschel_bulkley(rate, sig, N, &o, &r, &e);
+    double Kf;
+    hb0_ss(rate, sig, N, 0.3, &Kf);
+    CHECK(s == 0 && r.at_bound && r.linear, "HB nonnegative, n fixed: closed form at the bound");
+    CHECK_REL(r.p[1], Kf, 1e-10, "HB nonnegative, n fixed: K = sum(z y)/sum(z^2)");
+    /* the bound inactive: identical to the unconstrained fit */
+    for (int i = 0; i < N; i++) sig[i] += 100;
+    tsim_fit r0;
+    o.fixed = NAN;
+    tsim_fit_herschel_bulkley(rate, sig, N, NULL, &r0, &e);
+    s = tsim_fit_herschel_bulkley(rate, sig, N, &o, &r, &e);
+    CHECK(s == 0 && !r.at_bound && r.p[0] == r0.p[0] && r.p[1] == r0.p[1] && r.p[2] == r0.p[2] && r.warning == NULL,
+          "HB nonnegative, sigma0 > 0: the unconstrained fit unchanged");
+    o.nonnegative = 1;
+    s = tsim_fit_line(rate, sig, N, &o, &r, &e);
+    CHECK(s == TSIM_EINVAL && strstr(e.msg, "nonnegative"), "nonnegative on a model without a bounded parameter: error");
+}
+
 static void test_gaussian(void)
 {
     enum { N = 60 };
@@ -390,6 +461,7 @@ int main(void)
     test_line();
     test_power_law();
     test_herschel_bulkley();
+    test_hb_nonnegative();
     test_gaussian();
     test_stretched_exp();
     test_d2min_forms();
