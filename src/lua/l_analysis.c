@@ -7,6 +7,10 @@
 
 #include "analysis/analysis.h"
 #include "analysis/fit.h"
+#include "analysis/avalanches.h"
+#include "analysis/creep.h"
+#include "analysis/oscillatory.h"
+#include "analysis/relaxation.h"
 #include "lua/lbind.h"
 
 #ifndef M_PI
@@ -991,6 +995,215 @@ static int l_fit_gmm(lua_State *L)
     return 1;
 }
 
+
+/* ============================================================================
+ * Rheometer analyses (issue 13): oscillatory, relaxation, creep, avalanches.
+ * Thin: fields -> arrays, the core in src/analysis/{oscillatory,relaxation,creep,
+ * avalanches}.c, results -> tables.  Reference: docs/analysis.md.
+ * ========================================================================== */
+
+/* t[n] for n = 1, 3, 5, 7 (odd harmonics); NaN entries (harmonic not fitted) left out */
+static void push_odd(lua_State *L, const double *v)
+{
+    lua_createtable(L, 0, TSIM_OSC_NODD);
+    for (int q = 0; q < TSIM_OSC_NODD; q++)
+        if (!isnan(v[q])) {
+            lua_pushnumber(L, v[q]);
+            lua_rawseti(L, -2, 2 * q + 1);
+        }
+}
+
+static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
+{
+    lua_createtable(L, 0, 20);
+    tsimL_set_num(L, "storage", c->storage);
+    tsimL_set_num(L, "loss", c->loss);
+    tsimL_set_num(L, "modulus", c->modulus);
+    tsimL_set_num(L, "tan_delta", c->tan_delta);
+    tsimL_set_num(L, "amplitude", c->amplitude);
+    push_odd(L, c->harmonics);
+    lua_pushnil(L);
+    lua_rawseti(L, -2, 1); /* I_1/I_1 = 1 is not reported */
+    lua_setfield(L, -2, "harmonics");
+    push_odd(L, c->e);
+    lua_setfield(L, -2, "e");
+    push_odd(L, c->v);
+    lua_setfield(L, -2, "v");
+    push_odd(L, c->Gp);
+    lua_setfield(L, -2, "storage_n");
+    push_odd(L, c->Gpp);
+    lua_setfield(L, -2, "loss_n");
+    tsimL_set_num(L, "GM", c->GM);
+    tsimL_set_num(L, "GL", c->GL);
+    tsimL_set_num(L, "etaM", c->etaM);
+    tsimL_set_num(L, "etaL", c->etaL);
+    if (per_cycle) {
+        tsimL_set_num(L, "start", c->start);
+        tsimL_set_num(L, "phase", c->phase);
+        tsimL_set_int(L, "samples", (long long)c->samples);
+    }
+}
+
+static int l_oscillatory(lua_State *L)
+{
+    const char *fn = "tsim.analysis.oscillatory";
+    static const char *const keys[] = {"time", "strain", "stress", "period", "skip", "start", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2, n3;
+    double *t = get_array(L, 1, fn, "time", 1, 1, &n);
+    double *g = get_array(L, 1, fn, "strain", 1, 1, &n2);
+    double *s = get_array(L, 1, fn, "stress", 1, 1, &n3);
+    same_len(L, fn, "strain", n2, "time", n);
+    same_len(L, fn, "stress", n3, "time", n);
+    tsim_osc_opts o;
+    tsim_osc_opts_init(&o);
+    o.period = tsimL_get_num(L, 1, fn, "period", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+    o.skip = tsimL_get_num(L, 1, fn, "skip", 1, 0, HUGE_VAL, 0);
+    o.start = tsimL_get_num(L, 1, fn, "start", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    size_t K = tsim_oscillatory_count(t, n, &o);
+    tsim_osc_cycle *cyc = lua_newuserdatauv(L, (K ? K : 1) * sizeof *cyc, 0);
+    tsim_osc r;
+    tsim_err e;
+    if (tsim_oscillatory(t, g, s, n, &o, &r, cyc, &e)) return raise_core(L, fn, &e);
+    push_osc_cycle(L, &r.mean, 0);
+    push_osc_cycle(L, &r.se, 0);
+    lua_setfield(L, -2, "se");
+    lua_createtable(L, (int)r.ncycles, 0);
+    for (size_t k = 0; k < r.ncycles; k++) {
+        push_osc_cycle(L, &cyc[k], 1);
+        lua_rawseti(L, -2, (lua_Integer)k + 1);
+    }
+    lua_setfield(L, -2, "per_cycle");
+    tsimL_set_int(L, "cycles", (long long)r.ncycles);
+    tsimL_set_int(L, "nharm", r.nharm);
+    tsimL_set_num(L, "omega", r.omega);
+    tsimL_set_num(L, "period", o.period);
+    tsimL_set_num(L, "skip", o.skip);
+    tsimL_set_str(L, "kind", "oscillatory");
+    return 1;
+}
+
+/* a field that is a number or an array of n numbers: returns the array (or NULL and *num) */
+static double *num_or_array(lua_State *L, const char *fn, const char *field, size_t n, double *num)
+{
+    int ty = lua_getfield(L, 1, field);
+    lua_pop(L, 1);
+    if (ty == LUA_TNUMBER) {
+        *num = tsimL_get_num(L, 1, fn, field, 0, -HUGE_VAL, HUGE_VAL, 0);
+        return NULL;
+    }
+    size_t m;
+    double *v = get_array(L, 1, fn, field, 1, 1, &m);
+    same_len(L, fn, field, m, "time", n);
+    return v;
+}
+
+static int l_relaxation(lua_State *L)
+{
+    const char *fn = "tsim.analysis.relaxation";
+    static const char *const keys[] = {"time", "stress", "strain", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2;
+    double *t = get_array(L, 1, fn, "time", 1, 1, &n);
+    double *s = get_array(L, 1, fn, "stress", 1, 1, &n2);
+    same_len(L, fn, "stress", n2, "time", n);
+    double g0 = NAN;
+    double *g = num_or_array(L, fn, "strain", n, &g0);
+    double *G = lua_newuserdatauv(L, n * sizeof(double), 0), tau;
+    tsim_err e;
+    if (tsim_relaxation(t, s, g, g0, n, G, &tau, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 5);
+    tsimL_push_numarray(L, t, n);
+    lua_setfield(L, -2, "t");
+    tsimL_push_numarray(L, G, n);
+    lua_setfield(L, -2, "G");
+    tsimL_set_num(L, "G0", G[0]);
+    if (!isnan(tau)) tsimL_set_num(L, "tau_e", tau);
+    tsimL_set_str(L, "kind", "relaxation");
+    return 1;
+}
+
+static int l_creep_analysis(lua_State *L)
+{
+    const char *fn = "tsim.analysis.creep";
+    static const char *const keys[] = {"time", "strain", "stress", "from", "to", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2;
+    double *t = get_array(L, 1, fn, "time", 1, 2, &n);
+    double *g = get_array(L, 1, fn, "strain", 1, 2, &n2);
+    same_len(L, fn, "strain", n2, "time", n);
+    double s0 = NAN;
+    double *s = num_or_array(L, fn, "stress", n, &s0);
+    double lo = tsimL_get_num(L, 1, fn, "from", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    double hi = tsimL_get_num(L, 1, fn, "to", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    double *J = lua_newuserdatauv(L, n * sizeof(double), 0);
+    tsim_creep c;
+    tsim_err e;
+    if (tsim_creep_analysis(t, g, s, s0, n, lo, hi, J, &c, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 9);
+    tsimL_push_numarray(L, t, n);
+    lua_setfield(L, -2, "t");
+    tsimL_push_numarray(L, J, n);
+    lua_setfield(L, -2, "J");
+    tsimL_set_num(L, "stress", c.stress);
+    tsimL_set_num(L, "rate", c.rate);
+    tsimL_set_num(L, "rate_se", c.rate_se);
+    tsimL_set_num(L, "viscosity", c.viscosity);
+    tsimL_set_num(L, "from", c.from);
+    tsimL_set_num(L, "to", c.to);
+    tsimL_set_int(L, "npoints", (long long)c.nfit);
+    tsimL_set_str(L, "kind", "creep");
+    return 1;
+}
+
+static int l_avalanches(lua_State *L)
+{
+    const char *fn = "tsim.analysis.avalanches";
+    static const char *const keys[] = {"strain", "stress", "energy", "min_size", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2, n3;
+    double *g = get_array(L, 1, fn, "strain", 1, 2, &n);
+    double *s = get_array(L, 1, fn, "stress", 1, 2, &n2);
+    same_len(L, fn, "stress", n2, "strain", n);
+    double *E = get_array(L, 1, fn, "energy", 0, 2, &n3);
+    if (E) same_len(L, fn, "energy", n3, "strain", n);
+    double ms = tsimL_get_num(L, 1, fn, "min_size", 0, 0, HUGE_VAL, 0);
+    tsim_drop *d = lua_newuserdatauv(L, n * sizeof *d, 0);
+    size_t nd;
+    tsim_err e;
+    if (tsim_avalanches(g, s, E, n, ms, d, &nd, &e)) return raise_core(L, fn, &e);
+    lua_createtable(L, 0, 8);
+    lua_createtable(L, (int)nd, 0);
+    for (size_t k = 0; k < nd; k++) {
+        lua_createtable(L, 0, 7);
+        tsimL_set_num(L, "strain", d[k].strain);
+        tsimL_set_num(L, "strain_end", d[k].strain_end);
+        tsimL_set_num(L, "size", d[k].size);
+        if (E) tsimL_set_num(L, "energy", d[k].energy);
+        tsimL_set_int(L, "index", (long long)d[k].index + 1);
+        tsimL_set_int(L, "last", (long long)d[k].end + 1);
+        tsimL_set_int(L, "direction", d[k].direction);
+        lua_rawseti(L, -2, (lua_Integer)k + 1);
+    }
+    lua_setfield(L, -2, "drops");
+    static const char *const cols[] = {"strain", "size", "energy"};
+    for (int c = 0; c < 3; c++) {
+        if (c == 2 && !E) continue;
+        lua_createtable(L, (int)nd, 0);
+        for (size_t k = 0; k < nd; k++) {
+            lua_pushnumber(L, c == 0 ? d[k].strain : c == 1 ? d[k].size : d[k].energy);
+            lua_rawseti(L, -2, (lua_Integer)k + 1);
+        }
+        lua_setfield(L, -2, cols[c]);
+    }
+    tsimL_set_int(L, "n", (long long)nd);
+    tsimL_set_num(L, "min_size", ms);
+    tsimL_set_str(L, "kind", "avalanches");
+    return 1;
+}
+
+/* ======================================== end of the rheometer analyses ===== */
+
 /* ------------------------------------------------------------------ opener ---- */
 
 int tsimL_open_analysis(lua_State *L)
@@ -1000,7 +1213,10 @@ int tsimL_open_analysis(lua_State *L)
         {"chi4", l_chi4},           {"msd", l_msd},                   {"isf", l_isf},
         {"tau_alpha", l_tau_alpha}, {"diffusion", l_diffusion},       {"rdf", l_rdf},
         {"yield", l_yield},         {"steady_state", l_steady_state}, {"viscosity", l_viscosity},
-        {"read_tracks", l_read_tracks}, {"track_pair", l_track_pair}, {NULL, NULL}};
+        {"read_tracks", l_read_tracks}, {"track_pair", l_track_pair},
+        /* rheometer analyses (issue 13) */
+        {"oscillatory", l_oscillatory}, {"relaxation", l_relaxation}, {"creep", l_creep_analysis},
+        {"avalanches", l_avalanches}, {NULL, NULL}};
     static const luaL_Reg fit[] = {
         {"line", l_fit_line},           {"power_law", l_fit_power_law},     {"herschel_bulkley", l_fit_hb},
         {"gaussian", l_fit_gaussian},   {"stretched_exp", l_fit_stretched}, {"d2min_small", l_fit_d2min_small},

@@ -1,0 +1,75 @@
+-- test_rheometry — the Lua side of the rheometer analyses: tsim.analysis.oscillatory,
+-- relaxation, creep and avalanches on synthetic series built here from closed forms,
+-- and their errors (named fields).
+local T = require "check"
+
+local pi = math.pi
+local T0, g0, phi = 25.0, 0.1, 0.4
+local Gp = { [1] = 300, [3] = -20, [5] = 6, [7] = -1.5 }
+local Gpp = { [1] = 90, [3] = 11, [5] = -3, [7] = 0.8 }
+local w = 2 * pi / T0
+local time, strain, stress = {}, {}, {}
+for i = 0, math.floor(4.6 * 64) do
+  local t = 3 + T0 * i / 64 + (i % 3 == 1 and 0.05 or 0)   -- non-uniform sampling
+  local th = w * t + phi
+  local s = 2.0
+  for n = 1, 7, 2 do s = s + g0 * (Gp[n] * math.sin(n * th) + Gpp[n] * math.cos(n * th)) end
+  time[#time + 1], strain[#strain + 1], stress[#stress + 1] = t, 0.5 + g0 * math.sin(th), s
+end
+local r = tsim.analysis.oscillatory{ time = time, strain = strain, stress = stress, period = T0 }
+T.ok(r.cycles == 3, "oscillatory: 3 whole cycles after skip = 1 (4.6 cycles, partial last dropped)", r.cycles)
+T.close(r.storage, Gp[1], 1e-9, "oscillatory: storage = G'_1")
+T.close(r.loss, Gpp[1], 1e-9, "oscillatory: loss = G''_1")
+T.close(r.tan_delta, Gpp[1] / Gp[1], 1e-9, "oscillatory: tan_delta")
+local I1 = math.sqrt(Gp[1] ^ 2 + Gpp[1] ^ 2)
+T.close(r.modulus, I1, 1e-9, "oscillatory: modulus")
+for _, n in ipairs{ 3, 5, 7 } do
+  T.close(r.harmonics[n], math.sqrt(Gp[n] ^ 2 + Gpp[n] ^ 2) / I1, 1e-9, "oscillatory: I" .. n .. "/I1")
+  T.close(r.e[n], Gp[n] * (-1) ^ ((n - 1) // 2), 1e-9, "oscillatory: e" .. n .. " = G'_n (-1)^((n-1)/2)")
+  T.close(r.v[n], Gpp[n] / w, 1e-9, "oscillatory: v" .. n .. " = G''_n / omega")
+end
+T.close(r.GL, Gp[1] - Gp[3] + Gp[5] - Gp[7], 1e-9, "oscillatory: GL")
+T.close(r.GM, Gp[1] + 3 * Gp[3] + 5 * Gp[5] + 7 * Gp[7], 1e-9, "oscillatory: GM")
+T.close(r.etaL, (Gpp[1] + Gpp[3] + Gpp[5] + Gpp[7]) / w, 1e-9, "oscillatory: etaL")
+T.close(r.etaM, (Gpp[1] - 3 * Gpp[3] + 5 * Gpp[5] - 7 * Gpp[7]) / w, 1e-9, "oscillatory: etaM")
+T.ok(#r.per_cycle == 3 and r.per_cycle[2].samples >= 64 and r.se.storage < 1e-6, "oscillatory: per_cycle and se")
+T.raises(function() tsim.analysis.oscillatory{ time = time, strain = strain, stress = stress } end,
+  { "tsim.analysis.oscillatory", "period" }, "oscillatory: period required")
+T.raises(function() tsim.analysis.oscillatory{ time = time, strain = strain, stress = { 1, 2 }, period = 1 } end,
+  { "stress", "time" }, "oscillatory: lengths must match")
+T.raises(function() tsim.analysis.oscillatory{ time = time, strain = strain, stress = stress, period = T0, skip = 9 } end,
+  { "no whole cycle" }, "oscillatory: no cycle after skip")
+T.raises(function() tsim.analysis.oscillatory{ time = time, strain = strain, stress = stress, period = T0, skp = 1 } end,
+  { "skp" }, "oscillatory: unknown field")
+
+-- Maxwell relaxation: G(t) = G exp(-t/tau)
+local tt, ss = {}, {}
+for i = 1, 60 do tt[i] = 0.1 * i; ss[i] = 0.02 * 150 * math.exp(-tt[i] / 1.3) end
+local rel = tsim.analysis.relaxation{ time = tt, stress = ss, strain = 0.02 }
+T.close(rel.G[10], 150 * math.exp(-tt[10] / 1.3), 1e-13, "relaxation: G(t) Maxwell")
+T.close(rel.tau_e, tt[1] + 1.3, 1e-12, "relaxation: tau_e")
+T.raises(function() tsim.analysis.relaxation{ time = tt, stress = ss, strain = 0 } end, { "strain" }, "relaxation: strain 0 refused")
+
+-- Kelvin-Voigt creep J = (1 - exp(-t/tau))/G, then Maxwell flow
+local gg = {}
+for i = 1, 60 do gg[i] = 20 * (1 - math.exp(-(tt[i] - tt[1]) / 0.05)) / 400 + 20 * tt[i] / 1e4 end
+local cr = tsim.analysis.creep{ time = tt, strain = gg, stress = 20 }
+T.close(cr.J[30], (1 - math.exp(-(tt[30] - tt[1]) / 0.05)) / 400 + (tt[30] - tt[1]) / 1e4, 1e-12, "creep: J(t)")
+T.close(cr.rate, 20 / 1e4, 1e-9, "creep: long-time rate = sigma/eta")
+T.close(cr.viscosity, 1e4, 1e-9, "creep: viscosity")
+
+-- sawtooth: rises of 1 per step, drops of 3 at steps 5 and 9
+local g, s, E = {}, {}, {}
+local v = 0
+for i = 1, 12 do
+  g[i] = 0.01 * i
+  if i == 6 or i == 10 then v = v - 3 else v = v + (i > 1 and 1 or 0) end
+  s[i] = v; E[i] = v * v / 2
+end
+local av = tsim.analysis.avalanches{ strain = g, stress = s, energy = E }
+T.ok(av.n == 2 and av.drops[1].index == 5 and av.drops[2].index == 9, "avalanches: two drops at the known samples")
+T.close(av.size[1], 3, 1e-15, "avalanches: drop size")
+T.close(av.energy[1], E[5] - E[6], 1e-15, "avalanches: drop energy")
+T.close(av.strain[2], g[9], 1e-15, "avalanches: drop strain")
+T.raises(function() tsim.analysis.avalanches{ strain = g, stress = { 1 } } end, { "stress" }, "avalanches: lengths must match")
+T.done()
