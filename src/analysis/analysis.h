@@ -230,10 +230,22 @@ int tsim_gmm_fit(const double *x, size_t n, const tsim_gmm_opts *o, tsim_gmm *g,
 double tsim_gmm_density(const tsim_gmm *g, double x);
 
 /* ------------------------------------------------------------------------------------
- * Tracks: CSV "id,frame,x,y[,z]" (a header line naming the columns is allowed and then
- * sets the column order; '#' comments and blank lines are skipped).  Records are stored
- * sorted by frame, then id.
+ * Tracks: CSV of one record per spot, as written by TrackMate ("Export spots to CSV":
+ * LABEL,ID,TRACK_ID,…,POSITION_X,POSITION_Y,POSITION_Z,POSITION_T,FRAME,… followed by
+ * three more header rows) or trackpy (…,x,y[,z],…,frame,particle), or plainly
+ * "id,frame,x,y[,z]" (with or without a header; '#' comments and blank lines skipped).
+ * Columns are matched by name (case-insensitive), by priority:
+ *   id:    TRACK_ID | track_id | trackid | track  >  particle  >  cell_id | cell  >  id
+ *   frame: frame | frame_id  >  timepoint | t
+ *   x, y, z: position_x | x | pos_x (likewise y, z);   time: position_t | time (optional)
+ * Two columns in the best group present for a field are ambiguous: the file is refused
+ * with the list of its columns.  Rows after the header that hold no number where the
+ * frame or x column is (TrackMate's extra header rows) are skipped before the first
+ * record.  Spots without a track (id empty, None, NaN) are skipped and counted.  In a
+ * 3D file with exactly one coordinate constant over all records, that coordinate is
+ * dropped (2D).  Records are stored sorted by frame, then id.
  * ---------------------------------------------------------------------------------- */
+enum { TSIM_TRK_ID = 0, TSIM_TRK_FRAME, TSIM_TRK_X, TSIM_TRK_Y, TSIM_TRK_Z, TSIM_TRK_TIME, TSIM_TRK_NCOL };
 typedef struct tsim_tracks {
     int dim;
     size_t nrec, nframes;
@@ -241,6 +253,12 @@ typedef struct tsim_tracks {
     size_t *frame_start;    /* [nframes+1]: records of frame k are [start[k], start[k+1]) */
     long long *id;          /* [nrec] */
     double *pos;            /* [nrec*dim] */
+    double *time;           /* [nframes] s from the time column, or NULL */
+    size_t untracked;       /* records without a track id, skipped */
+    size_t header_rows;     /* extra header rows skipped */
+    char column[TSIM_TRK_NCOL][64]; /* the column name that fed each field ("" if none) */
+    int coord[3];           /* the source coordinate (0 x, 1 y, 2 z) of each stored one */
+    char dropped;           /* 'x', 'y' or 'z': a constant coordinate dropped; else 0 */
 } tsim_tracks;
 int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e);
 void tsim_tracks_free(tsim_tracks *t);

@@ -61,11 +61,15 @@ static int parse_int(const char *s, long long *v)
     return 1;
 }
 
-static int match(const char *name, const char *const *alias)
+/* strip one pair of surrounding double quotes */
+static char *unquote(char *s)
 {
-    for (; *alias; alias++)
-        if (strcasecmp(name, *alias) == 0) return 1;
-    return 0;
+    size_t n = strlen(s);
+    if (n >= 2 && s[0] == '"' && s[n - 1] == '"') {
+        s[n - 1] = '\0';
+        return trim(s + 1);
+    }
+    return s;
 }
 
 void tsim_tracks_free(tsim_tracks *t)
@@ -75,7 +79,75 @@ void tsim_tracks_free(tsim_tracks *t)
     free(t->frame_start);
     free(t->id);
     free(t->pos);
+    free(t->time);
     memset(t, 0, sizeof *t);
+}
+
+/* Column name groups by priority for each field (NULL ends a group, "" ends the list). */
+static const char *const *const GROUPS[TSIM_TRK_NCOL] = {
+    (const char *const[]){"track_id", "trackid", "track", NULL, "particle", NULL, "cell_id", "cell", NULL, "id", NULL, ""},
+    (const char *const[]){"frame", "frame_id", NULL, "timepoint", "t", NULL, ""},
+    (const char *const[]){"position_x", "x", "pos_x", NULL, ""},
+    (const char *const[]){"position_y", "y", "pos_y", NULL, ""},
+    (const char *const[]){"position_z", "z", "pos_z", NULL, ""},
+    (const char *const[]){"position_t", "time", NULL, ""},
+};
+static const char *const FIELD[TSIM_TRK_NCOL] = {"id", "frame", "x", "y", "z", "time"};
+
+static int is_untracked(const char *s)
+{
+    return !*s || strcasecmp(s, "none") == 0 || strcasecmp(s, "nan") == 0 || strcasecmp(s, "null") == 0;
+}
+
+/* the header's column names, for messages */
+static void list_columns(char *buf, size_t cap, char **f, int nf)
+{
+    size_t k = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < nf && k + 4 < cap; i++) {
+        int w = snprintf(buf + k, cap - k, "%s'%s'", i ? ", " : "", f[i]);
+        if (w < 0) break;
+        k += (size_t)w;
+        if (k >= cap) { k = cap - 1; break; }
+    }
+}
+
+/* map header names to fields; col[f] = column index or -1.  Returns 0, or an error. */
+static int map_columns(const char *fn, const char *path, size_t lineno, char **f, int nf, int col[TSIM_TRK_NCOL],
+                       tsim_tracks *t, tsim_err *e)
+{
+    char cols[1024];
+    list_columns(cols, sizeof cols, f, nf);
+    int used[64] = {0};
+    for (int q = 0; q < TSIM_TRK_NCOL; q++) {
+        col[q] = -1;
+        const char *const *g = GROUPS[q];
+        while (**g) { /* one group per pass; "" ends the list */
+            int hit = -1, hit2 = -1;
+            for (; *g; g++)
+                for (int i = 0; i < nf; i++)
+                    if (!used[i] && strcasecmp(f[i], *g) == 0) {
+                        if (hit < 0) hit = i;
+                        else if (i != hit && hit2 < 0) hit2 = i;
+                    }
+            g++; /* past the NULL */
+            if (hit2 >= 0)
+                return tsim_err_set(e, TSIM_EINVAL,
+                                    "%s: %s line %zu: ambiguous columns for '%s': '%s' and '%s' (rename or remove one); "
+                                    "the columns are %s",
+                                    fn, path, lineno, FIELD[q], f[hit], f[hit2], cols);
+            if (hit >= 0) { col[q] = hit; used[hit] = 1; break; }
+        }
+        if (col[q] >= 0) snprintf(t->column[q], sizeof t->column[q], "%s", f[col[q]]);
+    }
+    static const int need[] = {TSIM_TRK_ID, TSIM_TRK_FRAME, TSIM_TRK_X, TSIM_TRK_Y};
+    for (int q = 0; q < 4; q++)
+        if (col[need[q]] < 0)
+            return tsim_err_set(e, TSIM_EINVAL,
+                                "%s: %s line %zu: no column for '%s' (expected id,frame,x,y[,z], TrackMate's TRACK_ID, FRAME, "
+                                "POSITION_X/Y/Z/T or trackpy's particle, frame, x, y[, z]); the columns are %s",
+                                fn, path, lineno, FIELD[need[q]], cols);
+    return 0;
 }
 
 #define MAXF 64
@@ -87,16 +159,11 @@ int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e)
     if (!path) return tsim_err_set(e, TSIM_EINVAL, "%s: path must not be NULL", fn);
     FILE *fp = fopen(path, "r");
     if (!fp) return tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s': %s", fn, path, strerror(errno));
-    static const char *const a_id[] = {"id", "track", "track_id", "trackid", "particle", "cell", "cell_id", NULL};
-    static const char *const a_fr[] = {"frame", "t", "frame_id", "timepoint", NULL};
-    static const char *const a_x[] = {"x", "pos_x", "position_x", NULL};
-    static const char *const a_y[] = {"y", "pos_y", "position_y", NULL};
-    static const char *const a_z[] = {"z", "pos_z", "position_z", NULL};
-    int col[5] = {0, 1, 2, 3, 4}, dim = 0, ncolmin = 0;
+    int col[TSIM_TRK_NCOL] = {0, 1, 2, 3, 4, -1}, dim = 0, ncolmin = 0, header = 0, in_data = 0;
     char *line = NULL;
-    size_t cap = 0, lineno = 0, nrec = 0, rcap = 0;
+    size_t cap = 0, lineno = 0, nrec = 0, rcap = 0, untracked = 0, hdr_rows = 0;
     rec *R = NULL;
-    double *P = NULL;
+    double *P = NULL, *Tm = NULL;
     int s = TSIM_OK, seen_first = 0;
     ssize_t len;
     while ((len = getline(&line, &cap, fp)) != -1) {
@@ -106,29 +173,16 @@ int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e)
         char *f[MAXF];
         int nf = split(l, f, MAXF);
         if (nf > MAXF) nf = MAXF;
+        for (int i = 0; i < nf; i++) f[i] = unquote(f[i]);
         if (!seen_first) {
             seen_first = 1;
             double tmp;
             if (!parse_num(f[0], &tmp)) { /* header */
-                int c[5] = {-1, -1, -1, -1, -1};
-                for (int i = 0; i < nf; i++) {
-                    if (match(f[i], a_id) && c[0] < 0) c[0] = i;
-                    else if (match(f[i], a_fr) && c[1] < 0) c[1] = i;
-                    else if (match(f[i], a_x) && c[2] < 0) c[2] = i;
-                    else if (match(f[i], a_y) && c[3] < 0) c[3] = i;
-                    else if (match(f[i], a_z) && c[4] < 0) c[4] = i;
-                }
-                static const char *const need[] = {"id", "frame", "x", "y"};
-                for (int q = 0; q < 4; q++)
-                    if (c[q] < 0) {
-                        s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: the header has no '%s' column (expected id,frame,x,y[,z])",
-                                         fn, path, lineno, need[q]);
-                        goto out;
-                    }
-                memcpy(col, c, sizeof col);
-                dim = c[4] >= 0 ? 3 : 2;
+                if ((s = map_columns(fn, path, lineno, f, nf, col, t, e))) goto out;
+                header = 1;
+                dim = col[TSIM_TRK_Z] >= 0 ? 3 : 2;
                 ncolmin = 0;
-                for (int q = 0; q < 5; q++)
+                for (int q = 0; q < TSIM_TRK_NCOL; q++)
                     if (col[q] + 1 > ncolmin) ncolmin = col[q] + 1;
                 continue;
             }
@@ -139,12 +193,24 @@ int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e)
             }
             dim = nf == 5 ? 3 : 2;
             ncolmin = nf;
-            if (dim == 2) col[4] = -1;
+            if (dim == 2) col[TSIM_TRK_Z] = -1;
+            static const char *const pos_names[] = {"1 (id)", "2 (frame)", "3 (x)", "4 (y)", "5 (z)"};
+            for (int q = 0; q < nf; q++) snprintf(t->column[q], sizeof t->column[q], "column %s", pos_names[q]);
         }
+        if (header && !in_data) { /* extra header rows (TrackMate): no number in frame or x */
+            double a, b;
+            int short_row = nf < ncolmin;
+            if (short_row || !parse_num(f[col[TSIM_TRK_FRAME]], &a) || !parse_num(f[col[TSIM_TRK_X]], &b)) {
+                hdr_rows++;
+                continue;
+            }
+        }
+        in_data = 1;
         if (nf < ncolmin) {
             s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: expected %d columns, got %d", fn, path, lineno, ncolmin, nf);
             goto out;
         }
+        if (is_untracked(f[col[TSIM_TRK_ID]])) { untracked++; continue; }
         if (nrec == rcap) {
             size_t nc = rcap ? 2 * rcap : 1024;
             rec *r2 = realloc(R, nc * sizeof(rec));
@@ -153,30 +219,42 @@ int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e)
             double *p2 = realloc(P, nc * 3 * sizeof(double));
             if (!p2) { s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn); goto out; }
             P = p2;
+            double *t2 = realloc(Tm, nc * sizeof(double));
+            if (!t2) { s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn); goto out; }
+            Tm = t2;
             rcap = nc;
         }
         rec *r = &R[nrec];
-        if (!parse_int(f[col[0]], &r->id)) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'id' must be an integer, got '%s'", fn, path, lineno, f[col[0]]);
+        if (!parse_int(f[col[TSIM_TRK_ID]], &r->id)) {
+            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'id' (column '%s') must be an integer, got '%s'", fn, path,
+                             lineno, t->column[TSIM_TRK_ID], f[col[TSIM_TRK_ID]]);
             goto out;
         }
-        if (!parse_int(f[col[1]], &r->frame)) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'frame' must be an integer, got '%s'", fn, path, lineno, f[col[1]]);
+        if (!parse_int(f[col[TSIM_TRK_FRAME]], &r->frame)) {
+            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'frame' (column '%s') must be an integer, got '%s'", fn,
+                             path, lineno, t->column[TSIM_TRK_FRAME], f[col[TSIM_TRK_FRAME]]);
             goto out;
         }
         static const char *const cn[] = {"x", "y", "z"};
         for (int c = 0; c < dim; c++) {
-            if (!parse_num(f[col[2 + c]], &P[nrec * 3 + (size_t)c])) {
+            if (!parse_num(f[col[TSIM_TRK_X + c]], &P[nrec * 3 + (size_t)c])) {
                 s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field '%s' must be a finite number, got '%s'", fn, path,
-                                 lineno, cn[c], f[col[2 + c]]);
+                                 lineno, cn[c], f[col[TSIM_TRK_X + c]]);
                 goto out;
             }
+        }
+        Tm[nrec] = NAN;
+        if (col[TSIM_TRK_TIME] >= 0 && !parse_num(f[col[TSIM_TRK_TIME]], &Tm[nrec])) {
+            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'time' (column '%s') must be a finite number, got '%s'", fn,
+                             path, lineno, t->column[TSIM_TRK_TIME], f[col[TSIM_TRK_TIME]]);
+            goto out;
         }
         r->row = nrec;
         nrec++;
     }
     if (nrec == 0) {
-        s = tsim_err_set(e, TSIM_EINVAL, "%s: %s holds no track records", fn, path);
+        s = tsim_err_set(e, TSIM_EINVAL, "%s: %s holds no track records%s", fn, path,
+                         untracked ? " (only spots without a track id)" : "");
         goto out;
     }
     qsort(R, nrec, sizeof(rec), rec_cmp);
@@ -185,36 +263,65 @@ int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e)
             s = tsim_err_set(e, TSIM_EINVAL, "%s: %s: cell id %lld appears twice in frame %lld", fn, path, R[i].id, R[i].frame);
             goto out;
         }
+    /* a constant coordinate of a 3D file is dropped (e.g. POSITION_Z = 0 everywhere) */
+    int keep[3] = {0, 1, 2}, nd = dim;
+    t->dropped = 0;
+    if (dim == 3) {
+        int nconst = 0, which = -1;
+        for (int c = 0; c < 3; c++) {
+            int cst = 1;
+            for (size_t i = 1; i < nrec && cst; i++) cst = P[i * 3 + (size_t)c] == P[(size_t)c];
+            if (cst) { nconst++; which = c; }
+        }
+        if (nconst == 1) {
+            nd = 2;
+            for (int c = 0, k = 0; c < 3; c++)
+                if (c != which) keep[k++] = c;
+            t->dropped = "xyz"[which];
+        }
+    }
     size_t nfr = 1;
     for (size_t i = 1; i < nrec; i++)
         if (R[i].frame != R[i - 1].frame) nfr++;
-    t->dim = dim;
+    t->dim = nd;
+    for (int c = 0; c < 3; c++) t->coord[c] = c < nd ? keep[c] : -1;
     t->nrec = nrec;
     t->nframes = nfr;
+    t->untracked = untracked;
+    t->header_rows = hdr_rows;
     t->frames = malloc(nfr * sizeof(long long));
     t->frame_start = malloc((nfr + 1) * sizeof(size_t));
     t->id = malloc(nrec * sizeof(long long));
-    t->pos = malloc(nrec * (size_t)dim * sizeof(double));
-    if (!t->frames || !t->frame_start || !t->id || !t->pos) {
+    t->pos = malloc(nrec * (size_t)nd * sizeof(double));
+    if (col[TSIM_TRK_TIME] >= 0) t->time = malloc(nfr * sizeof(double));
+    if (!t->frames || !t->frame_start || !t->id || !t->pos || (col[TSIM_TRK_TIME] >= 0 && !t->time)) {
         tsim_tracks_free(t);
         s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
         goto out;
     }
     size_t k = 0;
     for (size_t i = 0; i < nrec; i++) {
+        double tr = Tm[R[i].row];
         if (i == 0 || R[i].frame != R[i - 1].frame) {
             t->frames[k] = R[i].frame;
             t->frame_start[k] = i;
+            if (t->time) t->time[k] = tr;
             k++;
+        } else if (t->time && fabs(tr - t->time[k - 1]) > 1e-6 * fmax(1.0, fabs(tr))) {
+            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s: frame %lld has two times in column '%s': %g and %g s", fn, path, R[i].frame,
+                             t->column[TSIM_TRK_TIME], t->time[k - 1], tr);
+            tsim_tracks_free(t);
+            goto out;
         }
         t->id[i] = R[i].id;
-        for (int c = 0; c < dim; c++) t->pos[i * (size_t)dim + (size_t)c] = P[R[i].row * 3 + (size_t)c];
+        for (int c = 0; c < nd; c++) t->pos[i * (size_t)nd + (size_t)c] = P[R[i].row * 3 + (size_t)keep[c]];
     }
     t->frame_start[nfr] = nrec;
 out:
     free(line);
     free(R);
     free(P);
+    free(Tm);
     fclose(fp);
     return s;
 }
