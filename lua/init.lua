@@ -369,7 +369,8 @@ layer.merge_stats = merge_stats
 -- Modules of the Lua layer that add functions to the module table: each returns a
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
 -- lua/observe.lua: analysis observers).
-for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.ensemble", "tsim.observe" } do
+for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.ensemble", "tsim.observe", "tsim.observe_cyclic",
+                       "tsim.rheometer" } do
   if package.preload[name] then
     local install = require(name)
     if type(install) == "function" then install(M) end

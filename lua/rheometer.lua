@@ -1,0 +1,270 @@
+-- tsim.rheometer — a rheometer's programmes as sweeps over replicas (tsim.sweep:
+-- every core, resumable from its journal): amplitude and frequency sweeps (G′, G″,
+-- harmonics, Chebyshev coefficients, Lissajous–Bowditch cycles) and flow curves
+-- (steady state detected, Herschel–Bulkley fit with errors).  build(seed) returns a
+-- prepared tissue; each task runs one protocol on it (t:run) and analyses its series
+-- with tsim.analysis.oscillatory / steady_state.  docs/rheometer.md.
+--
+--   local a = tsim.rheometer.amplitude_sweep{ build = build, period = 1e4,
+--              amplitudes = { 0.01, 0.02, 0.05 }, cycles = 4, replicas = 8, output = "amp.h5" }
+--   a.amplitude[k], a.storage[k], a.storage_se[k], a.loss[k], a.lissajous[k].strain, ...
+return function(M)
+  local L = M._layer
+  local raise, check = L.raise, L.check
+  local R = {}
+  M.rheometer = R
+
+  local common = {
+    build = { kind = "function", required = true },
+    replicas = { kind = "integer", default = 4, min = 1, max = 1e6 },
+    seed = { kind = "integer", default = 1, min = 0 },
+    workers = { kind = "integer", min = 0, max = 4096 },
+    output = { kind = "string" },         -- the sweep's HDF5 file (and its journal)
+    tables = { kind = "string" },         -- the programme's tables as HDF5
+    resume = { kind = "boolean", default = true },
+    overwrite = { kind = "boolean", default = false },
+    progress = { kind = "boolean" },
+    quiet = { kind = "boolean", default = false },
+    dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
+    noise = { kind = "boolean", default = true },
+    integrator = { kind = "string" },
+  }
+  local function spec_with(extra)
+    local s = {}
+    for k, v in pairs(common) do s[k] = v end
+    for k, v in pairs(extra) do s[k] = v end
+    return s
+  end
+  local function check_list(fn, field, v, positive)
+    if type(v) ~= "table" or #v == 0 then raise(("%s: field '%s' must be a non-empty array of numbers"):format(fn, field)) end
+    for i, x in ipairs(v) do
+      if type(x) ~= "number" or x ~= x or x == math.huge or x == -math.huge or (positive and not (x > 0)) then
+        raise(("%s: field '%s'[%d] must be a finite number%s, got %s"):format(fn, field, i, positive and " > 0" or "", tostring(x)))
+      end
+    end
+  end
+  local function prepared(fn, build, seed)
+    local t = build(seed)
+    if type(t) ~= "userdata" and type(t) ~= "table" or not t.run then
+      error(("%s: build(seed) must return a tissue (tsim.tissue), got %s"):format(fn, type(t)), 0)
+    end
+    return t
+  end
+  local function run_opts(o)
+    return { dt = o.dt, noise = o.noise, integrator = o.integrator, progress = false }
+  end
+  local function sweep(o, params, run, units)
+    return M.sweep{ params = params, replicas = o.replicas, seed = o.seed, workers = o.workers, output = o.output,
+                    resume = o.resume, overwrite = o.overwrite, progress = o.progress, quiet = o.quiet,
+                    units = units, run = run }
+  end
+
+  -- ------------------------------------------------------------ oscillatory
+  -- the quantities of one oscillatory run kept per replica (all numbers or arrays)
+  local osc_fields = { "storage", "loss", "modulus", "tan_delta", "GM", "GL", "etaM", "etaL", "amplitude" }
+  local function osc_task(fn, o, amplitude, period, seed)
+    local t = prepared(fn, o.build, seed)
+    local r = t:run(M.protocol.oscillate{ amplitude = amplitude, period = period, cycles = o.cycles }, run_opts(o))
+    local m = M.analysis.oscillatory{ time = r.time, strain = r.strain, stress = r.stress, period = period, skip = o.skip }
+    local res = {}
+    for _, k in ipairs(osc_fields) do res[k] = m[k] end
+    for _, n in ipairs{ 3, 5, 7 } do
+      if m.harmonics[n] then res["I" .. n] = m.harmonics[n] end
+    end
+    for _, n in ipairs{ 1, 3 } do
+      if m.e[n] then res["e" .. n], res["v" .. n] = m.e[n], m.v[n] end
+    end
+    -- the last whole cycle, for Lissajous–Bowditch figures (strain about its mean)
+    local tend, ls, lt, lg = r.time[#r.time], {}, {}, {}
+    local t0 = r.time[1] + (o.cycles - 1) * period
+    local gm, cnt = 0, 0
+    for i = 1, #r.time do
+      if r.time[i] >= t0 - 1e-9 * period and r.time[i] <= tend then
+        lt[#lt + 1], lg[#lg + 1], ls[#ls + 1] = r.time[i] - t0, r.strain[i], r.stress[i]
+        gm, cnt = gm + r.strain[i], cnt + 1
+      end
+    end
+    for i = 1, #lg do lg[i] = lg[i] - gm / cnt end
+    res.lissajous = { time = lt, strain = lg, stress = ls }
+    return res
+  end
+
+  local osc_units = { storage = "Pa", loss = "Pa", modulus = "Pa", tan_delta = "1", GM = "Pa", GL = "Pa",
+                      etaM = "Pa s", etaL = "Pa s", amplitude = "1", I3 = "1", I5 = "1", I7 = "1", e1 = "Pa",
+                      e3 = "Pa", v1 = "Pa s", v3 = "Pa s", period = "s", ["lissajous/time"] = "s",
+                      ["lissajous/strain"] = "1", ["lissajous/stress"] = "Pa" }
+
+  -- columns of a programme's table from the sweep's points
+  local function columns(s, xname, order, extra)
+    local tab = { [xname] = {}, n = {}, lissajous = {}, sweep = s }
+    for _, f in ipairs(order) do tab[f], tab[f .. "_se"] = {}, {} end
+    for k, pt in ipairs(s.points) do
+      tab[xname][k] = pt.params[xname]
+      tab.n[k] = pt.n
+      for _, f in ipairs(order) do
+        tab[f][k] = pt.mean and pt.mean[f] or 0 / 0
+        tab[f .. "_se"][k] = pt.se and pt.se[f] or 0 / 0
+      end
+      if pt.mean and pt.mean.lissajous then tab.lissajous[k] = pt.mean.lissajous end
+      if extra then extra(tab, k, pt) end
+    end
+    return tab
+  end
+
+  local function write_tables(fn, path, group, tab, cols, units, overwrite)
+    if not M.h5 then raise(fn .. ": HDF5 output is not available in this build") end
+    local tmp = path .. ".tmp"
+    local f <close> = M.h5.create{ path = tmp, overwrite = true }
+    f:param("rheometer/programme", group)
+    for _, c in ipairs(cols) do
+      if tab[c] and #tab[c] > 0 then f:dataset("/tsim/rheometer/" .. group .. "/" .. c, units[c] or "1", tab[c]) end
+    end
+    for k, lj in pairs(tab.lissajous or {}) do
+      for _, q in ipairs{ "time", "strain", "stress" } do
+        if lj[q] then f:dataset(("/tsim/rheometer/%s/lissajous/%d/%s"):format(group, k, q), units["lissajous/" .. q] or "1", lj[q]) end
+      end
+    end
+    if tab.fit then
+      for _, q in ipairs{ "rate", "stress" } do
+        f:dataset("/tsim/rheometer/" .. group .. "/fit/" .. q, q == "rate" and "1/s" or "Pa", tab.fit_curve[q])
+      end
+      for _, p in ipairs{ "sigma0", "K", "n" } do
+        f:dataset("/tsim/rheometer/" .. group .. "/fit/" .. p, p == "n" and "1" or (p == "K" and "Pa s^n" or "Pa"), { tab.fit[p] })
+        f:dataset("/tsim/rheometer/" .. group .. "/fit/" .. p .. "_se", p == "n" and "1" or (p == "K" and "Pa s^n" or "Pa"),
+                  { tab.fit.se[p] })
+      end
+    end
+    f:close{ complete = true }
+    if not overwrite then
+      local e = io.open(path, "r")
+      if e then e:close(); raise(("%s: field 'tables': '%s' exists (overwrite = true replaces it)"):format(fn, path)) end
+    end
+    local ok, err = os.rename(tmp, path)
+    if not ok then raise(("%s: cannot write '%s': %s"):format(fn, path, tostring(err))) end
+  end
+
+  local osc_order = { "storage", "loss", "modulus", "tan_delta", "I3", "I5", "I7", "e1", "e3", "v1", "v3", "GM", "GL",
+                      "etaM", "etaL", "amplitude" }
+
+  local amp_spec = spec_with{
+    period = { kind = "number", required = true, min = 0, min_open = true, unit = "s" },
+    amplitudes = { kind = "table", required = true },
+    cycles = { kind = "integer", default = 4, min = 2, max = 1e6 },
+    skip = { kind = "number", default = 1, min = 0, unit = "cycles" },
+  }
+  --- tsim.rheometer.amplitude_sweep{ build, period, amplitudes, cycles = 4, replicas = 4, skip = 1, ... }
+  function R.amplitude_sweep(opts)
+    local fn = "tsim.rheometer.amplitude_sweep"
+    local o = check(fn, opts, amp_spec)
+    check_list(fn, "amplitudes", o.amplitudes, true)
+    if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
+    local s = sweep(o, { amplitude = o.amplitudes },
+                    function(p, seed) return osc_task(fn, o, p.amplitude, o.period, seed) end, osc_units)
+    local tab = columns(s, "amplitude", osc_order)
+    tab.period, tab.cycles, tab.replicas, tab.kind = o.period, o.cycles, o.replicas, "amplitude_sweep"
+    tab.storage_rel_se = {}
+    for k = 1, #tab.amplitude do tab.storage_rel_se[k] = tab.storage_se[k] / math.abs(tab.storage[k]) end
+    if o.tables then
+      local cols = { "amplitude", "n", "storage_rel_se" }
+      for _, f in ipairs(osc_order) do cols[#cols + 1] = f; cols[#cols + 1] = f .. "_se" end
+      write_tables(fn, o.tables, "amplitude_sweep", tab, cols, osc_units, o.overwrite)
+    end
+    return tab
+  end
+
+  local freq_spec = spec_with{
+    amplitude = { kind = "number", required = true, min = 0, min_open = true, unit = "1" },
+    periods = { kind = "table", required = true },
+    cycles = { kind = "integer", default = 4, min = 2, max = 1e6 },
+    skip = { kind = "number", default = 1, min = 0, unit = "cycles" },
+  }
+  --- tsim.rheometer.frequency_sweep{ build, amplitude, periods, cycles = 4, replicas = 4, skip = 1, ... }
+  function R.frequency_sweep(opts)
+    local fn = "tsim.rheometer.frequency_sweep"
+    local o = check(fn, opts, freq_spec)
+    check_list(fn, "periods", o.periods, true)
+    if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
+    local s = sweep(o, { period = o.periods },
+                    function(p, seed) return osc_task(fn, o, o.amplitude, p.period, seed) end, osc_units)
+    local tab = columns(s, "period", osc_order)
+    tab.omega = {}
+    for k = 1, #tab.period do tab.omega[k] = 2 * math.pi / tab.period[k] end
+    tab.amplitude_set, tab.cycles, tab.replicas, tab.kind = o.amplitude, o.cycles, o.replicas, "frequency_sweep"
+    if o.tables then
+      local u = setmetatable({ omega = "1/s" }, { __index = osc_units })
+      local cols = { "period", "omega", "n" }
+      for _, f in ipairs(osc_order) do cols[#cols + 1] = f; cols[#cols + 1] = f .. "_se" end
+      write_tables(fn, o.tables, "frequency_sweep", tab, cols, u, o.overwrite)
+    end
+    return tab
+  end
+
+  -- ------------------------------------------------------------ flow curve
+  -- Steady state: the first start f·γ_end (f = 0.1, 0.2, …, 0.8) from which the mean
+  -- stress of the first and the second half of [f·γ_end, γ_end] differ by less than
+  -- twice their combined block standard error (5 blocks per half); else the last 30 %,
+  -- flagged steady = false.
+  local function block_mean_se(g, s, lo, hi)
+    local m = M.analysis.steady_state{ strain = g, stress = s, from = lo, to = hi, blocks = 5 }
+    local se = m.sem_block
+    if se ~= se then se = m.sem end
+    return m.mean, se
+  end
+  function R.steady_start(strain, stress)
+    local gend = strain[#strain]
+    for f = 0.1, 0.80001, 0.1 do
+      local lo = f * gend
+      local mid = 0.5 * (lo + gend)
+      local ok, m1, e1 = pcall(block_mean_se, strain, stress, lo, mid)
+      local ok2, m2, e2 = pcall(block_mean_se, strain, stress, mid, gend)
+      if ok and ok2 and math.abs(m1 - m2) <= 2 * math.sqrt(e1 * e1 + e2 * e2) then return lo, true end
+    end
+    return 0.7 * gend, false
+  end
+
+  local flow_spec = spec_with{
+    rates = { kind = "table", required = true },
+    strain = { kind = "number", required = true, min = 0, min_open = true, unit = "1" },
+    nonnegative = { kind = "boolean", default = false },
+    n = { kind = "number", min = 0, min_open = true, unit = "1" },
+    every = { kind = "number", min = 0, min_open = true, unit = "s" },
+  }
+  --- tsim.rheometer.flow_curve{ build, rates, strain, replicas = 4, nonnegative = false, n, ... }
+  function R.flow_curve(opts)
+    local fn = "tsim.rheometer.flow_curve"
+    local o = check(fn, opts, flow_spec)
+    check_list(fn, "rates", o.rates, true)
+    local s = sweep(o, { rate = o.rates }, function(p, seed)
+      local t = prepared(fn, o.build, seed)
+      local ro = run_opts(o)
+      ro.every = o.every
+      local r = t:run(M.protocol.steady{ rate = p.rate, strain = o.strain }, ro)
+      local from, steady = R.steady_start(r.strain, r.stress)
+      local m, se = block_mean_se(r.strain, r.stress, from, r.strain[#r.strain])
+      return { stress = m, stress_sem = se, from = from, steady = steady and 1 or 0 }
+    end, { stress = "Pa", stress_sem = "Pa", from = "1", steady = "1", rate = "1/s" })
+    local tab = columns(s, "rate", { "stress", "from", "steady" }, function(tab, k, pt)
+      -- one replica: the run's own block standard error
+      if pt.n == 1 and pt.mean then tab.stress_se[k] = pt.mean.stress_sem end
+    end)
+    tab.kind, tab.strain, tab.replicas, tab.lissajous = "flow_curve", o.strain, o.replicas, nil
+    local weights = true
+    for k = 1, #tab.rate do if not (tab.stress_se[k] > 0) then weights = false end end
+    local ok, fit = pcall(M.fit.herschel_bulkley, { rate = tab.rate, stress = tab.stress, sigma = weights and tab.stress_se or nil,
+                                                      nonnegative = o.nonnegative, n = o.n })
+    if ok then
+      tab.fit = fit
+      local fr, fs = {}, {}
+      local lo, hi = math.log(math.min(table.unpack(tab.rate))), math.log(math.max(table.unpack(tab.rate)))
+      for i = 0, 60 do fr[i + 1] = math.exp(lo + (hi - lo) * i / 60); fs[i + 1] = fit.eval(fr[i + 1]) end
+      tab.fit_curve = { rate = fr, stress = fs }
+    else
+      tab.fit_error = tostring(fit)
+    end
+    if o.tables then
+      write_tables(fn, o.tables, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady" },
+                   { rate = "1/s", stress = "Pa", stress_se = "Pa", from = "1", steady = "1" }, o.overwrite)
+    end
+    return tab
+  end
+end
