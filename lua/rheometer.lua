@@ -267,4 +267,49 @@ return function(M)
     end
     return tab
   end
+
+  -- ------------------------------------------------------------ saving
+  --- tsim.rheometer.save{ path, overwrite = false, relaxation =, creep =, aqs =, avalanches =, ... }
+  -- Write results as HDF5 tables for scripts/plot_rheology.py: each named field is a
+  -- table whose numeric arrays (and numbers) become /tsim/rheometer/<name>/<key>
+  -- (e.g. relaxation = tsim.analysis.relaxation{...} gives .../relaxation/t and /G).
+  function R.save(opts)
+    local fn = "tsim.rheometer.save"
+    if type(opts) ~= "table" or type(opts.path) ~= "string" then raise(fn .. ": field 'path' (a string) is required") end
+    if not M.h5 then raise(fn .. ": HDF5 output is not available in this build") end
+    local tmp = opts.path .. ".tmp"
+    local f <close> = M.h5.create{ path = tmp, overwrite = true }
+    local names = {}
+    for name, v in pairs(opts) do
+      if name ~= "path" and name ~= "overwrite" then
+        if type(v) ~= "table" or not name:match("^[%w_]+$") then
+          raise(("%s: field '%s' must be a table of arrays (a result), got %s"):format(fn, name, type(v)))
+        end
+        names[#names + 1] = name
+      end
+    end
+    table.sort(names)
+    for _, name in ipairs(names) do
+      local keys = {}
+      for k in pairs(opts[name]) do if type(k) == "string" and k:match("^[%w_]+$") then keys[#keys + 1] = k end end
+      table.sort(keys)
+      for _, k in ipairs(keys) do
+        local v = opts[name][k]
+        if type(v) == "number" and v == v then v = { v } end
+        if type(v) == "table" and #v > 0 and type(v[1]) == "number" then
+          local ok = true
+          for i = 1, #v do if type(v[i]) ~= "number" or v[i] ~= v[i] then ok = false end end
+          if ok then f:dataset("/tsim/rheometer/" .. name .. "/" .. k, "1", v) end
+        end
+      end
+    end
+    f:close{ complete = true }
+    if not opts.overwrite then
+      local e = io.open(opts.path, "r")
+      if e then e:close(); raise(("%s: '%s' exists (overwrite = true replaces it)"):format(fn, opts.path)) end
+    end
+    local ok, err = os.rename(tmp, opts.path)
+    if not ok then raise(("%s: cannot write '%s': %s"):format(fn, opts.path, tostring(err))) end
+    return opts.path
+  end
 end
