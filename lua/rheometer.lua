@@ -201,9 +201,9 @@ return function(M)
 
   -- ------------------------------------------------------------ flow curve
   -- Steady state: the first start f·γ_end (f = 0.1, 0.2, …, 0.8) from which the mean
-  -- stress of the first and the second half of [f·γ_end, γ_end] differ by less than
-  -- twice their combined block standard error (5 blocks per half); else the last 30 %,
-  -- flagged steady = false.
+  -- stress of the first and the second half of [f·γ_end, γ_end] differ by at most
+  -- 2√2 standard errors of the second half's mean (5 blocks; the √2 for the difference
+  -- of two means of a stationary series); else the last 30 %, flagged steady = false.
   local function block_mean_se(g, s, lo, hi)
     local m = M.analysis.steady_state{ strain = g, stress = s, from = lo, to = hi, blocks = 5 }
     local se = m.sem_block
@@ -215,9 +215,9 @@ return function(M)
     for f = 0.1, 0.80001, 0.1 do
       local lo = f * gend
       local mid = 0.5 * (lo + gend)
-      local ok, m1, e1 = pcall(block_mean_se, strain, stress, lo, mid)
+      local ok, m1 = pcall(block_mean_se, strain, stress, lo, mid)
       local ok2, m2, e2 = pcall(block_mean_se, strain, stress, mid, gend)
-      if ok and ok2 and math.abs(m1 - m2) <= 2 * math.sqrt(e1 * e1 + e2 * e2) then return lo, true end
+      if ok and ok2 and math.abs(m1 - m2) <= 2 * math.sqrt(2) * e2 then return lo, true end
     end
     return 0.7 * gend, false
   end

@@ -1,0 +1,70 @@
+-- test_rheometer — tsim.rheometer programmes on tiny tissues (seconds): the sweep's
+-- per-replica results equal a direct run of the same seed (t:run + the analysis), the
+-- tables are the means and standard errors over replicas, a second call resumes from
+-- the journal with the same numbers, the flow curve's HB fit is the weighted fit of
+-- its table, the HDF5 tables are written, bad fields are refused.
+local T = require "check"
+local P, A = tsim.protocol, tsim.analysis
+local dir = os.tmpname()
+os.remove(dir)
+os.execute("mkdir -p " .. dir)
+
+local function build(seed)
+  local t = tsim.tissue{ n = 40, phi = 0.75, seed = seed }
+  t:relax{ max_iter = 2000 }
+  return t
+end
+local per = 400
+local opts = { build = build, period = per, amplitudes = { 0.02, 0.1 }, cycles = 3, replicas = 2, workers = 2,
+               noise = false, output = dir .. "/amp.h5", tables = dir .. "/amp_tables.h5", quiet = true }
+local a = tsim.rheometer.amplitude_sweep(opts)
+T.ok(#a.amplitude == 2 and math.abs(a.amplitude[1] - 0.02) < 1e-15 and a.n[1] == 2 and a.n[2] == 2, "amplitude_sweep: 2 amplitudes x 2 replicas",
+     ("%d amplitudes, n = %s, %s; amplitude[1] = %s"):format(#a.amplitude, tostring(a.n[1]), tostring(a.n[2]), tostring(a.amplitude[1])))
+-- replica 2 of amplitude 0.1, run directly
+local pt = a.sweep.points[2]
+local t = build(pt.seeds[2])
+local r = t:run(P.oscillate{ amplitude = 0.1, period = per, cycles = 3 }, { noise = false })
+local m = A.oscillatory{ time = r.time, strain = r.strain, stress = r.stress, period = per, skip = 1 }
+T.ok(pt.replicas[2].storage == m.storage and pt.replicas[2].loss == m.loss and pt.replicas[2].I3 == m.harmonics[3],
+     "amplitude_sweep: a replica's G', G'', I3/I1 = a direct run of its seed (bitwise)")
+local s1, s2 = pt.replicas[1].storage, pt.replicas[2].storage
+T.close(a.storage[2], (s1 + s2) / 2, 1e-14, "amplitude_sweep: storage = mean over replicas")
+T.close(a.storage_se[2], math.abs(s1 - s2) / 2, 1e-12, "amplitude_sweep: storage_se = sd/sqrt(n) over replicas")
+T.ok(#a.lissajous[1].strain > 30 and #a.lissajous[1].strain == #a.lissajous[1].stress, "amplitude_sweep: a Lissajous cycle per amplitude")
+local c0 = tsim.clock()
+opts.overwrite = true     -- the tables file exists: replace it
+local b = tsim.rheometer.amplitude_sweep(opts)   -- resumes: every task in the journal
+T.ok(b.storage[1] == a.storage[1] and b.loss[2] == a.loss[2] and tsim.clock() - c0 < 5,
+     "amplitude_sweep: a second call resumes from the journal with the same results")
+local h = io.popen("h5ls -r " .. dir .. "/amp_tables.h5 2>&1")
+local ls = h:read("a")
+h:close()
+T.ok(ls:find("/tsim/rheometer/amplitude_sweep/storage_se", 1, true) and ls:find("lissajous/2/stress", 1, true),
+     "amplitude_sweep: the tables in HDF5")
+
+local f = tsim.rheometer.frequency_sweep{ build = build, amplitude = 0.05, periods = { 200, 800 }, cycles = 2, replicas = 1,
+                                          workers = 2, noise = false, quiet = true }
+T.ok(#f.period == 2 and math.abs(f.omega[1] - 2 * math.pi / 200) < 1e-15 and f.storage[2] == f.storage[2],
+     "frequency_sweep: periods, omega, moduli")
+
+local fc = tsim.rheometer.flow_curve{ build = build, rates = { 1e-4, 3e-4, 1e-3, 3e-3 }, strain = 0.2, replicas = 2,
+                                      workers = 2, noise = false, n = 0.5, quiet = true, tables = dir .. "/flow.h5" }
+T.ok(#fc.rate == 4 and fc.fit and fc.fit.n == 0.5, "flow_curve: 4 rates, HB fit with n fixed", fc.fit_error)
+local w = true
+for k = 1, 4 do w = w and fc.stress_se[k] > 0 end
+local ref = tsim.fit.herschel_bulkley{ rate = fc.rate, stress = fc.stress, sigma = w and fc.stress_se or nil, n = 0.5 }
+T.ok(fc.fit.sigma0 == ref.sigma0 and fc.fit.K == ref.K and fc.fit.se.K == ref.se.K, "flow_curve: the fit is the (weighted) HB fit of the table")
+local from, steady = tsim.rheometer.steady_start({ 0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5,
+  1.6, 1.7, 1.8, 1.9, 2.0 }, { 0, 1, 2, 3, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5 })
+T.ok(steady and from >= 0.5 - 1e-12 and from <= 1.0 + 1e-12, "steady_start: a ramp then a plateau: the steady state starts on the plateau", from)
+
+T.raises(function() tsim.rheometer.amplitude_sweep{ period = 1, amplitudes = { 0.1 } } end, { "amplitude_sweep", "build" },
+         "amplitude_sweep: build required")
+T.raises(function() tsim.rheometer.amplitude_sweep{ build = build, period = 1, amplitudes = {} } end, { "amplitudes" },
+         "amplitude_sweep: empty amplitudes refused")
+T.raises(function() tsim.rheometer.amplitude_sweep{ build = build, period = 1, amplitudes = { 0.1 }, cycles = 2, skip = 2 } end,
+         { "skip" }, "amplitude_sweep: skip >= cycles refused")
+T.raises(function() tsim.rheometer.flow_curve{ build = build, rates = { -1 }, strain = 0.1 } end, { "rates", "> 0" },
+         "flow_curve: negative rate refused")
+os.execute("rm -rf " .. dir)
+T.done()
