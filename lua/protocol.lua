@@ -360,27 +360,9 @@ return function(M)
   end
 
   -- ------------------------------------------------------------ the driver
-  local integrators = { "euler", "heun", "adaptive" }
-  local policies = { "substep", "error", "ignore" }
-  local run_spec = {
-    dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
+  local run_spec = L.run_spec_with{
     every = { kind = "number", min = 0, min_open = true, unit = "s" },
     log_samples = { kind = "integer", min = 2, max = 1e6 },
-    integrator = { kind = "string", default = "euler", choices = integrators },
-    stability = { kind = "string", default = "substep", choices = policies },
-    stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
-    tolerance = { kind = "number", min = 0, unit = "um" },
-    noise_grid = { kind = "number", min = 0, unit = "s" },
-    noise = { kind = "boolean", default = true },
-    observe = { kind = "function" },
-    observers = { kind = "table" },
-    output = { kind = "string" },
-    overwrite = { kind = "boolean", default = false },
-    frames = { kind = "integer", min = 1 },
-    xyz = { kind = "string" },
-    progress = { kind = "boolean" },
-    checkpoint = { kind = "string" },
-    checkpoint_every = { kind = "integer", min = 1 },
   }
   P.run_spec = run_spec
 
@@ -505,13 +487,20 @@ return function(M)
                    time = ctx.abs_time and t:time() or t:time() - st.time0, step = t:step(), segment = st.seg })
       end
     end
+    -- a failure of the engine (an unstable step, an interruption) is raised again at
+    -- the caller's line
+    local function call(method, arg)
+      local ok, res = pcall(method, t, arg)
+      if not ok then raise(tostring(res)) end
+      return res
+    end
     local adv = { dt = o.dt, integrator = o.integrator, stability = o.stability, stability_limit = o.stability_limit,
                   noise = o.noise, tolerance = o.tolerance, noise_grid = o.noise_grid }
     local function advance(ph, k0, n)
       adv.steps, adv.dt = n, ph.dt
       if ph.mode == "rate" then
         adv.rate = ph.rate
-        local s = t:advance(adv)
+        local s = call(t.advance, adv)
         adv.rate = nil
         return s
       end
@@ -534,7 +523,7 @@ return function(M)
       elseif ph.mode == "control" then
         a.control = st.ctl
       end
-      local s = t:advance_path(a)
+      local s = call(t.advance_path, a)
       if s.control then st.ctl = s.control end
       return s
     end
@@ -557,8 +546,9 @@ return function(M)
         ex.control = { target = seg.o.stress, G_affine = G, kp = ctl.kp, ki = ctl.ki, every = ctl.every, rate_max = ctl.rate_max }
         ex.settle = math.max(1, round(0.1 * seg.steps))
       elseif seg.kind == "aqs" then
+        local e_pre = t:energy()
         local rr = t:relax{ ftol = seg.o.ftol, max_iter = seg.o.max_iter }
-        ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol = { t:energy() }, { rr.energy }, { rr.iterations }, { rr.converged }, rr.ftol
+        ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol = { rr.energy }, { e_pre }, { rr.iterations }, { rr.converged }, rr.ftol
       end
     end
     local function phase_start(seg, ph)
@@ -583,7 +573,7 @@ return function(M)
             st.k = st.k + 1
             t:affine(ph.incs[st.k])
             local eb = t:energy()
-            local rr = t:relax{ ftol = seg.o.ftol, max_iter = seg.o.max_iter }
+            local rr = call(t.relax, { ftol = seg.o.ftol, max_iter = seg.o.max_iter })
             local j = #ex.energy + 1
             ex.energy[j], ex.energy_before[j], ex.iterations[j], ex.converged[j] = rr.energy, eb, rr.iterations, rr.converged
             st.kseg = st.kseg + 1
@@ -690,10 +680,11 @@ return function(M)
     local total, first = 0, {}
     local info_segs = {}
     for k, s in ipairs(segs) do
+      local steps = s.kind == "aqs" and 0 or s.steps -- AQS increments take no time steps
       first[k] = total
-      info_segs[k] = { kind = s.kind, first = total, steps = s.steps, dt = s.phases[1].dt,
+      info_segs[k] = { kind = s.kind, first = total, steps = steps, dt = s.phases[1].dt,
                        period = (s.kind == "oscillate" and s.o.period) or s.period, cycles = s.o.cycles }
-      total = total + s.steps
+      total = total + steps
     end
     local info = { dt = o.dt, steps = total, box = self:box(), n = self:n(), segments = info_segs }
     if #segs == 1 and segs[1].kind == "steady" then info.rate = segs[1].o.rate end
