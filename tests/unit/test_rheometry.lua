@@ -72,4 +72,16 @@ T.close(av.size[1], 3, 1e-15, "avalanches: drop size")
 T.close(av.energy[1], E[5] - E[6], 1e-15, "avalanches: drop energy")
 T.close(av.strain[2], g[9], 1e-15, "avalanches: drop strain")
 T.raises(function() tsim.analysis.avalanches{ strain = g, stress = { 1 } } end, { "stress" }, "avalanches: lengths must match")
+-- Herschel–Bulkley through the binding: a negative sigma0 warns; nonnegative holds it at 0
+local rates, sig = {}, {}
+for i = 1, 12 do rates[i] = 1e-6 * 10 ^ (2 * (i - 1) / 11); sig[i] = -50 + 2e4 * rates[i] ^ 0.4 end
+local hb = tsim.fit.herschel_bulkley{ rate = rates, stress = sig }
+T.ok(hb.sigma0 < 0 and hb.warning and hb.warning:find("nonnegative", 1, true) and hb.tau_c ~= hb.tau_c
+     and hb.tau_c_note and hb.tau_c_note:find("sigma0 < 0", 1, true) and hb.at_bound == false,
+     "herschel_bulkley: sigma0 < 0 comes with a warning and tau_c NaN with its note")
+local hb0 = tsim.fit.herschel_bulkley{ rate = rates, stress = sig, nonnegative = true }
+T.ok(hb0.sigma0 == 0 and hb0.at_bound and hb0.se.sigma0 == 0 and hb0.warning == nil and hb0.fixed.sigma0 == false,
+     "herschel_bulkley nonnegative: sigma0 held at the bound, no warning")
+T.raises(function() tsim.fit.line{ x = rates, y = sig, nonnegative = true } end, { "nonnegative" },
+         "nonnegative is a field of herschel_bulkley only")
 T.done()
