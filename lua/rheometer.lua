@@ -61,13 +61,14 @@ return function(M)
 
   -- ------------------------------------------------------------ oscillatory
   -- the quantities of one oscillatory run kept per replica (all numbers or arrays)
-  local osc_fields = { "storage", "loss", "modulus", "tan_delta", "GM", "GL", "etaM", "etaL", "amplitude" }
+  local osc_fields = { "storage", "loss", "modulus", "tan_delta", "GM", "GL", "etaM", "etaL" }
   local function osc_task(fn, o, amplitude, period, seed)
     local t = prepared(fn, o.build, seed)
     local r = t:run(M.protocol.oscillate{ amplitude = amplitude, period = period, cycles = o.cycles }, run_opts(o))
     local m = M.analysis.oscillatory{ time = r.time, strain = r.strain, stress = r.stress, period = period, skip = o.skip }
     local res = {}
     for _, k in ipairs(osc_fields) do res[k] = m[k] end
+    res.gamma0 = m.amplitude -- the measured strain amplitude (the column `amplitude` is the one set)
     for _, n in ipairs{ 3, 5, 7 } do
       if m.harmonics[n] then res["I" .. n] = m.harmonics[n] end
     end
@@ -90,7 +91,7 @@ return function(M)
   end
 
   local osc_units = { storage = "Pa", loss = "Pa", modulus = "Pa", tan_delta = "1", GM = "Pa", GL = "Pa",
-                      etaM = "Pa s", etaL = "Pa s", amplitude = "1", I3 = "1", I5 = "1", I7 = "1", e1 = "Pa",
+                      etaM = "Pa s", etaL = "Pa s", amplitude = "1", gamma0 = "1", I3 = "1", I5 = "1", I7 = "1", e1 = "Pa",
                       e3 = "Pa", v1 = "Pa s", v3 = "Pa s", period = "s", ["lissajous/time"] = "s",
                       ["lissajous/strain"] = "1", ["lissajous/stress"] = "Pa" }
 
@@ -144,7 +145,7 @@ return function(M)
   end
 
   local osc_order = { "storage", "loss", "modulus", "tan_delta", "I3", "I5", "I7", "e1", "e3", "v1", "v3", "GM", "GL",
-                      "etaM", "etaL", "amplitude" }
+                      "etaM", "etaL", "gamma0" }
 
   local amp_spec = spec_with{
     period = { kind = "number", required = true, min = 0, min_open = true, unit = "s" },

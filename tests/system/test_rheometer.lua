@@ -18,7 +18,7 @@ local per = 400
 local opts = { build = build, period = per, amplitudes = { 0.02, 0.1 }, cycles = 3, replicas = 2, workers = 2,
                noise = false, output = dir .. "/amp.h5", tables = dir .. "/amp_tables.h5", quiet = true }
 local a = tsim.rheometer.amplitude_sweep(opts)
-T.ok(#a.amplitude == 2 and math.abs(a.amplitude[1] - 0.02) < 1e-15 and a.n[1] == 2 and a.n[2] == 2, "amplitude_sweep: 2 amplitudes x 2 replicas",
+T.ok(#a.amplitude == 2 and a.amplitude[1] == 0.02 and a.amplitude[2] == 0.1 and a.n[1] == 2 and a.n[2] == 2, "amplitude_sweep: 2 amplitudes x 2 replicas",
      ("%d amplitudes, n = %s, %s; amplitude[1] = %s"):format(#a.amplitude, tostring(a.n[1]), tostring(a.n[2]), tostring(a.amplitude[1])))
 -- replica 2 of amplitude 0.1, run directly
 local pt = a.sweep.points[2]
@@ -30,6 +30,7 @@ T.ok(pt.replicas[2].storage == m.storage and pt.replicas[2].loss == m.loss and p
 local s1, s2 = pt.replicas[1].storage, pt.replicas[2].storage
 T.close(a.storage[2], (s1 + s2) / 2, 1e-14, "amplitude_sweep: storage = mean over replicas")
 T.close(a.storage_se[2], math.abs(s1 - s2) / 2, 1e-12, "amplitude_sweep: storage_se = sd/sqrt(n) over replicas")
+T.close(a.gamma0[2], 0.1, 1e-3, "amplitude_sweep: gamma0, the measured strain amplitude, is the one set")
 T.ok(#a.lissajous[1].strain > 30 and #a.lissajous[1].strain == #a.lissajous[1].stress, "amplitude_sweep: a Lissajous cycle per amplitude")
 local c0 = tsim.clock()
 opts.overwrite = true     -- the tables file exists: replace it
