@@ -366,7 +366,9 @@ static void get_traj(lua_State *L, const char *fn, tsim_traj *tr)
         size_t nn;
         double *p = tsimL_check_points(L, -1, fn, what, &dim, &nn);
         if (nn != n)
-            tsimL_error(L, fn, "field 'frames'[%zu] has %zu cells but frames[1] has %zu (they must match)", f + 1, nn, n);
+            tsimL_error(L, fn,
+                        "field 'frames'[%zu] has %zu cells but frames[1] has %zu (they must match; for tracks with gaps "
+                        "pass tracks = tsim.analysis.read_tracks(path))", f + 1, nn, n);
         memcpy(pos + f * n * (size_t)dim, p, n * (size_t)dim * sizeof(double));
         lua_pop(L, 2);
     }

@@ -106,6 +106,8 @@ T.raises(function() A.read_tracks(path) end, { "no column for 'y'", "'mass'" }, 
 fh = io.open(path, "w"); fh:write("TRACK_ID,FRAME,POSITION_X,POSITION_Y,POSITION_T\n1,0,1,1,0\n2,0,1,1,0.5\n"); fh:close()
 T.raises(function() A.read_tracks(path) end, { "frame 0 has two times" }, "read_tracks: inconsistent frame times refused")
 os.remove(path)
+T.raises(function() A.msd{ frames = { { { x = 0, y = 0 } }, { { x = 0, y = 0 }, { x = 1, y = 1 } } } } end,
+  { "frames[1] has 1", "tracks = tsim.analysis.read_tracks" }, "msd{frames}: unequal frames point to tracks =")
 T.raises(function() A.msd{ tracks = tm, rate = 1 } end, { "rate" }, "msd{tracks}: frame-only fields refused")
 T.raises(function() A.isf{ tracks = tm } end, { "'k'" }, "isf{tracks}: k or r_max required")
 T.done()
