@@ -344,7 +344,7 @@ layer.run_spec_with = run_spec_with
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
 -- lua/observe.lua: analysis observers).
 output.install(M) -- provenance: tsim.tissue, t:relax, t:age, ... record themselves
-for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe" } do
+for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe", "tsim.observe_cyclic", "tsim.rheometer" } do
   require(name)(M)
 end
 

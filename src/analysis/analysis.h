@@ -24,5 +24,10 @@
 #include "rheology.h"
 #include "gmm.h"
 #include "tracks.h"
+#include "tracks_dynamics.h"
+#include "oscillatory.h"
+#include "relaxation.h"
+#include "creep.h"
+#include "avalanches.h"
 
 #endif

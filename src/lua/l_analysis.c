@@ -7,6 +7,11 @@
 
 #include "analysis/analysis.h"
 #include "analysis/fit.h"
+#include "analysis/avalanches.h"
+#include "analysis/creep.h"
+#include "analysis/oscillatory.h"
+#include "analysis/relaxation.h"
+#include "analysis/tracks_dynamics.h"
 #include "lua/lbind.h"
 
 #ifndef M_PI
@@ -305,7 +310,9 @@ static void get_traj(lua_State *L, const char *fn, tsim_traj *tr)
         size_t nn;
         double *p = tsimL_check_points(L, -1, fn, what, &dim, &nn);
         if (nn != n)
-            tsimL_error(L, fn, "field 'frames'[%zu] has %zu cells but frames[1] has %zu (they must match)", f + 1, nn, n);
+            tsimL_error(L, fn,
+                        "field 'frames'[%zu] has %zu cells but frames[1] has %zu (they must match; for tracks with gaps "
+                        "pass tracks = tsim.analysis.read_tracks(path))", f + 1, nn, n);
         memcpy(pos + f * n * (size_t)dim, p, n * (size_t)dim * sizeof(double));
         lua_pop(L, 2);
     }
@@ -356,9 +363,13 @@ static void get_traj(lua_State *L, const char *fn, tsim_traj *tr)
     }
 }
 
+static int l_tracks_dynamics(lua_State *L, const char *fn, int isf);
+
 static int l_msd(lua_State *L)
 {
     const char *fn = "tsim.analysis.msd";
+    if (lua_type(L, 1) == LUA_TTABLE && lua_getfield(L, 1, "tracks") != LUA_TNIL) return l_tracks_dynamics(L, fn, 0);
+    lua_settop(L, 1);
     static const char *const keys[] = {"frames", "times", "dt", "rate", "y", "origins", "dim", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     tsim_traj tr;
@@ -392,6 +403,8 @@ static int l_msd(lua_State *L)
 static int l_isf(lua_State *L)
 {
     const char *fn = "tsim.analysis.isf";
+    if (lua_type(L, 1) == LUA_TTABLE && lua_getfield(L, 1, "tracks") != LUA_TNIL) return l_tracks_dynamics(L, fn, 1);
+    lua_settop(L, 1);
     static const char *const keys[] = {"frames", "times", "dt", "rate", "y", "origins", "dim", "k", "r_max", "mode", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     double k = tsimL_get_num(L, 1, fn, "k", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
@@ -620,6 +633,9 @@ static int tracks_gc(lua_State *L)
     return 0;
 }
 
+static int l_track_pair(lua_State *L);
+static void push_tracks_provenance(lua_State *L, const tsim_tracks *t);
+
 static int l_read_tracks(lua_State *L)
 {
     const char *fn = "tsim.analysis.read_tracks";
@@ -636,6 +652,7 @@ static int l_read_tracks(lua_State *L)
     tsimL_set_int(L, "dim", t->dim);
     tsimL_set_int(L, "n_records", (long long)t->nrec);
     tsimL_set_str(L, "path", path);
+    push_tracks_provenance(L, t);
     lua_createtable(L, (int)t->nframes, 0); /* frames: frame numbers */
     for (size_t k = 0; k < t->nframes; k++) {
         lua_pushinteger(L, t->frames[k]);
@@ -770,7 +787,10 @@ static void push_fit(lua_State *L, const tsim_fit *r)
     if (r->model == TSIM_FIT_HERSCHEL_BULKLEY) {
         tsimL_set_num(L, "tau_c", r->tau_c);
         tsimL_set_num(L, "tau_c_se", r->tau_c_se);
+        if (r->tau_c_note) tsimL_set_str(L, "tau_c_note", r->tau_c_note);
+        tsimL_set_bool(L, "at_bound", r->at_bound);
     }
+    if (r->warning) tsimL_set_str(L, "warning", r->warning);
     tsimL_set_str(L, "model", tsim_fit_model_name(r->model));
     tsimL_set_num(L, "chi2", r->chi2);
     tsimL_set_num(L, "dof", r->dof);
@@ -792,7 +812,8 @@ typedef int (*fit_fn)(const double *, const double *, size_t, const tsim_fit_opt
 /* shared driver: xname/yname the data fields (yalt an accepted alias for yname),
  * fixname the fixable parameter's field (or NULL), required: it must be given */
 static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, const char *yname,
-                   const char *yalt, const char *fixname, int fix_required, double fix_lo, int fix_open)
+                   const char *yalt, const char *fixname, int fix_required, double fix_lo, int fix_open,
+                   int bounded)
 {
     const char *keys[16];
     int nk = 0;
@@ -800,6 +821,7 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
     keys[nk++] = yname;
     if (yalt) keys[nk++] = yalt;
     if (fixname) keys[nk++] = fixname;
+    if (bounded) keys[nk++] = "nonnegative";
     static const char *const common[] = {"sigma", "log", "xmin", "xmax", "drop_zeros", "max_iter", NULL};
     for (int i = 0; common[i]; i++) keys[nk++] = common[i];
     keys[nk] = NULL;
@@ -828,6 +850,7 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
     o.xmax = tsimL_get_num(L, 1, fn, "xmax", NAN, -HUGE_VAL, HUGE_VAL, 0);
     o.drop_nonpositive = tsimL_get_bool(L, 1, fn, "drop_zeros", 0);
     o.max_iter = (int)tsimL_get_int(L, 1, fn, "max_iter", 500, 1, 1000000, 0);
+    if (bounded) o.nonnegative = tsimL_get_bool(L, 1, fn, "nonnegative", 0);
     if (fixname)
         o.fixed = tsimL_get_num(L, 1, fn, fixname, NAN, fix_lo, HUGE_VAL,
                                 (fix_required ? TSIML_REQUIRED : 0) | (fix_open ? TSIML_LO_OPEN : 0));
@@ -840,31 +863,31 @@ static int run_fit(lua_State *L, const char *fn, fit_fn f, const char *xname, co
 
 static int l_fit_line(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.line", tsim_fit_line, "x", "y", NULL, NULL, 0, 0, 0);
+    return run_fit(L, "tsim.fit.line", tsim_fit_line, "x", "y", NULL, NULL, 0, 0, 0, 0);
 }
 static int l_fit_power_law(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.power_law", tsim_fit_power_law, "x", "y", NULL, "beta", 0, -HUGE_VAL, 0);
+    return run_fit(L, "tsim.fit.power_law", tsim_fit_power_law, "x", "y", NULL, "beta", 0, -HUGE_VAL, 0, 0);
 }
 static int l_fit_hb(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.herschel_bulkley", tsim_fit_herschel_bulkley, "rate", "stress", NULL, "n", 0, 0, 1);
+    return run_fit(L, "tsim.fit.herschel_bulkley", tsim_fit_herschel_bulkley, "rate", "stress", NULL, "n", 0, 0, 1, 1);
 }
 static int l_fit_gaussian(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.gaussian", tsim_fit_gaussian, "x", "y", NULL, NULL, 0, 0, 0);
+    return run_fit(L, "tsim.fit.gaussian", tsim_fit_gaussian, "x", "y", NULL, NULL, 0, 0, 0, 0);
 }
 static int l_fit_stretched(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.stretched_exp", tsim_fit_stretched_exp, "x", "p", "y", "alpha", 0, 0, 1);
+    return run_fit(L, "tsim.fit.stretched_exp", tsim_fit_stretched_exp, "x", "p", "y", "alpha", 0, 0, 1, 0);
 }
 static int l_fit_d2min_small(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.d2min_small", tsim_fit_d2min_small, "x", "p", "y", "Ng", 0, 0, 1);
+    return run_fit(L, "tsim.fit.d2min_small", tsim_fit_d2min_small, "x", "p", "y", "Ng", 0, 0, 1, 0);
 }
 static int l_fit_d2min_large(lua_State *L)
 {
-    return run_fit(L, "tsim.fit.d2min_large", tsim_fit_d2min_large, "x", "p", "y", "alpha", 1, 0, 1);
+    return run_fit(L, "tsim.fit.d2min_large", tsim_fit_d2min_large, "x", "p", "y", "alpha", 1, 0, 1, 0);
 }
 
 /* g.density(x): upvalue 1 is the mixture */
@@ -914,6 +937,401 @@ static int l_fit_gmm(lua_State *L)
     return 1;
 }
 
+
+/* ============================================================================
+ * Rheometer analyses (issue 13): oscillatory, relaxation, creep, avalanches.
+ * Thin: fields -> arrays, the core in src/analysis/{oscillatory,relaxation,creep,
+ * avalanches}.c, results -> tables.  Reference: docs/analysis.md.
+ * ========================================================================== */
+
+/* t[n] for n = 1, 3, 5, 7 (odd harmonics); NaN entries (harmonic not fitted) left out */
+static void push_odd(lua_State *L, const double *v)
+{
+    lua_createtable(L, 0, TSIM_OSC_NODD);
+    for (int q = 0; q < TSIM_OSC_NODD; q++)
+        if (!isnan(v[q])) {
+            lua_pushnumber(L, v[q]);
+            lua_rawseti(L, -2, 2 * q + 1);
+        }
+}
+
+static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
+{
+    lua_createtable(L, 0, 20);
+    tsimL_set_num(L, "storage", c->storage);
+    tsimL_set_num(L, "loss", c->loss);
+    tsimL_set_num(L, "modulus", c->modulus);
+    tsimL_set_num(L, "tan_delta", c->tan_delta);
+    tsimL_set_num(L, "amplitude", c->amplitude);
+    push_odd(L, c->harmonics);
+    lua_pushnil(L);
+    lua_rawseti(L, -2, 1); /* I_1/I_1 = 1 is not reported */
+    lua_setfield(L, -2, "harmonics");
+    push_odd(L, c->e);
+    lua_setfield(L, -2, "e");
+    push_odd(L, c->v);
+    lua_setfield(L, -2, "v");
+    push_odd(L, c->Gp);
+    lua_setfield(L, -2, "storage_n");
+    push_odd(L, c->Gpp);
+    lua_setfield(L, -2, "loss_n");
+    tsimL_set_num(L, "GM", c->GM);
+    tsimL_set_num(L, "GL", c->GL);
+    tsimL_set_num(L, "etaM", c->etaM);
+    tsimL_set_num(L, "etaL", c->etaL);
+    if (per_cycle) {
+        tsimL_set_num(L, "start", c->start);
+        tsimL_set_num(L, "phase", c->phase);
+        tsimL_set_int(L, "samples", (long long)c->samples);
+    }
+}
+
+static int l_oscillatory(lua_State *L)
+{
+    const char *fn = "tsim.analysis.oscillatory";
+    static const char *const keys[] = {"time", "strain", "stress", "period", "skip", "start", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2, n3;
+    double *t = tsimL_field_numarray(L, 1, fn, "time", TSIML_REQUIRED, 1, &n);
+    double *g = tsimL_field_numarray(L, 1, fn, "strain", TSIML_REQUIRED, 1, &n2);
+    double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 1, &n3);
+    same_len(L, fn, "strain", n2, "time", n);
+    same_len(L, fn, "stress", n3, "time", n);
+    tsim_osc_opts o;
+    tsim_osc_opts_init(&o);
+    o.period = tsimL_get_num(L, 1, fn, "period", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+    o.skip = tsimL_get_num(L, 1, fn, "skip", 1, 0, HUGE_VAL, 0);
+    o.start = tsimL_get_num(L, 1, fn, "start", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    size_t K = tsim_oscillatory_count(t, n, &o);
+    tsim_osc_cycle *cyc = lua_newuserdatauv(L, (K ? K : 1) * sizeof *cyc, 0);
+    tsim_osc r;
+    tsim_err e;
+    if (tsim_oscillatory(t, g, s, n, &o, &r, cyc, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    push_osc_cycle(L, &r.mean, 0);
+    push_osc_cycle(L, &r.se, 0);
+    lua_setfield(L, -2, "se");
+    lua_createtable(L, (int)r.ncycles, 0);
+    for (size_t k = 0; k < r.ncycles; k++) {
+        push_osc_cycle(L, &cyc[k], 1);
+        lua_rawseti(L, -2, (lua_Integer)k + 1);
+    }
+    lua_setfield(L, -2, "per_cycle");
+    tsimL_set_int(L, "cycles", (long long)r.ncycles);
+    tsimL_set_int(L, "nharm", r.nharm);
+    tsimL_set_num(L, "omega", r.omega);
+    tsimL_set_num(L, "period", o.period);
+    tsimL_set_num(L, "skip", o.skip);
+    tsimL_set_str(L, "kind", "oscillatory");
+    return 1;
+}
+
+/* a field that is a number or an array of n numbers: returns the array (or NULL and *num) */
+static double *num_or_array(lua_State *L, const char *fn, const char *field, size_t n, double *num)
+{
+    int ty = lua_getfield(L, 1, field);
+    lua_pop(L, 1);
+    if (ty == LUA_TNUMBER) {
+        *num = tsimL_get_num(L, 1, fn, field, 0, -HUGE_VAL, HUGE_VAL, 0);
+        return NULL;
+    }
+    size_t m;
+    double *v = tsimL_field_numarray(L, 1, fn, field, TSIML_REQUIRED, 1, &m);
+    same_len(L, fn, field, m, "time", n);
+    return v;
+}
+
+static int l_relaxation(lua_State *L)
+{
+    const char *fn = "tsim.analysis.relaxation";
+    static const char *const keys[] = {"time", "stress", "strain", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2;
+    double *t = tsimL_field_numarray(L, 1, fn, "time", TSIML_REQUIRED, 1, &n);
+    double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 1, &n2);
+    same_len(L, fn, "stress", n2, "time", n);
+    double g0 = NAN;
+    double *g = num_or_array(L, fn, "strain", n, &g0);
+    double *G = lua_newuserdatauv(L, n * sizeof(double), 0), tau;
+    tsim_err e;
+    if (tsim_relaxation(t, s, g, g0, n, G, &tau, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    lua_createtable(L, 0, 5);
+    tsimL_push_numarray(L, t, n);
+    lua_setfield(L, -2, "t");
+    tsimL_push_numarray(L, G, n);
+    lua_setfield(L, -2, "G");
+    tsimL_set_num(L, "G0", G[0]);
+    if (!isnan(tau)) tsimL_set_num(L, "tau_e", tau);
+    tsimL_set_str(L, "kind", "relaxation");
+    return 1;
+}
+
+static int l_creep_analysis(lua_State *L)
+{
+    const char *fn = "tsim.analysis.creep";
+    static const char *const keys[] = {"time", "strain", "stress", "from", "to", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2;
+    double *t = tsimL_field_numarray(L, 1, fn, "time", TSIML_REQUIRED, 2, &n);
+    double *g = tsimL_field_numarray(L, 1, fn, "strain", TSIML_REQUIRED, 2, &n2);
+    same_len(L, fn, "strain", n2, "time", n);
+    double s0 = NAN;
+    double *s = num_or_array(L, fn, "stress", n, &s0);
+    double lo = tsimL_get_num(L, 1, fn, "from", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    double hi = tsimL_get_num(L, 1, fn, "to", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    double *J = lua_newuserdatauv(L, n * sizeof(double), 0);
+    tsim_creep c;
+    tsim_err e;
+    if (tsim_creep_analysis(t, g, s, s0, n, lo, hi, J, &c, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    lua_createtable(L, 0, 9);
+    tsimL_push_numarray(L, t, n);
+    lua_setfield(L, -2, "t");
+    tsimL_push_numarray(L, J, n);
+    lua_setfield(L, -2, "J");
+    tsimL_set_num(L, "stress", c.stress);
+    tsimL_set_num(L, "rate", c.rate);
+    tsimL_set_num(L, "rate_se", c.rate_se);
+    tsimL_set_num(L, "viscosity", c.viscosity);
+    tsimL_set_num(L, "from", c.from);
+    tsimL_set_num(L, "to", c.to);
+    tsimL_set_int(L, "npoints", (long long)c.nfit);
+    tsimL_set_str(L, "kind", "creep");
+    return 1;
+}
+
+static int l_avalanches(lua_State *L)
+{
+    const char *fn = "tsim.analysis.avalanches";
+    static const char *const keys[] = {"strain", "stress", "energy", "min_size", NULL};
+    tsimL_check_fields(L, 1, fn, keys);
+    size_t n, n2, n3;
+    double *g = tsimL_field_numarray(L, 1, fn, "strain", TSIML_REQUIRED, 2, &n);
+    double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 2, &n2);
+    same_len(L, fn, "stress", n2, "strain", n);
+    double *E = tsimL_field_numarray(L, 1, fn, "energy", 0, 2, &n3);
+    if (E) same_len(L, fn, "energy", n3, "strain", n);
+    double ms = tsimL_get_num(L, 1, fn, "min_size", 0, 0, HUGE_VAL, 0);
+    tsim_drop *d = lua_newuserdatauv(L, n * sizeof *d, 0);
+    size_t nd;
+    tsim_err e;
+    if (tsim_avalanches(g, s, E, n, ms, d, &nd, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    lua_createtable(L, 0, 8);
+    lua_createtable(L, (int)nd, 0);
+    for (size_t k = 0; k < nd; k++) {
+        lua_createtable(L, 0, 7);
+        tsimL_set_num(L, "strain", d[k].strain);
+        tsimL_set_num(L, "strain_end", d[k].strain_end);
+        tsimL_set_num(L, "size", d[k].size);
+        if (E) tsimL_set_num(L, "energy", d[k].energy);
+        tsimL_set_int(L, "index", (long long)d[k].index + 1);
+        tsimL_set_int(L, "last", (long long)d[k].end + 1);
+        tsimL_set_int(L, "direction", d[k].direction);
+        lua_rawseti(L, -2, (lua_Integer)k + 1);
+    }
+    lua_setfield(L, -2, "drops");
+    static const char *const cols[] = {"strain", "size", "energy"};
+    for (int c = 0; c < 3; c++) {
+        if (c == 2 && !E) continue;
+        lua_createtable(L, (int)nd, 0);
+        for (size_t k = 0; k < nd; k++) {
+            lua_pushnumber(L, c == 0 ? d[k].strain : c == 1 ? d[k].size : d[k].energy);
+            lua_rawseti(L, -2, (lua_Integer)k + 1);
+        }
+        lua_setfield(L, -2, cols[c]);
+    }
+    tsimL_set_int(L, "n", (long long)nd);
+    tsimL_set_num(L, "min_size", ms);
+    tsimL_set_str(L, "kind", "avalanches");
+    return 1;
+}
+
+
+/* ---------------------------------------------- tracks: provenance, gaps, drift ---- */
+
+/* 1 if a and b are equal ignoring ASCII case */
+static int same_name(const char *a, const char *b)
+{
+    for (; *a && *b; a++, b++) {
+        char x = *a >= 'A' && *a <= 'Z' ? (char)(*a + 32) : *a, y = *b >= 'A' && *b <= 'Z' ? (char)(*b + 32) : *b;
+        if (x != y) return 0;
+    }
+    return *a == *b;
+}
+
+/* which column fed which field, rows skipped, dropped coordinate, frame times */
+static void push_tracks_provenance(lua_State *L, const tsim_tracks *t)
+{
+    static const char *const fld[TSIM_TRK_NCOL] = {"id", "frame", "x", "y", "z", "time"};
+    lua_createtable(L, 0, TSIM_TRK_NCOL);
+    for (int q = 0; q < TSIM_TRK_NCOL; q++)
+        if (t->column[q][0]) tsimL_set_str(L, fld[q], t->column[q]);
+    lua_setfield(L, -2, "columns");
+    const char *fmt = same_name(t->column[TSIM_TRK_ID], "TRACK_ID") ? "trackmate"
+                      : same_name(t->column[TSIM_TRK_ID], "particle") ? "trackpy" : "csv";
+    tsimL_set_str(L, "format", fmt);
+    tsimL_set_int(L, "untracked", (long long)t->untracked);
+    tsimL_set_int(L, "header_rows", (long long)t->header_rows);
+    if (t->dropped) {
+        char c[2] = {t->dropped, 0};
+        tsimL_set_str(L, "dropped", c);
+    }
+    lua_createtable(L, t->dim, 0);
+    for (int c = 0; c < t->dim; c++) {
+        char nm[2] = {"xyz"[t->coord[c]], 0};
+        lua_pushstring(L, nm);
+        lua_rawseti(L, -2, c + 1);
+    }
+    lua_setfield(L, -2, "coordinates");
+    if (t->time) {
+        tsimL_push_numarray(L, t->time, t->nframes);
+        lua_setfield(L, -2, "times");
+    }
+}
+
+/* a read_tracks result (or a table of the same shape) -> tsim_tracks; buffers in userdata */
+static void tracks_from_lua(lua_State *L, int idx, const char *fn, tsim_tracks *t)
+{
+    idx = lua_absindex(L, idx);
+    memset(t, 0, sizeof *t);
+    if (lua_type(L, idx) != LUA_TTABLE) tsimL_field_error(L, fn, "tracks", "must be a result of tsim.analysis.read_tracks");
+    lua_getfield(L, idx, "dim");
+    int dim = (int)lua_tointeger(L, -1);
+    lua_pop(L, 1);
+    if (lua_getfield(L, idx, "frame") != LUA_TTABLE || (dim != 2 && dim != 3))
+        tsimL_field_error(L, fn, "tracks", "must be a result of tsim.analysis.read_tracks (with dim and frame)");
+    int fr = lua_gettop(L);
+    size_t nf = (size_t)lua_rawlen(L, fr), nrec = 0;
+    if (nf < 1) tsimL_field_error(L, fn, "tracks", "holds no frame");
+    for (size_t k = 0; k < nf; k++) {
+        lua_rawgeti(L, fr, (lua_Integer)k + 1);
+        lua_getfield(L, -1, "ids");
+        nrec += lua_type(L, -1) == LUA_TTABLE ? (size_t)lua_rawlen(L, -1) : 0;
+        lua_pop(L, 2);
+    }
+    t->dim = dim;
+    t->nframes = nf;
+    t->nrec = nrec;
+    t->frames = lua_newuserdatauv(L, nf * sizeof(long long), 0);
+    t->frame_start = lua_newuserdatauv(L, (nf + 1) * sizeof(size_t), 0);
+    t->id = lua_newuserdatauv(L, (nrec ? nrec : 1) * sizeof(long long), 0);
+    t->pos = lua_newuserdatauv(L, (nrec ? nrec : 1) * (size_t)dim * sizeof(double), 0);
+    size_t r = 0;
+    for (size_t k = 0; k < nf; k++) {
+        lua_rawgeti(L, fr, (lua_Integer)k + 1);
+        int fk = lua_gettop(L);
+        lua_getfield(L, fk, "frame");
+        int isint;
+        t->frames[k] = (long long)lua_tointegerx(L, -1, &isint);
+        if (!isint || (k && t->frames[k] <= t->frames[k - 1]))
+            tsimL_error(L, fn, "tracks.frame[%zu].frame must be an integer frame number, increasing", k + 1);
+        lua_pop(L, 1);
+        t->frame_start[k] = r;
+        lua_getfield(L, fk, "ids");
+        lua_getfield(L, fk, "points");
+        size_t m = (size_t)lua_rawlen(L, -2);
+        char what[64];
+        snprintf(what, sizeof what, "tracks.frame[%zu].points", k + 1);
+        int dd = dim;
+        size_t mp = 0;
+        double *p = m ? tsimL_check_points(L, -1, fn, what, &dd, &mp) : NULL;
+        if (mp != m || dd != dim) tsimL_error(L, fn, "tracks.frame[%zu]: ids and points must match (%d-D)", k + 1, dim);
+        for (size_t i = 0; i < m; i++) {
+            lua_rawgeti(L, fk + 1, (lua_Integer)i + 1);
+            t->id[r + i] = (long long)lua_tointeger(L, -1);
+            lua_pop(L, 1);
+            if (i && t->id[r + i] <= t->id[r + i - 1]) tsimL_error(L, fn, "tracks.frame[%zu].ids must increase", k + 1);
+        }
+        if (m) memcpy(t->pos + r * (size_t)dim, p, m * (size_t)dim * sizeof(double));
+        r += m;
+        lua_settop(L, fk - 1);
+    }
+    t->frame_start[nf] = r;
+    if (lua_getfield(L, idx, "times") == LUA_TTABLE) {
+        size_t nt;
+        double *tt = tsimL_check_numarray(L, -1, fn, "tracks.times", 1, &nt);
+        if (nt != nf) tsimL_error(L, fn, "tracks.times has %zu entries but tracks has %zu frames", nt, nf);
+        t->time = tt;
+    } else {
+        lua_pop(L, 1);
+    }
+    lua_remove(L, fr); /* the buffers stay on the stack */
+}
+
+/* msd{ tracks =, origins, drift, dt } and isf{ tracks =, k | r_max, mode, ... } */
+static int l_tracks_dynamics(lua_State *L, const char *fn, int isf)
+{
+    lua_settop(L, 1);
+    static const char *const kmsd[] = {"tracks", "origins", "drift", "dt", NULL};
+    static const char *const kisf[] = {"tracks", "origins", "drift", "dt", "k", "r_max", "mode", NULL};
+    tsimL_check_fields(L, 1, fn, isf ? kisf : kmsd);
+    tsim_tracks_dyn_opts o;
+    tsim_tracks_dyn_opts_init(&o);
+    static const char *const ch[] = {"first", "all", NULL};
+    o.all_origins = tsimL_get_choice(L, 1, fn, "origins", "first", ch);
+    o.drift = tsimL_get_bool(L, 1, fn, "drift", 0);
+    o.dt = tsimL_get_num(L, 1, fn, "dt", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
+    static const char *const modes[] = {"sphere", "axes", NULL};
+    if (isf) {
+        double k = tsimL_get_num(L, 1, fn, "k", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
+        double rmax = tsimL_get_num(L, 1, fn, "r_max", NAN, 0, HUGE_VAL, TSIML_LO_OPEN);
+        if (isnan(k) && isnan(rmax))
+            tsimL_error(L, fn, "give field 'k' (1/µm) or field 'r_max' (µm, the first peak of g(r); k = 2π/r_max)");
+        if (!isnan(k) && !isnan(rmax)) tsimL_error(L, fn, "give either field 'k' or field 'r_max', not both");
+        o.k = isnan(k) ? 2 * M_PI / rmax : k;
+        o.mode = tsimL_get_choice(L, 1, fn, "mode", "sphere", modes);
+    }
+    lua_getfield(L, 1, "tracks");
+    tsim_tracks t;
+    tracks_from_lua(L, -1, fn, &t);
+    size_t nl = tsim_tracks_nlags(&t), d = (size_t)t.dim;
+    double *buf = lua_newuserdatauv(L, (nl * (4 + d) + t.nframes * d + 1) * sizeof(double), 0);
+    double *lag = buf, *msd = lag + nl, *fs = msd + nl, *cnt = fs + nl, *comp = cnt + nl, *dr = comp + nl * d, dt;
+    tsim_err e;
+    if (tsim_tracks_dynamics(&t, &o, lag, msd, comp, isf ? fs : NULL, cnt, dr, &dt, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    size_t m = 0; /* lags with at least one pair */
+    for (size_t L2 = 0; L2 < nl; L2++) m += cnt[L2] > 0;
+    lua_createtable(L, 0, 10);
+    static const char *const cn[3] = {"x", "y", "z"};
+    int ncol = isf ? 3 : 3 + (int)d;
+    for (int c = 0; c < ncol; c++) {
+        lua_createtable(L, (int)m, 0);
+        lua_Integer j = 0;
+        for (size_t L2 = 0; L2 < nl; L2++) {
+            if (!(cnt[L2] > 0)) continue;
+            double v = c == 0 ? lag[L2] : c == 1 ? (double)L2 : c == 2 ? cnt[L2] : comp[L2 * d + (size_t)(c - 3)];
+            if (c == 1) lua_pushinteger(L, (lua_Integer)L2);
+            else lua_pushnumber(L, v);
+            lua_rawseti(L, -2, ++j);
+        }
+        lua_setfield(L, -2, c == 0 ? "t" : c == 1 ? "lag" : c == 2 ? "count" : cn[c - 3]);
+    }
+    lua_createtable(L, (int)m, 0);
+    lua_Integer j = 0;
+    for (size_t L2 = 0; L2 < nl; L2++)
+        if (cnt[L2] > 0) {
+            lua_pushnumber(L, isf ? fs[L2] : msd[L2]);
+            lua_rawseti(L, -2, ++j);
+        }
+    lua_setfield(L, -2, isf ? "fs" : "msd");
+    if (o.drift) {
+        lua_createtable(L, (int)t.nframes, 0);
+        for (size_t k = 0; k < t.nframes; k++) {
+            tsimL_push_numarray(L, dr + k * d, d);
+            lua_rawseti(L, -2, (lua_Integer)k + 1);
+        }
+        lua_setfield(L, -2, "drift");
+    }
+    tsimL_set_num(L, "dt", dt);
+    tsimL_set_int(L, "dim", t.dim);
+    if (isf) {
+        tsimL_set_num(L, "k", o.k);
+        tsimL_set_str(L, "mode", modes[o.mode]);
+    }
+    tsimL_set_str(L, "kind", isf ? "isf" : "msd");
+    return 1;
+}
+
+/* ======================================== end of the rheometer analyses ===== */
+
 /* ------------------------------------------------------------------ opener ---- */
 
 static const luaL_Reg analysis_funcs[] = {
@@ -931,6 +1349,11 @@ static const luaL_Reg analysis_funcs[] = {
     {"viscosity", l_viscosity},       /* { stress, rate } -> eta */
     {"read_tracks", l_read_tracks},   /* (path) -> tracks */
     {"track_pair", l_track_pair},     /* (tracks, f0, f1) -> ref, cur, ids */
+    /* rheometer analyses (issue 13; docs/analysis.md, docs/rheometer.md) */
+    {"oscillatory", l_oscillatory},   /* { time, strain, stress, period, skip } -> G', G'', ... */
+    {"relaxation", l_relaxation},     /* { time, stress, strain } -> G(t) */
+    {"creep", l_creep_analysis},      /* { time, strain, stress } -> J(t), rate */
+    {"avalanches", l_avalanches},     /* { strain, stress, energy } -> drops */
     {NULL, NULL}};
 static const luaL_Reg fit_funcs[] = {
     {"line", l_fit_line},
