@@ -1,17 +1,18 @@
 #!/bin/sh
-# install-deps.sh [--bench] [--mpi] [--paraview] — install the Debian packages tsim needs.
+# install-deps.sh [--bench] [--mpi] [--paraview] — install the Debian packages tsim needs
+# (LAMMPS among them: make test compares the shear protocols against it).
 #
 # Quiet and idempotent: asks dpkg-query which packages are missing and, only if
 # some are, runs apt-get update + apt-get install (through sudo when not root).
 # Prints one line saying what it did; exits non-zero if the installation fails.
-#   --bench  also the benchmark peers (lammps)
+#   --bench  also the benchmark peers (lammps; now always installed, kept for old callers)
 #   --mpi    also MPI (libopenmpi-dev openmpi-bin)
 #   --paraview  also ParaView (pvpython, for make test-viewers; large)
 # Called by `make deps` (and so by `make test`, `make demo`).
 PKGS="build-essential pkg-config liblua5.4-dev lua5.4 libgsl-dev libhdf5-dev hdf5-tools
 librandom123-dev libreadline-dev python3-matplotlib python3-h5py python3-numpy
-python3-mdanalysis python3-ase"
-BENCH_PKGS="lammps"
+python3-mdanalysis python3-ase lammps"
+BENCH_PKGS=""
 MPI_PKGS="libopenmpi-dev openmpi-bin"
 PARAVIEW_PKGS="paraview"
 me="install-deps.sh"
