@@ -29,10 +29,12 @@ return function(M)
     noise = { kind = "boolean", default = true },
     integrator = { kind = "string" },
   }
-  local function spec_with(extra)
+  local function spec_with(...)
     local s = {}
     for k, v in pairs(common) do s[k] = v end
-    for k, v in pairs(extra) do s[k] = v end
+    for _, extra in ipairs{ ... } do
+      for k, v in pairs(extra) do s[k] = v end
+    end
     return s
   end
   local function check_list(fn, field, v, positive)
@@ -147,55 +149,61 @@ return function(M)
   local osc_order = { "storage", "loss", "modulus", "tan_delta", "I3", "I5", "I7", "e1", "e3", "v1", "v3", "GM", "GL",
                       "etaM", "etaL", "gamma0" }
 
-  local amp_spec = spec_with{
-    period = { kind = "number", required = true, min = 0, min_open = true, unit = "s" },
-    amplitudes = { kind = "table", required = true },
+  local cycles_fields = {
     cycles = { kind = "integer", default = 4, min = 2, max = 1e6 },
     skip = { kind = "number", default = 1, min = 0, unit = "cycles" },
   }
+  -- the oscillatory programmes: one sweep over `axis` (the list o[list]) of
+  -- oscillate steps; task(o, value, seed) runs one replica
+  local function osc_sweep(kind, fn, opts, spec, axis, list, task)
+    local o = check(fn, opts, spec)
+    check_list(fn, list, o[list], true)
+    if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
+    local s = sweep(o, { [axis] = o[list] }, function(p, seed) return task(o, p[axis], seed) end, osc_units)
+    local tab = columns(s, axis, osc_order)
+    tab.cycles, tab.replicas, tab.kind = o.cycles, o.replicas, kind
+    return o, tab
+  end
+  local function osc_columns(first)
+    local cols = first
+    for _, f in ipairs(osc_order) do cols[#cols + 1] = f; cols[#cols + 1] = f .. "_se" end
+    return cols
+  end
+
+  local amp_spec = spec_with({
+    period = { kind = "number", required = true, min = 0, min_open = true, unit = "s" },
+    amplitudes = { kind = "table", required = true },
+  }, cycles_fields)
   --- tsim.rheometer.amplitude_sweep{ build, period, amplitudes, cycles = 4, replicas = 4, skip = 1, ... }
   function R.amplitude_sweep(opts)
     local fn = "tsim.rheometer.amplitude_sweep"
-    local o = check(fn, opts, amp_spec)
-    check_list(fn, "amplitudes", o.amplitudes, true)
-    if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
-    local s = sweep(o, { amplitude = o.amplitudes },
-                    function(p, seed) return osc_task(fn, o, p.amplitude, o.period, seed) end, osc_units)
-    local tab = columns(s, "amplitude", osc_order)
-    tab.period, tab.cycles, tab.replicas, tab.kind = o.period, o.cycles, o.replicas, "amplitude_sweep"
+    local o, tab = osc_sweep("amplitude_sweep", fn, opts, amp_spec, "amplitude", "amplitudes",
+                             function(o, amplitude, seed) return osc_task(fn, o, amplitude, o.period, seed) end)
+    tab.period = o.period
     tab.storage_rel_se = {}
     for k = 1, #tab.amplitude do tab.storage_rel_se[k] = tab.storage_se[k] / math.abs(tab.storage[k]) end
     if o.tables then
-      local cols = { "amplitude", "n", "storage_rel_se" }
-      for _, f in ipairs(osc_order) do cols[#cols + 1] = f; cols[#cols + 1] = f .. "_se" end
-      write_tables(fn, o.tables, "amplitude_sweep", tab, cols, osc_units, o.overwrite)
+      write_tables(fn, o.tables, "amplitude_sweep", tab, osc_columns{ "amplitude", "n", "storage_rel_se" },
+                   osc_units, o.overwrite)
     end
     return tab
   end
 
-  local freq_spec = spec_with{
+  local freq_spec = spec_with({
     amplitude = { kind = "number", required = true, min = 0, min_open = true, unit = "1" },
     periods = { kind = "table", required = true },
-    cycles = { kind = "integer", default = 4, min = 2, max = 1e6 },
-    skip = { kind = "number", default = 1, min = 0, unit = "cycles" },
-  }
+  }, cycles_fields)
   --- tsim.rheometer.frequency_sweep{ build, amplitude, periods, cycles = 4, replicas = 4, skip = 1, ... }
   function R.frequency_sweep(opts)
     local fn = "tsim.rheometer.frequency_sweep"
-    local o = check(fn, opts, freq_spec)
-    check_list(fn, "periods", o.periods, true)
-    if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
-    local s = sweep(o, { period = o.periods },
-                    function(p, seed) return osc_task(fn, o, o.amplitude, p.period, seed) end, osc_units)
-    local tab = columns(s, "period", osc_order)
+    local o, tab = osc_sweep("frequency_sweep", fn, opts, freq_spec, "period", "periods",
+                             function(o, period, seed) return osc_task(fn, o, o.amplitude, period, seed) end)
     tab.omega = {}
     for k = 1, #tab.period do tab.omega[k] = 2 * math.pi / tab.period[k] end
-    tab.amplitude_set, tab.cycles, tab.replicas, tab.kind = o.amplitude, o.cycles, o.replicas, "frequency_sweep"
+    tab.amplitude_set = o.amplitude
     if o.tables then
       local u = setmetatable({ omega = "1/s" }, { __index = osc_units })
-      local cols = { "period", "omega", "n" }
-      for _, f in ipairs(osc_order) do cols[#cols + 1] = f; cols[#cols + 1] = f .. "_se" end
-      write_tables(fn, o.tables, "frequency_sweep", tab, cols, u, o.overwrite)
+      write_tables(fn, o.tables, "frequency_sweep", tab, osc_columns{ "period", "omega", "n" }, u, o.overwrite)
     end
     return tab
   end

@@ -269,21 +269,35 @@ out:
     return rc;
 }
 
-/* Create the time-dependent group gpath with step, time and value.  unit NULL: none. */
-static int ts_create(tsim_h5 *h, tseries *t, const char *fn, const char *gpath, hid_t ftype,
-                     hid_t mtype, size_t elem, int trank, const hsize_t *tdims, const char *unit)
+/* Create the time-dependent group gpath with step, time and value.  unit NULL: none.
+ * owner NULL: the group gets its own step and time; else they are hard links to those
+ * of the series at owner (H5MD: elements sampled together share them), and only the
+ * value is appended. */
+static int ts_create_at(tsim_h5 *h, tseries *t, const char *fn, const char *gpath, const char *owner,
+                        hid_t ftype, hid_t mtype, size_t elem, int trank, const hsize_t *tdims,
+                        const char *unit)
 {
     ts_zero(t);
     t->trank = trank;
     for (int i = 0; i < trank; i++) t->tdims[i] = tdims[i];
     t->mtype = mtype;
+    t->linked = owner != NULL;
     if (unit) snprintf(t->unit, sizeof t->unit, "%s", unit);
     hid_t g = group_create(h->file, gpath);
     if (g < 0) return h5fail(h, fn, "creating group %s", gpath);
-    t->step = ext_dataset(g, "step", H5T_STD_I64LE, 0, NULL, 8);
-    if (t->step < 0) goto fail;
-    t->time = ext_dataset(g, "time", H5T_IEEE_F64LE, 0, NULL, 8);
-    if (t->time < 0 || attr_str(t->time, "unit", "s") < 0) goto fail;
+    if (owner) {
+        char s[160], tm[160];
+        snprintf(s, sizeof s, "%s/step", owner);
+        snprintf(tm, sizeof tm, "%s/time", owner);
+        if (H5Lcreate_hard(h->file, s, g, "step", H5P_DEFAULT, H5P_DEFAULT) < 0 ||
+            H5Lcreate_hard(h->file, tm, g, "time", H5P_DEFAULT, H5P_DEFAULT) < 0)
+            goto fail;
+    } else {
+        t->step = ext_dataset(g, "step", H5T_STD_I64LE, 0, NULL, 8);
+        if (t->step < 0) goto fail;
+        t->time = ext_dataset(g, "time", H5T_IEEE_F64LE, 0, NULL, 8);
+        if (t->time < 0 || attr_str(t->time, "unit", "s") < 0) goto fail;
+    }
     t->value = ext_dataset(g, "value", ftype, trank, tdims, elem);
     if (t->value < 0) goto fail;
     if (unit && put_unit(t->value, unit) < 0) goto fail;
@@ -297,36 +311,10 @@ fail:;
     return rc;
 }
 
-/* A time series at gpath whose step and time are hard links to those of the series at
- * owner (H5MD: elements sampled together share them); only its value is appended. */
-static int ts_create_linked(tsim_h5 *h, tseries *t, const char *fn, const char *gpath,
-                            const char *owner, hid_t ftype, hid_t mtype, size_t elem, int trank,
-                            const hsize_t *tdims, const char *unit)
+static int ts_create(tsim_h5 *h, tseries *t, const char *fn, const char *gpath, hid_t ftype,
+                     hid_t mtype, size_t elem, int trank, const hsize_t *tdims, const char *unit)
 {
-    ts_zero(t);
-    t->trank = trank;
-    for (int i = 0; i < trank; i++) t->tdims[i] = tdims[i];
-    t->mtype = mtype;
-    t->linked = 1;
-    char s[160], tm[160];
-    snprintf(s, sizeof s, "%s/step", owner);
-    snprintf(tm, sizeof tm, "%s/time", owner);
-    hid_t g = group_create(h->file, gpath);
-    if (g < 0) return h5fail(h, fn, "creating group %s", gpath);
-    if (H5Lcreate_hard(h->file, s, g, "step", H5P_DEFAULT, H5P_DEFAULT) < 0 ||
-        H5Lcreate_hard(h->file, tm, g, "time", H5P_DEFAULT, H5P_DEFAULT) < 0)
-        goto fail;
-    t->value = ext_dataset(g, "value", ftype, trank, tdims, elem);
-    if (t->value < 0) goto fail;
-    if (unit && put_unit(t->value, unit) < 0) goto fail;
-    H5Gclose(g);
-    return TSIM_OK;
-fail:;
-    h5i_save_reason();
-    int rc = h5fail(h, fn, "creating time series %s", gpath);
-    H5Gclose(g);
-    ts_close(t);
-    return rc;
+    return ts_create_at(h, t, fn, gpath, NULL, ftype, mtype, elem, trank, tdims, unit);
 }
 
 static int ts_append(tsim_h5 *h, tseries *t, const char *fn, const char *what, long step,
@@ -989,11 +977,11 @@ static int ensure_frames(tsim_h5 *h, const char *fn, int with_image)
     int rc = ensure_box(h, fn);
     if (rc) return rc;
     hsize_t nd[2] = {(hsize_t)h->n, 3};
-    if ((rc = ts_create_linked(h, &h->pos, fn, PARTICLES "/position", PARTICLES "/box/edges",
-                               H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 8, 2, nd, "um")))
+    if ((rc = ts_create_at(h, &h->pos, fn, PARTICLES "/position", PARTICLES "/box/edges",
+                           H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 8, 2, nd, "um")))
         return rc;
-    if (with_image && (rc = ts_create_linked(h, &h->img, fn, PARTICLES "/image", PARTICLES "/box/edges",
-                                             H5T_STD_I32LE, H5T_NATIVE_INT, 4, 2, nd, NULL)))
+    if (with_image && (rc = ts_create_at(h, &h->img, fn, PARTICLES "/image", PARTICLES "/box/edges",
+                                         H5T_STD_I32LE, H5T_NATIVE_INT, 4, 2, nd, NULL)))
         return rc;
     h->image_mode = with_image;
     h->frames_ready = 1;

@@ -11,6 +11,8 @@
  */
 #include "xyz.h"
 
+#include "core/minimage.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -18,7 +20,7 @@
 
 double tsim_le_tilt(double d, double L)
 {
-    double t = d - L * floor(d / L + 0.5); /* [-L/2, L/2) */
+    double t = d - L * tsim_image_round(d / L); /* the engine's rounding; [-L/2, L/2) below */
     if (t >= 0.5 * L) t -= L;
     if (t == 0.0) t = 0.0; /* no "-0" in the files */
     return t;
@@ -38,10 +40,15 @@ static int check_args(const char *fn, const char *path, int n, const double *pos
     return TSIM_OK;
 }
 
-static FILE *open_out(const char *fn, const char *path, int append, tsim_err *e)
+/* Check the arguments of a frame and open its file; NULL (and *rc set) on failure. */
+static FILE *open_frame(const char *fn, const char *path, int append, int n, const double *pos, double L,
+                        double le_offset, double time, int *rc, tsim_err *e)
 {
+    tsim_err_clear(e);
+    *rc = check_args(fn, path, n, pos, L, le_offset, time, e);
+    if (*rc) return NULL;
     FILE *f = fopen(path, append ? "a" : "w");
-    if (!f) tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s' for writing: %s", fn, path, strerror(errno));
+    if (!f) *rc = tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s' for writing: %s", fn, path, strerror(errno));
     return f;
 }
 
@@ -78,11 +85,9 @@ int tsim_write_xyz(const char *path, int append, long step, double time, int n, 
                    double L, double le_offset, const char *info, tsim_err *e)
 {
     static const char *fn = "tsim_write_xyz";
-    tsim_err_clear(e);
-    int rc = check_args(fn, path, n, pos, L, le_offset, time, e);
-    if (rc) return rc;
-    FILE *f = open_out(fn, path, append, e);
-    if (!f) return TSIM_EIO;
+    int rc;
+    FILE *f = open_frame(fn, path, append, n, pos, L, le_offset, time, &rc, e);
+    if (!f) return rc;
     double d = tsim_le_tilt(le_offset, L);
     fprintf(f, "%d\n", n);
     fprintf(f,
@@ -113,11 +118,9 @@ int tsim_write_dump(const char *path, int append, long step, double time, int n,
                     double L, double le_offset, const char *info, tsim_err *e)
 {
     static const char *fn = "tsim_write_dump";
-    tsim_err_clear(e);
-    int rc = check_args(fn, path, n, pos, L, le_offset, time, e);
-    if (rc) return rc;
-    FILE *f = open_out(fn, path, append, e);
-    if (!f) return TSIM_EIO;
+    int rc;
+    FILE *f = open_frame(fn, path, append, n, pos, L, le_offset, time, &rc, e);
+    if (!f) return rc;
     double xy = tsim_le_tilt(le_offset, L);
     /* LAMMPS triclinic bounds: xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy) */
     double xlo = xy < 0 ? xy : 0.0, xhi = L + (xy > 0 ? xy : 0.0);

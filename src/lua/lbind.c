@@ -39,13 +39,12 @@ void tsimL_module(lua_State *L, const char *name, const luaL_Reg *funcs)
 
 /* ---- errors --------------------------------------------------------------------- */
 
-/* Is the function at level lvl tsim's own: a C function, or a chunk of the embedded
- * Lua layer ("@lua/<name>.lua" registered as package.preload["tsim.<name>"])?  The
- * same rule as lua/init.lua's internal(). */
+/* Is the function at level lvl a chunk of the embedded Lua layer ("@lua/<name>.lua"
+ * registered as package.preload["tsim.<name>"]: the rule of lua/init.lua's
+ * internal())?  A C function is not skipped: its position stays empty, as Lua's own. */
 static int internal_frame(lua_State *L, lua_Debug *ar)
 {
     if (!lua_getinfo(L, "S", ar)) return 0;
-    if (ar->what[0] == 'C') return 1;
     const char *src = ar->source;
     size_t n = strlen(src);
     if (strncmp(src, "@lua/", 5) != 0 || n < 10 || strcmp(src + n - 4, ".lua") != 0) return 0;
