@@ -28,7 +28,7 @@ local function user_level(skip)
   local k = 2 + (skip or 0)
   while true do
     local info = debug.getinfo(k + 1, "S")
-    if not info then return 1 end
+    if not info then return 0 end -- no user frame (called from C): no position
     if not internal(info) then return k end
     k = k + 1
   end
@@ -330,6 +330,7 @@ end
 -- ---------------------------------------------------------------- layer
 -- The helpers the driver (lua/protocol.lua) and the observers share; internal.
 layer.raise, layer.check, layer.user_level, layer.check_output = raise, check, user_level, check_output
+layer.internal = internal -- the rule of lua/sweep_util.lua's raise and the prompt's message handler
 layer.pending = pending
 layer.progress_line, layer.want_progress = progress_line, want_progress
 layer.open_output, layer.resume_output, layer.truncate_xyz = open_output, resume_output, truncate_xyz

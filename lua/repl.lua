@@ -168,10 +168,8 @@ function R.show(...)
 end
 
 -- Whether a chunk source is a file of the embedded Lua layer.
-local function internal(source)
-  local base = source:match("^@lua/([%w_-]+)%.lua$")
-  return base ~= nil and package.preload["tsim." .. base] ~= nil
-end
+-- a frame of the embedded Lua layer (the rule of lua/init.lua)
+local function internal(info) return require("tsim")._layer.internal(info) end
 
 -- Where the prompt's line runs: a line compiled as "return <line>" tail-calls a
 -- function of the Lua layer, which then replaces the line's frame on the stack.
@@ -194,7 +192,7 @@ function R.message(msg)
     local info = debug.getinfo(level, "Sln")
     if not info then break end
     if info.what ~= "C" then
-      local mine = internal(info.source)
+      local mine = internal(info)
       if raiser == nil then raiser = mine and "layer" or "user" end
       if not mine then user[#user + 1] = info end
     end

@@ -52,24 +52,10 @@ end
 --- clock(): wall-clock seconds (tsim.clock, monotonic).
 function U.clock() return tsim.clock() end
 
--- Whether a chunk source is a file of the embedded Lua layer ("@lua/<base>.lua"
--- with tsim.<base> in package.preload).
-local function internal(source)
-  local base = source:match("^@lua/([%w_-]+)%.lua$")
-  return base ~= nil and package.preload["tsim." .. base] ~= nil
-end
-
 --- raise(msg): error(msg) at the position of the nearest caller that is neither
 -- a file of the Lua layer nor a C function (the user's script, or stdin at the
 -- prompt); no position if there is none (called from C, e.g. tsim --merge).
-function U.raise(msg)
-  local level = 2
-  while true do
-    local info = debug.getinfo(level, "S")
-    if not info then error(msg, 0) end
-    if info.what ~= "C" and not internal(info.source) then error(msg, level) end
-    level = level + 1
-  end
-end
+-- The rule is lua/init.lua's (tsim._layer.raise), shared by the whole Lua layer.
+U.raise = tsim._layer.raise
 
 return U
