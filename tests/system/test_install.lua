@@ -7,25 +7,7 @@ local T = require "check"
 
 local B = os.getenv("TSIM_TEST_BUILD") or "build"
 
-local function readfile(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
-local function writefile(path, s)
-  local f = assert(io.open(path, "wb"))
-  f:write(s)
-  f:close()
-end
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
-local function run(cmd)
-  local p = io.popen(cmd, "r")
-  local s = p:read("a")
-  p:close()
-  return s
-end
+local readfile, writefile, q, run = T.readfile, T.writefile, T.q, T.capture
 local function chomp(s) return (s:gsub("\n$", "")) end
 local function plain(s) return (s:gsub("%p", "%%%0")) end
 

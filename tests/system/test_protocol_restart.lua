@@ -5,16 +5,8 @@
 -- incomplete.
 local T = require "check"
 local build = os.getenv("TSIM_TEST_BUILD") or "build"
-local dir = os.tmpname()
-os.remove(dir)
-os.execute("mkdir -p " .. dir)
-local function run(tag, kill)
-  local cmd = ("%s/tsim tests/fixtures/protocol_restart_scene.lua %s/%s.ckpt %s/%s.h5 %s 2>&1"):format(build, dir, tag, dir, tag, kill or "")
-  local p = io.popen(cmd)
-  local out = p:read("a")
-  local ok, _, code = p:close()
-  return out, ok, code
-end
+local dir = T.tmpdir()
+local function run(tag, kill) return T.run_scene(build, "tests/fixtures/protocol_restart_scene.lua", dir, tag, kill) end
 local ref, ok_ref = run("ref")
 T.ok(ok_ref and ref:find("^return"), "uninterrupted sequence completes", ref)
 local function series(path, name)

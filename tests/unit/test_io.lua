@@ -5,20 +5,7 @@
 local T = require "check"
 local tsim = rawget(_G, "tsim") or require "tsim"
 
-local function run(cmd)
-  local p = io.popen(cmd, "r")
-  local s = p:read("a")
-  p:close()
-  return s
-end
-local function readfile(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
+local readfile, q, run = T.readfile, T.q, T.capture
 local TMP = run("mktemp -d"):gsub("\n$", "")
 T.ok(TMP ~= "", "setup: a temporary folder")
 local function tmp(name) return TMP .. "/" .. name end
