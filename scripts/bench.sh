@@ -151,6 +151,9 @@ done
 # ---- protocols side by side (scripts/bench_protocols.lua; numbers in docs/protocols.md)
 if [ $QUICK = 1 ]; then PQ=--quick; else PQ=; fi
 TSIM_THREADS=1 "$TSIM" scripts/bench_protocols.lua $PQ "$OUT/protocols.md"
+# an AQS step beside LAMMPS's change_box + minimize (FIRE), same tolerance (scripts/bench_aqs.lua)
+if [ $QUICK = 1 ]; then AQSN=500; else AQSN="1000 4000"; fi
+TSIM_THREADS=1 "$TSIM" scripts/bench_aqs.lua "$OUT/aqs.md" $AQSN
 
 # ---- memory
 for n in $NMEM; do TSIM_THREADS=1 "$TSIM" scripts/bench.lua memory "$OUT" "$n"; done

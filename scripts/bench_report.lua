@@ -340,9 +340,24 @@ function S.how(c)
   w("")
 end
 
+-- The protocols' stepping side by side (scripts/bench_protocols.lua) and an AQS step
+-- beside LAMMPS (scripts/bench_aqs.lua): their own tables, as those scripts wrote them.
+function S.protocols(c)
+  local w = c.w
+  for _, part in ipairs{ { "protocols.md", "Shear protocols side by side" }, { "aqs.md", "Athermal quasistatic shear beside LAMMPS" } } do
+    local text = read_text(c.out .. "/" .. part[1])
+    if text then
+      w("## ", part[2])
+      w("")
+      w((text:gsub("\n+$", "")))
+      w("")
+    end
+  end
+end
+
 local function report(out, doc, cases)
   local rows = read_results(out)
-  local c = { rows = rows, cases = cases, info = {} }
+  local c = { rows = rows, cases = cases, info = {}, out = out }
   function c.select(pred)
     local s = {}
     for _, r in ipairs(rows) do if pred(r) then s[#s + 1] = r end end
@@ -359,7 +374,7 @@ local function report(out, doc, cases)
   end
   local o = {}
   function c.w(...) o[#o + 1] = table.concat({ ... }) end
-  for _, name in ipairs{ "header", "lammps", "scaling", "strain3", "memory", "fastpaths", "how" } do S[name](c) end
+  for _, name in ipairs{ "header", "lammps", "scaling", "strain3", "memory", "fastpaths", "protocols", "how" } do S[name](c) end
   local f = assert(io.open(doc, "w"))
   f:write(table.concat(o, "\n"), "\n")
   f:close()
