@@ -225,7 +225,26 @@ return function(M)
     return d
   end
   P.describe = describe
-  Proto.__tostring = function(p) return "protocol " .. serialize.dump(describe(p)) end
+  -- tostring(p): the call that makes it, e.g. tsim.protocol.oscillate{amplitude = 0.01, cycles = 2, ...}
+  local function show(p)
+    if p.kind == "sequence" then
+      local items = {}
+      for k, q in ipairs(p.items) do items[k] = show(q) end
+      return "tsim.protocol.sequence{ " .. table.concat(items, ", ") .. " }"
+    end
+    local d, keys, parts = describe(p), {}, {}
+    for k in pairs(d) do if k ~= "kind" then keys[#keys + 1] = k end end
+    table.sort(keys)
+    for _, k in ipairs(keys) do
+      local v = d[k]
+      if math.type(v) == "float" then v = ("%.6g"):format(v)
+      elseif type(v) == "table" then v = ("{… %d entries}"):format(#v)
+      elseif type(v) == "string" and v ~= "function" then v = ("%q"):format(v) end
+      parts[#parts + 1] = k .. " = " .. tostring(v)
+    end
+    return ("tsim.protocol.%s{%s}"):format(p.kind, table.concat(parts, ", "))
+  end
+  Proto.__tostring = show
 
   -- ------------------------------------------------------------ compiling
   -- A segment (one leaf step) is a list of phases, each `steps` steps of `dt` in one

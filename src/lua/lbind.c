@@ -185,7 +185,7 @@ static void describe(char *buf, size_t len, const rule *r, const char *what)
 {
     char range[128], unit[64] = "";
     range_text(range, sizeof range, r);
-    if (r->unit) snprintf(unit, sizeof unit, "(%s)", r->unit);
+    if (r->unit && strcmp(r->unit, "1") != 0) snprintf(unit, sizeof unit, "(%s)", r->unit); /* "1": dimensionless */
     const char *part[3] = {what, range, unit};
     buf[0] = '\0';
     for (int i = 0; i < 3; i++) {
