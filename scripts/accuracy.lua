@@ -171,7 +171,7 @@ end
 -- (iii) order on the two-cell closed form
 log("(iii) order on the two-cell closed form")
 local function two_cell(integ, dt)
-  local A = tsim.celltype{ mu = 0 }
+  local A = tsim.celltype{ mu = 0, eta_spread = 0 } -- equal frictions: the closed form's two equal cells
   local Rc, h0, T = 5, 2, 2000
   local t = tsim.tissue{ box = 100, cells = { { x = 50 - (Rc - h0 / 2), y = 50, z = 50, R = Rc, type = A },
                                               { x = 50 + (Rc - h0 / 2), y = 50, z = 50, R = Rc, type = A } } }

@@ -12,11 +12,13 @@
 --        (and the stress in its screen output) with tsim's; append to OUT/results.tsv
 --   tsim scripts/bench.lua report OUT DOC            write the markdown report DOC
 --
--- The workload (issue 4): polydisperse (Σ = 8.5 %) cells at φ = 0.77, E = 1e-3 MPa,
--- ν = 0.5, µ = 0.045 µm/√s, η = 0.005, dt = 10 s, γ̇ = 1e-5 1/s with Lees–Edwards,
+-- The workload (issue 4): polydisperse (Σ = 8.5 %, R̄ = 8.5 µm) cells at φ = 0.77,
+-- E = 1e-3 MPa, ν = 0.5, µ = 0.045 µm/√s, η = 0.005 with a ±10 % per-cell spread (the
+-- defaults, docs/model.md), dt = 10 s, γ̇ = 1e-5 1/s with Lees–Edwards,
 -- stress sampled every 100 steps, from a relaxed and aged configuration.
 local cmd = arg[1]
 local DT, RATE, MU, ETA = 10.0, 1e-5, 0.045, 0.005
+local RADIUS, ETA_SPREAD = 8.5, 0.1
 local SEED = 20240611
 
 local function fail(msg) io.stderr:write("bench.lua: ", msg, "\n"); os.exit(1) end
@@ -45,7 +47,8 @@ end
 
 -- ---------------------------------------------------------------- prepare
 local function prepare(out, n)
-  local t = tsim.tissue{ n = n, phi = 0.77, polydispersity = 0.085, seed = SEED + n, skin = 5 }
+  local t = tsim.tissue{ n = n, phi = 0.77, polydispersity = 0.085, radius = RADIUS, seed = SEED + n, skin = 5,
+                         type = tsim.celltype{ E = 1e-3, nu = 0.5, mu = MU, eta = ETA, eta_spread = ETA_SPREAD } }
   local r = t:relax{ max_iter = 4000 } -- converged below N ~ 5000; close to it above
   -- age without shear under the active dynamics (Appendix B), 300 steps of dt
   t:advance{ steps = 300, dt = DT, noise = true }

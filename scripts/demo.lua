@@ -1,5 +1,6 @@
 -- The main job (make demo): the paper's uniform tissue, prepared, aged and sheared.
---   N = 1000, φ = 0.77, Σ = 8.5 %, E = 1e-3 MPa, ν = 0.5, µ = 0.045 µm/√s, η = 0.005,
+--   N = 1000, φ = 0.77, Σ = 8.5 %, R̄ = 8.5 µm, E = 1e-3 MPa, ν = 0.5, µ = 0.045 µm/√s,
+--   η = 0.005 with a ±10 % per-cell spread (the defaults; docs/model.md gives their source),
 --   relaxed (FIRE), aged 1e5 s, sheared at γ̇ = 1e-5 1/s to γ = 0.5 with dt = 10 s.
 -- Writes out/demo.h5 (H5MD) and out/demo_stress.png; prints σ_P, the strain at the
 -- peak and the wall time.
@@ -18,8 +19,8 @@ local n, age_time, strain = 1000, 1e5, 0.5
 if quick then n, age_time, strain = 200, 2e3, 0.02 end
 
 local wall0 = tsim.clock()
-local A = tsim.celltype{ name = "normal", E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005 }
-local t = tsim.tissue{ n = n, phi = 0.77, polydispersity = 0.085, type = A, seed = 1 }
+local A = tsim.celltype{ name = "normal", E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, eta_spread = 0.1 }
+local t = tsim.tissue{ n = n, phi = 0.77, polydispersity = 0.085, radius = 8.5, type = A, seed = 1 }
 local rel = t:relax()
 print(("prepared: %d cells, box %.2f µm, FIRE %d iterations, max force %.2e µN"):format(
   t:n(), t:box(), rel.iterations, rel.max_force))

@@ -18,6 +18,8 @@ void tsim_celltype_default(tsim_celltype *ct)
     ct->nu = 0.5;
     ct->mu = 0.045;
     ct->eta = 0.005;
+    /* ±10 % uniform per-cell η: the group's code (Das et al., eLife 2024; docs/model.md) */
+    ct->eta_spread = 0.1;
 }
 
 int tsim_celltype_check(const tsim_celltype *ct, const char *fn, tsim_err *e)
@@ -43,7 +45,7 @@ void tsim_tissue_params_default(tsim_tissue_params *p)
     memset(p, 0, sizeof *p);
     p->n = 1000;
     p->phi = 0.77;
-    p->radius = 4.5;
+    p->radius = 8.5; /* µm, the group's R̄ (Das et al., eLife 2024; docs/model.md) */
     p->polydispersity = 0.085;
     p->seed = 1;
     p->skin = 5.0; /* best measured cost at N = 1000-5000 (docs/performance.md) */

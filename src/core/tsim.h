@@ -35,7 +35,8 @@ typedef struct tsim_celltype {
     double Dr;         /* rotational diffusion of the ABP direction, 1/s, >= 0        */
 } tsim_celltype;
 
-/* Defaults: E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, spread 0, v0 = Dr = 0. */
+/* Defaults: E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, eta_spread = 0.1 (±10 %),
+ * v0 = Dr = 0 (docs/model.md gives the sources). */
 void tsim_celltype_default(tsim_celltype *ct);
 /* Same name and parameters (bytes after the name's NUL are ignored). */
 int tsim_celltype_equal(const tsim_celltype *a, const tsim_celltype *b);
@@ -48,7 +49,7 @@ typedef struct tsim_tissue tsim_tissue;
 typedef struct tsim_tissue_params {
     int n;                 /* number of cells, >= 1                                   */
     double phi;            /* nominal packing fraction Σ(4/3)πR³/L³, (0, 1)           */
-    double radius;         /* mean radius R̄, µm (default 4.5)                         */
+    double radius;         /* mean radius R̄, µm (default 8.5; docs/model.md)          */
     double polydispersity; /* Σ = std(d)/mean(d), [0, 0.3]; normal, truncated at ±3Σ  */
     uint64_t seed;         /* radii, placement, per-cell η and all noise derive from it */
     double skin;           /* neighbour-list skin, µm (default 5.0)                   */

@@ -140,6 +140,7 @@ static double two_cell_h_int(double dt, double T, double *h_exact, tsim_integrat
     tsim_celltype ct;
     tsim_celltype_default(&ct);
     ct.mu = 0;
+    ct.eta_spread = 0; /* two equal cells: equal frictions, as the closed form assumes */
     double R = 5.0, L = 100, h0 = 2.0;
     double xyz[6] = {50 - (R - h0 / 2), 50, 50, 50 + (R - h0 / 2), 50, 50};
     double Rs[2] = {R, R};
