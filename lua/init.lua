@@ -390,8 +390,8 @@ end
 -- ---------------------------------------------------------------- extensions
 -- Modules of the Lua layer that add functions to the module table: each returns a
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
--- lua/observe.lua: analysis observers).
-for _, name in ipairs{ "tsim.sweep", "tsim.ensemble", "tsim.observe" } do
+-- lua/observe.lua: analysis observers; lua/prepare.lua: the shared glass preparation).
+for _, name in ipairs{ "tsim.sweep", "tsim.ensemble", "tsim.observe", "tsim.prepare" } do
   if package.preload[name] then
     local install = require(name)
     if type(install) == "function" then install(M) end

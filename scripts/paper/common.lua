@@ -9,8 +9,10 @@
 --   local R = C.results("yielding", opt)  R:put("a/b/stress", values, "Pa")  R:write()
 --
 -- Scene defaults are the paper's (Methods; docs/model.md): N = 1000, φ = 0.77,
--- Σ = 8.5 %, R̄ = 4.5 µm, E0 = 1e-3 MPa, ν = 0.5, µ = 0.045 µm/√s, η = 0.005 µN·s/µm²
--- (no η spread: the paper's "modest" variation is not quantified), dt = 10 s, and a
+-- Σ = 8.5 %, R̄ = 8.5 µm, E0 = 1e-3 MPa, ν = 0.5, µ = 0.045 µm/√s, η = 0.005 µN·s/µm²
+-- with a ±10 % uniform per-cell spread (R̄ and the spread are the group's own values,
+-- Das et al., eLife 2024; docs/model.md; `--radius 4.5 --eta-spread 0` gives the
+-- earlier scene), dt = 10 s, and a
 -- preparation of FIRE relaxation + ageing for `age_time` = 1e5 s (1e4 steps) of the
 -- active dynamics without shear (the paper's "glass-like" initial states; it does not
 -- state the ageing time).
@@ -20,8 +22,8 @@
 local C = {}
 
 C.defaults = {
-  n = 1000, phi = 0.77, polydispersity = 0.085, radius = 4.5,
-  E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, eta_spread = 0, v0 = 0, Dr = 0,
+  n = 1000, phi = 0.77, polydispersity = 0.085, radius = 8.5,
+  E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, eta_spread = 0.1, v0 = 0, Dr = 0,
   dt = 10, age_time = 1e5, relax_iter = 20000,
 }
 C.E0 = 1e-3
@@ -31,7 +33,9 @@ C.E0 = 1e-3
 -- --quick: CI-sized (seconds); --medium: reduced full (minutes); --full: the paper's
 -- sizes (default).  --out DIR (default out/paper), --workers K (ensemble workers, 1),
 -- --no-cache (do not reuse prepared tissues from DIR/cache), --no-plot, --only a,b (run
--- only those parts of a script that has parts; see C.want).
+-- only those parts of a script that has parts; see C.want), --radius R (mean cell
+-- radius, µm; default 8.5) and --eta-spread S (default 0.1): the scene's R̄ and η spread
+-- (C.defaults), for the sensitivity runs (docs/results.md).
 function C.args(argv, name)
   local o = { mode = "full", out = "out/paper", workers = 1, cache = true, plot = true, name = name }
   local i = 1
@@ -43,20 +47,31 @@ function C.args(argv, name)
     elseif a == "--out" then i = i + 1; o.out = assert(argv[i], "--out needs a directory")
     elseif a == "--workers" then i = i + 1; o.workers = assert(math.tointeger(tonumber(argv[i])), "--workers needs an integer")
     elseif a == "--no-cache" then o.cache = false
+    elseif a == "--radius" or a == "--eta-spread" then
+      local v = tonumber(argv[i + 1])
+      local ok = v and (a == "--radius" and v > 0 or a ~= "--radius" and v >= 0 and v < 1)
+      if not ok then
+        error(("%s.lua: %s needs a number %s, got '%s'"):format(name, a, a == "--radius" and "> 0 (µm)" or "in [0, 1)",
+                                                              tostring(argv[i + 1])), 0)
+      end
+      i = i + 1
+      C.defaults[a == "--radius" and "radius" or "eta_spread"] = v
     elseif a == "--no-plot" then o.plot = false
     elseif a == "--only" then
       i = i + 1
       o.only = {}
       for w in assert(argv[i], "--only needs a comma-separated list of parts"):gmatch("[^,]+") do o.only[w] = true end
     else
-      error(("%s.lua: unknown argument '%s' (use --quick | --medium | --full, --out DIR, --workers K, --no-cache, --no-plot, --only PARTS)"):format(name, a), 0)
+      error(("%s.lua: unknown argument '%s' (use --quick | --medium | --full, --out DIR, --workers K, --no-cache, --no-plot, --only PARTS, --radius R, --eta-spread S)"):format(name, a), 0)
     end
     i = i + 1
   end
   os.execute("mkdir -p '" .. o.out .. "'")
   o.wall0 = tsim.clock()
   io.stdout:setvbuf("line")
-  print(("== %s (%s mode) -> %s, tsim %s"):format(name, o.mode, o.out, tostring(tsim.version)))
+  o.radius, o.eta_spread = C.defaults.radius, C.defaults.eta_spread
+  print(("== %s (%s mode) -> %s, tsim %s, R̄ = %g µm, η spread %g"):format(name, o.mode, o.out, tostring(tsim.version),
+                                                                       o.radius, o.eta_spread))
   C.opt = o
   return o
 end
@@ -123,77 +138,34 @@ function C.celltype(p)
                         eta_spread = p.eta_spread, v0 = p.v0, Dr = p.Dr }
 end
 
-local function cache_key(p, seed)
-  local keys = { "n", "phi", "polydispersity", "radius", "E", "nu", "mu", "eta", "eta_spread", "v0", "Dr", "dt", "age_time" }
-  local s = {}
-  for _, k in ipairs(keys) do s[#s + 1] = k .. "=" .. ("%.6g"):format(p[k]) end
-  s[#s + 1] = "seed=" .. tostring(seed)
-  s[#s + 1] = "v=" .. tostring(tsim.version)
-  local key = table.concat(s, ",")
-  -- a short stable hash (FNV-1a 32-bit) for the file name, the key itself beside it
-  local h = 2166136261
-  for i = 1, #key do h = ((h ~ key:byte(i)) * 16777619) & 0xffffffff end
-  return ("prep_n%d_phi%.3f_%08x"):format(p.n, p.phi, h), key
-end
-
 --- C.prepare(p) -> tissue, info
--- p: scene parameters (C.defaults for missing ones) and `seed`.  Builds the tissue,
--- relaxes it (FIRE) and ages it for p.age_time s without shear.  With the cache on
--- (C.args, default) the prepared state is kept as a checkpoint in OUT/cache and
--- reused by any script that asks for the same scene and seed (bitwise the same state).
+-- p: scene parameters (C.defaults for missing ones) and `seed`.  The preparation is
+-- tsim.prepare (lua/prepare.lua; docs/api.md): the tissue is built, relaxed (FIRE) and
+-- aged for p.age_time s without shear.  With the cache on (C.args, default) the
+-- prepared state is kept as a checkpoint in OUT/cache and reused by any script that
+-- asks for the same scene and seed (bitwise the same state).
 function C.prepare(p)
   p = C.merge(C.defaults, p)
-  local seed = p.seed or 1
   local opt = C.opt or { cache = false }
-  local path, key
-  if opt.cache and opt.out then
-    local name
-    name, key = cache_key(p, seed)
-    os.execute("mkdir -p '" .. opt.out .. "/cache'")
-    path = opt.out .. "/cache/" .. name .. ".ckpt"
-    local f = io.open(path .. ".key", "r")
-    local k = f and f:read("a")
-    if f then f:close() end
-    if k == key then
-      local ok, t = pcall(tsim.restore, path)
-      if ok and t then return t, { cached = true, wall = 0, path = path } end
-    end
-  end
-  local w0 = tsim.clock()
-  local t = tsim.tissue{ n = p.n, phi = p.phi, polydispersity = p.polydispersity, radius = p.radius,
-                         type = C.celltype(p), seed = seed }
-  local rel = t:relax{ max_iter = p.relax_iter }
-  if p.age_time > 0 then t:age{ time = p.age_time, dt = p.dt } end
-  local info = { cached = false, wall = tsim.clock() - w0, relax = rel, path = path }
-  if path then
-    t:checkpoint(path)
-    local f = io.open(path .. ".key", "w")
-    if f then f:write(key); f:close() end
-  end
-  return t, info
+  return tsim.prepare{ n = p.n, phi = p.phi, polydispersity = p.polydispersity, radius = p.radius,
+                       type = C.celltype(p), seed = p.seed or 1, age = p.age_time, dt = p.dt,
+                       relax_iter = p.relax_iter, cache = (opt.cache and opt.out) and (opt.out .. "/cache") or false }
 end
 
 -- ---------------------------------------------------------------- ensembles
 --- C.ensemble{ replicas =, seed =, run = function(seed, i) ... return result end, workers = }
--- -> array of the replicas' results, in order.  Uses tsim.ensemble (lua/sweep.lua) when
--- it exists (forked workers, `--workers K`; K = 0 runs in this process); otherwise a
--- sequential fallback with the same signature (replica i gets seed + i − 1).  A
--- replica's result must be plain numbers, arrays and tables of those.
+-- -> array of the replicas' results, in order: tsim.ensemble (lua/sweep.lua) runs the
+-- tasks in forked workers (`--workers K`; K = 0 runs in this process), seeds from
+-- splitmix64 (tsim.task_seed(seed, i)).  A replica's result must be plain numbers,
+-- arrays and tables of those.  Failed replicas are reported and left out.
 function C.ensemble(o)
   local workers = o.workers or (C.opt and C.opt.workers) or 1
-  if tsim.ensemble then
-    -- tsim.ensemble (lua/sweep.lua): tasks in forked workers (workers = 0: in this
-    -- process), seeds from splitmix64; returns the successful results in .replicas
-    local r = tsim.ensemble{ replicas = o.replicas, seed = o.seed, run = o.run, workers = workers, quiet = false }
-    if #r.failed > 0 then
-      io.stderr:write(("C.ensemble: %d of %d replicas failed; using the rest\n"):format(#r.failed, o.replicas))
-    end
-    if #r.replicas == 0 then error("C.ensemble: every replica failed: " .. tostring(r.failed[1] and r.failed[1].error), 0) end
-    return r.replicas
+  local r = tsim.ensemble{ replicas = o.replicas, seed = o.seed, run = o.run, workers = workers, quiet = false }
+  if #r.failed > 0 then
+    io.stderr:write(("C.ensemble: %d of %d replicas failed; using the rest\n"):format(#r.failed, o.replicas))
   end
-  local res = {}
-  for i = 1, o.replicas do res[i] = o.run(o.seed + i - 1, i) end
-  return res
+  if #r.replicas == 0 then error("C.ensemble: every replica failed: " .. tostring(r.failed[1] and r.failed[1].error), 0) end
+  return r.replicas
 end
 
 -- ---------------------------------------------------------------- stress–strain

@@ -37,12 +37,13 @@ local C = require "common"
 local H = { C = C }
 H.E0 = C.E0 -- 1e-3 MPa
 H.scene = {
-  phi = 0.77, polydispersity = 0.085, radius = 4.5, rate = 1e-5, dt = 10,
+  phi = 0.77, polydispersity = 0.085, radius = C.defaults.radius, rate = 1e-5, dt = 10,
   d2min_strain = 0.2, lag = 100,
   -- D²min neighbour cutoff (µm), fixed for every condition so that it does not vary
-  -- with the scene: the first minimum of g(r) of these tissues is 11.8 µm (default
-  -- rule of tsim.analysis.d2min on an N = 1000 tissue at φ = 0.77).
-  cutoff = 12.0,
+  -- with the scene: the first minimum of g(r) of these tissues, 11.8 µm at R̄ = 4.5 µm
+  -- (default rule of tsim.analysis.d2min on an N = 1000 tissue at φ = 0.77), i.e.
+  -- 2.67 R̄; set from R̄ in H.args (22.7 µm at the default 8.5 µm).
+  cutoff = 12.0 / 4.5 * C.defaults.radius,
 }
 H.window = 0.03 -- strain window of the moving average before taking σ_P
 H.stress_window = { 0.15, 0.25 } -- strain range of the mean stress σ_w (no peak taken)
@@ -74,6 +75,8 @@ function H.args(argv, name)
   end
   local o = C.args(rest, name)
   o.replicas, o.n, o.reanalyse = extra.replicas, extra.n, extra.reanalyse
+  H.scene.radius = C.defaults.radius
+  H.scene.cutoff = 12.0 / 4.5 * C.defaults.radius
   return o
 end
 

@@ -176,6 +176,7 @@ def steady(d, out, h5path):
     ax[1, 0].set_xscale("log"); ax[1, 0].set_xlabel("t (s)"); ax[1, 0].set_ylabel("F_s(k, t)")
     ax[1, 0].axhline(np.exp(-1), color="gray", lw=0.6, ls=":")
     ax[1, 0].set_title("(d) F_s(k, t) in steady shear"); ax[1, 0].legend(fontsize=6)
+    positive = set()  # panels with at least one point to draw on log axes
     for j in range(1, nphi + 1):
         g = f"phi/{j}/"
         rr = d.arr(g + "sss/rates")
@@ -189,13 +190,19 @@ def steady(d, out, h5path):
                 l2 += f", exp {b:.2f}"
                 xx = np.logspace(np.log10(rr.min()), np.log10(rr.max()), 20)
                 axx.plot(xx, d.num(g + key + "/a") * xx ** b, "-", color=cp[j - 1], lw=0.8)
+            if ok.any():
+                positive.add(id(axx))
             axx.plot(rr[ok], y[ok], "o", color=cp[j - 1], ms=4, label=l2)
         hb_panel(ax[1, 2], d, g + "sss/", cp[j - 1], lab)
     for axx, yl, t in ((ax[0, 1], "D⁻¹ (s/µm²)", "(b) D⁻¹ vs γ̇ (power law, all rates)"),
                        (ax[0, 2], "η = σ_SS/γ̇ (Pa s)", "(c) η vs γ̇ (power law, 3 fastest)"),
                        (ax[1, 1], "τ_α (s)", "(e) τ_α vs γ̇ (power law, 3 fastest)")):
-        axx.set_xscale("log"); axx.set_yscale("log"); axx.set_xlabel("γ̇ (s⁻¹)"); axx.set_ylabel(yl); axx.set_title(t)
-        axx.legend(fontsize=6)
+        axx.set_xlabel("γ̇ (s⁻¹)"); axx.set_ylabel(yl); axx.set_title(t)
+        if id(axx) in positive:
+            axx.set_xscale("log"); axx.set_yscale("log"); axx.legend(fontsize=6)
+        else:  # e.g. τ_α beyond the measured window at every rate (a glass)
+            axx.text(0.5, 0.5, "no finite value\n(beyond the measured window)", ha="center", va="center",
+                     transform=axx.transAxes)
     ax[1, 2].set_ylabel("σ_SS (Pa)"); ax[1, 2].set_title("(f) σ_SS with HB n = 0.4; inset collapse"); ax[1, 2].legend(fontsize=6)
     ins = ax[1, 2].inset_axes([0.6, 0.1, 0.37, 0.37])
     collapse_panel(ins, d, [f"phi/{j}/sss/" for j in range(1, nphi + 1)], cp, [""] * nphi)

@@ -48,10 +48,10 @@ say("# prepared: uniform E0, mu 0.045, aged %g s; per condition: types assigned,
 
 local function setup_for(k, mu_np, mu_rest)
   return function(t, i)
-    t:assign(tsim.celltype{ name = "rest", E = 5 * E0, mu = mu_rest }, nil)
+    t:assign(tsim.celltype{ name = "rest", E = 5 * E0, mu = mu_rest, eta_spread = C.defaults.eta_spread }, nil)
     -- the subset's seed depends only on the replica: subsets are nested in N_p
     if k > 0 then
-      t:assign(tsim.celltype{ name = "Np", E = 0.5 * E0, mu = mu_np }, tsim.geometry.random{ count = k, seed = 1000 + i })
+      t:assign(tsim.celltype{ name = "Np", E = 0.5 * E0, mu = mu_np, eta_spread = C.defaults.eta_spread }, tsim.geometry.random{ count = k, seed = 1000 + i })
     end
   end
 end

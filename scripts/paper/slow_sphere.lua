@@ -44,9 +44,9 @@ for k, rs in ipairs(M.rs) do
   conditions[k] = { key = ("rs_%d"):format(k), strain = M.strain, replicas = M.replicas, classes = classes,
                     keep_config = (k == #M.rs),
                     setup = function(t)
-                      t:assign(tsim.celltype{ name = "surr", E = E0, mu = mu_surr }, nil)
+                      t:assign(tsim.celltype{ name = "surr", E = E0, mu = mu_surr, eta_spread = C.defaults.eta_spread }, nil)
                       if rs > 0 then
-                        t:assign(tsim.celltype{ name = "core", E = E0, mu = mu_core },
+                        t:assign(tsim.celltype{ name = "core", E = E0, mu = mu_core, eta_spread = C.defaults.eta_spread },
                                  tsim.geometry.sphere{ radius = rs * scale })
                       end
                     end }

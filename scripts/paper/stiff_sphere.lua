@@ -53,9 +53,9 @@ say("# prepared: uniform E0, mu 0.045, aged %g s; per condition: types assigned,
 
 local function setup_for(rs, mu_core, mu_surr)
   return function(t)
-    t:assign(tsim.celltype{ name = "surr", E = 0.5 * E0, mu = mu_surr }, nil)
+    t:assign(tsim.celltype{ name = "surr", E = 0.5 * E0, mu = mu_surr, eta_spread = C.defaults.eta_spread }, nil)
     if rs > 0 then
-      t:assign(tsim.celltype{ name = "core", E = 5 * E0, mu = mu_core }, tsim.geometry.sphere{ radius = rs * scale })
+      t:assign(tsim.celltype{ name = "core", E = 5 * E0, mu = mu_core, eta_spread = C.defaults.eta_spread }, tsim.geometry.sphere{ radius = rs * scale })
     end
   end
 end
