@@ -45,6 +45,10 @@ H.scene = {
   -- 2.67 R̄; set from R̄ in H.args (22.7 µm at the default 8.5 µm).
   cutoff = 12.0 / 4.5 * C.defaults.radius,
 }
+-- R_s values of the sphere families are stated for the paper's box (N = n_full cells of
+-- mean radius H.rs_radius); at other N or R̄ they scale with the box edge L ∝ N^{1/3} R̄
+H.rs_radius = 8.5
+function H.rs_scale(n, n_full) return (n / n_full) ^ (1 / 3) * H.scene.radius / H.rs_radius end
 H.window = 0.03 -- strain window of the moving average before taking σ_P
 H.stress_window = { 0.15, 0.25 } -- strain range of the mean stress σ_w (no peak taken)
 
@@ -446,19 +450,8 @@ function H.rs_series(R, say, runs, rs, act, strain, what)
                 replicas = Sc.replicas, substeps = Sc.substeps, steps = Sc.steps, max_stability = Sc.max_stability,
                 wall = Sc.wall }
   end
-  H.put_list(R, "rs/sigma_p", sp, "Pa"); H.put_list(R, "rs/sigma_p_se", sps, "Pa")
-  H.put_list(R, "rs/d2min_mean", dm, "um^2"); H.put_list(R, "rs/d2min_mean_se", dms, "um^2")
-  H.put_list(R, "rs/pdf_peak", pk, "1/um^2"); H.put_list(R, "rs/pdf_peak_se", pks, "1/um^2")
-  local b1, e1 = H.slope(rs, sp, sps)
-  local b2, e2 = H.slope(rs, dm, dms)
-  local b3, e3 = H.slope(rs, pk, pks)
-  local b4, e4 = H.slope(rs, sw, sws)
-  say("trend, weighted line over R_s: d sigma_w/dR_s = %s Pa/um (sigma_w: mean stress over gamma %g-%g)", H.pm(b4, e4),
-      H.stress_window[1], H.stress_window[2])
-  S.trend_rs = { dsigma_w = H.clean(b4), dsigma_w_se = H.clean(e4), dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1), dd2min = H.clean(b2), dd2min_se = H.clean(e2),
-                 dpeak = H.clean(b3), dpeak_se = H.clean(e3) }
-  say("trend, weighted line over R_s (stated um): d sigma_P/dR_s = %s Pa/um; d<D2min>/dR_s = %s um; d peak/dR_s = %s um^-3",
-      H.pm(b1, e1), H.pm(b2, e2), H.pm(b3, e3))
+  H.series_trend(R, say, { group = "rs", key = "trend_rs", label = "R_s", xunit = "um", x = rs, sp = sp, sps = sps,
+                           sw = sw, sws = sws, dm = dm, dms = dms, pk = pk, pks = pks })
   local last, first = S.rs[#S.rs], S.rs[1]
   local function v(x) return x or 0 / 0 end
   say("largest R_s: peak P core %s, surr %s, all %s; R_s = 0 all %s (1/um^2)",
@@ -467,6 +460,90 @@ function H.rs_series(R, say, runs, rs, act, strain, what)
   say("largest R_s: <D2min> core %s, surr %s; R_s = 0 all %s (um^2)",
       H.pm(v(last.d2min_mean_core), v(last.d2min_mean_core_se)), H.pm(v(last.d2min_mean_surr), v(last.d2min_mean_surr_se)),
       H.pm(v(first.d2min_mean), v(first.d2min_mean_se)))
+end
+
+--- H.series_trend(R, say, o): the weighted straight lines of a series (N_p or R_s) —
+-- σ_P, σ_w, ⟨D²min⟩ and the peak of P(D²min) against o.x — written under
+-- <o.group>/ (the values) and into R.summary[o.key] (the slopes ± se), and printed.
+-- o = { group, key, label, xunit, x, sp, sps, sw, sws, dm, dms, pk, pks }
+function H.series_trend(R, say, o)
+  local g = o.group
+  H.put_list(R, g .. "/sigma_p", o.sp, "Pa"); H.put_list(R, g .. "/sigma_p_se", o.sps, "Pa")
+  H.put_list(R, g .. "/d2min_mean", o.dm, "um^2"); H.put_list(R, g .. "/d2min_mean_se", o.dms, "um^2")
+  H.put_list(R, g .. "/pdf_peak", o.pk, "1/um^2"); H.put_list(R, g .. "/pdf_peak_se", o.pks, "1/um^2")
+  local b1, e1 = H.slope(o.x, o.sp, o.sps)
+  local b2, e2 = H.slope(o.x, o.dm, o.dms)
+  local b3, e3 = H.slope(o.x, o.pk, o.pks)
+  local b4, e4 = H.slope(o.x, o.sw, o.sws)
+  local u, l = o.xunit, o.label
+  say("trend, weighted line over %s: d sigma_w/d%s = %s Pa/%s (sigma_w: mean stress over gamma %g-%g)", l, l, H.pm(b4, e4), u,
+      H.stress_window[1], H.stress_window[2])
+  R.summary[o.key] = { dsigma_w = H.clean(b4), dsigma_w_se = H.clean(e4), dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1),
+                       dd2min = H.clean(b2), dd2min_se = H.clean(e2), dpeak = H.clean(b3), dpeak_se = H.clean(e3) }
+  say("trend, weighted line over %s: d sigma_P/d%s = %s Pa/%s; d<D2min>/d%s = %s um^2/%s; d peak/d%s = %s um^-2/%s",
+      l, l, H.pm(b1, e1), u, l, H.pm(b2, e2), u, l, H.pm(b3, e3), u)
+end
+
+--- H.phase_section(R, say, runs, o): a phase diagram over two activities (families 4
+-- and 5, Figs. e–h): σ_P and the peak of P(D²min) of every grid point, as matrices
+-- [j = y][i = x] under phase/ (mask 0: not run), in tsim.phase_diagram's layout in
+-- o.file, per point in R.summary.phase, and the slopes along x at fixed y in
+-- R.summary.trend_phase (rows with at least two points).
+-- o = { grid = { {key, i, j, [xkey] =, [ykey] =}, ... }, mu = the grid values, xkey, ykey
+--       (summary names, e.g. "mu_np", "mu_rest"), xname, yname (printed and file axis
+--       names), classes = { a, b } (besides "all"), mask = mask[j][i], file, replicas }
+function H.phase_section(R, say, runs, o)
+  local S = R.summary
+  local ca, cb = o.classes[1], o.classes[2]
+  say("%8s %8s %16s %18s %18s %18s %18s", o.xname, o.yname, "sigma_P (Pa)", "peak P all", "peak P " .. ca,
+      "peak P " .. cb, "<D2min> all")
+  local k = #o.mu
+  local Ms, Mse, Mp, Mpe = {}, {}, {}, {}
+  for j = 1, k do
+    Ms[j], Mse[j], Mp[j], Mpe[j] = {}, {}, {}, {}
+    for i = 1, k do Ms[j][i], Mse[j][i], Mp[j][i], Mpe[j][i] = 0, 0, 0, 0 end
+  end
+  S.phase = {}
+  for _, g in ipairs(o.grid) do
+    local Sc = H.condition(R, g.key, runs[g.key], { "all", ca, cb })
+    local a, c1, c2 = Sc.classes.all, Sc.classes[ca], Sc.classes[cb]
+    say("%8.4f %8.4f %16s %18s %18s %18s %18s", g[o.xkey], g[o.ykey], H.pm(Sc.sigma_p, Sc.sigma_p_se),
+        H.pm(a.peak, a.peak_se), H.pm(c1.peak, c1.peak_se), H.pm(c2.peak, c2.peak_se), H.pm(a.mean, a.mean_se))
+    g.S = Sc
+    Ms[g.j][g.i], Mse[g.j][g.i] = Sc.sigma_p, C.finite(Sc.sigma_p_se) and Sc.sigma_p_se or 0
+    Mp[g.j][g.i], Mpe[g.j][g.i] = a.peak, C.finite(a.peak_se) and a.peak_se or 0
+    S.phase[#S.phase + 1] = { [o.xkey] = g[o.xkey], [o.ykey] = g[o.ykey], sigma_p = H.clean(Sc.sigma_p),
+                              sigma_w = H.clean(Sc.sigma_w), sigma_w_se = H.clean(Sc.sigma_w_se),
+                              sigma_p_se = H.clean(Sc.sigma_p_se), pdf_peak = H.clean(a.peak),
+                              pdf_peak_se = H.clean(a.peak_se), ["pdf_peak_" .. ca:lower()] = H.clean(c1.peak),
+                              ["pdf_peak_" .. cb:lower()] = H.clean(c2.peak), d2min_mean = H.clean(a.mean),
+                              d2min_mean_se = H.clean(a.mean_se), substeps = Sc.substeps, steps = Sc.steps,
+                              replicas = Sc.replicas }
+  end
+  R:put("phase/mu", o.mu, "um/s^0.5")
+  R:put("phase/mask", o.mask, "1")
+  R:put("phase/sigma_p", Ms, "Pa"); R:put("phase/sigma_p_se", Mse, "Pa")
+  R:put("phase/pdf_peak", Mp, "1/um^2"); R:put("phase/pdf_peak_se", Mpe, "1/um^2")
+  H.phase_file(o.file, { x = o.mu, y = o.mu, xname = o.xname, yname = o.yname, mask = o.mask, replicas = o.replicas,
+    fields = { { name = "sigma_p", mean = Ms, se = Mse, unit = "Pa" }, { name = "pdf_peak", mean = Mp, se = Mpe, unit = "1/um^2" } } })
+  S.trend_phase = {}
+  for j, yv in ipairs(o.mu) do
+    local x, y1, s1, y2, s2 = {}, {}, {}, {}, {}
+    for _, g in ipairs(o.grid) do
+      if g.j == j then
+        x[#x + 1], y1[#y1 + 1], s1[#s1 + 1] = g[o.xkey], g.S.sigma_p, g.S.sigma_p_se
+        y2[#y2 + 1], s2[#s2 + 1] = g.S.classes.all.peak, g.S.classes.all.peak_se
+      end
+    end
+    if #x >= 2 then
+      local a1, a1e = H.slope(x, y1, s1)
+      local a2, a2e = H.slope(x, y2, s2)
+      say("fixed %s = %.4f (%d points): d sigma_P/d %s = %s Pa/(um/s^0.5), d peak/d %s = %s", o.yname, yv, #x, o.xname,
+          H.pm(a1, a1e), o.xname, H.pm(a2, a2e))
+      S.trend_phase[#S.trend_phase + 1] = { [o.ykey] = yv, points = #x, dsigma_p = H.clean(a1), dsigma_p_se = H.clean(a1e),
+                                            dpeak = H.clean(a2), dpeak_se = H.clean(a2e) }
+    end
+  end
 end
 
 --- the phase grids also in tsim.phase_diagram's layout (/tsim/phase/<field>/{x, y, mean,

@@ -120,19 +120,8 @@ for _, k in ipairs(np_list) do
                       pdf_peak = H.clean(a.peak), pdf_peak_se = H.clean(a.peak_se), replicas = Sc.replicas,
                       substeps = Sc.substeps, steps = Sc.steps, max_stability = Sc.max_stability, wall = Sc.wall }
 end
-H.put_list(R, "np/sigma_p", sp, "Pa"); H.put_list(R, "np/sigma_p_se", sps, "Pa")
-H.put_list(R, "np/d2min_mean", dm, "um^2"); H.put_list(R, "np/d2min_mean_se", dms, "um^2")
-H.put_list(R, "np/pdf_peak", pk, "1/um^2"); H.put_list(R, "np/pdf_peak_se", pks, "1/um^2")
-local b1, e1 = H.slope(xs, sp, sps)
-local b2, e2 = H.slope(xs, dm, dms)
-local b3, e3 = H.slope(xs, pk, pks)
-local b4, e4 = H.slope(xs, sw, sws)
-say("trend, weighted line over N_p: d sigma_w/dN_p = %s Pa/cell (sigma_w: mean stress over gamma %g-%g)", H.pm(b4, e4),
-    H.stress_window[1], H.stress_window[2])
-S.trend_np = { dsigma_w = H.clean(b4), dsigma_w_se = H.clean(e4), dsigma_p = H.clean(b1), dsigma_p_se = H.clean(e1), dd2min = H.clean(b2), dd2min_se = H.clean(e2),
-               dpeak = H.clean(b3), dpeak_se = H.clean(e3) }
-say("trend, weighted line over N_p: d sigma_P/dN_p = %s Pa/cell; d<D2min>/dN_p = %s um^2/cell; d peak/dN_p = %s um^-2/cell",
-    H.pm(b1, e1), H.pm(b2, e2), H.pm(b3, e3))
+H.series_trend(R, say, { group = "np", key = "trend_np", label = "N_p", xunit = "cell", x = xs, sp = sp, sps = sps,
+                         sw = sw, sws = sws, dm = dm, dms = dms, pk = pk, pks = pks })
 
 -- (a) configuration: replica 1 at N_p/N = 0.25
 local kc = ("np_%d"):format(kpd)
@@ -140,56 +129,13 @@ if runs[kc] and runs[kc][1] and runs[kc][1].config then H.config(R, "config", ru
 
 -- (e–h) phase diagrams, (i–l) the four panels
 say("\n## phase diagram over (mu_Np, mu_rest), N_p = %d, shear to %g", kpd, M.strain_pd)
-say("%7s %7s %16s %18s %18s %18s %18s", "mu_Np", "mu_rest", "sigma_P (Pa)", "peak P all", "peak P Np",
-    "peak P rest", "<D2min> all")
-local k = #M.mu_grid
-local Ms, Mse, Mp, Mpe = {}, {}, {}, {}
-for j = 1, k do Ms[j], Mse[j], Mp[j], Mpe[j] = {}, {}, {}, {} ; for i = 1, k do Ms[j][i], Mse[j][i], Mp[j][i], Mpe[j][i] = 0, 0, 0, 0 end end
-S.phase = {}
-for _, g in ipairs(grid) do
-  local Sc = H.condition(R, g.key, runs[g.key], { "all", "Np", "rest" })
-  local a, n_, r_ = Sc.classes.all, Sc.classes.Np, Sc.classes.rest
-  say("%7.4f %7.4f %16s %18s %18s %18s %18s", g.mu_np, g.mu_rest, H.pm(Sc.sigma_p, Sc.sigma_p_se),
-      H.pm(a.peak, a.peak_se), H.pm(n_.peak, n_.peak_se), H.pm(r_.peak, r_.peak_se), H.pm(a.mean, a.mean_se))
-  g.S = Sc
-  Ms[g.j][g.i], Mse[g.j][g.i] = Sc.sigma_p, C.finite(Sc.sigma_p_se) and Sc.sigma_p_se or 0
-  Mp[g.j][g.i], Mpe[g.j][g.i] = a.peak, C.finite(a.peak_se) and a.peak_se or 0
-  S.phase[#S.phase + 1] = { mu_np = g.mu_np, mu_rest = g.mu_rest, sigma_p = H.clean(Sc.sigma_p),
-                            sigma_w = H.clean(Sc.sigma_w), sigma_w_se = H.clean(Sc.sigma_w_se),
-                            sigma_p_se = H.clean(Sc.sigma_p_se), pdf_peak = H.clean(a.peak),
-                            pdf_peak_se = H.clean(a.peak_se), pdf_peak_np = H.clean(n_.peak),
-                            pdf_peak_rest = H.clean(r_.peak), d2min_mean = H.clean(a.mean),
-                            d2min_mean_se = H.clean(a.mean_se), substeps = Sc.substeps, steps = Sc.steps,
-                            replicas = Sc.replicas }
-end
 -- matrices [j = µ_rest][i = µ_Np]; cells with µ_Np < µ_rest are not run (mask: 0)
+local k = #M.mu_grid
 local mask = {}
 for j = 1, k do mask[j] = {} ; for i = 1, k do mask[j][i] = (M.mu_grid[i] >= M.mu_grid[j]) and 1 or 0 end end
-R:put("phase/mu", M.mu_grid, "um/s^0.5")
-R:put("phase/mask", mask, "1")
-R:put("phase/sigma_p", Ms, "Pa"); R:put("phase/sigma_p_se", Mse, "Pa")
-R:put("phase/pdf_peak", Mp, "1/um^2"); R:put("phase/pdf_peak_se", Mpe, "1/um^2")
-H.phase_file(opt.out .. "/random_subset_phase.h5", { x = M.mu_grid, y = M.mu_grid, xname = "mu_Np", yname = "mu_rest",
-  mask = mask, replicas = M.pd_replicas,
-  fields = { { name = "sigma_p", mean = Ms, se = Mse, unit = "Pa" }, { name = "pdf_peak", mean = Mp, se = Mpe, unit = "1/um^2" } } })
-S.trend_phase = {}
-for j, mr in ipairs(M.mu_grid) do
-  local x, y1, s1, y2, s2 = {}, {}, {}, {}, {}
-  for _, g in ipairs(grid) do
-    if g.j == j then
-      x[#x + 1], y1[#y1 + 1], s1[#s1 + 1] = g.mu_np, g.S.sigma_p, g.S.sigma_p_se
-      y2[#y2 + 1], s2[#s2 + 1] = g.S.classes.all.peak, g.S.classes.all.peak_se
-    end
-  end
-  if #x >= 2 then
-    local a1, a1e = H.slope(x, y1, s1)
-    local a2, a2e = H.slope(x, y2, s2)
-    say("fixed mu_rest = %.4f (%d points): d sigma_P/d mu_Np = %s Pa/(um/s^0.5), d peak/d mu_Np = %s", mr, #x,
-        H.pm(a1, a1e), H.pm(a2, a2e))
-    S.trend_phase[#S.trend_phase + 1] = { mu_rest = mr, points = #x, dsigma_p = H.clean(a1), dsigma_p_se = H.clean(a1e),
-                                          dpeak = H.clean(a2), dpeak_se = H.clean(a2e) }
-  end
-end
+H.phase_section(R, say, runs, { grid = grid, mu = M.mu_grid, xkey = "mu_np", ykey = "mu_rest", xname = "mu_Np",
+                                yname = "mu_rest", classes = { "Np", "rest" }, mask = mask, replicas = M.pd_replicas,
+                                file = opt.out .. "/random_subset_phase.h5" })
 local pl = {}
 for _, p in ipairs(panels) do
   for _, g in ipairs(grid) do

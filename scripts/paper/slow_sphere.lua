@@ -3,8 +3,9 @@
 --   (a) ensemble-averaged stress–strain for four R_s;  (b) P(D²min) vs R_s
 --   (plus ⟨D²min⟩(R_s), P(D²min) of core / surround / all and a cross-section).
 -- φ = 0.77, Σ = 8.5 %, γ̇ = 1e-5 1/s, dt = 10 s, D²min at γ = 0.2 with Δt = 100 s.
--- The box holds the sphere as in stiff_sphere.lua: full mode uses N = 8000 (L ≈ 159 µm,
--- R_s = 70 µm < L/2); at any other N the stated R_s are multiplied by (N/8000)^{1/3}.
+-- The box holds the sphere as in stiff_sphere.lua: full mode uses the paper's N = 1000
+-- (L ≈ 150 µm at R̄ = 8.5 µm, R_s = 70 µm < L/2); at any other N or R̄ the stated R_s are
+-- multiplied by (N/1000)^{1/3}·R̄/8.5.
 -- The prepared tissues are the same as stiff_sphere.lua's (shared through OUT/cache).
 -- Usage: tsim scripts/paper/slow_sphere.lua [--quick|--medium|--full] [--out DIR]
 --        [--workers K] [--replicas R] [--n N] [--reanalyse] [--no-cache] [--no-plot]
@@ -18,23 +19,24 @@ local R = C.results("slow_sphere", opt)
 local S = R.summary
 local E0 = H.E0
 
-local n_full = 8000
+local n_full = 1000
 local M = C.pick(opt, {
   quick = { n = 400, age_time = 5e3, reage = 500, strain = 0.25, rs = { 0, 35, 70 }, replicas = 2 },
-  medium = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, rs = { 0, 35, 50, 70 }, replicas = 2 },
-  full = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, rs = { 0, 35, 50, 70 }, replicas = 4 },
+  medium = { n = 1000, age_time = 1e5, reage = 5e3, strain = 0.4, rs = { 0, 35, 50, 70 }, replicas = 4 },
+  full = { n = 1000, age_time = 1e5, reage = 5e3, strain = 0.4, rs = { 0, 35, 50, 70 }, replicas = 8 },
 })
 if opt.n then M.n = opt.n end
 if opt.replicas then M.replicas = opt.replicas end
 local N = M.n
-local scale = (N / n_full) ^ (1 / 3)
+local scale = H.rs_scale(N, n_full)
 local classes = { "core", "surr" }
 local mu_core, mu_surr = 0.045, 0.065
 
 local say, sumfile = H.reporter(opt.out .. "/slow_sphere_summary.txt")
 say("# slow_sphere (paper family 6), mode %s: N = %d, %d replicas, tsim %s", opt.mode, N, M.replicas,
     tostring(tsim.version))
-say("# R_s given for the N = %d box; scale (N/%d)^(1/3) = %.4f applied%s", n_full, n_full, scale,
+say("# R_s given for the N = %d, R = %g um box; scale (N/%d)^(1/3) R/%g = %.4f applied%s", n_full, H.rs_radius,
+    n_full, H.rs_radius, scale,
     math.abs(scale - 1) < 1e-12 and " (none: full size)" or "")
 say("# prepared: uniform E0, mu 0.045, aged %g s; per condition: types assigned, re-aged %g s, sheared at %g 1/s",
     M.age_time, M.reage, H.scene.rate)

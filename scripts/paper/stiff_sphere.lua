@@ -7,15 +7,15 @@
 --   (e–h) σ_P and the peak of P(D²min) over (µ_core, µ_surr) at the largest R_s.
 -- φ = 0.77, Σ = 8.5 %, γ̇ = 1e-5 1/s, dt = 10 s, D²min at γ = 0.2 with Δt = 100 s.
 --
--- The box must hold the sphere.  With R̄ = 4.5 µm an N = 1000 box at φ = 0.77 is
--- 79.6 µm wide, and its farthest point from the centre is only 69 µm away: a 70 µm
--- sphere would hold every cell.  Full mode therefore uses N = 8000 (L ≈ 159 µm): the
--- R_s = 70 µm sphere fits (R_s < L/2) with ≈ 19 µm (two cell diameters) of soft cells
--- between it and its periodic images, and holds ≈ 36 % of the cells.  The R_s values
--- are stated for that box; at any other N (quick mode, --n) they are multiplied by
--- (N/8000)^{1/3} = L/L_full, so each sphere keeps its volume fraction — the scaling is
--- printed and written to the output (rs_scale).  No sphere is ever clipped:
--- tsim.geometry.sphere refuses R > L/2.
+-- The box must hold the sphere (R_s ≤ L/2; tsim.geometry.sphere refuses more).  The
+-- paper puts R_s up to 70 µm into N = 1000 cells.  With the default R̄ = 8.5 µm
+-- (docs/model.md) that box is ≈ 150 µm wide (L/2 ≈ 75 µm), so full mode runs the
+-- paper's own scene: N = 1000 and R_s = 0, 20, 35, 50, 60, 70 µm (the 70 µm sphere holds
+-- ≈ 42 % of the cells, ≈ 10 µm of soft cells between it and its periodic images).
+-- The R_s values are stated for that box (N = 1000, R̄ = 8.5 µm); at any other N or R̄
+-- (quick mode, --n, --radius) they are multiplied by L/L_paper = (N/1000)^{1/3}·R̄/8.5,
+-- so each sphere keeps its volume fraction — the factor is printed and written to the
+-- output (rs_scale).  No sphere is ever clipped.
 -- Usage: tsim scripts/paper/stiff_sphere.lua [--quick|--medium|--full] [--out DIR]
 --        [--workers K] [--replicas R] [--n N] [--reanalyse] [--no-cache] [--no-plot]
 -- Writes DIR/stiff_sphere.h5, .json, _summary.txt and stiff_sphere_*.png.
@@ -28,25 +28,26 @@ local R = C.results("stiff_sphere", opt)
 local S = R.summary
 local E0 = H.E0
 
-H.sphere_n_full = 8000
+H.sphere_n_full = 1000
 local M = C.pick(opt, {
   quick = { n = 400, age_time = 5e3, reage = 500, strain = 0.25, strain_pd = 0.25,
             rs = { 0, 35, 70 }, replicas = 1, mu_grid = { 0.045, 0.07 }, pd_replicas = 1 },
-  medium = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, strain_pd = 0.3,
-             rs = { 0, 20, 35, 50, 60, 70 }, replicas = 2, mu_grid = { 0.045, 0.0575, 0.07 }, pd_replicas = 1 },
-  full = { n = 8000, age_time = 1e5, reage = 5e3, strain = 0.4, strain_pd = 0.3,
-           rs = { 0, 20, 35, 50, 60, 70 }, replicas = 4, mu_grid = { 0.045, 0.0575, 0.07 }, pd_replicas = 3 },
+  medium = { n = 1000, age_time = 1e5, reage = 5e3, strain = 0.4, strain_pd = 0.3,
+             rs = { 0, 20, 35, 50, 60, 70 }, replicas = 4, mu_grid = { 0.045, 0.0575, 0.07 }, pd_replicas = 2 },
+  full = { n = 1000, age_time = 1e5, reage = 5e3, strain = 0.4, strain_pd = 0.3,
+           rs = { 0, 20, 35, 50, 60, 70 }, replicas = 8, mu_grid = { 0.045, 0.0575, 0.07 }, pd_replicas = 6 },
 })
 if opt.n then M.n = opt.n end
 if opt.replicas then M.replicas, M.pd_replicas = opt.replicas, math.min(opt.replicas, M.pd_replicas) end
 local N = M.n
-local scale = (N / H.sphere_n_full) ^ (1 / 3)
+local scale = H.rs_scale(N, H.sphere_n_full)
 local classes = { "core", "surr" }
 
 local say, sumfile = H.reporter(opt.out .. "/stiff_sphere_summary.txt")
 say("# stiff_sphere (paper family 5), mode %s: N = %d, %d replicas (R_s series), %d (phase diagram), tsim %s",
     opt.mode, N, M.replicas, M.pd_replicas, tostring(tsim.version))
-say("# R_s given for the N = %d box; scale (N/%d)^(1/3) = %.4f applied%s", H.sphere_n_full, H.sphere_n_full, scale,
+say("# R_s given for the N = %d, R = %g um box; scale (N/%d)^(1/3) R/%g = %.4f applied%s", H.sphere_n_full, H.rs_radius,
+    H.sphere_n_full, H.rs_radius, scale,
     math.abs(scale - 1) < 1e-12 and " (none: full size)" or "")
 say("# prepared: uniform E0, mu 0.045, aged %g s; per condition: types assigned, re-aged %g s, sheared at %g 1/s",
     M.age_time, M.reage, H.scene.rate)
@@ -108,54 +109,11 @@ if runs[kc][1].config then H.config(R, "config", runs[kc][1].config, classes) en
 
 -- (e–h) phase diagram over (µ_core, µ_surr) at the largest R_s
 say("\n## phase diagram over (mu_core, mu_surr), R_s = %.2f um, shear to %g", rs_pd * scale, M.strain_pd)
-say("%8s %8s %16s %18s %18s %18s %18s", "mu_core", "mu_surr", "sigma_P (Pa)", "peak P all", "peak P core",
-    "peak P surr", "<D2min> all")
-local k = #M.mu_grid
-local Ms, Mse, Mp, Mpe, mask = {}, {}, {}, {}, {}
-for j = 1, k do
-  Ms[j], Mse[j], Mp[j], Mpe[j], mask[j] = {}, {}, {}, {}, {}
-  for i = 1, k do Ms[j][i], Mse[j][i], Mp[j][i], Mpe[j][i], mask[j][i] = 0, 0, 0, 0, 1 end
-end
-S.phase = {}
-for _, g in ipairs(grid) do
-  local Sc = H.condition(R, g.key, runs[g.key], { "all", "core", "surr" })
-  local a, c_, s_ = Sc.classes.all, Sc.classes.core, Sc.classes.surr
-  say("%8.4f %8.4f %16s %18s %18s %18s %18s", g.mu_core, g.mu_surr, H.pm(Sc.sigma_p, Sc.sigma_p_se),
-      H.pm(a.peak, a.peak_se), H.pm(c_.peak, c_.peak_se), H.pm(s_.peak, s_.peak_se), H.pm(a.mean, a.mean_se))
-  g.S = Sc
-  Ms[g.j][g.i], Mse[g.j][g.i] = Sc.sigma_p, C.finite(Sc.sigma_p_se) and Sc.sigma_p_se or 0
-  Mp[g.j][g.i], Mpe[g.j][g.i] = a.peak, C.finite(a.peak_se) and a.peak_se or 0
-  S.phase[#S.phase + 1] = { mu_core = g.mu_core, mu_surr = g.mu_surr, sigma_p = H.clean(Sc.sigma_p),
-                            sigma_w = H.clean(Sc.sigma_w), sigma_w_se = H.clean(Sc.sigma_w_se),
-                            sigma_p_se = H.clean(Sc.sigma_p_se), pdf_peak = H.clean(a.peak),
-                            pdf_peak_se = H.clean(a.peak_se), pdf_peak_core = H.clean(c_.peak),
-                            pdf_peak_surr = H.clean(s_.peak), d2min_mean = H.clean(a.mean),
-                            d2min_mean_se = H.clean(a.mean_se), substeps = Sc.substeps, steps = Sc.steps,
-                            replicas = Sc.replicas }
-end
-R:put("phase/mu", M.mu_grid, "um/s^0.5")
-R:put("phase/mask", mask, "1")
-R:put("phase/sigma_p", Ms, "Pa"); R:put("phase/sigma_p_se", Mse, "Pa")
-R:put("phase/pdf_peak", Mp, "1/um^2"); R:put("phase/pdf_peak_se", Mpe, "1/um^2")
-H.phase_file(opt.out .. "/stiff_sphere_phase.h5", { x = M.mu_grid, y = M.mu_grid, xname = "mu_core", yname = "mu_surr",
-  mask = mask, replicas = M.pd_replicas,
-  fields = { { name = "sigma_p", mean = Ms, se = Mse, unit = "Pa" }, { name = "pdf_peak", mean = Mp, se = Mpe, unit = "1/um^2" } } })
-S.trend_phase = {}
-for j, ms in ipairs(M.mu_grid) do
-  local x, y1, s1, y2, s2 = {}, {}, {}, {}, {}
-  for _, g in ipairs(grid) do
-    if g.j == j then
-      x[#x + 1], y1[#y1 + 1], s1[#s1 + 1] = g.mu_core, g.S.sigma_p, g.S.sigma_p_se
-      y2[#y2 + 1], s2[#s2 + 1] = g.S.classes.all.peak, g.S.classes.all.peak_se
-    end
-  end
-  local a1, a1e = H.slope(x, y1, s1)
-  local a2, a2e = H.slope(x, y2, s2)
-  say("fixed mu_surr = %.4f (%d points): d sigma_P/d mu_core = %s Pa/(um/s^0.5), d peak/d mu_core = %s", ms, #x,
-      H.pm(a1, a1e), H.pm(a2, a2e))
-  S.trend_phase[#S.trend_phase + 1] = { mu_surr = ms, points = #x, dsigma_p = H.clean(a1), dsigma_p_se = H.clean(a1e),
-                                        dpeak = H.clean(a2), dpeak_se = H.clean(a2e) }
-end
+local mask = {}
+for j = 1, #M.mu_grid do mask[j] = {} ; for i = 1, #M.mu_grid do mask[j][i] = 1 end end
+H.phase_section(R, say, runs, { grid = grid, mu = M.mu_grid, xkey = "mu_core", ykey = "mu_surr", xname = "mu_core",
+                                yname = "mu_surr", classes = { "core", "surr" }, mask = mask, replicas = M.pd_replicas,
+                                file = opt.out .. "/stiff_sphere_phase.h5" })
 
 H.substep_report(R, say, runs, preps)
 local h5 = R:write()
