@@ -123,6 +123,16 @@ for i = 1, nrs do
     T.ok(finite(J[("rs.%d.%s"):format(i, f)]), ("stiff_sphere: rs[%d].%s finite"):format(i, f))
   end
 end
+-- a stiff core (5 E0, 42 % of the cells at the largest R_s) in soft cells (0.5 E0): the
+-- yield stress rises and the mean D²min falls (quick mode, R̄ = 4.5, 6.5, 8.5 µm gave σ_P
+-- ratios 2.3, 2.0, 1.6 and <D2min> ratios 0.82, 0.84, 0.80; docs/results.md). The rise of
+-- the P(D²min) peak is not resolved at quick size and is not checked.
+local s0, s1 = J["rs.1.sigma_p"], J[("rs.%d.sigma_p"):format(nrs)]
+T.ok(finite(s0) and finite(s1) and s1 > 1.3 * s0, "stiff_sphere: sigma_P(largest R_s) > 1.3 sigma_P(R_s = 0)",
+     ("%s vs %s"):format(tostring(s1), tostring(s0)))
+local d0, d1 = J["rs.1.d2min_mean"], J[("rs.%d.d2min_mean"):format(nrs)]
+T.ok(finite(d0) and finite(d1) and d1 < 0.95 * d0, "stiff_sphere: <D2min>(largest R_s) < 0.95 <D2min>(R_s = 0)",
+     ("%s vs %s"):format(tostring(d1), tostring(d0)))
 T.ok(J["rs.1.substeps"] == 0 and J[("rs.%d.substeps"):format(nrs)] > 0,
      "stiff_sphere: sub-steps only with the stiff core present")
 

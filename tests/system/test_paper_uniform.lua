@@ -93,6 +93,12 @@ do
   T.ok(finite(beta) and beta > 0, "yielding: power-law exponent of sigma_P(E) finite and positive", tostring(beta))
   local s0 = dataset(y, ("phi/%d/hb04/sigma0"):format(nphi))[1]
   T.ok(finite(s0), "yielding: HB (n = 0.4) fit gives a finite sigma0", tostring(s0))
+  -- the paper's dynamic yield stress: at the default R̄ = 8.5 µm the quick HB fit with
+  -- n = 0.4 gives sigma0 = 0.31 ± 0.08 Pa at phi = 0.72 (0.12 ± 0.12 at 0.77); with the
+  -- earlier R̄ = 4.5 µm it gave −0.51 ± 0.12 (docs/results.md, "Sensitivity")
+  local s072, se072 = dataset(y, "phi/1/hb04/sigma0")[1], dataset(y, "phi/1/hb04/sigma0_se")[1]
+  T.ok(finite(s072) and finite(se072) and s072 > se072,
+       "yielding: HB (n = 0.4) yield stress positive (> 1 se) at phi = 0.72", ("%s ± %s Pa"):format(s072, se072))
 end
 
 -- ------------------------------------------------------------------ nonaffine
