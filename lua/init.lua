@@ -343,9 +343,10 @@ layer.run_spec_with = run_spec_with
 -- ---------------------------------------------------------------- extensions
 -- Modules of the Lua layer that add functions to the module table: each returns a
 -- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
--- lua/observe.lua: analysis observers).
+-- lua/observe.lua: analysis observers; lua/prepare.lua: the shared glass preparation).
 output.install(M) -- provenance: tsim.tissue, t:relax, t:age, ... record themselves
-for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe", "tsim.observe_cyclic", "tsim.rheometer" } do
+for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe", "tsim.observe_cyclic", "tsim.rheometer",
+                       "tsim.prepare" } do
   require(name)(M)
 end
 
