@@ -1,0 +1,162 @@
+#!/bin/sh
+# bench.sh [--quick] — `make bench`: time tsim, and LAMMPS on the same configuration
+# in the same run, and regenerate docs/performance.md.
+#
+#   sh scripts/bench.sh           full: N = 500 … 1e5, LAMMPS at N = 1000 and 5000
+#                                 (installed with scripts/install-deps.sh --bench if
+#                                 missing), 1 and 2 threads, the fast paths; ~15 min
+#   sh scripts/bench.sh --quick   tiny sizes, one repetition, no installation; the
+#                                 report goes to $BENCH_OUT/performance.md (default
+#                                 out/bench-quick), docs/ is not touched; ~15 s
+# Environment: TSIM (default build/tsim), BENCH_OUT (work folder: configurations,
+# results.tsv, LAMMPS logs), BENCH_DOC (report path of the full run), BENCH_REUSE=1
+# (keep the configurations already prepared in BENCH_OUT).
+set -e
+cd "$(dirname "$0")/.."
+QUICK=0
+for a in "$@"; do
+    case $a in
+        --quick) QUICK=1 ;;
+        -h | --help) sed -n '2,13s/^# \{0,1\}//p' "$0"; exit 0 ;;
+        *) echo "bench.sh: unknown option '$a' (try --help)" >&2; exit 2 ;;
+    esac
+done
+TSIM=${TSIM:-build/tsim}
+if [ ! -x "$TSIM" ]; then echo "bench.sh: $TSIM is not built (run make)" >&2; exit 1; fi
+if [ $QUICK = 1 ]; then
+    OUT=${BENCH_OUT:-out/bench-quick}
+    DOC=$OUT/performance.md
+    NCMP="500"; NSCAN="500"; NFP=500; NMEM=500; REPS=1; TSKINS="5"; LSKINS="3"; SCANSKIN=5
+    export BENCH_QUICK=1
+else
+    OUT=${BENCH_OUT:-out/bench}
+    DOC=${BENCH_DOC:-docs/performance.md}
+    NCMP="1000 5000"; NSCAN="1000 5000"; NFP=1000; NMEM=5000
+    REPS=2; TSKINS="4 5"; LSKINS="3 4"; SCANSKIN=5
+fi
+# BENCH_REUSE=1 keeps the prepared configurations of an earlier run in $OUT
+if [ "${BENCH_REUSE:-0}" = 1 ]; then rm -f "$OUT/results.tsv"; else rm -rf "$OUT"; fi
+mkdir -p "$OUT"
+say() { echo "bench: $*"; }
+
+# ---- LAMMPS (the binary is lmp in Debian's package; lmp_serial elsewhere)
+find_lmp() {
+    for c in lmp lmp_serial lmp_mpi lmp_stable; do
+        if command -v $c >/dev/null 2>&1; then echo $c; return; fi
+    done
+}
+LMP=$(find_lmp)
+if [ -z "$LMP" ] && [ $QUICK = 0 ]; then
+    sh scripts/install-deps.sh --bench || say "could not install LAMMPS: the report will lack the comparison"
+    LMP=$(find_lmp)
+fi
+LMPVER=""
+if [ -n "$LMP" ]; then
+    LMPVER="LAMMPS $($LMP -h 2>/dev/null | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' | head -1)"
+fi
+
+# ---- machine and build
+{
+    echo "date=$(date -u '+%Y-%m-%d %H:%M UTC')"
+    echo "cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name:[[:space:]]*//p' | head -1)"
+    echo "cores=$(nproc 2>/dev/null || echo ?)"
+    if grep -q avx512f /proc/cpuinfo 2>/dev/null; then echo "flags=AVX-512"; else echo "flags=no AVX-512"; fi
+    echo "mem=$(awk '/MemTotal/ { printf "%.0f GiB RAM", $2 / 1048576 }' /proc/meminfo 2>/dev/null)"
+    echo "tsim_version=$(cat VERSION 2>/dev/null)"
+    echo "git=$(git rev-parse --short HEAD 2>/dev/null || echo ?)$(git diff --quiet HEAD -- src 2>/dev/null || echo '+local changes')"
+    echo "cflags=$(make -s -n -B build/core/force.o 2>/dev/null | grep -o -- '-O[0-3s] .*-fno-math-errno' | head -1)"
+    echo "lammps=${LMPVER:-not available}"
+    echo "lmp=$LMP"
+    echo "quick=$QUICK"
+    echo "cmd_time=TSIM_THREADS=1 $TSIM scripts/bench.lua time OUT workload N SKIN REPS cmp"
+    echo "load0=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null)"
+} > "$OUT/machine.txt"
+
+# ---- configurations (not timed)
+ALLN=$(echo $NCMP $NSCAN $NFP $NMEM | tr ' ' '\n' | sort -n | uniq)
+for n in $ALLN; do
+    [ -f "$OUT/tsim_$n.ckp" ] || TSIM_THREADS=2 "$TSIM" scripts/bench.lua prepare "$OUT" "$n"
+done
+
+lmp_run() { # n skin steps -> appends a results line
+    n=$1; skin=$2; steps=$3
+    kT=$(sed -n 's/^kT=//p' "$OUT/tsim_$n.meta")
+    damp=$(sed -n 's/^damp=//p' "$OUT/tsim_$n.meta")
+    log="$OUT/lammps_${n}_skin${skin}.txt"
+    $LMP -in bench/in.tsim_workload.lmp -var data "$OUT/tsim_$n.data" -var skin "$skin" -var steps "$steps" \
+        -var kT "$kT" -var damp "$damp" -var seed 4242 -var mode run -var dump none -log none -screen "$log" \
+        || { say "LAMMPS failed, see $log"; return 0; }
+    awk -v n="$n" -v skin="$skin" -v steps="$steps" '
+        /^Loop time of/ { t = $4 }
+        /^Pair / { pair = $NF } /^Neigh / { neigh = $NF } /^Modify / { modify = $NF }
+        /^Neighbor list builds/ { builds = $NF }
+        END { if (t > 0) printf "tool=lammps\ttag=cmp\tn=%d\tskin=%s\tsteps=%d\tns_min=%.2f\trebuild_every=%.1f\tpair_pct=%s\tneigh_pct=%s\tmodify_pct=%s\n",
+                  n, skin, steps, t / steps / n * 1e9, steps / (builds > 0 ? builds : 1), pair, neigh, modify }' "$log" >> "$OUT/results.tsv"
+    tail -1 "$OUT/results.tsv" | tr '\t' ' ' | sed 's/^/bench: /'
+}
+
+# ---- the same force: one step of LAMMPS on the prepared configuration
+if [ -n "$LMP" ]; then
+    for n in $NCMP; do
+        $LMP -in bench/in.tsim_workload.lmp -var data "$OUT/tsim_$n.data" -var skin 2 -var steps 0 \
+            -var kT 0 -var damp 10 -var seed 1 -var mode force -var dump "$OUT/lammps_forces_$n.dump" \
+            -log none -screen "$OUT/lammps_force_$n.txt"
+        "$TSIM" scripts/bench.lua forcecheck "$OUT" "$n" "$OUT/lammps_forces_$n.dump" "$OUT/lammps_force_$n.txt"
+    done
+fi
+
+# ---- tsim beside LAMMPS, interleaved repetitions (side by side on a noisy machine)
+for n in $NCMP; do
+    lsteps=$(( 2000000 / n )); [ $lsteps -ge 500 ] || lsteps=500
+    [ $QUICK = 0 ] || lsteps=200
+    r=1
+    while [ $r -le $REPS ]; do
+        if [ -n "$LMP" ]; then for s in $LSKINS; do lmp_run "$n" "$s" "$lsteps"; done; fi
+        for s in $TSKINS; do TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" "$s" 1 cmp; done
+        r=$((r + 1))
+    done
+done
+
+# The sections below interleave their repetitions (one repetition of every case,
+# then the next round), and the report keeps each case's fastest: a burst of other
+# load on this shared machine then slows one repetition of many cases rather than
+# every repetition of one case.
+
+# ---- cost against N, 1 and 2 threads; after shearing to strain 3 (largest N)
+for n in $NSCAN; do NLAST=$n; done
+r=1
+while [ $r -le $REPS ]; do
+    for n in $NSCAN; do
+        TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" $SCANSKIN 1 scan
+        if [ "$n" -ge 8192 ]; then
+            TSIM_THREADS=2 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" $SCANSKIN 1 scan
+        fi
+    done
+    TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN 1 strain3
+    if [ "$NLAST" -ge 8192 ]; then
+        TSIM_THREADS=2 "$TSIM" scripts/bench.lua time "$OUT" strain3 "$NLAST" $SCANSKIN 1 strain3
+    fi
+    r=$((r + 1))
+done
+
+# ---- the fast paths
+r=1
+while [ $r -le $REPS ]; do
+    for c in workload types2 types4 etaspread active2 nostress stress1 calls1 nonoise abp heun shear d2min; do
+        TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" $c $NFP $SCANSKIN 1 fastpath
+    done
+    r=$((r + 1))
+done
+
+# ---- protocols side by side (scripts/bench_protocols.lua; numbers in docs/protocols.md)
+if [ $QUICK = 1 ]; then PQ=--quick; else PQ=; fi
+TSIM_THREADS=1 "$TSIM" scripts/bench_protocols.lua $PQ "$OUT/protocols.md"
+# an AQS step beside LAMMPS's change_box + minimize (FIRE), same tolerance (scripts/bench_aqs.lua)
+if [ $QUICK = 1 ]; then AQSN=500; else AQSN="1000 4000"; fi
+TSIM_THREADS=1 "$TSIM" scripts/bench_aqs.lua "$OUT/aqs.md" $AQSN
+
+# ---- memory
+for n in $NMEM; do TSIM_THREADS=1 "$TSIM" scripts/bench.lua memory "$OUT" "$n"; done
+
+echo "load1=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null)" >> "$OUT/machine.txt"
+"$TSIM" scripts/bench.lua report "$OUT" "$DOC"
