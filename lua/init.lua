@@ -178,21 +178,7 @@ local function resume_output(t, o, protocol, extra, r, nframes, times)
 end
 
 -- keep only the first nframes frames of an extended-XYZ file (on resume)
-local function truncate_xyz(path, nframes, n)
-  local keep, lines = nframes * (n + 2), {}
-  local fin = io.open(path, "r")
-  if fin then
-    for line in fin:lines() do
-      if #lines >= keep then break end
-      lines[#lines + 1] = line
-    end
-    fin:close()
-  end
-  local fout, err = io.open(path, "w")
-  if not fout then raise(("cannot rewrite '%s': %s"):format(path, err)) end
-  if #lines > 0 then fout:write(table.concat(lines, "\n"), "\n") end
-  fout:close()
-end
+local function truncate_xyz(path, nframes, n) output.truncate(path, nframes * (n + 2)) end
 
 local function merge_stats(acc, s)
   acc.steps = acc.steps + s.steps

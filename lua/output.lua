@@ -177,7 +177,8 @@ function O.truncate(path, keep)
     end
     fin:close()
   end
-  local fout = assert(io.open(path, "w"))
+  local fout, err = io.open(path, "w")
+  if not fout then require("tsim")._layer.raise(("cannot rewrite '%s': %s"):format(path, err)) end
   if #lines > 0 then fout:write(table.concat(lines, "\n"), "\n") end
   fout:close()
 end
