@@ -23,7 +23,8 @@ run() {  # run FILE CMD...
     fi
 }
 for t in "$B"/tests/test_*; do
-    [ -x "$t" ] && run "$t" "$t"
+    # only programs whose source is still in tests/unit (not a stale one of a removed test)
+    [ -x "$t" ] && [ -f "tests/unit/$(basename "$t").c" ] && run "$t" "$t"
 done
 for tier in unit system; do
     for t in tests/$tier/test_*.lua; do
