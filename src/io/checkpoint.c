@@ -1,8 +1,10 @@
 /* checkpoint — the whole dynamical state in one binary file, so that a restarted
  * run continues bitwise identically (the random numbers are keyed by step, so no
  * generator state is needed; the neighbour-list schedule and the sub-step count
- * are saved too).  Written to "<path>.tmp", flushed, fsync'ed, then renamed over
- * path: a crash leaves either the old or the new checkpoint, never half of one.
+ * are saved too).  Written to "<path>.tmp.<pid>", flushed, fsync'ed, then renamed
+ * over path: a crash leaves either the old or the new checkpoint, never half of one,
+ * and two processes that write the same path at once (parallel scripts sharing one
+ * preparation cache) do not write into each other's temporary file.
  * Layout: magic "TSIMCKP1", version (2), then fields in order (host byte order),
  * an optional opaque blob (the Lua layer stores its protocol state there), then a
  * 64-bit FNV-1a checksum of everything before it.
@@ -50,7 +52,7 @@ int tsim_checkpoint_write_ex(const tsim_tissue *t, const char *path, const char 
                              tsim_err *e)
 {
     char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
         return tsim_err_set(e, TSIM_EINVAL, "checkpoint: path too long");
     FILE *f = fopen(tmp, "wb");
     if (!f) return tsim_err_set(e, TSIM_EIO, "checkpoint: cannot create '%s': %s", tmp, strerror(errno));

@@ -2,6 +2,7 @@
  * written (disk full, simulated with RLIMIT_FSIZE) leaves the previous checkpoint
  * intact; truncated or corrupt checkpoints are refused; streams of different seeds,
  * cells and steps are uncorrelated. */
+#include <dirent.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +22,20 @@ static tsim_tissue *small_tissue(void)
     p.phi = 0.7;
     tsim_err e;
     return tsim_tissue_new(&p, &e);
+}
+
+/* any file "<base>.tmp*" beside path (the writer's temporary names carry its pid) */
+static int leftover_tmp(const char *path)
+{
+    const char *base = strrchr(path, '/') + 1;
+    char prefix[256];
+    snprintf(prefix, sizeof prefix, "%s.tmp", base);
+    DIR *d = opendir("/tmp");
+    int found = 0;
+    for (struct dirent *de; d && (de = readdir(d));)
+        if (strncmp(de->d_name, prefix, strlen(prefix)) == 0) found = 1;
+    if (d) closedir(d);
+    return found;
 }
 
 static void test_full_disk(void)
@@ -59,9 +74,7 @@ static void test_full_disk(void)
         free(b);
         tsim_tissue_free(r);
     }
-    char tmp[64];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    CHECK(access(tmp, F_OK) != 0, "no half-written temporary file is left behind");
+    CHECK(!leftover_tmp(path), "no half-written temporary file is left behind");
     /* truncate: refused */
     FILE *f = fopen(path, "rb");
     fseek(f, 0, SEEK_END);
@@ -84,6 +97,42 @@ static void test_full_disk(void)
     tsim_tissue_free(r);
     remove(path);
     tsim_tissue_free(t);
+}
+
+/* Two processes write the same checkpoint path 200 times each at once (two scripts
+ * that share one preparation cache): every write succeeds and the file read
+ * afterwards is whole.  With one shared temporary name, one writer's rename took
+ * the other's file away and that writer failed. */
+static void test_concurrent_writers(void)
+{
+    char path[] = "/tmp/tsim_ckpt_XXXXXX";
+    int fd = mkstemp(path);
+    close(fd);
+    tsim_tissue *t = small_tissue();
+    pid_t kid[2];
+    for (int w = 0; w < 2; w++) {
+        kid[w] = fork();
+        if (kid[w] == 0) {
+            tsim_err e;
+            for (int i = 0; i < 200; i++)
+                if (tsim_checkpoint_write(t, path, &e) != TSIM_OK) _exit(1);
+            _exit(0);
+        }
+    }
+    int ok = 1;
+    for (int w = 0; w < 2; w++) {
+        int status = 0;
+        waitpid(kid[w], &status, 0);
+        ok = ok && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    }
+    CHECK(ok, "two processes writing one checkpoint path at once both succeed");
+    tsim_err e;
+    tsim_tissue *r = tsim_checkpoint_read(path, &e);
+    CHECK(r != NULL && tsim_tissue_n(r) == tsim_tissue_n(t), "the checkpoint they leave is whole");
+    CHECK(!leftover_tmp(path), "and no temporary file is left behind");
+    tsim_tissue_free(r);
+    tsim_tissue_free(t);
+    remove(path);
 }
 
 /* Pearson correlation of two streams of standard normals. */
@@ -141,6 +190,7 @@ static void test_streams(void)
 int main(void)
 {
     test_full_disk();
+    test_concurrent_writers();
     test_streams();
     CHECK_DONE();
 }
