@@ -46,7 +46,10 @@ def main():
             ax[k - 1].set_ylim(0, L)
             ax[k - 1].set_aspect("equal")
             ax[k - 1].set_xlabel("x (µm)")
-            ax[k - 1].set_ylabel("y (µm)")
+            if k == 1:  # the panels share y; one label, so it cannot run into a neighbour
+                ax[k - 1].set_ylabel("y (µm)")
+            else:
+                ax[k - 1].tick_params(labelleft=False)
             ax[k - 1].set_title(f"({'abc'[k - 1] if k <= 3 else k}) Δt = {d.num(g + 'lag'):g} s, "
                                 f"⟨D²min⟩ = {np.mean(v):.3g} µm²", fontsize=9)
         cb = fig.colorbar(pc, ax=list(ax), shrink=0.85)
