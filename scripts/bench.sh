@@ -64,7 +64,7 @@ fi
     echo "mem=$(awk '/MemTotal/ { printf "%.0f GiB RAM", $2 / 1048576 }' /proc/meminfo 2>/dev/null)"
     echo "tsim_version=$(cat VERSION 2>/dev/null)"
     echo "git=$(git rev-parse --short HEAD 2>/dev/null || echo ?)$(git diff --quiet HEAD -- src 2>/dev/null || echo '+local changes')"
-    echo "cflags=$(make -s -n -B build/core/force.o 2>/dev/null | grep -o -- '-O[0-3s] .*-fno-math-errno' | head -1)"
+    echo "cflags=$(make -s -n -B build/obj/core/force.o 2>/dev/null | grep -o -- '-O[0-3s] .*-fno-math-errno' | head -1)"
     echo "lammps=${LMPVER:-not available}"
     echo "lmp=$LMP"
     echo "quick=$QUICK"
