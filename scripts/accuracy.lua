@@ -267,8 +267,11 @@ end
 f:close()
 local png = quick and (outdir .. "/accuracy.png") or "docs/accuracy.png"
 os.execute(("/usr/bin/python3 scripts/plot_accuracy.py %s/accuracy.csv --out %s"):format(outdir, png))
-if not quick then
-  local md = assert(io.open("docs/accuracy.md", "w"))
+-- the report: docs/accuracy.md in full mode; DIR/accuracy.md with --quick, so that the
+-- quick run in make test exercises every line of the report's code
+do
+  local md_path = quick and (outdir .. "/accuracy.md") or "docs/accuracy.md"
+  local md = assert(io.open(md_path, "w"))
   md:write("# Speed against error\n\n")
   local rsum, rad = 0, base:radii()
   for _, r in ipairs(rad) do rsum = rsum + r end
@@ -383,6 +386,31 @@ if not quick then
     if not r then return "—" end
     return r.upper and ("< %.1e"):format(r.upper) or ("%.1e ± %.0e"):format(r.err, r.bar)
   end
+  local e20 = rowof("weak", "euler", 20)
+  -- (ii) in words: a resolved Euler bias has a slope to quote; an unresolved one (every
+  -- entry an upper bound, as at R̄ = 8.5 µm with 768 replicas) only bounds
+  local function noisy_text()
+    if e10 and not e10.upper then
+      return ("* **Noisy ensembles (ii).** Euler–Maruyama's bias of the ensemble-mean curve grows linearly with dt\n"
+        .. "  (slope %s from dt = 2 to 20 s; %s of the stress at dt = 10 s). Heun's bias is much smaller: %s at\n"
+        .. "  dt = 10 s and %s at dt = 20 s, where the bound is set by the replicas, not by Heun (noise is additive\n"
+        .. "  here, and the predictor–corrector with the same increment has weak order 2 for additive noise with\n"
+        .. "  a smooth drift; the Hertz force is smooth except where contacts open and close)."):format(
+          fmt_or(slope("weak", "euler", 2, 20), "%.2f"), wcell(e10), wcell(h10), wcell(h20))
+    end
+    return ("* **Noisy ensembles (ii).** With %d replicas Euler–Maruyama's bias of the ensemble-mean curve\n"
+      .. "  is not resolved in this scene: it is %s of the stress at dt = 10 s%s (upper bounds), and Heun's is %s\n"
+      .. "  at dt = 10 s. The discretisation bias of the mean stress is thus below what these coupled replicas\n"
+      .. "  can see, and far below the error of a practical ensemble (the last item)."):format(
+        nrep, wcell(e10), e20 and (" and %s at dt = 20 s"):format(wcell(e20)) or "", wcell(h10))
+  end
+  -- "X for (i) and Y for (ii)", or X alone where (ii) has no resolved Euler bias to compare with
+  local any_weak = false
+  for _, q in ipairs(frontier) do if q.kind == "weak" then any_weak = true end end
+  local function pair(a, b, first)
+    if any_weak then return ("%s for (i) and %s for (ii)"):format(a, b) end
+    return a .. " for (i)" .. (first and " (in (ii) no Euler bias is resolved, so there is nothing to compare)" or "")
+  end
   md:write(([[
 
 ## Reading the numbers, and the defaults
@@ -390,16 +418,11 @@ if not quick then
 * **Deterministic curves (i).** Euler–Maruyama converges at order 1 and Heun at order 2 (iii; on the
   tissue curve the measured slopes from dt = 2 to 10 s are %s and %s). Heun's error at dt = 10 s is
   below Euler's at any dt measured.
-* **Noisy ensembles (ii).** Euler–Maruyama's bias of the ensemble-mean curve grows linearly with dt
-  (slope %s from dt = 2 to 20 s; %s of the stress at dt = 10 s). Heun's bias is much smaller: %s at
-  dt = 10 s and %s at dt = 20 s, where the bound is set by the replicas, not by Heun (noise is additive
-  here, and the predictor–corrector with the same increment has weak order 2 for additive noise with
-  a smooth drift; the Hertz force is smooth except where contacts open and close). The adaptive
+%s The adaptive
   integrator with its default tolerance (0.02 µm of deterministic drift per sub-step) sub-steps heavily
   under noise (the noise keeps contact forces high) and buys accuracy the ensemble cannot resolve.
 * **The frontier.** The cheapest setting at Euler's error costs at most half of Euler's (ratio in
-  brackets) at Euler dt = %s for (i) and %s for (ii). It does not at dt = %s for (i)
-  and %s for (ii): there Euler runs at or near the explicit stability limit (stability number %.2f
+  brackets) at Euler dt = %s. It does not at dt = %s: there Euler runs at or near the explicit stability limit (stability number %.2f
   at dt = 10 s, limit 1.8 for sub-stepping), where every explicit scheme needs at least as many
   force evaluations per unit time as Euler (Heun's stability interval is Euler's, at two
   evaluations per step) — Euler–Maruyama *is* the cheapest way to reach its own large-dt error, and
@@ -420,12 +443,12 @@ if not quick then
   single trajectories, large ensembles — at dt = 10–20 s; `integrator = "adaptive"` with an explicit
   `tolerance` where plastic events need resolving in time.
 ]]):format(fmt_or(slope("strong", "euler", 2, 10), "%.2f"), fmt_or(slope("strong", "heun", 2, 10), "%.2f"),
-           fmt_or(slope("weak", "euler", 2, 20), "%.2f"), wcell(e10), wcell(h10), wcell(h20), sg, wg, sb, wb,
+           noisy_text(), pair(sg, wg, true), pair(sb, wb, false),
            stable["uniform E0"].s10,
            (ss == "none" and ws == "none") and "" or (" Nor at dt = %s for (i) and %s for (ii): there the"
              .. " replicas bound Heun's bias too loosely (the upper bounds above) to show a cheaper setting,"
              .. " although nothing measured suggests that its bias is not far smaller."):format(ss, ws),
            100 * spread, 100 * spread / 4))
   md:close()
-  print("wrote docs/accuracy.md and " .. png)
+  print("wrote " .. md_path .. " and " .. png)
 end

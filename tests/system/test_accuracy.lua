@@ -28,5 +28,10 @@ T.ok(out:find("heun%s+orders 1%.9") or out:find("heun%s+orders 2%.%d"), "Heun sh
 local png = io.open(dir .. "/accuracy.png", "rb")
 T.ok(png ~= nil, "accuracy --quick draws its figure")
 if png then png:close() end
+-- the report's code runs in quick mode too (into DIR, not docs/): its text is whole
+local md = T.readfile(dir .. "/accuracy.md") or ""
+T.ok(md:find("## Reading the numbers, and the defaults", 1, true) and md:find("**Defaults (kept):**", 1, true)
+     and md:find("4 replicas", 1, true), "accuracy --quick writes its report to DIR/accuracy.md", md:sub(1, 300))
+T.ok(not md:find("%%[sdfg]") and not md:find("slope —", 1, true), "the report has no unfilled field", md:sub(1, 300))
 os.execute("rm -rf " .. dir)
 T.done()
