@@ -749,7 +749,9 @@ static int param_path(tsim_h5 *h, const char *fn, const char *root, const char *
     return TSIM_OK;
 }
 
-static int put_num(tsim_h5 *h, const char *fn, const char *root, const char *key, double v, const char *unit)
+/* one scalar dataset root/key with its unit; the value in memory type mtype, stored as ftype */
+static int put_scalar(tsim_h5 *h, const char *fn, const char *root, const char *key, hid_t ftype, hid_t mtype,
+                      const void *v, const char *unit)
 {
     if (!h) return TSIM_EINVAL;
     h5i_quiet();
@@ -759,21 +761,18 @@ static int put_num(tsim_h5 *h, const char *fn, const char *root, const char *key
     if (rc) return rc;
     if (!unit) unit = "1";
     CHECK_UNIT(fn, unit);
-    return write_dataset(h, fn, path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, NULL, &v, unit);
+    return write_dataset(h, fn, path, ftype, mtype, 0, NULL, v, unit);
+}
+
+static int put_num(tsim_h5 *h, const char *fn, const char *root, const char *key, double v, const char *unit)
+{
+    return put_scalar(h, fn, root, key, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, unit);
 }
 
 static int put_int(tsim_h5 *h, const char *fn, const char *root, const char *key, long long v, const char *unit)
 {
-    if (!h) return TSIM_EINVAL;
-    h5i_quiet();
-    tsim_err_clear(&h->err);
-    char path[256];
-    int rc = param_path(h, fn, root, key, path, sizeof path);
-    if (rc) return rc;
-    if (!unit) unit = "1";
-    CHECK_UNIT(fn, unit);
     int64_t x = (int64_t)v;
-    return write_dataset(h, fn, path, H5T_STD_I64LE, H5T_NATIVE_INT64, 0, NULL, &x, unit);
+    return put_scalar(h, fn, root, key, H5T_STD_I64LE, H5T_NATIVE_INT64, &x, unit);
 }
 
 static int put_str(tsim_h5 *h, const char *fn, const char *root, const char *key, const char *v)
