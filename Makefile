@@ -26,11 +26,20 @@ CC      := mpicc
 override EXTRA_CFLAGS += -DTSIM_MPI
 endif
 BUILD   ?= build
-CC      ?= gcc
-ARCH    ?= -march=native
+# make predefines CC=cc, so `?=` would never apply: take gcc unless CC came from the
+# command line or the environment.
+ifeq ($(origin CC),default)
+CC      := gcc
+endif
+# ARCH: the baseline every object but the kernels is built for.  Empty (the
+# compiler's default: x86-64, or aarch64) gives a binary that runs on every CPU of the
+# architecture; the hot kernels are built per vector target and chosen at run time
+# (src/core/dispatch.c).  ARCH=-march=native builds the rest for this machine only.
+ARCH    ?=
 OPT     ?= -O3
 # -ffp-contract=off: no silent FMA contraction, so results do not depend on -march.
-CFLAGS  ?= $(OPT) $(ARCH) -g -ffp-contract=off -fno-math-errno
+# -fopenmp-simd: `#pragma omp simd` takes effect (no OpenMP runtime is used).
+CFLAGS  ?= $(OPT) $(ARCH) -g -ffp-contract=off -fno-math-errno -fopenmp-simd
 WARN    := -std=c11 -Wall -Wextra -Wshadow -Wmissing-prototypes -Wno-unused-parameter
 PKGS    := lua5.4 gsl hdf5
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
@@ -45,11 +54,23 @@ LDFLAGS ?=
 
 # The layers (docs/architecture.md): src/core (engine), src/analysis, src/io — the
 # library libtsim —, src/lua (the binding), src/app (the executable).
-CORE_SRC := $(wildcard src/core/*.c src/analysis/*.c src/io/*.c)
+CORE_SRC := $(filter-out src/core/kernels.c,$(wildcard src/core/*.c src/analysis/*.c src/io/*.c))
 BIND_SRC := $(wildcard src/lua/*.c)
 APP_SRC  := $(wildcard src/app/*.c)
 LUA_SRC  := $(sort $(wildcard lua/*.lua))
-CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/obj/%.o)
+# The vector kernels: one source (src/core/kernels.c over simd.h), one object per
+# target of the architecture the compiler builds for (docs/architecture.md, "Kernels").
+MACHINE  := $(shell $(CC) -dumpmachine 2>/dev/null)
+ifneq ($(findstring x86_64,$(MACHINE)),)
+KERN_TARGETS := avx2 avx512
+else ifneq ($(findstring aarch64,$(MACHINE)),)
+KERN_TARGETS := neon
+endif
+KFLAGS_avx2   := -march=x86-64-v3 -DTSIM_KT_AVX2
+KFLAGS_avx512 := -march=x86-64-v4 -DTSIM_KT_AVX512
+KFLAGS_neon   := -DTSIM_KT_NEON
+KERN_OBJ := $(KERN_TARGETS:%=$(BUILD)/obj/core/kernels_%.o)
+CORE_OBJ := $(CORE_SRC:src/%.c=$(BUILD)/obj/%.o) $(KERN_OBJ)
 BIND_OBJ := $(BIND_SRC:src/%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/lua/embedded.o
 MAIN_OBJ := $(APP_SRC:src/%.c=$(BUILD)/obj/%.o)
 CTEST_SRC := $(wildcard tests/unit/test_*.c)
@@ -65,6 +86,9 @@ all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 $(BUILD)/obj/%.o: src/%.c | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
+$(KERN_OBJ): $(BUILD)/obj/core/kernels_%.o: src/core/kernels.c | $(BUILD)/stamp
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) $(KFLAGS_$*) -c $< -o $@
 $(BUILD)/git_commit.h: FORCE | $(BUILD)/stamp
 	@echo '#define TSIM_GIT "$(GIT_COMMIT)"' > $@.tmp; if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv -f $@.tmp $@; fi
 $(BUILD)/obj/io/h5md_write.o: $(BUILD)/git_commit.h

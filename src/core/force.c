@@ -4,191 +4,25 @@
  * h = max(0, R_i + R_j − |r_ij|) and c_ij = 1/(¾((1−ν_i²)/E_i + (1−ν_j²)/E_j))
  * (paper, Methods).  Stress σ_ab = (1/L³) Σ_{i<j} r_ij^a F_ij^b, converted to Pa.
  *
- * The force kernel runs over the sliced list (nlist_impl.h) 8 rows at a time: lane
- * l of each AVX-512 register carries row l, so each row's contacts are added one
- * by one in increasing partner id, exactly as the scalar kernel does; both give
- * the same bits (every operation is an IEEE-rounded add, mul, div or sqrt in the
- * same order, no FMA).  Per entry: the minimum image (branch-free, LE shift
- * first), r², the contact test r < R_i + R_j, then for every lane
- * F/r = pref·h·√h / r — computed for all 8 lanes and added under the contact mask,
- * so there is no data-dependent branch.  The law itself is hertz.h: tsim_hertz in the
- * scalar paths, its vector twin tsim_hertz8_ in the AVX-512 kernel.  The kernel can also accumulate the
- * stability number's Σ_j k_ij in the same pass (integrate.c uses it every step).
+ * The per-slice force kernel is the dispatched table's force_slice (kernels.h: the
+ * scalar reference kernels_scalar.c, the vector targets kernels.c over simd.h): each
+ * row's contacts added one by one in increasing partner id, the Hertz law of hertz.h,
+ * and optionally, in the same pass, the rows' virials and the stability number's
+ * Σ_j k_ij (integrate.c uses it every step).  Every table gives the same bits.  This
+ * file drives it over the list (threads, the positions in slot order), and holds the
+ * brute-force visitor of small boxes (all images) and the energy and contact count.
  */
 #include <stdlib.h>
 #include <string.h>
 
 #include "hertz.h"
+#include "kernels.h"
 #include "nlist_impl.h"
-
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#define TSIM_HAVE_AVX512 1
-#endif
 
 #define PA_PER_MPA 1e6 /* 1 µN/µm² = 1 MPa = 1e6 Pa */
 
-/* ---- slice kernels ------------------------------------------------------ */
-
-typedef struct { double best; int bid; } stab_acc;
-
-static inline void stab_take(stab_acc *a, double s, int id)
-{
-    if (s > a->best || (s == a->best && s > 0 && id < a->bid)) { a->best = s; a->bid = id; }
-}
-
-/* One slice, scalar: the reference semantics of the SIMD kernel.  pos: the
- * positions in slot order (d->spos); entries are slots, rows' output goes to the
- * cell id. */
-static void slice_scalar(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
-                         double *f, double stab_c, stab_acc *sa, double *part)
-{
-    const double L = t->L, invL = t->invL;
-    const int32_t *E = d->gent[g];
-    const double *P = d->gpref[g];
-    for (int l = 0; l < TSIM_SLICE; l++) {
-        int r = g * TSIM_SLICE + l, i = d->rowid[r], si = d->rslot[r];
-        if (i < 0) continue;
-        const double xi = pos[4 * si], yi = pos[4 * si + 1], zi = pos[4 * si + 2], Ri = pos[4 * si + 3];
-        double fx = 0, fy = 0, fz = 0, ks = 0;
-        double sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
-        for (int k = 0; k < d->rlen[r]; k++) {
-            const int j = E[TSIM_SLICE * k + l];
-            double dx = xi - pos[4 * j], dy = yi - pos[4 * j + 1], dz = zi - pos[4 * j + 2];
-            tsim_min_image_(&dx, &dy, &dz, L, invL, delta);
-            const double r2 = dx * dx + dy * dy + dz * dz, s = Ri + pos[4 * j + 3];
-            if (r2 < s * s) {
-                const double rr = sqrt(r2), h = s - rr;
-                double kc;
-                const double fr = tsim_hertz(P[TSIM_SLICE * k + l], h, &kc, NULL) / rr;
-                const double cx = fr * dx, cy = fr * dy, cz = fr * dz;
-                fx += cx;
-                fy += cy;
-                fz += cz;
-                ks += kc;
-                if (part) {
-                    sxx += dx * cx; syy += dy * cy; szz += dz * cz;
-                    sxy += dx * cy; sxz += dx * cz; syz += dy * cz;
-                }
-            }
-        }
-        f[3 * i] = fx;
-        f[3 * i + 1] = fy;
-        f[3 * i + 2] = fz;
-        if (stab_c > 0) stab_take(sa, stab_c * d->sia[si] * ks, i);
-        if (part) {
-            double *pp = part + 8 * (size_t)i;
-            pp[0] = sxx; pp[1] = syy; pp[2] = szz; pp[3] = sxy; pp[4] = sxz; pp[5] = syz;
-        }
-    }
-}
-
-#ifdef TSIM_HAVE_AVX512
-/* x, y, z, R of the 8 cells idx[0..7] (rows of pos, stride 4) as four vectors. */
-static inline void load8(const double *pos, const int32_t *idx, __m512d *X, __m512d *Y, __m512d *Z, __m512d *R)
-{
-    __m512d z0 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[0])),
-                                    _mm256_loadu_pd(pos + 4 * (long)idx[4]), 1);
-    __m512d z1 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[1])),
-                                    _mm256_loadu_pd(pos + 4 * (long)idx[5]), 1);
-    __m512d z2 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[2])),
-                                    _mm256_loadu_pd(pos + 4 * (long)idx[6]), 1);
-    __m512d z3 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(pos + 4 * (long)idx[3])),
-                                    _mm256_loadu_pd(pos + 4 * (long)idx[7]), 1);
-    __m512d t0 = _mm512_unpacklo_pd(z0, z1), t1 = _mm512_unpackhi_pd(z0, z1);
-    __m512d t2 = _mm512_unpacklo_pd(z2, z3), t3 = _mm512_unpackhi_pd(z2, z3);
-    const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
-    *X = _mm512_permutex2var_pd(t0, lo, t2);
-    *Z = _mm512_permutex2var_pd(t0, hi, t2);
-    *Y = _mm512_permutex2var_pd(t1, lo, t3);
-    *R = _mm512_permutex2var_pd(t1, hi, t3);
-}
-
-#define RND(v) _mm512_roundscale_pd((v), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)
-
-static inline __attribute__((always_inline)) void
-slice_avx512_(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta, double *f,
-              double stab_c, stab_acc *sa, double *part, const int want_stress)
-{
-    const int32_t *E = d->gent[g];
-    const double *P = d->gpref[g];
-    const int w = d->gw[g];
-    __m512d xi, yi, zi, Ri;
-    load8(pos, d->rslot + g * TSIM_SLICE, &xi, &yi, &zi, &Ri);
-    const __m256i len = _mm256_loadu_si256((const __m256i *)(d->rlen + g * TSIM_SLICE));
-    const __m512d vL = _mm512_set1_pd(t->L), vinvL = _mm512_set1_pd(t->invL), vdel = _mm512_set1_pd(delta);
-    __m512d fx = _mm512_setzero_pd(), fy = _mm512_setzero_pd(), fz = _mm512_setzero_pd(), ks = _mm512_setzero_pd();
-    __m512d sxx = _mm512_setzero_pd(), syy = sxx, szz = sxx, sxy = sxx, sxz = sxx, syz = sxx;
-    for (int k = 0; k < w; k++) {
-        const int32_t *ej = E + TSIM_SLICE * k;
-        __mmask8 m = _mm256_cmpgt_epi32_mask(len, _mm256_set1_epi32(k));
-        __m512d xj, yj, zj, Rj;
-        load8(pos, ej, &xj, &yj, &zj, &Rj);
-        __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj), dz = _mm512_sub_pd(zi, zj);
-        __m512d ny = RND(_mm512_mul_pd(dy, vinvL));
-        dy = _mm512_sub_pd(dy, _mm512_mul_pd(ny, vL));
-        dx = _mm512_sub_pd(dx, _mm512_mul_pd(ny, vdel));
-        dx = _mm512_sub_pd(dx, _mm512_mul_pd(RND(_mm512_mul_pd(dx, vinvL)), vL));
-        dz = _mm512_sub_pd(dz, _mm512_mul_pd(RND(_mm512_mul_pd(dz, vinvL)), vL));
-        __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-        __m512d s = _mm512_add_pd(Ri, Rj);
-        __mmask8 c = _mm512_mask_cmp_pd_mask(m, r2, _mm512_mul_pd(s, s), _CMP_LT_OQ);
-        if (!c) continue;
-        __m512d pf = _mm512_loadu_pd(P + TSIM_SLICE * k);
-        __m512d rr = _mm512_maskz_sqrt_pd(c, r2);
-        __m512d h = _mm512_sub_pd(s, rr);
-        __m512d kc; /* the vector twin of tsim_hertz (hertz.h): the same bits per lane */
-        __m512d fr = _mm512_maskz_div_pd(c, tsim_hertz8_(c, pf, h, &kc), rr);
-        const __m512d cx = _mm512_mul_pd(fr, dx), cy = _mm512_mul_pd(fr, dy), cz = _mm512_mul_pd(fr, dz);
-        fx = _mm512_mask_add_pd(fx, c, fx, cx);
-        fy = _mm512_mask_add_pd(fy, c, fy, cy);
-        fz = _mm512_mask_add_pd(fz, c, fz, cz);
-        if (want_stress) {
-            sxx = _mm512_mask_add_pd(sxx, c, sxx, _mm512_mul_pd(dx, cx));
-            syy = _mm512_mask_add_pd(syy, c, syy, _mm512_mul_pd(dy, cy));
-            szz = _mm512_mask_add_pd(szz, c, szz, _mm512_mul_pd(dz, cz));
-            sxy = _mm512_mask_add_pd(sxy, c, sxy, _mm512_mul_pd(dx, cy));
-            sxz = _mm512_mask_add_pd(sxz, c, sxz, _mm512_mul_pd(dx, cz));
-            syz = _mm512_mask_add_pd(syz, c, syz, _mm512_mul_pd(dy, cz));
-        }
-        if (stab_c > 0) ks = _mm512_mask_add_pd(ks, c, ks, kc);
-    }
-    double ax[8], ay[8], az[8], ak[8];
-    _mm512_storeu_pd(ax, fx);
-    _mm512_storeu_pd(ay, fy);
-    _mm512_storeu_pd(az, fz);
-    _mm512_storeu_pd(ak, ks);
-    for (int l = 0; l < 8; l++) {
-        int i = d->rowid[g * TSIM_SLICE + l];
-        if (i < 0) continue;
-        f[3 * i] = ax[l];
-        f[3 * i + 1] = ay[l];
-        f[3 * i + 2] = az[l];
-        if (stab_c > 0) stab_take(sa, stab_c * d->sia[d->rslot[g * TSIM_SLICE + l]] * ak[l], i);
-    }
-    if (want_stress) {
-        double q[6][8];
-        _mm512_storeu_pd(q[0], sxx);
-        _mm512_storeu_pd(q[1], syy);
-        _mm512_storeu_pd(q[2], szz);
-        _mm512_storeu_pd(q[3], sxy);
-        _mm512_storeu_pd(q[4], sxz);
-        _mm512_storeu_pd(q[5], syz);
-        for (int l = 0; l < 8; l++) {
-            int i = d->rowid[g * TSIM_SLICE + l];
-            if (i < 0) continue;
-            for (int c = 0; c < 6; c++) part[8 * (size_t)i + c] = q[c][l];
-        }
-    }
-}
-
-static void slice_avx512(const tsim_tissue *t, const tsim_nldata *d, int g, const double *pos, double delta,
-                         double *f, double stab_c, stab_acc *sa, double *part)
-{
-    if (part) slice_avx512_(t, d, g, pos, delta, f, stab_c, sa, part, 1);
-    else slice_avx512_(t, d, g, pos, delta, f, stab_c, sa, NULL, 0);
-}
-#endif
+typedef tsim_stab_acc stab_acc;
+#define stab_take tsim_stab_take_
 
 /* Visit every contact (i < j, every image) of a small box by brute force.
  * kind: 0 forces (f), 1 stress (s, in MPa units before scaling), 2 energy. */
@@ -298,12 +132,9 @@ static void force_chunk(void *arg, int c, int k)
     long g0, g1;
     tsim_par_range_(x->d->ngroups, c, k, &g0, &g1);
     stab_acc sa = {0, -1};
-    for (long g = g0; g < g1; g++) {
-#ifdef TSIM_HAVE_AVX512
-        if (tsim_simd_enabled_) { slice_avx512(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa, x->part); continue; }
-#endif
-        slice_scalar(x->t, x->d, (int)g, x->d->spos, x->delta, x->f, x->stab_c, &sa, x->part);
-    }
+    const tsim_force_in in = {x->d, x->d->spos, x->t->L, x->t->invL, x->delta};
+    void (*slice)(const tsim_force_in *, int, double *, double, tsim_stab_acc *, double *) = tsim_kern_()->force_slice;
+    for (long g = g0; g < g1; g++) slice(&in, (int)g, x->f, x->stab_c, &sa, x->part);
     x->acc[c] = sa;
 }
 

@@ -7,11 +7,11 @@
  * with the pair prefactor p = c_ij / √(1/R_i + 1/R_j),
  *   c_ij = 1/(¾((1−ν_i²)/E_i + (1−ν_j²)/E_j))  (tissue.c: the pair table).
  *
- * Every scalar use in the core calls these functions (force.c; the list build in
- * neighbour.c stores p per listed pair).  The AVX-512 force kernel (force.c,
- * slice_avx512_) calls tsim_hertz8_ below, the vector twin of tsim_hertz: the same
- * IEEE operations in the same order (no FMA: -ffp-contract=off), so both give the
- * same bits lane by lane (tests/unit/test_hertz.c holds them equal).
+ * Every scalar use in the core calls these functions (force.c, kernels_scalar.c; the
+ * list build in neighbour.c stores p per listed pair).  The vector force kernel
+ * (kernels.c, rows_force) writes the same IEEE operations in the same order per lane
+ * (F = (p h) √h, k = (1.5 p) √h; no FMA: -ffp-contract=off), so every target gives
+ * the same bits (tests/unit/test_perfpaths.c holds them equal).
  */
 #ifndef TSIM_HERTZ_H
 #define TSIM_HERTZ_H
@@ -38,15 +38,4 @@ static inline double tsim_hertz(double p, double h, double *k, double *u)
     return p * h * sh;
 }
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-/* The vector twin of tsim_hertz for the lanes in the contact mask c: F = p h √h
- * (0 in the other lanes), *k = 1.5 p √h (meaningful in the lanes of c only). */
-static inline __attribute__((always_inline)) __m512d tsim_hertz8_(__mmask8 c, __m512d p, __m512d h, __m512d *k)
-{
-    const __m512d sh = _mm512_maskz_sqrt_pd(c, h);
-    *k = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(1.5), p), sh);
-    return _mm512_maskz_mul_pd(c, _mm512_mul_pd(p, h), sh);
-}
-#endif
 #endif

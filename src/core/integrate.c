@@ -37,6 +37,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kern_loops.h"
+#include "kernels.h"
 #include "nlist_impl.h"
 #include "rng.h"
 
@@ -270,7 +272,7 @@ static void rotate_chunk(void *arg, int ch, int k)
     for (long b = b0; b < b1; b++) {
         int i0 = (int)b * BLK, cnt = n - i0 < BLK ? n - i0 : BLK;
         double gx[BLK], gy[BLK], gz[BLK];
-        tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)x->step, TSIM_STREAM_ORIENT, x->sub, gx, gy, gz);
+        tsim_kern_()->gauss3(t->seed, (uint32_t)i0, cnt, (uint64_t)x->step, TSIM_STREAM_ORIENT, x->sub, gx, gy, gz);
         for (int l = 0; l < cnt; l++) {
             int i = i0 + l;
             double a = x->c->rot[t->species[i]];
@@ -323,11 +325,11 @@ static void block_noise(const tsim_tissue *t, const step_coeffs *c, double h, ui
             long j0 = llround(t->time / c->grid);
             for (int l = 0; l < cnt; l++) nx[l] = ny[l] = nz[l] = 0.0;
             for (int f = 0; f < c->nfine; f++) {
-                tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)(j0 + f), TSIM_STREAM_GRID, 0, gx, gy, gz);
+                tsim_kern_()->gauss3(t->seed, (uint32_t)i0, cnt, (uint64_t)(j0 + f), TSIM_STREAM_GRID, 0, gx, gy, gz);
                 for (int l = 0; l < cnt; l++) { nx[l] += gx[l]; ny[l] += gy[l]; nz[l] += gz[l]; }
             }
         } else {
-            tsim_gauss3_batch_(t->seed, (uint32_t)i0, cnt, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, nx, ny, nz);
+            tsim_kern_()->gauss3(t->seed, (uint32_t)i0, cnt, (uint64_t)t->step, TSIM_STREAM_NOISE, sub, nx, ny, nz);
         }
         for (int l = 0; l < cnt; l++) {
             double a = c->amp[t->species[i0 + l]];
@@ -361,12 +363,6 @@ static int block_wrap(tsim_tissue *t, int i0, int cnt, const unsigned char *flag
     return bad;
 }
 
-static inline unsigned char cell_flag(const double *x, double L)
-{
-    if (!(fabs(x[0]) + fabs(x[1]) + fabs(x[2]) < 1e300)) return 2;
-    return (x[0] < 0 || x[0] >= L || x[1] < 0 || x[1] >= L || x[2] < 0 || x[2] >= L) ? 1 : 0;
-}
-
 /* Euler–Maruyama update with the forces in t->force. */
 static void euler_chunk(void *arg, int ch, int k)
 {
@@ -378,26 +374,15 @@ static void euler_chunk(void *arg, int ch, int k)
     tsim_par_range_(nb, ch, k, &b0, &b1);
     double m2 = 0;
     int bad = 0;
+    double (*euler)(double *, double *, const double *, const double *, const double *, const double *,
+                    const double *, int, double, double, double, double, unsigned char *) = tsim_kern_()->euler_block;
     for (long b = b0; b < b1; b++) {
         int i0 = (int)b * BLK, cnt = n - i0 < BLK ? n - i0 : BLK;
         double nx[BLK], ny[BLK], nz[BLK];
         unsigned char flag[BLK];
         block_noise(t, x->c, h, x->sub, i0, cnt, nx, ny, nz);
-        double *restrict pos = t->pos + 4 * (size_t)i0, *restrict disp = t->disp + 3 * (size_t)i0;
-        const double *restrict f = t->force + 3 * (size_t)i0, *restrict ia = t->inv_alpha + i0;
-        double bm = 0;
-        for (int l = 0; l < cnt; l++) {
-            double *xp = pos + 4 * l, *d = disp + 3 * l;
-            const double ux = f[3 * l] * ia[l] * h + nx[l], uy = f[3 * l + 1] * ia[l] * h + ny[l];
-            const double uz = f[3 * l + 2] * ia[l] * h + nz[l];
-            xp[0] += ux + ga * xp[1] * gb;
-            xp[1] += uy;
-            xp[2] += uz;
-            d[0] += ux; d[1] += uy; d[2] += uz;
-            double s = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            bm = s > bm ? s : bm;
-            flag[l] = cell_flag(xp, L);
-        }
+        const double bm = euler(t->pos + 4 * (size_t)i0, t->disp + 3 * (size_t)i0, t->force + 3 * (size_t)i0,
+                                t->inv_alpha + i0, nx, ny, nz, cnt, h, ga, gb, L, flag);
         m2 = bm > m2 ? bm : m2;
         bad |= block_wrap(t, i0, cnt, flag);
     }
@@ -493,7 +478,7 @@ static void heun_corr_chunk(void *arg, int ch, int k)
             d[0] += ux; d[1] += uy; d[2] += uz;
             double s = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             m2 = s > m2 ? s : m2;
-            flag[l] = cell_flag(xp, L);
+            flag[l] = tsim_cell_flag_(xp, L);
         }
         bad |= block_wrap(t, i0, cnt, flag);
     }

@@ -22,7 +22,7 @@
  * ascending within a grid cell) and their coordinates copied in that order; the
  * candidates of a cell are the members of the 27 (36 next to the sheared
  * boundary) stencil cells, which are a few contiguous runs of the sorted arrays,
- * filtered 8 at a time with AVX-512.  Each row is then sorted by id (rank sort:
+ * filtered by the dispatched kernel (kernels.h).  Each row is then sorted by id (rank sort:
  * branch-free, vectorised) and written into its slice.  Slices are built in
  * parallel, each thread into its own storage chunk.
  *
@@ -34,14 +34,8 @@
 #include <string.h>
 
 #include "hertz.h"
+#include "kernels.h"
 #include "nlist_impl.h"
-
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#define TSIM_HAVE_AVX512 1
-#endif
-
-int tsim_simd_enabled_ = 1;
 
 static void free_chunks(tsim_nldata *d)
 {
@@ -171,10 +165,7 @@ static int stencil(const int *colidx, int m, double cs, double delta, int cx, in
  * cells are deduplicated. */
 #define MAX_RUNS 128
 #define WIN 4 /* slices per sorting window */
-typedef struct {
-    int a, b;        /* sorted slots [a, b)                                          */
-    float ox, oy, oz; /* r_i − r_j + o is the separation from j's image in this run   */
-} run_t;
+typedef tsim_run run_t; /* sorted slots [a, b); r_i − r_j + o is the separation from j's image */
 
 /* Runs of the stencil of grid cell c; returns their number, or −(number) when
  * the image offsets are unknown (m = 1 or the deduplicated small-m stencil): the
@@ -292,76 +283,14 @@ static int grow_ent(tsim_nlchunk *ch, long need)
 /* Candidates of slot r among the stencil runs with |d| < R_r + R_q + sk (in float,
  * sk including a margin that covers float rounding, so that no pair within the
  * exact cutoff is missed; a few pairs just beyond it may be listed, which is
- * harmless), appended to out (capacity >= candidates + 16).  Returns the count.
- * With known image offsets (nr > 0) the separation is r_i − r_j + o; otherwise
- * (nr < 0) the minimum image is taken.  The SIMD path walks 16 slots at a time. */
+ * harmless), appended to out (capacity >= candidates + 16): the dispatched kernel
+ * (kernels.h filter_row).  With known image offsets (nr > 0) the separation is
+ * r_i − r_j + o; otherwise (nr < 0) the minimum image is taken. */
 static int filter_row(const tsim_nldata *d, int r, const run_t *ru, int nr, float sk, float L, float invL,
                       float delta, int *out)
 {
-    const float xi = d->fx[r], yi = d->fy[r], zi = d->fz[r], Ri = d->fR[r];
-    int cnt = 0, gen = nr < 0;
-    if (gen) nr = -nr;
-#ifdef TSIM_HAVE_AVX512
-    if (tsim_simd_enabled_) {
-        const __m512 vxi = _mm512_set1_ps(xi), vyi = _mm512_set1_ps(yi), vzi = _mm512_set1_ps(zi);
-        const __m512 vRi = _mm512_set1_ps(Ri), vsk = _mm512_set1_ps(sk);
-        const __m512 vL = _mm512_set1_ps(L), vinvL = _mm512_set1_ps(invL), vdel = _mm512_set1_ps(delta);
-        const __m512i iota = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-        const __m512i vr = _mm512_set1_epi32(r);
-        for (int u = 0; u < nr; u++) {
-            const __m512 ox = _mm512_set1_ps(ru[u].ox), oy = _mm512_set1_ps(ru[u].oy), oz = _mm512_set1_ps(ru[u].oz);
-            for (int q = ru[u].a; q < ru[u].b; q += 16) {
-                int left = ru[u].b - q;
-                __mmask16 lm = left >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << left) - 1);
-                __m512 dx = _mm512_sub_ps(vxi, _mm512_maskz_loadu_ps(lm, d->fx + q));
-                __m512 dy = _mm512_sub_ps(vyi, _mm512_maskz_loadu_ps(lm, d->fy + q));
-                __m512 dz = _mm512_sub_ps(vzi, _mm512_maskz_loadu_ps(lm, d->fz + q));
-                __m512 Rj = _mm512_maskz_loadu_ps(lm, d->fR + q);
-                if (gen) {
-                    __m512 ny = _mm512_roundscale_ps(_mm512_mul_ps(dy, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-                    dy = _mm512_sub_ps(dy, _mm512_mul_ps(ny, vL));
-                    dx = _mm512_sub_ps(dx, _mm512_mul_ps(ny, vdel));
-                    __m512 nx = _mm512_roundscale_ps(_mm512_mul_ps(dx, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-                    dx = _mm512_sub_ps(dx, _mm512_mul_ps(nx, vL));
-                    __m512 nz = _mm512_roundscale_ps(_mm512_mul_ps(dz, vinvL), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-                    dz = _mm512_sub_ps(dz, _mm512_mul_ps(nz, vL));
-                } else {
-                    dx = _mm512_add_ps(dx, ox);
-                    dy = _mm512_add_ps(dy, oy);
-                    dz = _mm512_add_ps(dz, oz);
-                }
-                __m512 r2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
-                __m512 cut = _mm512_add_ps(_mm512_add_ps(vRi, Rj), vsk);
-                __m512i qv = _mm512_add_epi32(_mm512_set1_epi32(q), iota);
-                __mmask16 k = _mm512_mask_cmp_ps_mask(lm, r2, _mm512_mul_ps(cut, cut), _CMP_LT_OQ);
-                k &= ~_mm512_cmpeq_epi32_mask(qv, vr);
-                _mm512_storeu_si512((void *)(out + cnt), _mm512_maskz_compress_epi32(k, qv));
-                cnt += __builtin_popcount((unsigned)k);
-            }
-        }
-        return cnt;
-    }
-#endif
-    for (int u = 0; u < nr; u++) {
-        const float ox = ru[u].ox, oy = ru[u].oy, oz = ru[u].oz;
-        for (int q = ru[u].a; q < ru[u].b; q++) {
-            float dx = xi - d->fx[q], dy = yi - d->fy[q], dz = zi - d->fz[q];
-            if (gen) {
-                float ny = nearbyintf(dy * invL);
-                dy = dy - ny * L;
-                dx = dx - ny * delta;
-                dx = dx - nearbyintf(dx * invL) * L;
-                dz = dz - nearbyintf(dz * invL) * L;
-            } else {
-                dx = dx + ox;
-                dy = dy + oy;
-                dz = dz + oz;
-            }
-            float r2 = dx * dx + dy * dy + dz * dz, cut = (Ri + d->fR[q]) + sk;
-            if (r2 < cut * cut && q != r) out[cnt++] = q;
-        }
-    }
-    return cnt;
+    const tsim_filter_in in = {d->fx, d->fy, d->fz, d->fR, L, invL, delta, sk};
+    return tsim_kern_()->filter_row(&in, r, ru, nr, out);
 }
 
 typedef struct { int key, q; } kq;

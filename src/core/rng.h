@@ -6,7 +6,7 @@
  *
  * Philox4x32-10 is written out here (Salmon et al., SC'11: ten rounds of two
  * 32×32→64-bit products, Weyl key schedule); it gives the same words as
- * Random123's philox4x32 (tests/c/test_perfpaths.c checks this), and being plain
+ * Random123's philox4x32 (tests/unit/test_perfpaths.c checks this), and being plain
  * integer C in a loop the compiler vectorises it.
  *
  * Gaussians: Box–Muller, g0 = √(−2 ln u1) cos 2πu2, g1 = √(−2 ln u1) sin 2πu2,
@@ -22,9 +22,6 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
-#include <immintrin.h>
-#endif
 
 enum {
     TSIM_STREAM_NOISE = 1,   /* translational active noise, per step (and sub-step) */
@@ -141,7 +138,8 @@ static inline void tsim_gauss3_(uint64_t seed, uint32_t id, uint64_t step, uint3
 
 /* The four uniforms of tsim_gauss3_ for cells id0 .. id0+count-1 (count <= 64):
  * u[0..count) and u[64..) from the call with sub-index 2·sub, u[128..), u[192..)
- * from 2·sub+1.  Integer work only, so the AVX-512 path gives the same bits. */
+ * from 2·sub+1.  The scalar reference of the vector kernels' uniforms (kernels.c):
+ * integer work, then exact conversions, so every target gives the same bits. */
 static inline void tsim_uniforms4_batch_(uint64_t seed, uint32_t id0, int count, uint64_t step,
                                          uint32_t stream, uint32_t sub, double *restrict u)
 {
@@ -151,35 +149,6 @@ static inline void tsim_uniforms4_batch_(uint64_t seed, uint32_t id0, int count,
         const uint32_t w3 = (stream << 24) ^ (2 * sub + (uint32_t)half);
         double *ua = u + 128 * half, *ub = ua + 64;
         int l = 0;
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
-        const __m512i M0 = _mm512_set1_epi64(0xD2511F53u), M1 = _mm512_set1_epi64(0xCD9E8D57u);
-        const __m512i lo32 = _mm512_set1_epi64(0xFFFFFFFFu);
-        const __m512d half_ = _mm512_set1_pd(0.5), scale = _mm512_set1_pd(0x1.0p-53);
-        for (; l + 8 <= count; l += 8) {
-            __m512i c0 = _mm512_add_epi64(_mm512_set1_epi64(id0 + (uint32_t)l),
-                                          _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
-            __m512i c1 = _mm512_set1_epi64(s0), c2 = _mm512_set1_epi64(s1), c3 = _mm512_set1_epi64(w3);
-            uint32_t ka = k0, kb = k1;
-            for (int r = 0; r < 10; r++) {
-                /* only the low 32 bits of each 64-bit lane are meaningful */
-                __m512i p0 = _mm512_mul_epu32(M0, c0), p1 = _mm512_mul_epu32(M1, c2);
-                __m512i n0 = _mm512_ternarylogic_epi64(_mm512_srli_epi64(p1, 32), c1,
-                                                       _mm512_set1_epi64(ka), 0x96);
-                __m512i n2 = _mm512_ternarylogic_epi64(_mm512_srli_epi64(p0, 32), c3,
-                                                       _mm512_set1_epi64(kb), 0x96);
-                c1 = p1;
-                c3 = p0;
-                c0 = n0;
-                c2 = n2;
-                ka += 0x9E3779B9u;
-                kb += 0xBB67AE85u;
-            }
-            __m512i b1 = _mm512_srli_epi64(_mm512_or_si512(_mm512_slli_epi64(c0, 32), _mm512_and_si512(c1, lo32)), 11);
-            __m512i b2 = _mm512_srli_epi64(_mm512_or_si512(_mm512_slli_epi64(c2, 32), _mm512_and_si512(c3, lo32)), 11);
-            _mm512_storeu_pd(ua + l, _mm512_mul_pd(_mm512_add_pd(_mm512_cvtepu64_pd(b1), half_), scale));
-            _mm512_storeu_pd(ub + l, _mm512_mul_pd(_mm512_add_pd(_mm512_cvtepu64_pd(b2), half_), scale));
-        }
-#endif
         for (; l < count; l++) {
             tsim_philox_out a = tsim_philox_(id0 + (uint32_t)l, s0, s1, w3, k0, k1);
             ua[l] = tsim_u01_(a.v[0], a.v[1]);
@@ -188,17 +157,13 @@ static inline void tsim_uniforms4_batch_(uint64_t seed, uint32_t id0, int count,
     }
 }
 
-/* tsim_gauss3_ for cells id0 .. id0+count-1 (count <= 64) into gx, gy, gz: the
- * same bits as the scalar call; the floating-point loop is vectorised. */
-static inline void tsim_gauss3_batch_(uint64_t seed, uint32_t id0, int count, uint64_t step,
-                                      uint32_t stream, uint32_t sub, double *restrict gx,
-                                      double *restrict gy, double *restrict gz)
+/* Box–Muller on the uniforms of tsim_uniforms4_batch_ into gx, gy, gz (count <= 64):
+ * the floating-point loop of every target (compiled per target, vectorised by the
+ * compiler: kernels.c, kernels_scalar.c); the same bits as tsim_gauss3_. */
+static inline void tsim_box_muller3_(const double *restrict u, int count, double *restrict gx,
+                                     double *restrict gy, double *restrict gz)
 {
-    double u[256];
-    tsim_uniforms4_batch_(seed, id0, count, step, stream, sub, u);
-#if defined(_OPENMP) || defined(TSIM_OMP_SIMD)
 #pragma omp simd
-#endif
     for (int l = 0; l < count; l++) {
         double ra = sqrt(-2.0 * tsim_log_(u[l])), rb = sqrt(-2.0 * tsim_log_(u[128 + l]));
         double ca, sa, cb, sb;
@@ -209,6 +174,18 @@ static inline void tsim_gauss3_batch_(uint64_t seed, uint32_t id0, int count, ui
         gz[l] = rb * cb;
         (void)sb;
     }
+}
+
+/* tsim_gauss3_ for cells id0 .. id0+count-1 (count <= 64) into gx, gy, gz: the
+ * scalar reference of the kernels' gauss3 (kernels.h), the same bits as the
+ * per-cell call. */
+static inline void tsim_gauss3_batch_(uint64_t seed, uint32_t id0, int count, uint64_t step,
+                                      uint32_t stream, uint32_t sub, double *restrict gx,
+                                      double *restrict gy, double *restrict gz)
+{
+    double u[256];
+    tsim_uniforms4_batch_(seed, id0, count, step, stream, sub, u);
+    tsim_box_muller3_(u, count, gx, gy, gz);
 }
 
 /* One uniform (0,1) for (seed, id, stream, index). */

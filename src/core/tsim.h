@@ -256,6 +256,22 @@ int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e);
 void tsim_set_threads(int k);
 int tsim_get_threads(void);
 
+/* ---- vector kernels ------------------------------------------------------ */
+/* The hot kernels (forces, list build, noise, update) exist for several
+ * instruction sets in one build and one is chosen at run time (src/core/dispatch.c,
+ * docs/architecture.md "Kernels"): "avx512", "avx2" or "scalar" on x86-64, "neon"
+ * or "scalar" on aarch64.  All give the same bits; only speed differs.  The first
+ * use picks the best this CPU runs, or the environment variable TSIM_SIMD = auto |
+ * avx512 | avx2 | neon | scalar. */
+const char *tsim_simd_path(void);      /* the kernel in use, e.g. "avx2"             */
+const char *tsim_simd_available(void); /* those this CPU can run, e.g. "avx2, scalar" */
+const char *tsim_cpu_features(void);   /* the CPU features seen, e.g. "sse4.2, avx2"  */
+/* NULL, or why TSIM_SIMD could not be honoured (then the best usable one runs). */
+const char *tsim_simd_error(void);
+/* Use kernel name from now on ("auto": the best); TSIM_EINVAL if this CPU or
+ * build cannot run it (nothing changes then).  Not thread-safe against a running step. */
+int tsim_simd_set(const char *name, tsim_err *e);
+
 /* ---- checkpoint ---------------------------------------------------------- */
 /* Binary checkpoint of the whole state (atomic: written to path.tmp, renamed). */
 int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e);

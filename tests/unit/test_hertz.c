@@ -1,17 +1,13 @@
-/* The Hertz law (src/core/hertz.h): the scalar function against the closed forms,
- * and its AVX-512 vector twin (used by the force kernel) against the scalar function,
- * bit for bit, on random pairs including h = 0 and tiny h.  The vector part is
- * compiled for AVX-512 whatever -march says and runs only on a CPU that has it. */
+/* The Hertz law (src/core/hertz.h): the scalar function against the closed forms.
+ * The vector kernels' lanes are held equal to it through whole force evaluations on
+ * every kernel path (tests/unit/test_perfpaths.c). */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
 
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512vl")
 #include "core/hertz.h"
-#pragma GCC pop_options
 
 /* A random pair: prefactor p in [1e-6, 1e-2) (µN/µm^{3/2}) and overlap h, with every
  * 8th h exactly 0 and some tiny (down to the smallest subnormal). */
@@ -62,51 +58,8 @@ static void test_scalar(void)
     CHECK_REL(tsim_hertz_pref(2.0, 3.0, 6.0), 2.0 / sqrt(0.5), 1e-15, "hertz: p = c / sqrt(1/R_i + 1/R_j)");
 }
 
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512vl")
-/* 8 pairs at a time through tsim_hertz8_ with a random contact mask; the lanes in
- * the mask must equal tsim_hertz bit for bit, the others give F = 0. */
-static int vector_mismatches(long *nlanes)
-{
-    uint64_t s = 987654321;
-    int bad = 0;
-    *nlanes = 0;
-    for (int q = 0; q < 20000; q++) {
-        double p[8], h[8], F[8], k[8];
-        for (int l = 0; l < 8; l++) draw(&s, &p[l], &h[l], 8 * q + l);
-        __mmask8 c = (__mmask8)(q % 4 == 0 ? 0xff : (s >> 17) & 0xff);
-        __m512d vk;
-        __m512d vF = tsim_hertz8_(c, _mm512_loadu_pd(p), _mm512_loadu_pd(h), &vk);
-        _mm512_storeu_pd(F, vF);
-        _mm512_storeu_pd(k, vk);
-        for (int l = 0; l < 8; l++) {
-            if (!((c >> l) & 1)) { bad += F[l] != 0; continue; }
-            double ks, Fs = tsim_hertz(p[l], h[l], &ks, NULL);
-            bad += memcmp(&Fs, &F[l], sizeof(double)) != 0 || memcmp(&ks, &k[l], sizeof(double)) != 0;
-            (*nlanes)++;
-        }
-    }
-    return bad;
-}
-#pragma GCC pop_options
-
-static void test_vector_twin(void)
-{
-    __builtin_cpu_init();
-    if (!__builtin_cpu_supports("avx512f") || !__builtin_cpu_supports("avx512vl")) {
-        printf("ok - hertz: vector twin equals the scalar law # skip: this CPU has no AVX-512\n");
-        return;
-    }
-    long nl;
-    int bad = vector_mismatches(&nl);
-    char name[160];
-    snprintf(name, sizeof name, "hertz: tsim_hertz8_ (AVX-512) equals tsim_hertz bit for bit (%ld lanes, h = 0 and tiny h included)", nl);
-    CHECK(bad == 0, name);
-}
-
 int main(void)
 {
     test_scalar();
-    test_vector_twin();
     CHECK_DONE();
 }
