@@ -83,10 +83,14 @@ GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
 .PHONY: FORCE test-viewers all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
-$(BUILD)/obj/%.o: src/%.c | $(BUILD)/stamp
+# build/flags holds the compile command's flags: objects are rebuilt when they change
+# (a new ARCH, OPT or CC), so one build folder never mixes two targets.
+$(BUILD)/flags: FORCE | $(BUILD)/stamp
+	@echo '$(CC) $(ALL_CFLAGS)' > $@.tmp; if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv -f $@.tmp $@; fi
+$(BUILD)/obj/%.o: src/%.c $(BUILD)/flags | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
-$(KERN_OBJ): $(BUILD)/obj/core/kernels_%.o: src/core/kernels.c | $(BUILD)/stamp
+$(KERN_OBJ): $(BUILD)/obj/core/kernels_%.o: src/core/kernels.c $(BUILD)/flags | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) $(KFLAGS_$*) -c $< -o $@
 $(BUILD)/git_commit.h: FORCE | $(BUILD)/stamp

@@ -98,6 +98,11 @@ function O.write_provenance(M, f, t, protocol, o)
   f:meta(P .. "git_commit", M.h5.git_commit or "unknown")
   f:meta(P .. "host", M.h5.hostname())
   if M.threads then f:meta(P .. "threads", M.threads(), "1") end
+  if M.build_info then -- the vector kernel that ran and what the CPU offered (docs/architecture.md)
+    local b = M.build_info()
+    f:meta(P .. "simd", b.simd)
+    f:meta(P .. "cpu_features", b.cpu_features)
+  end
   f:meta(P .. "protocol", protocol)
   local path, text = script_info()
   if path then f:meta(P .. "script/path", path) end

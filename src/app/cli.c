@@ -19,6 +19,7 @@
 void cli_version(void)
 {
     printf("%s %s (%s)\n", PROGNAME, TSIM_VERSION, LUA_RELEASE);
+    tsim_lua_describe_build(stdout);
     fflush(stdout);
 }
 

@@ -104,6 +104,11 @@ int main(int argc, char **argv)
         argc = 1;
         argv = no_args;
     }
+    const char *simd_error = tsim_lua_simd_error(); /* TSIM_SIMD names a kernel that cannot run */
+    if (simd_error) {
+        fprintf(stderr, "%s: %s\n", PROGNAME, simd_error);
+        return 2;
+    }
     lua_State *L = luaL_newstate();
     if (L == NULL) {
         fprintf(stderr, "%s: cannot create the Lua state: not enough memory\n", PROGNAME);

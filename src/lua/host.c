@@ -12,6 +12,7 @@
 #include <lauxlib.h>
 #include <lualib.h>
 
+#include "core/tsim.h"
 #include "lua/interrupt.h"
 #include "lua/tsim_lua.h"
 
@@ -226,3 +227,14 @@ int tsim_lua_report(lua_State *L, int status)
     }
     return status;
 }
+
+int tsim_lua_describe_build(FILE *out)
+{
+    fprintf(out, "kernel: %s (this CPU can run: %s)\n", tsim_simd_path(), tsim_simd_available());
+    fprintf(out, "cpu features: %s\n", tsim_cpu_features());
+    const char *err = tsim_simd_error();
+    if (err) fprintf(out, "error: %s\n", err);
+    return err != NULL;
+}
+
+const char *tsim_lua_simd_error(void) { return tsim_simd_error(); }

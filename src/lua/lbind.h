@@ -121,4 +121,5 @@ int tsimL_open_tissue(lua_State *L);
 int tsimL_open_analysis(lua_State *L);
 int tsimL_open_io(lua_State *L);
 int tsimL_open_proc(lua_State *L);     /* tsim.proc (and tsim.mpi in MPI=1 builds) */
+int tsimL_open_build(lua_State *L);    /* tsim.build_info, tsim.simd */
 #endif

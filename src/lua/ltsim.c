@@ -67,6 +67,8 @@ int luaopen_tsim(lua_State *L)
     lua_settop(L, m);
     tsimL_open_proc(L);
     lua_settop(L, m);
+    tsimL_open_build(L);
+    lua_settop(L, m);
     lua_pushliteral(L, TSIM_VERSION);
     lua_setfield(L, m, "version");
     lua_pushcfunction(L, tsimL_check_options); /* for lua/options.lua */

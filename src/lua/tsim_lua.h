@@ -37,6 +37,8 @@
  */
 #ifndef TSIM_LUA_H
 #define TSIM_LUA_H
+#include <stdio.h>
+
 #include <lua.h>
 
 #ifdef __cplusplus
@@ -93,6 +95,14 @@ int tsim_lua_report(lua_State *L, int status);
  * The tsim program exits with 128 + that number (130 for SIGINT). */
 int tsim_lua_signal(void);
 void tsim_lua_signal_clear(void);
+
+/* Two lines on out: the vector kernel in use with those this CPU can run, and the
+ * CPU features seen (tsim --version).  Returns 0, or 1 when TSIM_SIMD names a
+ * kernel this build or CPU cannot run (the third line says why). */
+int tsim_lua_describe_build(FILE *out);
+/* NULL, or why the environment variable TSIM_SIMD cannot be honoured (a kernel this
+ * build or CPU cannot run; luaopen_tsim then raises this error). */
+const char *tsim_lua_simd_error(void);
 
 #ifdef __cplusplus
 }
