@@ -11,6 +11,8 @@
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
 #   make tsan       ThreadSanitizer over the threaded paths (tests/unit/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
+#   make test-arm64 cross-build the engine and its unit tests for aarch64, run them under
+#                   qemu-aarch64 (the NEON kernels against scalar; scripts/test_arm64.sh)
 #   make test-viewers  ParaView (pvpython) on the XDMF sidecars; installs paraview on demand
 #
 # Layout (docs/architecture.md): src/core the engine, src/analysis the analyses, src/io the
@@ -80,7 +82,7 @@ CTEST_BIN := $(CTEST_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 # build/git_commit.h, rewritten only when the commit changes.
 GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
 
-.PHONY: FORCE test-viewers all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
+.PHONY: FORCE test-viewers test-arm64 all test demo bench accuracy asan tsan deps clean ctest build-tests valgrind valgrind-build robustness paper paper-quick
 all: $(BUILD)/tsim $(BUILD)/tsim.so $(if $(filter build,$(BUILD)),tsim)
 
 # build/flags holds the compile command's flags: objects are rebuilt when they change
@@ -126,7 +128,10 @@ $(BUILD)/stamp:
 	mkdir -p $(BUILD)/obj $(BUILD)/tests && touch $@
 
 deps:
-	@sh scripts/install-deps.sh
+	@sh scripts/install-deps.sh --qemu
+
+test-arm64: deps
+	@sh scripts/test_arm64.sh build-arm64
 
 # Targets that may run on a fresh machine install the packages first, then build in
 # a sub-make (pkg-config flags are read when make starts, so they must be read
@@ -146,9 +151,10 @@ test-viewers:
 	@$(MAKE) --no-print-directory all
 	@sh tests/system/test_viewers_paraview.sh $(BUILD)
 
-# A build without AVX-512 (valgrind 3.19 cannot run it) for the memcheck test.
+# The memcheck build (-O1; the kernel valgrind runs is the one its emulated CPU offers:
+# valgrind 3.19 hides AVX-512, so avx2).
 valgrind-build:
-	@$(MAKE) --no-print-directory BUILD=build-vg OPT=-O1 ARCH=-march=x86-64-v2 build-vg/tsim
+	@$(MAKE) --no-print-directory BUILD=build-vg OPT=-O1 ARCH= build-vg/tsim
 valgrind: deps valgrind-build
 	valgrind --error-exitcode=3 --leak-check=full --show-leak-kinds=definite \
 	  --errors-for-leak-kinds=definite build-vg/tsim tests/fixtures/valgrind_scene.lua /tmp/tsim-valgrind.h5

@@ -8,6 +8,8 @@
 #   --bench  also the benchmark peers (lammps; now always installed, kept for old callers)
 #   --mpi    also MPI (libopenmpi-dev openmpi-bin)
 #   --paraview  also ParaView (pvpython, for make test-viewers; large)
+#   --qemu   also qemu-user and the aarch64 cross compiler: make test runs the x86-64
+#            kernel paths this CPU lacks under qemu, make test-arm64 the NEON path
 # Called by `make deps` (and so by `make test`, `make demo`).
 PKGS="build-essential pkg-config liblua5.4-dev lua5.4 libgsl-dev libhdf5-dev hdf5-tools
 librandom123-dev libreadline-dev python3-matplotlib python3-h5py python3-numpy
@@ -15,6 +17,7 @@ python3-mdanalysis python3-ase lammps"
 BENCH_PKGS=""
 MPI_PKGS="libopenmpi-dev openmpi-bin"
 PARAVIEW_PKGS="paraview"
+QEMU_PKGS="qemu-user gcc-aarch64-linux-gnu libc6-dev-arm64-cross"
 me="install-deps.sh"
 
 for a in "$@"; do
@@ -22,7 +25,8 @@ for a in "$@"; do
         --bench) PKGS="$PKGS $BENCH_PKGS" ;;
         --mpi) PKGS="$PKGS $MPI_PKGS" ;;
         --paraview) PKGS="$PKGS $PARAVIEW_PKGS" ;;
-        -h | --help) sed -n '2,10s/^# \{0,1\}//p' "$0"; exit 0 ;;
+        --qemu) PKGS="$PKGS $QEMU_PKGS" ;;
+        -h | --help) sed -n '2,12s/^# \{0,1\}//p' "$0"; exit 0 ;;
         *) echo "$me: unknown option '$a' (try --help)" >&2; exit 2 ;;
     esac
 done

@@ -6,7 +6,10 @@
 # valgrind), tests/fixtures (scenes and helpers the tests call; not run by themselves).
 # NAME (make test T=NAME) runs only the tests whose file name contains it.
 # Every test prints TAP-style "ok"/"not ok" lines; a test that exits non-zero without
-# a "not ok" line counts as one failure.
+# a "not ok" line counts as one failure.  An "ok ... # SKIP reason" line is counted as
+# skipped, not passed; a skip of a required check ("# SKIP (required) ...": a tool
+# that scripts/install-deps.sh installs, a kernel path this CPU or qemu can run)
+# counts as a failure, so a required check cannot vanish silently.
 B=${1:-build}
 only=${2:-}
 TSIM="$B/tsim"
@@ -31,8 +34,15 @@ for tier in unit system; do
         [ -f "$t" ] && run "$t" env TSIM_TEST_BUILD="$B" LUA_PATH="tests/fixtures/?.lua;;" "$TSIM" "$t"
     done
 done
-pass=$(grep -c '^ok' "$log")
-fail=$(grep -c '^not ok' "$log")
+skip=$(grep -c -i '^ok.*# *skip' "$log")
+req=$(grep -i '^ok.*# *skip *(required)' "$log")
+nreq=$(printf '%s' "$req" | grep -c .)
+pass=$(( $(grep -c '^ok' "$log") - skip ))
+fail=$(( $(grep -c '^not ok' "$log") + nreq ))
+if [ "$nreq" -gt 0 ]; then
+    echo "# required checks that were skipped (each counts as a failure):"
+    printf '%s\n' "$req" | sed 's/^/#   /'
+fi
 rm -f "$log" "$log.out"
-echo "$pass passed, $fail failed"
+echo "$pass passed, $fail failed, $((skip - nreq)) skipped"
 [ "$fail" -eq 0 ] && [ "$pass" -gt 0 ]

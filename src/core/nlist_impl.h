@@ -78,9 +78,6 @@ typedef struct tsim_nldata {
     double *part;           /* 8n: per-row stress/energy partials                     */
 } tsim_nldata;
 
-/* 1: use the AVX-512 kernels when compiled in (default); 0: the scalar ones.
- * Both give the same bits (tests/c/test_perfpaths.c). */
-extern int tsim_simd_enabled_;
 
 /* force.c: forces at pos (stride 4) and LE offset delta into f (3n, id order).
  * If stab_dt > 0 also the stability number max_i dt·2/α_i Σ_j k_ij (returned,

@@ -266,7 +266,7 @@ sys.stdout.write(out + "\n<status %d>\n" % code)
   T.ok(h:find("1+2\n", 1, true) and h:find("=8\n", 1, true) and not h:find("half a line", 1, true),
        "prompt (pty): history is saved to TSIM_HISTORY (cancelled lines are not)", h)
 else
-  print("ok - prompt (pty) # SKIP python3 not found")
+  print("ok - prompt (pty) # SKIP (required) python3 not found")
 end
 
 -- signals -------------------------------------------------------------------------

@@ -24,7 +24,7 @@ local function find_lmp()
 end
 local lmp = find_lmp()
 if not lmp then
-  print("ok - # SKIP lammps comparison: no lmp (sh scripts/install-deps.sh --bench installs it)")
+  print("ok - lammps comparison # SKIP (required) no lmp (sh scripts/install-deps.sh --bench installs it)")
   T.done()
 end
 

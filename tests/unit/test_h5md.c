@@ -229,7 +229,7 @@ static void test_roundtrip(void)
         snprintf(cmd, sizeof cmd, "h5dump -H '%s' >/dev/null 2>&1", path);
         CHECK(system(cmd) == 0, "h5dump -H reads the file");
     } else {
-        printf("ok - h5dump -H reads the file # skip no h5dump\n");
+        printf("ok - h5dump -H reads the file # SKIP (required) no h5dump (hdf5-tools)\n");
     }
     if (access("scripts/check_h5md.py", R_OK) == 0 &&
         system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") == 0) {

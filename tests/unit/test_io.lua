@@ -200,10 +200,10 @@ T.raises(function() tsim.write_xyz { path = xyz, positions = P0 } end, { "tsim.w
 local PY = "/usr/bin/python3"
 local has_h5py = os.execute(PY .. " -c 'import h5py' >/dev/null 2>&1")
 if not has_h5py then
-  print("ok - check_h5md.py accepts the file # skip " .. PY .. " lacks h5py")
-  print("ok - check_h5md.py reports an incomplete file # skip " .. PY .. " lacks h5py")
+  print("ok - check_h5md.py accepts the file # SKIP (required) " .. PY .. " lacks h5py")
+  print("ok - check_h5md.py reports an incomplete file # SKIP (required) " .. PY .. " lacks h5py")
   for _, name in ipairs { "writes a PNG", "plots -xy of a 6-component stress series", "explains a file without stress" } do
-    print("ok - plot_stress.py " .. name .. " # skip " .. PY .. " lacks h5py")
+    print("ok - plot_stress.py " .. name .. " # SKIP (required) " .. PY .. " lacks h5py")
   end
 else
   local okv = os.execute(PY .. " scripts/check_h5md.py " .. q(path) .. " >" .. q(tmp("v.out")) .. " 2>&1")
@@ -228,7 +228,7 @@ else
       "plot_stress.py explains a file without stress", readfile(tmp("p.out")))
   else
     for _, name in ipairs { "writes a PNG", "plots -xy of a 6-component stress series", "explains a file without stress" } do
-      print("ok - plot_stress.py " .. name .. " # skip no matplotlib")
+      print("ok - plot_stress.py " .. name .. " # SKIP (required) no matplotlib")
     end
   end
 end

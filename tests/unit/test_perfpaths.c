@@ -1,5 +1,7 @@
-/* Correctness of the fast paths (not their speed): the SIMD kernels equal the
- * scalar ones bit for bit; the trajectory does not depend on the skin, on when the
+/* Correctness of the fast paths (not their speed): every vector kernel path this CPU
+ * runs (kernels.h: avx512, avx2, neon) equals the scalar reference bit for bit —
+ * forces, stress, stability, the list, the noise and whole trajectories; run under
+ * qemu (tests/system/test_qemu.lua) for the paths this CPU lacks; the trajectory does not depend on the skin, on when the
  * list is rebuilt, on the thread count or on a checkpoint/restart; the random
  * numbers (own Philox, ln, sincos, batched Box–Muller) are the reference Philox
  * words and exact Gaussians. */
@@ -13,6 +15,7 @@
 #include <stdatomic.h>
 
 #include "check.h"
+#include "core/kernels.h"
 #include "core/nlist_impl.h"
 #include "core/parallel.h"
 #include "core/rng.h"
@@ -63,20 +66,56 @@ static void test_log_sincos(void)
     check_report_(ec <= 2e-15, name, "%g", ec);
 }
 
+/* The kernel paths this CPU runs, from tsim_simd_available() ("avx512, avx2, scalar"). */
+/* TSIM_PATHS_ONLY=1 (the runs under qemu, tests/system/test_qemu.lua): only the path
+ * comparisons, on smaller cases (emulation is ~100x slower). */
+static int small(void)
+{
+    const char *v = getenv("TSIM_PATHS_ONLY");
+    return v && *v == '1';
+}
+
+static int paths(char names[8][16])
+{
+    const char *a = tsim_simd_available();
+    int n = 0;
+    while (*a && n < 8) {
+        int k = 0;
+        while (*a && *a != ',' && k < 15) names[n][k++] = *a++;
+        names[n++][k] = 0;
+        while (*a == ',' || *a == ' ') a++;
+    }
+    return n;
+}
+
+/* Every path's batched Gaussians against the per-cell scalar tsim_gauss3_, bit for bit:
+ * every block length 1 .. 64 (vector bodies and scalar tails), 2e5 cells in all. */
 static void test_gauss_batch(void)
 {
-    int bad = 0;
-    int counts[] = {1, 7, 8, 13, 64};
-    for (int c = 0; c < 5; c++) {
-        double gx[64], gy[64], gz[64];
-        tsim_gauss3_batch_(0xabcdef12345ull, 1000 + 3 * c, counts[c], 77 + c, TSIM_STREAM_NOISE, c, gx, gy, gz);
-        for (int l = 0; l < counts[c]; l++) {
-            double g[3];
-            tsim_gauss3_(0xabcdef12345ull, 1000 + 3 * c + l, 77 + c, TSIM_STREAM_NOISE, c, g);
-            bad += g[0] != gx[l] || g[1] != gy[l] || g[2] != gz[l];
-        }
+    char names[8][16];
+    int np = paths(names);
+    for (int p = 0; p < np; p++) {
+        CHECK(tsim_kern_use_(names[p]) == 0, "kernel path selectable");
+        long bad = 0, cells = 0;
+        for (int rep = 0; rep < (small() ? 6 : 60); rep++)
+            for (int count = 1; count <= 64; count++) {
+                double gx[64], gy[64], gz[64];
+                uint64_t seed = 0xabcdef12345ull * (uint64_t)(rep + 1);
+                uint32_t id0 = 1000u * (uint32_t)rep + 7u * (uint32_t)count;
+                tsim_kern_()->gauss3(seed, id0, count, 77 + rep, TSIM_STREAM_NOISE, (uint32_t)count, gx, gy, gz);
+                for (int l = 0; l < count; l++) {
+                    double g[3];
+                    tsim_gauss3_(seed, id0 + (uint32_t)l, 77 + rep, TSIM_STREAM_NOISE, (uint32_t)count, g);
+                    bad += memcmp(&g[0], &gx[l], 8) || memcmp(&g[1], &gy[l], 8) || memcmp(&g[2], &gz[l], 8);
+                    cells++;
+                }
+            }
+        char name[256];
+        snprintf(name, sizeof name, "%s: batched Gaussians equal the scalar tsim_gauss3_ bit for bit (%ld cells)",
+                 names[p], cells);
+        CHECK(bad == 0, name);
     }
-    CHECK(bad == 0, "batched Gaussians equal the scalar tsim_gauss3_ bit for bit");
+    tsim_kern_use_(names[0]);
 }
 
 /* Moments and tails of 3e6 normals (1e6 cells × 3), and correlations between the
@@ -165,68 +204,126 @@ static int same(const double *a, const double *b, size_t n)
     return memcmp(a, b, n * sizeof(double)) == 0;
 }
 
+/* The list's entries and prefactors, flattened (slice by slice). */
+static long flat_list(const tsim_nldata *d, int32_t **E, double **P)
+{
+    long ent = 0, o = 0;
+    for (int g = 0; g < d->ngroups; g++) ent += TSIM_SLICE * (long)d->gw[g];
+    *E = malloc(4 * (size_t)ent + 4);
+    *P = malloc(8 * (size_t)ent + 8);
+    for (int g = 0; g < d->ngroups; g++) {
+        memcpy(*E + o, d->gent[g], 4 * TSIM_SLICE * (size_t)d->gw[g]);
+        memcpy(*P + o, d->gpref[g], 8 * TSIM_SLICE * (size_t)d->gw[g]);
+        o += TSIM_SLICE * (long)d->gw[g];
+    }
+    return ent;
+}
+
+typedef struct {
+    double *f, st[6], s;
+    int imax;
+    int32_t *E;
+    double *P;
+    long ent;
+} kernel_out;
+
+/* Forces, stress, stability and the list of t at strain g with kernel path `name`
+ * (the list rebuilt by that path's filter). */
+static void eval_path(tsim_tissue *t, const char *name, double g, kernel_out *o)
+{
+    tsim_err e;
+    int n = tsim_tissue_n(t);
+    tsim_kern_use_(name);
+    tsim_tissue_set_strain(t, g, &e);
+    tsim_tissue_set_skin(t, 4.0, &e); /* rebuild with this path's filter */
+    o->f = malloc(24 * (size_t)n);
+    tsim_forces(t, o->f, &e);
+    tsim_stress(t, o->st, &e);
+    o->s = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), o->f, 10.0, &o->imax);
+    o->ent = t->nl.mode == 2 ? 0 : flat_list(t->nl.d, &o->E, &o->P);
+}
+
+static int same_out(const kernel_out *a, const kernel_out *b, int n, int *lists)
+{
+    *lists = a->ent == b->ent && (a->ent == 0 || (!memcmp(a->E, b->E, 4 * (size_t)a->ent) &&
+                                                  !memcmp(a->P, b->P, 8 * (size_t)a->ent)));
+    return same(a->f, b->f, 3 * (size_t)n) && same(a->st, b->st, 6) && a->s == b->s && a->imax == b->imax && a->s > 0;
+}
+
+static void free_out(kernel_out *o)
+{
+    free(o->f);
+    if (o->ent) { free(o->E); free(o->P); }
+}
+
+/* Every vector path against scalar on forces, stress, stability and the list. */
 static void test_simd_equals_scalar(void)
 {
-#if defined(__AVX512F__) && defined(__AVX512VL__)
     const char *what[] = {"N = 1200, one type", "N = 1200, two types + eta spread", "N = 40 (all pairs)"};
     int ns[] = {1200, 1200, 40}, kinds[] = {0, 1, 1};
-    for (int c = 0; c < 3; c++) {
-        tsim_tissue *t = make(ns[c], c == 2 ? 0.5 : 0.8, 21 + c, kinds[c], 4.0);
-        int n = tsim_tissue_n(t);
-        tsim_err e;
-        double *f1 = malloc(24 * (size_t)n), *f2 = malloc(24 * (size_t)n);
-        double strains[] = {0, 0.3, 1.7, 25};
-        int ok = 1, lists = 1;
-        for (int k = 0; k < 4; k++) {
-            tsim_tissue_set_strain(t, strains[k], &e);
-            tsim_simd_enabled_ = 1;
-            tsim_forces(t, f1, &e);
-            double st1[6], st2[6];
-            tsim_stress(t, st1, &e);
-            int i1, i2;
-            double s1 = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f1, 10.0, &i1);
-            tsim_nldata *d = t->nl.d;
-            long ent = 0;
-            for (int g = 0; g < d->ngroups; g++) ent += TSIM_SLICE * (long)d->gw[g];
-            int32_t *E1 = malloc(4 * (size_t)ent + 4);
-            double *P1 = malloc(8 * (size_t)ent + 8);
-            long o = 0;
-            for (int g = 0; g < d->ngroups; g++) {
-                memcpy(E1 + o, d->gent[g], 4 * TSIM_SLICE * (size_t)d->gw[g]);
-                memcpy(P1 + o, d->gpref[g], 8 * TSIM_SLICE * (size_t)d->gw[g]);
-                o += TSIM_SLICE * (long)d->gw[g];
+    if (small()) { ns[0] = ns[1] = 400; what[0] = "N = 400, one type"; what[1] = "N = 400, two types + eta spread"; }
+    char names[8][16];
+    int np = paths(names);
+    for (int p = 0; p < np; p++) {
+        if (strcmp(names[p], "scalar") == 0) continue;
+        for (int c = 0; c < 3; c++) {
+            tsim_tissue *t = make(ns[c], c == 2 ? 0.5 : 0.8, 21 + c, kinds[c], 4.0);
+            double strains[] = {0, 0.3, 1.7, 25};
+            int ok = 1, lists = 1;
+            for (int k = 0; k < (small() ? 2 : 4); k++) {
+                kernel_out v, r;
+                int l1;
+                eval_path(t, names[p], strains[k], &v);
+                eval_path(t, "scalar", strains[k], &r);
+                ok &= same_out(&v, &r, tsim_tissue_n(t), &l1);
+                lists &= l1;
+                free_out(&v);
+                free_out(&r);
             }
-            tsim_simd_enabled_ = 0;
-            tsim_tissue_set_skin(t, 4.0, &e); /* rebuild with the scalar builder */
-            tsim_forces(t, f2, &e);
-            tsim_stress(t, st2, &e);
-            double s2 = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f2, 10.0, &i2);
-            d = t->nl.d;
-            o = 0;
-            for (int g = 0; g < d->ngroups && lists; g++) {
-                if (memcmp(E1 + o, d->gent[g], 4 * TSIM_SLICE * (size_t)d->gw[g]) ||
-                    memcmp(P1 + o, d->gpref[g], 8 * TSIM_SLICE * (size_t)d->gw[g]))
-                    lists = 0;
-                o += TSIM_SLICE * (long)d->gw[g];
-            }
-            free(E1);
-            free(P1);
-            ok &= same(f1, f2, 3 * (size_t)n) && same(st1, st2, 6) && s1 == s2 && i1 == i2 && s1 > 0;
-            tsim_simd_enabled_ = 1;
-            tsim_tissue_set_skin(t, 4.0, &e);
+            char name[256];
+            snprintf(name, sizeof name, "%s forces, stress and stability = scalar, bitwise (%s, strains 0..25)", names[p], what[c]);
+            CHECK(ok, name);
+            snprintf(name, sizeof name, "%s list build = scalar build (%s)", names[p], what[c]);
+            CHECK(lists, name);
+            tsim_tissue_free(t);
         }
-        char name[160];
-        snprintf(name, sizeof name, "AVX-512 forces, stress and stability = scalar, bitwise (%s, strains 0..25)", what[c]);
-        CHECK(ok, name);
-        snprintf(name, sizeof name, "AVX-512 list build = scalar build (%s)", what[c]);
-        CHECK(lists, name);
-        free(f1);
-        free(f2);
-        tsim_tissue_free(t);
     }
-#else
-    check_report_(1, "AVX-512 kernels not compiled in (scalar only): nothing to compare", "");
-#endif
+    if (np == 1) printf("ok - vector paths = scalar # SKIP this CPU runs the scalar path only (qemu runs the others)\n");
+    tsim_kern_use_(names[0]);
+}
+
+/* Every path's whole trajectory (Euler and Heun, shear, noise, two types) equals the
+ * scalar one bit for bit. */
+static double *run(tsim_tissue *t, long steps, int integ, double dt, double rate, int chop);
+static void test_trajectories(void)
+{
+    char names[8][16];
+    int np = paths(names);
+    const long steps = small() ? 30 : 150;
+    tsim_tissue *base = make(small() ? 300 : 600, 0.78, 5, 1, 4.0);
+    int n = tsim_tissue_n(base);
+    tsim_err e;
+    for (int integ = 0; integ < 2; integ++) {
+        tsim_kern_use_("scalar");
+        tsim_tissue *t0 = tsim_tissue_clone(base, &e);
+        double *ref = run(t0, steps, integ ? TSIM_HEUN : TSIM_EULER, 10.0, 1e-3, 0);
+        for (int p = 0; p < np; p++) {
+            if (strcmp(names[p], "scalar") == 0) continue;
+            tsim_kern_use_(names[p]);
+            tsim_tissue *t1 = tsim_tissue_clone(base, &e);
+            double *u = run(t1, steps, integ ? TSIM_HEUN : TSIM_EULER, 10.0, 1e-3, 0);
+            char name[256];
+            snprintf(name, sizeof name, "%s trajectory = scalar, bitwise (N = %d, %s, %ld steps at 1e-3/s with noise)",
+                     names[p], n, integ ? "Heun" : "Euler", steps);
+            CHECK(same(u, ref, 3 * (size_t)n + 6), name);
+            free(u);
+            tsim_tissue_free(t1);
+        }
+        free(ref);
+        tsim_tissue_free(t0);
+    }
+    tsim_tissue_free(base);
+    tsim_kern_use_(names[0]);
 }
 
 /* ---- trajectory invariance ------------------------------------------------- */
@@ -441,11 +538,19 @@ static void test_checkpoint(void)
 
 int main(void)
 {
+    printf("# kernel paths this CPU runs: %s (CPU features: %s)\n", tsim_simd_available(), tsim_cpu_features());
+    if (small()) {
+        test_gauss_batch();
+        test_simd_equals_scalar();
+        test_trajectories();
+        CHECK_DONE();
+    }
     test_philox();
     test_log_sincos();
     test_gauss_batch();
     test_gauss_stats();
     test_simd_equals_scalar();
+    test_trajectories();
     test_invariance();
     test_pool();
     test_spatial_ids();
