@@ -183,7 +183,7 @@ local function time_case(out, name, n, skin, reps, tag)
   end
   table.sort(vals)
   local res = { tool = "tsim", tag = tag or "-", case = name, n = n, skin = skin, threads = os.getenv("TSIM_THREADS") or "default",
-                reps = reps, steps = steps, ns_min = ("%.2f"):format(vals[1]),
+                reps = reps, steps = steps, simd = tsim.simd(), ns_min = ("%.2f"):format(vals[1]),
                 ns_med = ("%.2f"):format(vals[(#vals + 1) // 2]), rebuild_every = ("%.1f"):format(steps / math.max(rebuilds, 1)) }
   if rss0 and rss1 then res.rss_kib = rss1 - rss0 end
   append(out, res)

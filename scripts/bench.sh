@@ -117,6 +117,49 @@ for n in $NCMP; do
     done
 done
 
+# ---- every kernel path this CPU runs, beside the limit kernel (../shared/bench/limit:
+# a single-file measuring device of the same dynamics, built here from that source
+# into $OUT, never part of tsim) and LAMMPS above, interleaved repetitions
+PATHS=$("$TSIM" -e 'io.write((tsim.build_info().simd_available:gsub(",", "")))')
+LIMIT_SRC=${LIMIT_SRC:-../shared/bench/limit/limit.c}
+LIMIT_FLAGS="-O3 -fno-math-errno -fopenmp-simd -ffp-contract=off"
+HAVE_LIMIT=0
+if [ -f "$LIMIT_SRC" ] && [ "$(uname -m)" = x86_64 ]; then
+    gcc $LIMIT_FLAGS -march=x86-64-v3 -o "$OUT/limit_avx2" "$LIMIT_SRC" -lm &&
+    gcc $LIMIT_FLAGS -march=native -o "$OUT/limit_avx512" "$LIMIT_SRC" -lm && HAVE_LIMIT=1
+fi
+echo "limit=$([ $HAVE_LIMIT = 1 ] && echo "$LIMIT_SRC" || echo "not available")" >> "$OUT/machine.txt"
+echo "paths=$PATHS" >> "$OUT/machine.txt"
+limit_run() { # n variant(avx512|avx2) force rng
+    n=$1; v=$2; steps=$(( 3000000 / n )); [ $QUICK = 0 ] || steps=200
+    j=$("$OUT/limit_$v" run "$OUT/tsim_$n.data" $steps 5 100 $3 $4 2>/dev/null) || return 0
+    f() { echo "$j" | sed -n "s/.*\"$1\": \([0-9.e+-]*\).*/\1/p"; }
+    printf 'tool=limit\ttag=path_%s\tcase=workload\tn=%d\tskin=5\tthreads=1\tvariant=%s %s\tsteps=%d\tns_min=%s\tneigh_ns=%s\tforce_ns=%s\trng_ns=%s\tupdate_ns=%s\n' \
+        "$v" "$n" "$3" "$4" "$steps" "$(f ns_per_cellstep)" "$(f neigh_ns)" "$(f force_ns)" "$(f rng_ns)" "$(f update_ns)" >> "$OUT/results.tsv"
+    tail -1 "$OUT/results.tsv" | tr '\t' ' ' | sed 's/^/bench: /'
+}
+for n in $NCMP; do
+    r=1
+    while [ $r -le $REPS ]; do
+        for p in $PATHS; do TSIM_SIMD=$p TSIM_THREADS=1 "$TSIM" scripts/bench.lua time "$OUT" workload "$n" 5 1 "path_$p"; done
+        if [ $HAVE_LIMIT = 1 ]; then
+            limit_run "$n" avx2 flatc2v zigv2
+            case " $PATHS " in *" avx512 "*) limit_run "$n" avx512 flatc zigv ;; esac
+        fi
+        r=$((r + 1))
+    done
+done
+# where each path spends its time (perf's samples per function), N = first of NCMP
+if perf stat -e task-clock true >/dev/null 2>&1; then
+    n=$(echo $NCMP | cut -d' ' -f1)
+    for p in $PATHS; do
+        TSIM_SIMD=$p TSIM_THREADS=1 perf record -q -o "$OUT/perf_$p.data" -- "$TSIM" scripts/bench.lua time "$OUT" workload "$n" 5 1 "profile_$p" >/dev/null 2>&1 || continue
+        perf report -i "$OUT/perf_$p.data" --stdio --sort symbol 2>/dev/null |
+            awk -v p="$p" -v n="$n" '/^ +[0-9.]+%/ { pct = $1; sub("%", "", pct); sym = $NF; if (pct + 0 >= 0.5)
+                printf "tool=profile\tpath=%s\tn=%d\tsym=%s\tpct=%s\n", p, n, sym, pct }' >> "$OUT/results.tsv"
+    done
+fi
+
 # The sections below interleave their repetitions (one repetition of every case,
 # then the next round), and the report keeps each case's fastest: a burst of other
 # load on this shared machine then slows one repetition of many cases rather than

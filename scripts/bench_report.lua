@@ -147,6 +147,102 @@ function S.lammps(c)
   end
 end
 
+-- which phase a profiled function belongs to
+local PHASE = { force_slice = "forces", build_slices = "neighbour list", filter_row = "neighbour list",
+  build = "neighbour list", stencil_runs = "neighbour list", sort_row = "neighbour list", gauss3 = "noise",
+  tsim_gauss3_batch_ = "noise", euler_chunk = "update", tsim_euler_block_ = "update", block_noise = "update",
+  copy_chunk = "positions into slot order" }
+
+local GOAL = { avx512 = 1.1, avx2 = 1.2 } -- tsim / limit kernel of the same ISA (issue: portable kernels)
+
+-- every kernel path beside the limit kernel and LAMMPS
+function S.paths(c)
+  local _, info, w, select, best = locals(c)
+  local t = select(function(r) return r.tool == "tsim" and tostring(r.tag):match("^path_") end)
+  if #t == 0 then return end
+  w("## Every kernel path, beside the limit kernel and LAMMPS")
+  w("")
+  w("The default build carries every kernel this architecture has and picks the best the CPU")
+  w("runs (docs/architecture.md, \"Kernels\"); here each path this CPU runs (", info.paths or "?",
+    ") was forced with `TSIM_SIMD` and timed on the workload, one thread, skin 5 µm, in")
+  w("interleaved rounds with the limit kernel (`", info.limit or "?", "`: a one-file hand-written")
+  w("program of the same dynamics with a cheaper RNG — xoshiro + ziggurat instead of tsim's")
+  w("counter-based Philox + Box–Muller —; AVX-512 `flatc zigv` built `-march=native`, AVX2")
+  w("`flatc2v zigv2` built `-march=x86-64-v3`) and with LAMMPS above. Goals: tsim ≤ ", GOAL.avx512,
+    "× the limit on AVX-512, ≤ ", GOAL.avx2, "× on AVX2.")
+  w("")
+  w("| N | kernel | tsim ns/cell-step | limit variant | limit ns/cell-step | tsim / limit | goal | LAMMPS / tsim |")
+  w("|---|---|---|---|---|---|---|---|")
+  local ns, seen = {}, {}
+  for _, r in ipairs(t) do if not seen[r.n] then seen[r.n] = true; ns[#ns + 1] = r.n end end
+  table.sort(ns)
+  local by = {}
+  for _, n in ipairs(ns) do
+    local lam = best(select(function(r) return r.tool == "lammps" and r.n == n end))
+    for p in (info.paths or ""):gmatch("%S+") do
+      local tag = "path_" .. p
+      local bt = best(select(function(r) return r.tool == "tsim" and r.tag == tag and r.n == n end))
+      local bl = best(select(function(r) return r.tool == "limit" and r.tag == tag and r.n == n end))
+      if bt then
+        by[n] = by[n] or {}
+        by[n][p] = bt.ns_min
+        local ratio = bl and bt.ns_min / bl.ns_min
+        local goal = GOAL[p]
+        w(("| %d | %s | %.1f | %s | %s | %s | %s | %s |"):format(n, p, bt.ns_min, bl and bl.variant or "-",
+          bl and ("%.1f"):format(bl.ns_min) or "-", ratio and ("**%.2f**"):format(ratio) or "-",
+          goal and ratio and (ratio <= goal and ("≤ %g: met"):format(goal) or ("≤ %g: missed by %.0f %%"):format(goal, 100 * (ratio / goal - 1))) or "-",
+          lam and ("%.1f×"):format(lam.ns_min / bt.ns_min) or "-"))
+      end
+    end
+  end
+  w("")
+  for _, n in ipairs(ns) do
+    local b = by[n] or {}
+    if b.avx2 and b.avx512 then
+      w(("- N = %d: avx2 / avx512 = **%.2f** (goal ≤ 1.2)%s."):format(n, b.avx2 / b.avx512,
+        b.scalar and (", scalar / avx512 = %.1f"):format(b.scalar / b.avx512) or ""))
+    elseif b.avx2 and b.scalar then
+      w(("- N = %d: scalar / avx2 = %.1f."):format(n, b.scalar / b.avx2))
+    end
+  end
+  w("")
+  local lim = select(function(r) return r.tool == "limit" end)
+  if #lim > 0 then
+    w("The limit kernel's own phases (ns per cell-step, its timers):")
+    w("")
+    w("| N | variant | neighbour | force | RNG | update | total |")
+    w("|---|---|---|---|---|---|---|")
+    for _, r in ipairs(lim) do
+      w(("| %d | %s | %s | %s | %s | %s | %.1f |"):format(r.n, r.variant, r.neigh_ns, r.force_ns, r.rng_ns, r.update_ns, r.ns_min))
+    end
+    w("")
+  end
+  local prof = select(function(r) return r.tool == "profile" end)
+  if #prof > 0 then
+    w("Where tsim's time goes, per path (perf samples by function, N = ", prof[1].n, ", grouped by phase; the rest is")
+    w("the Lua driver, the kernel and start-up):")
+    w("")
+    w("| kernel | forces | neighbour list | noise | update | positions into slot order |")
+    w("|---|---|---|---|---|---|")
+    local tot = {}
+    for _, r in ipairs(prof) do
+      local ph = PHASE[r.sym]
+      if ph then
+        tot[r.path] = tot[r.path] or {}
+        tot[r.path][ph] = (tot[r.path][ph] or 0) + r.pct
+      end
+    end
+    for p in (info.paths or ""):gmatch("%S+") do
+      local q = tot[p]
+      if q then
+        local function f(k) return q[k] and ("%.0f %%"):format(q[k]) or "-" end
+        w(("| %s | %s | %s | %s | %s | %s |"):format(p, f("forces"), f("neighbour list"), f("noise"), f("update"), f("positions into slot order")))
+      end
+    end
+    w("")
+  end
+end
+
 -- tsim's timings against N: byN[n][threads] = row
 local function scan_rows(rows)
   local byN = {}
@@ -309,20 +405,19 @@ function S.how(c)
   w("   the Lees–Edwards offset, stencil columns cached per home column), candidates filtered 16 at")
   w("   a time in float with each run's image offset and a rounding margin (never misses a pair),")
   w("   rows rank-sorted (branch-free), Hertz prefactors computed once per build.")
-  w("2. **Forces** (src/core/force.c): 8 rows per AVX-512 register, one lane per row: for each column")
-  w("   the 8 neighbours' (x, y, z, R) are loaded from a slot-ordered copy of the positions and")
-  w("   transposed, the minimum image (LE shift first) is branch-free, and F/r = pref·h·√h/r is added")
-  w("   under the contact mask.  Each lane adds its row's contacts one by one in increasing partner")
-  w("   id, so the force on a cell is the same sum as the scalar reference — bit for bit — whatever")
-  w("   the skin, the build time or the thread count.  The stability number's Σ_j k_ij is")
+  w("2. **Forces** (src/core/kernels.c over src/core/simd.h, chosen at run time: \"Kernels\" in")
+  w("   docs/architecture.md): one lane per row of a list slice (8 rows: one AVX-512 register, two")
+  w("   AVX2 registers, four NEON ones); for each column the neighbours' (x, y, z, R) are loaded as")
+  w("   rows from a slot-ordered copy of the positions and transposed, the minimum image (LE shift")
+  w("   first) is branch-free, and F/r = pref·h·√h/r is added under the contact mask.  Each lane adds")
+  w("   its row's contacts one by one in increasing partner id, so the force on a cell is the same")
+  w("   sum as the scalar reference (src/core/kernels_scalar.c) — bit for bit on every path —")
+  w("   whatever the skin, the build time or the thread count.  The stability number's Σ_j k_ij is")
   w("   accumulated in the same pass, so the sub-step count is re-decided every step at no cost;")
   w("   the stress is the same pass with six more accumulators.")
-  if c.info.flags ~= "AVX-512" then
-    w("   This machine has no AVX-512, so the numbers above are of the portable kernel: the same")
-    w("   rows and sums, one lane at a time (docs/performance-2026-12-12.md has the AVX-512 kernel).")
-  end
-  w("3. **Update** (src/core/integrate.c): blocks of 64 cells; the block's Gaussians in one vectorised")
-  w("   pass (src/core/rng.h: Philox4x32-10 equal to Random123's, own ln and sincos(2πu), ~1 ulp); no")
+  w("3. **Update** (src/core/integrate.c): blocks of 64 cells; the block's Gaussians in one vector")
+  w("   pass on every path (kernels.c: Philox4x32-10 in 64-bit lanes, equal to Random123's; tsim's own")
+  w("   ln and sincos(2πu), ~1 ulp, written over simd.h with the scalar operations); no")
   w("   call or data-dependent branch in the update loop; max |Δu|² for the rebuild test is")
   w("   computed in the same loop.")
   w("4. **Memory order**: `tsim.tissue{n = …}` numbers its cells in the list's slot order")
@@ -338,7 +433,8 @@ function S.how(c)
   w("")
   w("Correctness of these paths (not their speed) is tested in tests/unit/test_perfpaths.c and")
   w("tests/unit/test_core.c: forces and stress equal the O(N²) brute force to 1e-12 at LE strains 0,")
-  w("0.3, 1.7, 25 and after sheared dynamics; AVX-512 = scalar bit for bit; skins 3 and 6 µm,")
+  w("0.3, 1.7, 25 and after sheared dynamics; every kernel path = scalar bit for bit (avx2 also under")
+  w("qemu, neon under qemu-aarch64: make test-arm64); skins 3 and 6 µm,")
   w("rebuilding before every step, 1/2/3 threads and a checkpoint/restart all give bitwise")
   w("identical trajectories; the Gaussians' mean, variance, kurtosis, P(|g| > 3) and independence.")
   w("")
@@ -378,7 +474,7 @@ local function report(out, doc, cases)
   end
   local o = {}
   function c.w(...) o[#o + 1] = table.concat({ ... }) end
-  for _, name in ipairs{ "header", "lammps", "scaling", "strain3", "memory", "fastpaths", "protocols", "how" } do S[name](c) end
+  for _, name in ipairs{ "header", "lammps", "paths", "scaling", "strain3", "memory", "fastpaths", "protocols", "how" } do S[name](c) end
   local f = assert(io.open(doc, "w"))
   f:write(table.concat(o, "\n"), "\n")
   f:close()

@@ -18,20 +18,23 @@
 #include "hertz.h"
 #include "kernels.h"
 #include "nlist_impl.h"
+#include "tissue_impl.h"
 
 #define PA_PER_MPA 1e6 /* 1 µN/µm² = 1 MPa = 1e6 Pa */
 
 typedef tsim_stab_acc stab_acc;
 #define stab_take tsim_stab_take_
 
-/* Visit every contact (i < j, every image) of a small box by brute force.
- * kind: 0 forces (f), 1 stress (s, in MPa units before scaling), 2 energy. */
-static double brute(const tsim_tissue *t, const double *pos, double delta, double *f, double *s)
+/* Visit every contact (i <= j, every image) of a small box by brute force, the one
+ * brute-force visitor: forces into f, the virial into s (MPa units before scaling),
+ * the contact count into *ncontact (each may be NULL); returns the energy.  A cell's
+ * contact with its own image is met twice (images ±a), so it counts with weight ½. */
+static double brute(const tsim_tissue *t, const double *pos, double delta, double *f, double *s, long *ncontact)
 {
     const int n = t->n;
     const double L = t->L;
     int K = (int)ceil(2 * t->Rmax / L) + 1;
-    double energy = 0;
+    double energy = 0, count = 0;
     if (f) memset(f, 0, 3 * (size_t)n * sizeof(double));
     if (s) memset(s, 0, 6 * sizeof(double));
     for (int i = 0; i < n; i++) {
@@ -51,6 +54,7 @@ static double brute(const tsim_tissue *t, const double *pos, double delta, doubl
                         double F = tsim_hertz(c, h, NULL, &u);
                         double w = (i == j) ? 0.5 : 1.0; /* self-image pairs are met twice */
                         energy += w * u; /* w = 1/2 or 1: exact */
+                        count += w;
                         double fx = F * dx / r, fy = F * dy / r, fz = F * dz / r;
                         if (f && i != j) {
                             f[3 * i] += fx; f[3 * i + 1] += fy; f[3 * i + 2] += fz;
@@ -65,6 +69,7 @@ static double brute(const tsim_tissue *t, const double *pos, double delta, doubl
             }
         }
     }
+    if (ncontact) *ncontact = (long)llround(count);
     return energy;
 }
 
@@ -104,7 +109,7 @@ typedef struct {
     const double *pos;
     double delta, stab_c;
     double *f, *part;
-    stab_acc acc[256];
+    stab_acc acc[TSIM_MAX_CHUNKS];
 } force_ctx;
 
 /* spos[s] = pos[sid[s]]: the positions in slot order for this call */
@@ -154,8 +159,8 @@ static double forces_stab_part(tsim_tissue *t, const double *pos, double delta, 
     int dummy;
     if (!imax) imax = &dummy;
     *imax = -1;
-    if (t->nl.mode == 2) {
-        if (f) brute(t, pos, delta, f, NULL);
+    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) {
+        if (f) brute(t, pos, delta, f, NULL, NULL);
         return stab_dt > 0 ? stab_mode2(t, pos, delta, stab_dt, imax) : 0.0;
     }
     force_ctx x;
@@ -187,7 +192,7 @@ int tsim_stiffest_partner_(tsim_tissue *t, int i)
     double kmax = 0;
     int jmax = -1;
     const tsim_nldata *d = t->nl.d;
-    int listed = t->nl.mode != 2 && d;
+    int listed = t->nl.mode != TSIM_NL_MULTI_IMAGE && d;
     int r = listed ? d->rowof[i] : 0, g = r / TSIM_SLICE, l = r % TSIM_SLICE;
     int kn = listed ? d->rlen[r] : t->n;
     for (int k = 0; k < kn; k++) {
@@ -215,7 +220,7 @@ static void scale_stress(const tsim_tissue *t, double s[6])
 
 int tsim_forces_brute(const tsim_tissue *t, double *f, double s[6])
 {
-    brute(t, t->pos, tsim_le_offset_(t), f, s);
+    brute(t, t->pos, tsim_le_offset_(t), f, s, NULL);
     if (s) scale_stress(t, s);
     return TSIM_OK;
 }
@@ -309,8 +314,8 @@ int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e)
 {
     int st = tsim_nlist_ensure_(t, e);
     if (st) return st;
-    if (t->nl.mode == 2) {
-        brute(t, t->pos, tsim_le_offset_(t), NULL, s);
+    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) {
+        brute(t, t->pos, tsim_le_offset_(t), NULL, s, NULL);
         scale_stress(t, s);
         return TSIM_OK;
     }
@@ -327,7 +332,7 @@ int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e)
 
 int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6])
 {
-    if (t->nl.mode == 2) {
+    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) {
         *sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f, stab_dt, imax);
         return tsim_stress(t, s, NULL);
     }
@@ -342,31 +347,16 @@ int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *ima
 double tsim_energy(tsim_tissue *t)
 {
     if (tsim_nlist_ensure_(t, NULL)) return NAN;
-    if (t->nl.mode == 2) return brute(t, t->pos, tsim_le_offset_(t), NULL, NULL);
+    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) return brute(t, t->pos, tsim_le_offset_(t), NULL, NULL, NULL);
     return list_pairs(t, NULL);
 }
 
 long tsim_contacts(tsim_tissue *t)
 {
     if (tsim_nlist_ensure_(t, NULL)) return -1;
-    if (t->nl.mode == 2) {
-        /* count by brute force */
-        long nc = 0;
-        double delta = tsim_le_offset_(t), L = t->L;
-        int K = (int)ceil(2 * t->Rmax / L) + 1;
-        for (int i = 0; i < t->n; i++)
-            for (int j = i; j < t->n; j++)
-                for (int b = -K; b <= K; b++)
-                    for (int a = -2 * K - 2; a <= 2 * K + 2; a++)
-                        for (int c = -K; c <= K; c++) {
-                            if (i == j && (a || b || c) == 0) continue;
-                            if (i == j && !(a > 0 || (a == 0 && (b > 0 || (b == 0 && c > 0))))) continue;
-                            double dx = t->pos[4 * i] - t->pos[4 * j] + a * L + b * delta;
-                            double dy = t->pos[4 * i + 1] - t->pos[4 * j + 1] + b * L;
-                            double dz = t->pos[4 * i + 2] - t->pos[4 * j + 2] + c * L;
-                            double sum = t->pos[4 * i + 3] + t->pos[4 * j + 3];
-                            if (dx * dx + dy * dy + dz * dz < sum * sum) nc++;
-                        }
+    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) {
+        long nc;
+        brute(t, t->pos, tsim_le_offset_(t), NULL, NULL, &nc);
         return nc;
     }
     long nc;

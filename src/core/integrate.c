@@ -40,6 +40,7 @@
 #include "kern_loops.h"
 #include "kernels.h"
 #include "nlist_impl.h"
+#include "tissue_impl.h"
 #include "rng.h"
 
 #define NONFINITE (-1) /* internal: a coordinate became NaN/inf; message made by the caller */
@@ -60,7 +61,7 @@ double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj)
 {
     if (tsim_nlist_ensure_(t, NULL)) return NAN;
     double *f = NULL;
-    if (t->nl.mode != 2) {
+    if (t->nl.mode != TSIM_NL_MULTI_IMAGE) {
         tsim_nldata *d = t->nl.d;
         if (!d->fscratch && !(d->fscratch = malloc(3 * (size_t)t->n * sizeof(double)))) return NAN;
         f = d->fscratch;
@@ -152,8 +153,8 @@ typedef struct {
     double ga, gb; /* affine displacement of a cell at height y over the sub-step: ga·y·gb */
     uint32_t sub;
     long step;
-    double m2[256], m2b[256];
-    int bad[256];
+    double m2[TSIM_MAX_CHUNKS], m2b[TSIM_MAX_CHUNKS];
+    int bad[TSIM_MAX_CHUNKS];
 } upd_ctx;
 
 /* Run a chunked update and reduce its per-chunk outputs (exact: max and or, so
@@ -497,14 +498,14 @@ static int heun_update(tsim_tissue *t, const tsim_run_params *p, const step_coef
     upd_init(&x, t, p, c, h, ga, gb, sub);
     par_update(t, heun_pred_chunk, &x, &mdu, &mu);
     double dg = fabs(t->strain + ga * gb - t->nl.strain_at_build);
-    if (t->nl.mode != 2 && 2.0 * sqrt(mdu) + dg * t->nl.rc >= t->nl.skin) {
+    if (t->nl.mode != TSIM_NL_MULTI_IMAGE && 2.0 * sqrt(mdu) + dg * t->nl.rc >= t->nl.skin) {
         /* the predictor would leave the list's range: rebuild at r(t) (the forces
          * f0 do not change: the list is exact either way) and test again */
         t->nl.valid = 0;
         int st = tsim_nlist_ensure_(t, e);
         if (st) return st;
         dg = fabs(t->strain + ga * gb - t->nl.strain_at_build);
-        if (t->nl.mode != 2 && 2.0 * sqrt(mu) + dg * t->nl.rc >= t->nl.skin)
+        if (t->nl.mode != TSIM_NL_MULTI_IMAGE && 2.0 * sqrt(mu) + dg * t->nl.rc >= t->nl.skin)
             return tsim_err_set(e, TSIM_EUNSTABLE,
                                 "tsim_advance (heun): one step moves a cell by more than half the "
                                 "neighbour skin (%g µm); reduce dt or raise skin", t->nl.skin);

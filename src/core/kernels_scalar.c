@@ -8,6 +8,7 @@
 #include "hertz.h"
 #include "kern_loops.h"
 #include "kernels.h"
+#include "minimage.h"
 #include "nlist_impl.h"
 #include "rng.h"
 
@@ -66,11 +67,7 @@ static int filter_row(const tsim_filter_in *in, int r, const tsim_run *ru, int n
         for (int q = ru[u].a; q < ru[u].b; q++) {
             float dx = xi - in->x[q], dy = yi - in->y[q], dz = zi - in->z[q];
             if (gen) {
-                const float ny = nearbyintf(dy * invL);
-                dy = dy - ny * L;
-                dx = dx - ny * delta;
-                dx = dx - nearbyintf(dx * invL) * L;
-                dz = dz - nearbyintf(dz * invL) * L;
+                tsim_le_min_image_f(&dx, &dy, &dz, L, invL, delta);
             } else {
                 dx = dx + ru[u].ox;
                 dy = dy + ru[u].oy;

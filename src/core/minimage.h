@@ -9,12 +9,14 @@
  * mode), of d·(1/L).  The result is unique while the true separation is below half
  * the box's smallest width, so the rounding of an exact tie (a separation of exactly
  * L/2) is a convention; this is the one used everywhere (the engine: force.c,
- * geometry.c; the analyses: pairs.c).  The neighbour list's build filter
- * (neighbour.c) applies the same rule in float with a safety margin.
+ * geometry.c; the analyses: pairs.c).  The neighbour list's build filter applies
+ * the same rule in float (tsim_le_min_image_f: the scalar reference,
+ * kernels_scalar.c; its vector form, kernels.c) with a safety margin.
  */
 #ifndef TSIM_MINIMAGE_H
 #define TSIM_MINIMAGE_H
 #include <math.h>
+#include <stddef.h>
 
 /* The image count for u = d/L: nearest integer, ties to even. */
 static inline double tsim_image_round(double u) { return nearbyint(u); }
@@ -33,5 +35,29 @@ static inline void tsim_le_min_image(double d[3], const double L[3], const doubl
     const double nz = tsim_image_round(d[2] * invL[2]);
     d[2] -= nz * L[2];
     if (n) { n[0] = nx; n[1] = ny; n[2] = nz; }
+}
+
+/* Minimum-image separation r_i - r_j under Lees–Edwards in the cubic box (edge L,
+ * invL = 1/L): tsim_le_min_image above, the one image rule.  Valid for any
+ * positions (wrapped or not) as long as the true separation is below L/2. */
+static inline void tsim_min_image_(double *dx, double *dy, double *dz, double L, double invL,
+                                   double delta)
+{
+    const double Lv[3] = {L, L, L}, iv[3] = {invL, invL, invL};
+    double d[3] = {*dx, *dy, *dz};
+    tsim_le_min_image(d, Lv, iv, delta, NULL);
+    *dx = d[0];
+    *dy = d[1];
+    *dz = d[2];
+}
+
+/* The same rule in float for a cubic box of edge L (the list build's filter). */
+static inline void tsim_le_min_image_f(float *dx, float *dy, float *dz, float L, float invL, float delta)
+{
+    const float ny = nearbyintf(*dy * invL);
+    *dy = *dy - ny * L;
+    *dx = *dx - ny * delta;
+    *dx = *dx - nearbyintf(*dx * invL) * L;
+    *dz = *dz - nearbyintf(*dz * invL) * L;
 }
 #endif

@@ -33,6 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grid.h"
 #include "hertz.h"
 #include "kernels.h"
 #include "nlist_impl.h"
@@ -63,10 +64,7 @@ void tsim_nlist_free_(tsim_nlist *nl)
     free(d->gw);
     free(d->gent);
     free(d->gpref);
-    free(d->cstart);
-    free(d->colidx);
-    free(d->colx);
-    free(d->coly);
+    tsim_grid_free_(&d->g);
     free(d->cellof);
     free(d->fx);
     free(d->fy);
@@ -83,42 +81,22 @@ void tsim_nlist_free_(tsim_nlist *nl)
     nl->d = NULL;
 }
 
-void tsim_nlist_invalidate_(tsim_tissue *t) { t->nl.valid = 0; }
-
-void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info)
-{
-    info->pairs = t->nl.d && t->nl.mode != 2 ? t->nl.pairs : 0;
-    info->rebuilds = t->nl.rebuilds;
-    info->skin = t->nl.skin;
-    info->cutoff = 2 * t->Rmax + t->nl.skin;
-    info->mode = t->nl.mode;
-}
-
-static double max_disp2(const tsim_tissue *t)
+double tsim_nlist_max_disp2_(const double *d, int n)
 {
     double m2 = 0;
-    const double *d = t->disp;
-    for (int i = 0; i < t->n; i++) {
+    for (int i = 0; i < n; i++) {
         double s = d[3 * i] * d[3 * i] + d[3 * i + 1] * d[3 * i + 1] + d[3 * i + 2] * d[3 * i + 2];
         m2 = s > m2 ? s : m2;
     }
     return m2;
 }
 
-static int needs_rebuild(const tsim_tissue *t, double m2, double extra)
+int tsim_nlist_stale_(const tsim_nlist *nl, double strain, double m2, double extra)
 {
-    const tsim_nlist *nl = &t->nl;
     if (!nl->valid) return 1;
-    if (nl->mode == 2) return 0;
-    double dg = fabs(t->strain - nl->strain_at_build);
+    if (nl->mode == TSIM_NL_MULTI_IMAGE) return 0;
+    double dg = fabs(strain - nl->strain_at_build);
     return 2.0 * (sqrt(m2) + extra) + dg * nl->rc >= nl->skin;
-}
-
-int tsim_nlist_needs_rebuild_(const tsim_tissue *t, double extra)
-{
-    if (!t->nl.valid) return 1;
-    if (t->nl.mode == 2) return 0;
-    return needs_rebuild(t, max_disp2(t), extra);
 }
 
 /* Neighbour cells of home cell (cx, cy, cz), sorted and deduplicated. */
@@ -172,20 +150,20 @@ typedef tsim_run run_t; /* sorted slots [a, b); r_i − r_j + o is the separatio
  * filter then takes the minimum image itself. */
 static int stencil_runs(const tsim_nldata *d, stencil_cache *sc, int k, double cs, double L, double delta, int c, run_t *ru)
 {
-    int m = d->m;
+    int m = d->g.m;
     if (m == 1) {
-        ru[0] = (run_t){0, d->cstart[1], 0, 0, 0};
+        ru[0] = (run_t){0, d->g.cstart[1], 0, 0, 0};
         return -1;
     }
-    int cz = c % m, col0 = c / m, cx = d->colx[col0], cy = d->coly[col0];
+    int cz = c % m, col0 = c / m, cx = d->g.colx[col0], cy = d->g.coly[col0];
     int nr = 0;
     if (m < 2 * k + 3) {
         int st[64];
-        int ns = stencil(d->colidx, m, cs, delta, cx, cy, cz, st);
+        int ns = stencil(d->g.colidx, m, cs, delta, cx, cy, cz, st);
         for (int s = 0; s < ns;) {
             int e = s;
             while (e + 1 < ns && st[e + 1] == st[e] + 1) e++;
-            int a = d->cstart[st[s]], b = d->cstart[st[e] + 1];
+            int a = d->g.cstart[st[s]], b = d->g.cstart[st[e] + 1];
             if (b > a) ru[nr++] = (run_t){a, b, 0, 0, 0};
             s = e + 1;
         }
@@ -209,7 +187,7 @@ static int stencil_runs(const tsim_nldata *d, stencil_cache *sc, int k, double c
             int wx = ((x0 % m) + m) % m; /* the shift may be up to ±L: wrap once, then step */
             int ix = (x0 - wx) / m;
             for (int jx = x0; jx <= x1; jx++) {
-                sc->base[nc] = d->colidx[wx * m + jy] * m;
+                sc->base[nc] = d->g.colidx[wx * m + jy] * m;
                 sc->ox[nc] = (float)(-(iy * delta + ix * L));
                 sc->oy[nc] = (float)(-iy * L);
                 nc++;
@@ -228,7 +206,7 @@ static int stencil_runs(const tsim_nldata *d, stencil_cache *sc, int k, double c
     if (z0 < 0) { za[np] = z0 + m; zb[np] = m - 1; oz[np] = (float)L; np++; z0 = 0; }
     if (z1 >= m) { za[np] = 0; zb[np] = z1 - m; oz[np] = (float)-L; np++; z1 = m - 1; }
     za[np] = z0; zb[np] = z1; oz[np] = 0.0f; np++;
-    const int *cst = d->cstart;
+    const int *cst = d->g.cstart;
     for (int q = 0; q < sc->n; q++) {
         const int base = sc->base[q];
         for (int p = 0; p < np; p++) {
@@ -338,10 +316,10 @@ static void sort_row(const tsim_nldata *d, int *q, int k, int *tmp)
  * decreasing length before being cut into slices, so that a slice's rows have
  * nearly the same length and little padding (sliced ELLPACK with sorting windows).
  * Returns 0 or -1 (out of memory). */
-static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0, int g1, double sk,
+static int build_slices(const tsim_nl_input *in, tsim_nldata *d, tsim_nlchunk *ch, int g0, int g1, double sk,
                         double cs, double delta, long *goff)
 {
-    const double L = t->L, invL = t->invL;
+    const double L = in->L, invL = in->invL;
     run_t ru[MAX_RUNS];
     int nr = 0, ncand = 0, last_cell = -1;
     const float fL = (float)L, finvL = (float)invL, fdel = (float)delta;
@@ -359,7 +337,7 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
             if (r < d->n) {
                 int c = d->cellof[d->sid[r]];
                 if (c != last_cell) {
-                    nr = stencil_runs(d, &ch->sc, d->k, cs, L, delta, c, ru);
+                    nr = stencil_runs(d, &ch->sc, d->g.k, cs, L, delta, c, ru);
                     last_cell = c;
                     ncand = 0;
                     for (int q = 0; q < (nr < 0 ? -nr : nr); q++) ncand += ru[q].b - ru[q].a;
@@ -396,7 +374,7 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
                 const int *restrict q = ch->qbuf + off[j];
                 if (n1 > 0) {
                     const double invRi = d->sinvR[slot];
-                    const double *restrict crow = t->pair_c + d->ssp[slot] * TSIM_MAX_TYPES;
+                    const double *restrict crow = in->pair_c + d->ssp[slot] * TSIM_MAX_TYPES;
                     const double *restrict sinvR = d->sinvR;
                     const int32_t *restrict ssp = d->ssp;
                     double *restrict rp = ch->rowp;
@@ -426,11 +404,11 @@ static int build_slices(tsim_tissue *t, tsim_nldata *d, tsim_nlchunk *ch, int g0
 }
 
 typedef struct {
-    tsim_tissue *t;
+    const tsim_nl_input *in;
     tsim_nldata *d;
     double sk, cs, delta;
     long *goff;
-    int fail[256];
+    int fail[TSIM_MAX_CHUNKS];
 } build_ctx;
 
 /* chunk ranges are whole windows */
@@ -447,54 +425,17 @@ static void build_chunk(void *arg, int c, int k)
     build_ctx *b = arg;
     long g0, g1;
     chunk_groups(b->d->ngroups, c, k, &g0, &g1);
-    b->fail[c] = build_slices(b->t, b->d, &b->d->chunks[c], (int)g0, (int)g1, b->sk, b->cs, b->delta, b->goff);
+    b->fail[c] = build_slices(b->in, b->d, &b->d->chunks[c], (int)g0, (int)g1, b->sk, b->cs, b->delta, b->goff);
 }
 
-/* Grid cells are numbered column by column, c = column(x, y)·m + z, so that a
- * stencil's z-range is a contiguous run of sorted slots; the (x, y) columns are
- * numbered in tiles of 4 × 4, so that the rows (traversed in slot order) sweep
- * the box tile by tile and the neighbours they touch stay in cache (a slab of
- * whole layers would not fit the L2 cache beyond N ~ 1e5).  The tiles run along
- * x within a row of tiles, and the rows of tiles along y (the gradient): a
- * generated tissue numbers its cells in this order (tissue.c), and since shear
- * moves cells along x but not across y-layers, the cells of a slot range keep a
- * contiguous range of ids in a long run (docs/performance.md, "After a long
- * shear"; x-major tiles lost that within a strain of ~1). */
-#define TILE 4
-static int set_columns(tsim_nldata *d, int m)
+static int ensure_data(tsim_nlist *nl, int n, int nchunks)
 {
-    if (d->ncol_m == m) return 0;
-    free(d->colidx);
-    free(d->colx);
-    free(d->coly);
-    size_t mm = (size_t)m * m;
-    d->colidx = malloc(mm * sizeof(int));
-    d->colx = malloc(mm * sizeof(int));
-    d->coly = malloc(mm * sizeof(int));
-    if (!d->colidx || !d->colx || !d->coly) { d->ncol_m = 0; return -1; }
-    int q = 0;
-    for (int ty = 0; ty < m; ty += TILE)
-        for (int tx = 0; tx < m; tx += TILE)
-            for (int y = ty; y < ty + TILE && y < m; y++)
-                for (int x = tx; x < tx + TILE && x < m; x++) {
-                    d->colidx[x * m + y] = q;
-                    d->colx[q] = x;
-                    d->coly[q] = y;
-                    q++;
-                }
-    d->ncol_m = m;
-    return 0;
-}
-
-static int ensure_data(tsim_tissue *t, int nchunks)
-{
-    tsim_nldata *d = t->nl.d;
-    int n = t->n;
-    if (d && d->n != n) { tsim_nlist_free_(&t->nl); d = NULL; }
+    tsim_nldata *d = nl->d;
+    if (d && d->n != n) { tsim_nlist_free_(nl); d = NULL; }
     if (!d) {
         d = calloc(1, sizeof *d);
         if (!d) return -1;
-        t->nl.d = d;
+        nl->d = d;
         d->n = n;
         d->ngroups = (n + TSIM_SLICE - 1) / TSIM_SLICE;
         size_t nr = (size_t)d->ngroups * TSIM_SLICE;
@@ -516,101 +457,47 @@ static int ensure_data(tsim_tissue *t, int nchunks)
         d->rowof = malloc((size_t)n * sizeof(int));
         d->ssp = malloc((size_t)n * sizeof(int32_t));
         if (!d->rowid || !d->rslot || !d->spos || !d->rlen || !d->gw || !d->gent || !d->gpref || !d->cellof || !d->fx || !d->fy ||
-            !d->fz || !d->fR || !d->sinvR || !d->sia || !d->sid || !d->rowof || !d->ssp)
+            !d->fz || !d->fR || !d->sinvR || !d->sia || !d->sid || !d->rowof || !d->ssp) {
+            tsim_nlist_free_(nl); /* no half-allocated list is left behind */
             return -1;
+        }
     }
     if (d->nchunks != nchunks) {
         free_chunks(d);
         d->chunks = calloc((size_t)nchunks, sizeof *d->chunks);
-        if (!d->chunks) return -1;
+        if (!d->chunks) return -1; /* free_chunks left nchunks = 0: the next build retries */
         d->nchunks = nchunks;
     }
     return 0;
 }
 
-/* expand > 0 (restore from a checkpoint): keep disp and strain_at_build and list
- * every pair within R_i + R_j + skin + expand, so that the list contains every
- * pair the interrupted run's list had and the rebuild schedule continues unchanged. */
-static int build(tsim_tissue *t, double expand, tsim_err *e)
+/* The cells' coordinates in slot order (float for the filter), 1/R, 1/α and species. */
+static void copy_sorted(tsim_nldata *d, const tsim_nl_input *in)
 {
-    tsim_nlist *nl = &t->nl;
-    int n = t->n;
-    double L = t->L, delta = tsim_le_offset_(t);
-    nl->rc = 2 * t->Rmax + nl->skin;
-    double rcl = nl->rc + expand;
-    int m = (int)floor(L / rcl);
-    if (L < 2 * rcl) nl->mode = 2;
-    else if (m < 3) nl->mode = 1;
-    else nl->mode = 0;
-    if (nl->mode == 2) {
-        nl->pairs = 0;
-        goto done;
+    const double *p = in->pos;
+    for (int s = 0; s < in->n; s++) {
+        const int i = d->sid[s];
+        d->fx[s] = (float)p[4 * i];
+        d->fy[s] = (float)p[4 * i + 1];
+        d->fz[s] = (float)p[4 * i + 2];
+        d->fR[s] = (float)p[4 * i + 3];
+        d->sinvR[s] = 1.0 / p[4 * i + 3];
+        d->sia[s] = in->inv_alpha[i];
+        d->ssp[s] = in->species[i];
     }
-    int k = 1;
-    if (nl->mode == 1) m = 1;
-    else {
-        /* grid cells of edge >= rc/2 with a ±2 stencil cover 2.5× less volume than
-         * cells >= rc with ±1 (at N = 1000 the box holds only 4 cells of rc) */
-        int m2 = (int)floor(2 * L / rcl);
-        if (m2 >= 7) { k = 2; m = m2; }
-    }
-    int nth = tsim_nthreads_(n);
-    if (ensure_data(t, nth)) goto oom;
+}
+
+/* The slices (in parallel, each thread into its own chunk), then their pointers. */
+static int build_all_slices(tsim_nlist *nl, const tsim_nl_input *in, int nth, double sk, double cs)
+{
     tsim_nldata *d = nl->d;
-    long nc = (long)m * m * m;
-    if (nc > d->ncell_cap) {
-        free(d->cstart);
-        d->cstart = malloc(((size_t)nc + 1) * sizeof(int));
-        if (!d->cstart) { d->ncell_cap = 0; goto oom; }
-        d->ncell_cap = nc;
-    }
-    d->m = m;
-    d->k = k;
-    if (set_columns(d, m)) goto oom;
-    d->ncell = nc;
-    double cs = L / m, invcs = 1.0 / cs;
-    const double *p = t->pos;
-    /* counting sort into grid cells, ids ascending within a cell */
-    int *cnt = d->cstart;
-    memset(cnt, 0, ((size_t)nc + 1) * sizeof(int));
-    for (int i = 0; i < n; i++) {
-        int c = 0;
-        if (m > 1) {
-            int cx = (int)(p[4 * i] * invcs), cy = (int)(p[4 * i + 1] * invcs), cz = (int)(p[4 * i + 2] * invcs);
-            if (cx >= m) cx = m - 1;
-            if (cy >= m) cy = m - 1;
-            if (cz >= m) cz = m - 1;
-            c = d->colidx[cx * m + cy] * m + cz;
-        }
-        d->cellof[i] = c;
-        cnt[c + 1]++;
-    }
-    for (long c = 0; c < nc; c++) cnt[c + 1] += cnt[c];
-    {
-        int *cur = malloc((size_t)nc * sizeof(int));
-        if (!cur) goto oom;
-        memcpy(cur, cnt, (size_t)nc * sizeof(int));
-        for (int i = 0; i < n; i++) {
-            int s = cur[d->cellof[i]]++;
-            d->sid[s] = i;
-            d->fx[s] = (float)p[4 * i];
-            d->fy[s] = (float)p[4 * i + 1];
-            d->fz[s] = (float)p[4 * i + 2];
-            d->fR[s] = (float)p[4 * i + 3];
-            d->sinvR[s] = 1.0 / p[4 * i + 3];
-            d->sia[s] = t->inv_alpha[i];
-            d->ssp[s] = t->species[i];
-        }
-        free(cur);
-    }
     long *goff = malloc((size_t)d->ngroups * sizeof(long));
-    if (!goff) goto oom;
-    double sk = nl->skin + expand;
-    build_ctx bc = {t, d, sk, cs, delta, goff, {0}};
+    if (!goff) return -1;
+    build_ctx bc = {in, d, sk, cs, in->delta, goff, {0}};
     tsim_par_run_(nth, build_chunk, &bc);
     int fail = 0;
     for (int c = 0; c < nth; c++) fail |= bc.fail[c];
-    if (fail) { free(goff); goto oom; }
+    if (fail) { free(goff); return -1; }
     long pairs2 = 0;
     for (int c = 0; c < nth; c++) {
         long g0, g1;
@@ -623,10 +510,28 @@ static int build(tsim_tissue *t, double expand, tsim_err *e)
     }
     free(goff);
     nl->pairs = pairs2 / 2;
-done:
+    return 0;
+}
+
+int tsim_nlist_build_(tsim_nlist *nl, const tsim_nl_input *in, double expand, tsim_err *e)
+{
+    const int n = in->n;
+    nl->rc = 2 * in->Rmax + nl->skin;
+    int m, k;
+    nl->mode = tsim_grid_shape_(in->L, nl->rc + expand, &m, &k);
+    if (nl->mode != TSIM_NL_MULTI_IMAGE) {
+        const int nth = tsim_nthreads_(n);
+        if (ensure_data(nl, n, nth)) goto oom;
+        tsim_nldata *d = nl->d;
+        if (tsim_grid_sort_(&d->g, m, k, in->pos, n, in->L, d->cellof, d->sid)) goto oom;
+        copy_sorted(d, in);
+        if (build_all_slices(nl, in, nth, nl->skin + expand, in->L / m)) goto oom;
+    } else {
+        nl->pairs = 0;
+    }
     if (expand == 0) {
-        memset(t->disp, 0, 3 * (size_t)n * sizeof(double));
-        nl->strain_at_build = t->strain;
+        memset(in->disp, 0, 3 * (size_t)n * sizeof(double));
+        nl->strain_at_build = in->strain;
         nl->rebuilds++;
     }
     nl->valid = 1;
@@ -634,39 +539,4 @@ done:
 oom:
     nl->valid = 0;
     return tsim_err_set(e, TSIM_ENOMEM, "neighbour list: out of memory (%d cells)", n);
-}
-
-int tsim_nlist_ensure_(tsim_tissue *t, tsim_err *e)
-{
-    if (tsim_nlist_needs_rebuild_(t, 0.0)) return build(t, 0.0, e);
-    return TSIM_OK;
-}
-
-int tsim_nlist_ensure_known_(tsim_tissue *t, double maxd2, tsim_err *e)
-{
-    if (needs_rebuild(t, maxd2, 0.0)) return build(t, 0.0, e);
-    return TSIM_OK;
-}
-
-int tsim_nlist_resume_(tsim_tissue *t, tsim_err *e)
-{
-    double m2 = max_disp2(t);
-    double rc = 2 * t->Rmax + t->nl.skin;
-    double expand = 2 * sqrt(m2) + fabs(t->strain - t->nl.strain_at_build) * rc + 1e-9 * rc;
-    return build(t, expand, e);
-}
-
-/* The cells in the list's slot order (cell-list columns in tiles, z fastest):
- * order[s] = id of the cell at slot s, or the identity for boxes too small for a
- * cell list.  Used once at construction so that ids follow space (tissue.c). */
-int tsim_nlist_spatial_order_(tsim_tissue *t, int *order, tsim_err *e)
-{
-    for (int i = 0; i < t->n; i++) order[i] = i;
-    long rebuilds = t->nl.rebuilds;
-    int rc = build(t, 0.0, e);
-    if (rc) return rc;
-    if (t->nl.mode == 0) memcpy(order, t->nl.d->sid, (size_t)t->n * sizeof(int));
-    t->nl.rebuilds = rebuilds;
-    t->nl.valid = 0;
-    return TSIM_OK;
 }

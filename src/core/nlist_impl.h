@@ -20,9 +20,8 @@
 #define TSIM_NLIST_IMPL_H
 #include <stdint.h>
 
+#include "grid.h"
 #include "neighbour.h"
-#include "tissue_impl.h"
-
 #include "parallel.h"
 
 #define TSIM_SLICE 8
@@ -57,13 +56,8 @@ typedef struct tsim_nldata {
     double **gpref;         /* ngroups: slice prefactors                              */
     int nchunks;            /* storage chunks (one per thread of the last build)      */
     tsim_nlchunk *chunks;
-    /* cell list of the last build */
-    int m, k;               /* grid cells per edge; stencil ±k cells                  */
-    long ncell, ncell_cap;
-    int *cstart;            /* ncell + 1                                              */
-    int *colidx, *colx, *coly; /* (x, y) column numbering (tiles), and its inverse    */
-    int ncol_m;             /* m of the column tables                                 */
-    int *cellof;            /* n                                                      */
+    tsim_grid g;            /* cell grid of the last build (grid.h)                   */
+    int *cellof;            /* n: grid cell of each cell id                           */
     float *fx, *fy, *fz, *fR; /* positions and radii sorted by cell (float: the       */
                             /* build's filter has a margin for the rounding)          */
     double *sinvR;          /* 1/R at each sorted slot                                */
@@ -90,6 +84,4 @@ double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double
 int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6]);
 /* The stiffest contact partner of cell i (argmax_j k_ij, first in id order), −1 if none. */
 int tsim_stiffest_partner_(tsim_tissue *t, int i);
-/* neighbour.c: ensure the list with a known max_i |disp_i|² (from the integrator). */
-int tsim_nlist_ensure_known_(tsim_tissue *t, double maxd2, tsim_err *e);
 #endif

@@ -17,17 +17,20 @@
 
 typedef void (*tsim_par_fn)(void *arg, int chunk, int nchunks);
 
+/* The most chunks a loop is cut into (and so the size of every per-chunk array). */
+#define TSIM_MAX_CHUNKS 256
+
 void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg);
 int tsim_par_threads_(void);   /* configured threads (>= 1)                     */
 extern int tsim_par_min_;       /* cells below which loops stay on one thread    */
 
 /* Chunks to split a loop over n cells into: 1 below tsim_par_min_ cells or with
- * one thread, else 4 per thread (at most 256). */
+ * one thread, else 4 per thread (at most TSIM_MAX_CHUNKS). */
 static inline int tsim_nthreads_(int n)
 {
     if (n < tsim_par_min_) return 1;
     int t = tsim_par_threads_();
-    return t <= 1 ? 1 : (4 * t < 256 ? 4 * t : 256);
+    return t <= 1 ? 1 : (4 * t < TSIM_MAX_CHUNKS ? 4 * t : TSIM_MAX_CHUNKS);
 }
 
 /* [lo, hi) of chunk c of k over 0 .. n-1. */

@@ -147,14 +147,14 @@ static void update_radius_stats(tsim_tissue *t)
 }
 
 /* Number the cells of a new tissue in the neighbour list's slot order (columns
- * of the cell list in tiles, z fastest; neighbour.c), so that cells close in
+ * of the cell grid in tiles, z fastest; grid.h), so that cells close in
  * space are close in memory.  The set of cells is the one drawn above (cell k of
  * the draw keeps its radius and position, only its id changes); the per-cell
  * quantities keyed by id afterwards (η spread, ABP directions, noise) are drawn
  * for the new ids.  With ids in space order, the per-step gather of positions
  * into slot order, the scatter of forces and the update run over nearly
  * contiguous memory, and threads write disjoint cache lines.  The order is kept
- * under shear: the slot order runs along y in rows of tiles (neighbour.c), and
+ * under shear: the slot order runs along y in rows of tiles (grid.h), and
  * shear moves cells along x within their y layer, so a range of slots keeps a
  * range of ids.  Tissues from explicit cells keep the caller's ids. */
 static int spatial_ids(tsim_tissue *t, tsim_err *e)
@@ -167,7 +167,9 @@ static int spatial_ids(tsim_tissue *t, tsim_err *e)
         free(p);
         return tsim_err_set(e, TSIM_ENOMEM, "tsim_tissue_new: out of memory for %d cells", t->n);
     }
-    int rc = tsim_nlist_spatial_order_(t, order, e);
+    int rc = tsim_grid_order_(t->pos, t->n, t->L, 2 * t->Rmax + t->nl.skin, order) == 0
+                 ? TSIM_OK
+                 : tsim_err_set(e, TSIM_ENOMEM, "tsim_tissue_new: out of memory for %d cells", t->n);
     if (rc == TSIM_OK) {
         memcpy(p, t->pos, 4 * nn * sizeof(double));
         for (size_t s = 0; s < nn; s++) memcpy(t->pos + 4 * s, p + 4 * (size_t)order[s], 4 * sizeof(double));

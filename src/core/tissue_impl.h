@@ -15,18 +15,8 @@
 #include <stdint.h>
 
 #include "minimage.h"
+#include "neighbour.h"
 #include "tsim.h"
-
-typedef struct tsim_nlist {
-    int mode;          /* 0: cell list + Verlet list; 1: all pairs; 2: multi-image  */
-    int valid;         /* 0: must rebuild before next use                            */
-    double skin, rc;   /* rc = 2 Rmax + skin (cell size); pair (i,j) is listed when  */
-                       /* |r_ij| < R_i + R_j + skin                                  */
-    double strain_at_build;
-    long rebuilds;
-    long pairs;        /* listed pairs i < j                                         */
-    struct tsim_nldata *d; /* the list itself (sliced ELLPACK), nlist_impl.h        */
-} tsim_nlist;
 
 struct tsim_tissue {
     int n;
@@ -65,20 +55,6 @@ static inline double tsim_le_offset_(const tsim_tissue *t)
     double d = fmod(t->strain * t->L, t->L);
     if (d < 0) d += t->L;
     return d;
-}
-
-/* Minimum-image separation r_i - r_j under Lees–Edwards in the cubic box (edge L,
- * invL = 1/L): tsim_le_min_image (minimage.h), the one image rule.  Valid for any
- * positions (wrapped or not) as long as the true separation is below L/2. */
-static inline void tsim_min_image_(double *dx, double *dy, double *dz, double L, double invL,
-                                   double delta)
-{
-    const double Lv[3] = {L, L, L}, iv[3] = {invL, invL, invL};
-    double d[3] = {*dx, *dy, *dz};
-    tsim_le_min_image(d, Lv, iv, delta, NULL);
-    *dx = d[0];
-    *dy = d[1];
-    *dz = d[2];
 }
 
 /* Internal helpers of tissue.c and force.c.  The neighbour list's entry points are

@@ -23,6 +23,10 @@ T.ok(doc:find("# tsim performance", 1, true), "the quick bench writes its report
 T.ok(doc:find("| N | 1 thread ns/cell-step", 1, true) and doc:find("| 500 | %d"), "the report has the cost-against-N table")
 T.ok(doc:find("| the workload: one type", 1, true) and doc:find("stochastic Heun", 1, true), "the report has the fast-path table")
 T.ok(doc:find("resident bytes per cell", 1, true), "the report has the memory table")
+T.ok(doc:find("## Every kernel path", 1, true), "the report has the kernel-path table")
+for p in tsim.build_info().simd_available:gmatch("[%w]+") do
+  T.ok(doc:find("| 500 | " .. p .. " | ", 1, true), "the kernel-path table times the " .. p .. " path")
+end
 local has_lmp = os.execute("command -v lmp >/dev/null 2>&1 || command -v lmp_serial >/dev/null 2>&1")
 if has_lmp then
   T.ok(doc:find("LAMMPS / tsim", 1, true), "with LAMMPS installed the report compares tsim and LAMMPS")

@@ -1,0 +1,1 @@
+#define TSIM_GIT "389d1d7"

@@ -1,0 +1,10 @@
+build-x/obj/lua/interrupt.o: src/lua/interrupt.c \
+ /usr/include/lua5.4/lauxlib.h /usr/include/lua5.4/luaconf.h \
+ /usr/include/lua5.4/lua.h src/lua/interrupt.h /usr/include/lua5.4/lua.h \
+ src/core/interrupt.h
+/usr/include/lua5.4/lauxlib.h:
+/usr/include/lua5.4/luaconf.h:
+/usr/include/lua5.4/lua.h:
+src/lua/interrupt.h:
+/usr/include/lua5.4/lua.h:
+src/core/interrupt.h:

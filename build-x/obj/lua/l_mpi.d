@@ -1,0 +1,1 @@
+build-x/obj/lua/l_mpi.o: src/lua/l_mpi.c
