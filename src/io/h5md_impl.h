@@ -44,4 +44,25 @@ int h5i_valid_key(const char *k, int allow_slash);
  * factor, first; "1" if dimensionless.  Accepts tsim's older spellings ("1/s", "um/s",
  * "uN s/um^2", "um^2").  -1 if it cannot (a fractional power, "um/s^0.5"). */
 int h5i_unit_canon(const char *in, char *out, size_t len);
+
+/* The XDMF sidecar (h5md_xdmf.c).  h5i_xdmf_path: "<path without .h5/.hdf5/.hdf/.h5md>
+ * .xdmf" (malloc'd; NULL when out of memory).  h5i_xdmf_sync: the frames
+ * [st->written, fr->nframes) appended to it (created at the first; exclusively unless
+ * st->overwrite); called after a successful flush of the H5MD file, whose frame views
+ * /tsim/xdmf/position/<k> exist by then.  TSIM_OK or an error in e naming fn. */
+#include "core/err.h"
+typedef struct h5i_xdmf {
+    int mode;      /* TSIM_XDMF_*                                  */
+    int overwrite; /* may replace an existing sidecar              */
+    long views;    /* frames with a view /tsim/xdmf/position/<k>   */
+    long written;  /* frames in the sidecar                        */
+    long tail;     /* offset of its closing tags                   */
+} h5i_xdmf;
+typedef struct h5i_xdmf_frames {
+    long nframes;
+    int n, has_radius, has_species;
+    const double *time; /* the frames' times (s) */
+} h5i_xdmf_frames;
+char *h5i_xdmf_path(const char *path);
+int h5i_xdmf_sync(h5i_xdmf *st, const char *path, const h5i_xdmf_frames *fr, const char *fn, tsim_err *e);
 #endif

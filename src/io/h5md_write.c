@@ -69,7 +69,7 @@ struct tsim_h5 {
     tseries pos, img, edges, le_off, le_dir, le_norm, strain;
     tseries *obs;
     int nobs, cap;
-    int xdmf;               /* TSIM_XDMF_*: the sidecar written at close          */
+    h5i_xdmf xdmf;          /* the sidecar, grown at every flush (h5md_xdmf.c)    */
     int has_radius;
     double *ftime;          /* the frames' times (for the sidecar)               */
     long fcap;
@@ -445,7 +445,8 @@ tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_versio
     }
     strcpy(h->path, path);
     h->image_mode = -1;
-    h->xdmf = TSIM_XDMF_RELATIVE;
+    h->xdmf.mode = TSIM_XDMF_RELATIVE;
+    h->xdmf.overwrite = overwrite;
     ts_zero(&h->pos); ts_zero(&h->img); ts_zero(&h->edges); ts_zero(&h->le_off);
     ts_zero(&h->le_dir); ts_zero(&h->le_norm); ts_zero(&h->strain);
 
@@ -475,57 +476,25 @@ tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_versio
 
 void tsim_h5_xdmf(tsim_h5 *h, int mode)
 {
-    if (h) h->xdmf = mode;
+    if (h) h->xdmf.mode = mode;
 }
 
-/* The sidecar of path: "<path without .h5/.hdf5/.hdf>.xdmf". */
-static char *xdmf_path(const char *path)
-{
-    size_t n = strlen(path);
-    char *x = malloc(n + 6);
-    if (!x) return NULL;
-    memcpy(x, path, n + 1);
-    static const char *const ext[] = {".h5", ".hdf5", ".hdf", ".h5md", NULL};
-    for (int i = 0; ext[i]; i++) {
-        size_t k = strlen(ext[i]);
-        if (n > k && strcmp(x + n - k, ext[i]) == 0 && x[n - k - 1] != '/') {
-            x[n - k] = '\0';
-            break;
-        }
-    }
-    strcat(x, ".xdmf");
-    return x;
-}
-
-/* XML-escape s into f. */
-static void xml_put(FILE *f, const char *s)
-{
-    for (; *s; s++) {
-        if (*s == '&') fputs("&amp;", f);
-        else if (*s == '<') fputs("&lt;", f);
-        else if (*s == '>') fputs("&gt;", f);
-        else if (*s == '"') fputs("&quot;", f);
-        else fputc(*s, f);
-    }
-}
-
-/* The XDMF sidecar: a temporal collection of point sets, one per frame, each reading
- * its rows of position (a hyperslab), the radius and the species from the H5MD file.
- * Written to a temporary name and renamed, so a reader never sees half of it.  Both
- * of ParaView's XDMF readers (the legacy XDMF 2 and Xdmf3) read it. */
 /* Frame k's positions as a dataset of its own: /tsim/xdmf/position/<k>, an HDF5 virtual
- * dataset (n, 3) mapping row k of position/value (no copy).  The XDMF sidecar points at
- * these: ParaView's two XDMF readers agree on plain datasets, not on hyperslabs (the
- * legacy reader takes only ItemType="HyperSlab", Xdmf3 only the "path|start:..." form). */
+ * dataset (n, 3) mapping row k of position/value (no copy), for every frame that has
+ * none yet.  The XDMF sidecar (h5md_xdmf.c) points at these: ParaView's two XDMF
+ * readers agree on plain datasets, not on hyperslabs (the legacy reader takes only
+ * ItemType="HyperSlab", Xdmf3 only the "path|start:..." form). */
 static int frame_views(tsim_h5 *h, const char *fn)
 {
+    if (h->xdmf.mode == TSIM_XDMF_NONE || !h->frames_ready || h->xdmf.views >= h->nframes) return TSIM_OK;
     hsize_t n = (hsize_t)h->n, vd[2] = {n, 3}, sd[3] = {(hsize_t)h->nframes, n, 3};
     hsize_t cnt[3] = {1, n, 3};
-    hid_t g = group_create(h->file, "/tsim/xdmf/position");
+    const char *gp = "/tsim/xdmf/position";
+    hid_t g = h5i_path_exists(h->file, gp) ? H5Gopen2(h->file, gp, H5P_DEFAULT) : group_create(h->file, gp);
     if (g < 0) return h5fail(h, fn, "creating /tsim/xdmf/position");
     hid_t vs = H5Screate_simple(2, vd, NULL), ss = H5Screate_simple(3, sd, NULL);
     int rc = TSIM_OK;
-    for (long k = 0; k < h->nframes && rc == TSIM_OK; k++) {
+    for (long k = h->xdmf.views; k < h->nframes && rc == TSIM_OK; k++) {
         char name[32];
         snprintf(name, sizeof name, "%ld", k);
         hsize_t start[3] = {(hsize_t)k, 0, 0};
@@ -537,6 +506,7 @@ static int frame_views(tsim_h5 *h, const char *fn)
             rc = h5fail(h, fn, "creating the frame view /tsim/xdmf/position/%ld", k);
         if (d >= 0) H5Dclose(d);
         if (dcpl >= 0) H5Pclose(dcpl);
+        if (rc == TSIM_OK) h->xdmf.views = k + 1;
     }
     H5Sclose(vs);
     H5Sclose(ss);
@@ -544,71 +514,14 @@ static int frame_views(tsim_h5 *h, const char *fn)
     return rc;
 }
 
-static int write_xdmf(tsim_h5 *h, const char *fn)
+/* After a successful flush: the flushed frames into the sidecar. */
+static int sync_xdmf(tsim_h5 *h, const char *fn)
 {
-    if (h->xdmf == TSIM_XDMF_NONE || h->nframes < 1 || !h->frames_ready) return TSIM_OK;
-    int vrc = frame_views(h, fn);
-    if (vrc) return vrc;
-    char *x = xdmf_path(h->path);
-    if (!x) return tsim_err_set(&h->err, TSIM_ENOMEM, "%s: out of memory", fn);
-    const char *ref = h->path;
-    char *abs = NULL;
-    if (h->xdmf == TSIM_XDMF_ABSOLUTE) {
-        abs = realpath(h->path, NULL);
-        if (abs) ref = abs;
-    } else {
-        const char *s = strrchr(h->path, '/');
-        if (s) ref = s + 1; /* beside the sidecar */
-    }
-    char tmpn[4096];
-    snprintf(tmpn, sizeof tmpn, "%s.tmp", x);
-    FILE *f = fopen(tmpn, "w");
-    if (!f) {
-        int rc = tsim_err_set(&h->err, TSIM_EIO, "%s: cannot write the XDMF sidecar '%s': %s", fn, tmpn,
-                              strerror(errno));
-        free(x);
-        free(abs);
-        return rc;
-    }
-    long n = h->n, nf = h->nframes;
-    fprintf(f, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n");
-    fprintf(f, "<!-- tsim: the frames of ");
-    xml_put(f, ref);
-    fprintf(f, " (H5MD) for ParaView; positions in um, time in s -->\n");
-    fprintf(f, "<Xdmf Version=\"2.0\">\n <Domain>\n");
-    fprintf(f, "  <Grid Name=\"cells\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
-    for (long k = 0; k < nf; k++) {
-        fprintf(f, "   <Grid Name=\"frame%ld\" GridType=\"Uniform\">\n", k);
-        fprintf(f, "    <Time Value=\"%.17g\"/>\n", h->ftime[k]);
-        fprintf(f, "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%ld\" NodesPerElement=\"1\"/>\n", n);
-        fprintf(f, "    <Geometry GeometryType=\"XYZ\">\n");
-        fprintf(f, "     <DataItem Dimensions=\"%ld 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">", n);
-        xml_put(f, ref);
-        fprintf(f, ":/tsim/xdmf/position/%ld</DataItem>\n    </Geometry>\n", k);
-        if (h->has_radius) {
-            fprintf(f, "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n");
-            fprintf(f, "     <DataItem Dimensions=\"%ld\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">", n);
-            xml_put(f, ref);
-            fprintf(f, ":" PARTICLES "/radius</DataItem>\n    </Attribute>\n");
-        }
-        if (h->have_particles) {
-            fprintf(f, "    <Attribute Name=\"species\" AttributeType=\"Scalar\" Center=\"Node\">\n");
-            fprintf(f, "     <DataItem Dimensions=\"%ld\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">", n);
-            xml_put(f, ref);
-            fprintf(f, ":" PARTICLES "/species</DataItem>\n    </Attribute>\n");
-        }
-        fprintf(f, "   </Grid>\n");
-    }
-    fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
-    int bad = ferror(f);
-    if (fclose(f) != 0) bad = 1;
-    int rc = TSIM_OK;
-    if (bad || rename(tmpn, x) != 0) {
-        rc = tsim_err_set(&h->err, TSIM_EIO, "%s: writing the XDMF sidecar '%s' failed: %s", fn, x, strerror(errno));
-        remove(tmpn);
-    }
-    free(x);
-    free(abs);
+    if (!h->frames_ready) return TSIM_OK;
+    h5i_xdmf_frames fr = {h->xdmf.views, h->n, h->has_radius, h->have_particles, h->ftime};
+    int rc = h5i_xdmf_sync(&h->xdmf, h->path, &fr, fn, &h->err);
+    if (rc && !h->failed) snprintf(h->first_fail, sizeof h->first_fail, "%s", h->err.msg);
+    if (rc) h->failed = 1;
     return rc;
 }
 
@@ -618,14 +531,10 @@ int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e)
     tsim_err_clear(e);
     if (!h) return TSIM_OK;
     h5i_quiet();
-    int rc = TSIM_OK;
-    if (write_xdmf(h, fn) != TSIM_OK) {
-        if (!h->failed) snprintf(h->first_fail, sizeof h->first_fail, "%s", h->err.msg);
-        h->failed = 1;
-        rc = h->err.code;
-    }
+    int rc = frame_views(h, fn);
     /* everything else is on disk before the marker is set */
     if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) rc = h5fail(h, fn, "flushing");
+    else if (sync_xdmf(h, fn) != TSIM_OK) rc = h->err.code;
     int mark = complete && !h->failed;
     hid_t t = H5Gopen2(h->file, "/tsim", H5P_DEFAULT);
     if (t < 0 || attr_int(t, "complete", mark) < 0) rc = h5fail(h, fn, "setting /tsim complete");
@@ -652,8 +561,10 @@ int tsim_h5_flush(tsim_h5 *h)
     if (!h) return TSIM_EINVAL;
     h5i_quiet();
     tsim_err_clear(&h->err);
+    int rc = frame_views(h, "tsim_h5_flush");
+    if (rc) return rc;
     if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) return h5fail(h, "tsim_h5_flush", "H5Fflush");
-    return TSIM_OK;
+    return sync_xdmf(h, "tsim_h5_flush"); /* what was flushed, so a killed run's sidecar opens it */
 }
 
 const tsim_err *tsim_h5_error(const tsim_h5 *h)

@@ -4,10 +4,13 @@
  * The Lees–Edwards box is written as the triclinic cell of its image lattice:
  *   a = (L, 0, 0), b = (δ, L, 0), c = (0, 0, L),
  * with δ the offset wrapped into [-L/2, L/2) (any δ + mL gives the same lattice; the
- * smallest tilt draws best and is what LAMMPS itself accepts).  The dump has no
- * "ITEM: TIME" block: readers that expect TIMESTEP first (MDAnalysis) reject it.  Positions are written
- * as given (the engine keeps them in the orthogonal box [0, L)³, which tiles space with
- * the same lattice, so periodic images and distances are right either way).
+ * smallest tilt draws best and is what LAMMPS itself accepts).  Positions are wrapped
+ * into that cell (a shift by lattice vectors: the same periodic image), so viewers draw
+ * every cell inside the box; TSIM_TEXT_WRAP_BOX writes them as given (the engine keeps
+ * them in the orthogonal box [0, L)³, which tiles space with the same lattice).  The
+ * dump's header is LAMMPS's (dump_modify units yes time yes): ITEM: UNITS on the first
+ * frame, ITEM: TIME on every frame, before ITEM: TIMESTEP; TSIM_DUMP_PLAIN leaves both
+ * out (MDAnalysis's DumpReader wants ITEM: TIMESTEP first and n + 9 lines a frame).
  */
 #include "xyz.h"
 
@@ -24,6 +27,36 @@ double tsim_le_tilt(double d, double L)
     if (t >= 0.5 * L) t -= L;
     if (t == 0.0) t = 0.0; /* no "-0" in the files */
     return t;
+}
+
+/* p wrapped into the cell a = (L, 0, 0), b = (d, L, 0), c = (0, 0, L): y, z in [0, L)
+ * and x − d·y/L in [0, L), by whole lattice vectors. */
+static void cell_wrap(const double p[3], double L, double d, double q[3])
+{
+    double x = p[0], y = p[1], z = p[2];
+    double ny = floor(y / L);
+    y -= ny * L;
+    x -= ny * d;
+    if (y >= L) { y -= L; x -= d; }
+    z -= floor(z / L) * L;
+    if (z >= L) z -= L;
+    x -= floor((x - d * y / L) / L) * L;
+    q[0] = x;
+    q[1] = y;
+    q[2] = z;
+}
+
+/* The position of cell i as written: wrapped into the cell, or as given. */
+static void out_pos(const double *pos, int i, double L, double d, int flags, double q[3])
+{
+    const double *p = pos + 3 * (size_t)i;
+    if (flags & TSIM_TEXT_WRAP_BOX) {
+        q[0] = p[0];
+        q[1] = p[1];
+        q[2] = p[2];
+    } else {
+        cell_wrap(p, L, d, q);
+    }
 }
 
 static int check_args(const char *fn, const char *path, int n, const double *pos, double L,
@@ -80,9 +113,9 @@ static void put_clean(FILE *f, const char *s)
     for (; *s; s++) fputc((unsigned char)*s < 0x20 ? ' ' : *s == '"' ? '\'' : *s, f);
 }
 
-int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
-                   const int *species, const double *radius, const char *const *names, int ntypes,
-                   double L, double le_offset, const char *info, tsim_err *e)
+int tsim_write_xyz_ex(const char *path, int append, long step, double time, int n, const double *pos,
+                      const int *species, const double *radius, const char *const *names, int ntypes,
+                      double L, double le_offset, const char *info, int flags, tsim_err *e)
 {
     static const char *fn = "tsim_write_xyz";
     int rc;
@@ -102,7 +135,8 @@ int tsim_write_xyz(const char *path, int append, long step, double time, int n, 
     }
     fputc('\n', f);
     for (int i = 0; i < n; i++) {
-        const double *p = pos + 3 * (size_t)i;
+        double p[3];
+        out_pos(pos, i, L, d, flags, p);
         int s = species ? species[i] : 0;
         char nm[128];
         type_name(nm, sizeof nm, names, ntypes, s);
@@ -113,36 +147,25 @@ int tsim_write_xyz(const char *path, int append, long step, double time, int n, 
     return finish(fn, path, f, e);
 }
 
-int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
-                    const int *species, const double *radius, const char *const *names, int ntypes,
-                    double L, double le_offset, const char *info, tsim_err *e)
+int tsim_write_dump_ex(const char *path, int append, long step, double time, int n, const double *pos,
+                       const int *species, const double *radius, const char *const *names, int ntypes,
+                       double L, double le_offset, const char *info, int flags, tsim_err *e)
 {
     static const char *fn = "tsim_write_dump";
+    (void)names;
+    (void)ntypes;
+    (void)info; /* the dump carries neither (docs/output.md): the XYZ and the H5MD do */
     int rc;
     FILE *f = open_frame(fn, path, append, n, pos, L, le_offset, time, &rc, e);
     if (!f) return rc;
     double xy = tsim_le_tilt(le_offset, L);
     /* LAMMPS triclinic bounds: xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy) */
     double xlo = xy < 0 ? xy : 0.0, xhi = L + (xy > 0 ? xy : 0.0);
-    /* time and type names on the TIMESTEP line: the readers take the line by its
-     * "ITEM: TIMESTEP" and skip the rest (an extra line would break MDAnalysis, which
-     * counts n + 9 lines per frame; an `element` column would make ASE look up
-     * chemical symbols) */
-    int smax = -1;
-    for (int i = 0; i < n; i++)
-        if ((species ? species[i] : 0) > smax) smax = species ? species[i] : 0;
-    if (ntypes - 1 > smax) smax = ntypes - 1;
-    fprintf(f, "ITEM: TIMESTEP time = %.17g s; types", time);
-    for (int k = 0; k <= smax; k++) {
-        char nm[128];
-        type_name(nm, sizeof nm, names, ntypes, k);
-        fprintf(f, " %d %s", k + 1, nm);
+    if (!(flags & TSIM_DUMP_PLAIN)) {
+        if (!append) fputs("ITEM: UNITS\nlength:um time:s\n", f);
+        fprintf(f, "ITEM: TIME\n%.17g\n", time);
     }
-    if (info && *info) {
-        fputs("; ", f);
-        put_clean(f, info);
-    }
-    fprintf(f, "\n%ld\n", step);
+    fprintf(f, "ITEM: TIMESTEP\n%ld\n", step);
     fprintf(f, "ITEM: NUMBER OF ATOMS\n%d\n", n);
     fprintf(f, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n");
     fprintf(f, "%.17g %.17g %.17g\n", xlo, xhi, xy);
@@ -150,10 +173,27 @@ int tsim_write_dump(const char *path, int append, long step, double time, int n,
     fprintf(f, "0 %.17g 0\n", L);
     fprintf(f, "ITEM: ATOMS id type x y z%s\n", radius ? " radius" : "");
     for (int i = 0; i < n; i++) {
-        const double *p = pos + 3 * (size_t)i;
+        double p[3];
+        out_pos(pos, i, L, xy, flags, p);
         fprintf(f, "%d %d %.10g %.10g %.10g", i + 1, (species ? species[i] : 0) + 1, p[0], p[1], p[2]);
         if (radius) fprintf(f, " %.10g", radius[i]);
         fputc('\n', f);
     }
     return finish(fn, path, f, e);
+}
+
+int tsim_write_xyz(const char *path, int append, long step, double time, int n, const double *pos,
+                   const int *species, const double *radius, const char *const *names, int ntypes,
+                   double L, double le_offset, const char *info, tsim_err *e)
+{
+    return tsim_write_xyz_ex(path, append, step, time, n, pos, species, radius, names, ntypes, L, le_offset,
+                             info, 0, e);
+}
+
+int tsim_write_dump(const char *path, int append, long step, double time, int n, const double *pos,
+                    const int *species, const double *radius, const char *const *names, int ntypes,
+                    double L, double le_offset, const char *info, tsim_err *e)
+{
+    return tsim_write_dump_ex(path, append, step, time, n, pos, species, radius, names, ntypes, L, le_offset,
+                              info, 0, e);
 }

@@ -673,13 +673,29 @@ static int r_tostring(lua_State *L)
 
 typedef int (*frame_writer)(const char *, int, long, double, int, const double *, const int *,
                             const double *, const char *const *, int, double, double, const char *,
-                            tsim_err *);
+                            int, tsim_err *);
+
+/* wrap = "cell" (default) | "box"; dump_time = true (default) | false (dump only) */
+static int frame_flags(lua_State *L, const char *fn, int dump)
+{
+    const char *wrap = tsimL_get_str(L, 1, fn, "wrap", "cell", 0);
+    if (strcmp(wrap, "cell") != 0 && strcmp(wrap, "box") != 0)
+        return tsimL_error(L, fn, "field 'wrap' must be \"cell\" or \"box\", got \"%s\"", wrap);
+    int flags = strcmp(wrap, "box") == 0 ? TSIM_TEXT_WRAP_BOX : 0;
+    if (dump && !tsimL_get_bool(L, 1, fn, "dump_time", 1)) flags |= TSIM_DUMP_PLAIN;
+    return flags;
+}
 
 static int write_frame(lua_State *L, const char *fn, frame_writer w)
 {
-    static const char *const keys[] = {"path", "positions", "species", "radius", "box", "offset",
-                                       "step", "time", "append", "names", "info", NULL};
+    static const char *const keys[] = {"path", "positions", "species", "radius", "box", "offset", "step", "time",
+                                       "append", "names", "info", "wrap", "dump_time", NULL};
     tsimL_check_fields(L, 1, fn, keys);
+    int dump = w == tsim_write_dump_ex;
+    if (!dump && lua_getfield(L, 1, "dump_time") != LUA_TNIL)
+        return tsimL_error(L, fn, "field 'dump_time' is for tsim.write_dump only");
+    if (!dump) lua_pop(L, 1);
+    int flags = frame_flags(L, fn, dump);
     const char *path = tsimL_get_str(L, 1, fn, "path", NULL, TSIML_REQUIRED);
     double box = tsimL_get_num(L, 1, fn, "box", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
     double off = tsimL_get_num(L, 1, fn, "offset", 0, -HUGE_VAL, HUGE_VAL, 0);
@@ -701,7 +717,7 @@ static int write_frame(lua_State *L, const char *fn, frame_writer w)
     int nn = 0;
     const char **names = field_names(L, 1, fn, "names", &nn);
     const char *info = tsimL_get_str(L, 1, fn, "info", NULL, 0);
-    if (w(path, append, (long)step, time, (int)n, pos, sp, rad, names, nn, box, off, info, &e))
+    if (w(path, append, (long)step, time, (int)n, pos, sp, rad, names, nn, box, off, info, flags, &e))
         return raise_core(L, fn, e.msg);
     lua_pushboolean(L, 1);
     return 1;
@@ -716,8 +732,8 @@ static int l_hostname(lua_State *L)
     return 1;
 }
 
-static int l_write_xyz(lua_State *L) { return write_frame(L, "tsim.write_xyz", tsim_write_xyz); }
-static int l_write_dump(lua_State *L) { return write_frame(L, "tsim.write_dump", tsim_write_dump); }
+static int l_write_xyz(lua_State *L) { return write_frame(L, "tsim.write_xyz", tsim_write_xyz_ex); }
+static int l_write_dump(lua_State *L) { return write_frame(L, "tsim.write_dump", tsim_write_dump_ex); }
 
 /* ---------------------------------------------------------------------------------- */
 

@@ -406,8 +406,26 @@ static void test_frames_export(void)
     CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, spe, rad, names2, 2, L, 2.0, NULL, &e) == TSIM_OK, "write dump");
     CHECK(file_contains(d, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 12 2\n0 10 0\n0 10 0\n"), "dump triclinic bounds");
     CHECK(file_contains(d, "ITEM: ATOMS id type x y z radius\n1 1 "), "dump atoms header, type = species + 1");
-    CHECK(file_contains(d, "ITEM: TIMESTEP time = 50 s; types 1 normal 2 stiff\n5\n"),
-          "dump TIMESTEP line carries the time and the type names");
+    CHECK(file_contains(d, "ITEM: UNITS\nlength:um time:s\nITEM: TIME\n50\nITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n"),
+          "dump header as LAMMPS writes it: UNITS, TIME, then TIMESTEP with the step alone");
+    CHECK(tsim_write_dump(d, 1, 6, 60.0, N, pos0, spe, rad, names2, 2, L, 2.0, NULL, &e) == TSIM_OK &&
+              file_contains(d, "\nITEM: TIME\n60\nITEM: TIMESTEP\n6\n") && !file_contains(d, "\nITEM: UNITS"),
+          "dump: ITEM: UNITS on the first frame only, ITEM: TIME on each");
+    {
+        /* (0.5, 9, 1) in L = 10 with tilt 2: x - 2*9/10 = -1.3 < 0, so the cell's copy is x + L */
+        const double p1[3] = {0.5, 9.0, 1.0};
+        CHECK(tsim_write_dump_ex(d, 0, 1, 1.0, 1, p1, NULL, NULL, NULL, 0, L, 2.0, NULL, 0, &e) == TSIM_OK &&
+                  file_contains(d, "\n1 1 10.5 9 1\n"),
+              "dump: a position left of the sheared cell is written shifted by L (inside the cell)");
+        CHECK(tsim_write_dump_ex(d, 0, 1, 1.0, 1, p1, NULL, NULL, NULL, 0, L, 2.0, NULL,
+                                 TSIM_TEXT_WRAP_BOX | TSIM_DUMP_PLAIN, &e) == TSIM_OK &&
+                  file_contains(d, "\n1 1 0.5 9 1\n") && !file_contains(d, "ITEM: TIME\n") &&
+                  file_contains(d, "ITEM: TIMESTEP\n1\n"),
+              "dump: TSIM_TEXT_WRAP_BOX keeps the position, TSIM_DUMP_PLAIN has no UNITS/TIME");
+        CHECK(tsim_write_xyz_ex(x, 0, 1, 1.0, 1, p1, NULL, NULL, NULL, 0, L, 2.0, NULL, 0, &e) == TSIM_OK &&
+                  file_contains(x, "\ntype0 10.5 9 1 0\n"),
+              "xyz: the same wrap into the sheared cell");
+    }
     CHECK(tsim_write_dump(d, 0, 5, 50.0, N, pos0, NULL, NULL, NULL, 0, L, -2.0, NULL, &e) == TSIM_OK &&
               file_contains(d, "\n-2 10 -2\n") && file_contains(d, "ITEM: ATOMS id type x y z\n"),
           "dump negative tilt, no radius column");

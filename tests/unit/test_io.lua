@@ -186,8 +186,18 @@ T.ok((readfile(xyz) or ""):find("\nstiff ", 1, true), "xyz: names = {...} name t
 local dump = tmp("frames.dump")
 tsim.write_dump { path = dump, positions = P0, species = species, box = L, offset = 2, step = 7 }
 local dt = readfile(dump) or ""
-T.ok(dt:find("ITEM: TIMESTEP time = 0 s; types 1 type0 2 type1\n7\n", 1, true) and dt:find("ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 22 2\n", 1, true)
+T.ok(dt:find("^ITEM: UNITS\nlength:um time:s\nITEM: TIME\n0\nITEM: TIMESTEP\n7\n") and dt:find("ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 22 2\n", 1, true)
   and dt:find("ITEM: ATOMS id type x y z\n1 1 ", 1, true), "dump: timestep, triclinic bounds, atoms")
+tsim.write_dump { path = dump, positions = { { 0.5, 19, 1 } }, box = L, offset = 2, step = 1, dump_time = false }
+dt = readfile(dump) or ""
+T.ok(dt:find("^ITEM: TIMESTEP\n1\n") and dt:find("\n1 1 20.5 19 1\n", 1, true),
+     "dump_time = false: no UNITS/TIME; (0.5, 19) left of the cell tilted by 2 is written at x + L", dt)
+tsim.write_dump { path = dump, positions = { { 0.5, 19, 1 } }, box = L, offset = 2, wrap = "box" }
+T.ok((readfile(dump) or ""):find("\n1 1 0.5 19 1\n", 1, true), "wrap = \"box\": the position as given")
+T.raises(function() tsim.write_dump { path = dump, positions = P0, box = L, wrap = "tilted" } end,
+  { "tsim.write_dump", "field 'wrap'", "\"cell\" or \"box\"" }, "wrap must be cell or box")
+T.raises(function() tsim.write_xyz { path = xyz, positions = P0, box = L, dump_time = false } end,
+  { "tsim.write_xyz", "dump_time" }, "dump_time is for the dump only")
 T.raises(function() tsim.write_xyz { path = "/nonexistent-tsim-dir/a.xyz", positions = P0, box = L } end,
   { "tsim.write_xyz", "/nonexistent-tsim-dir/a.xyz", "No such file" }, "xyz to an unwritable path raises")
 T.raises(function() tsim.write_dump { path = dump, positions = P0, species = { 0 }, box = L } end,
