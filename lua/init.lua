@@ -47,34 +47,10 @@ end
 
 --- tsim.check_output(path[, overwrite]): raise now (at the caller's line) if the
 -- output `path` exists and overwrite is not true, or if its directory is missing
--- or not writable.  Every protocol checks its outputs this way when it is called.
-local function check_output(path, overwrite, fn)
-  fn = fn or "tsim.check_output"
-  if type(path) ~= "string" or path == "" then raise(("%s: the output path must be a non-empty string, got %s"):format(fn, type(path))) end
-  local f = io.open(path, "rb")
-  if f then
-    f:close()
-    if not overwrite then
-      raise(("%s: output '%s' exists (give overwrite = true to replace it)"):format(fn, path))
-    end
-    local w, err = io.open(path, "ab")
-    if not w then raise(("%s: output '%s' is not writable: %s"):format(fn, path, err)) end
-    w:close()
-    return path
-  end
-  local dir = path:match("^(.*)/[^/]*$") or "."
-  if dir == "" then dir = "/" end
-  local probe = ("%s/.tsim-check-%d-%d"):format(dir, math.floor(M.clock() * 1e6) % 1000000000, math.random(1, 1e9))
-  local w, err = io.open(probe, "wb")
-  if not w then
-    local d = io.open(dir, "rb")
-    if d then d:close() end
-    raise(("%s: cannot write output '%s': %s"):format(fn, path,
-          d and ("directory '" .. dir .. "' is not writable") or ("directory '" .. dir .. "' does not exist")))
-  end
-  w:close()
-  os.remove(probe)
-  return path
+-- or not writable.  Every protocol checks its outputs this way when it is called
+-- (the rule: lua/output.lua, output.check_new_file).
+local function check_output(path, overwrite, fn, field)
+  return output.check_new_file(M, path, overwrite, fn or "tsim.check_output", field)
 end
 function M.check_output(path, overwrite)
   if overwrite ~= nil and type(overwrite) ~= "boolean" then
@@ -141,7 +117,7 @@ local policies = { "substep", "error", "ignore" }
 -- Output files (lua/output.lua): H5MD with provenance, XYZ and LAMMPS dump frames.
 local function open_output(t, o, protocol, extra) return output.open(M, t, o, protocol, extra) end
 local write_frame = output.frame
-local function write_xyz_frame(path, t, append) output.xyz(M, path, t, append) end
+local function write_xyz_frame(path, t, append, o) output.xyz(M, path, t, append, o) end
 
 -- sample k of r to the series; time: the tissue's time of the sample (s)
 local function write_sample(f, r, k, time)
@@ -210,14 +186,20 @@ local age_spec = {
   overwrite = { kind = "boolean", default = false },
   author = { kind = "string" },
   frames = { kind = "integer", min = 1 },
+  xyz = { kind = "string" },
+  dump = { kind = "string" },
+  wrap = { kind = "string", choices = { "cell", "box" } },
+  dump_time = { kind = "boolean" },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
 }
 
---- t:age{ time = s | steps = n, dt = 10, every = s, observe = fn(t, sample), output = path }
+--- t:age{ time = s | steps = n, dt = 10, every = s, observe = fn(t, sample), output = path,
+--          frames = k, xyz = path, dump = path }
 -- Active dynamics without shear (the paper's ageing before shear): a rest step of
 -- the protocol driver (lua/protocol.lua).  With `every`, the stress is sampled
--- every `every` s (samples.stress, samples.sigma).
+-- every `every` s (samples.stress, samples.sigma); with `frames` (and no `every`)
+-- every 1 % of the steps, a frame written every `frames` samples, as in t:shear.
 function T:age(opts)
   local o = check("tissue:age", opts, age_spec)
   if (o.time == nil) == (o.steps == nil) then
@@ -227,7 +209,7 @@ function T:age(opts)
   local chunk = o.every and math.max(1, math.floor(o.every / o.dt + 0.5)) or math.max(1, nsteps // 100)
   local seg = { kind = "rest", o = {}, dt = o.dt, steps = nsteps, plan = { per = chunk },
                 phases = { { mode = "rate", rate = 0, steps = nsteps, dt = o.dt } } }
-  local ctx = { fn = "tissue:age", protocol = "age", abs_time = true, sampling = o.every ~= nil,
+  local ctx = { fn = "tissue:age", protocol = "age", abs_time = true, sampling = o.every ~= nil or o.frames ~= nil,
                 info = { dt = o.dt, steps = nsteps, box = self:box(), n = self:n() },
                 progress_text = function(st) return ("step %d/%d"):format(st.offset, nsteps) end }
   local r, f = layer.drive(self, { seg }, o, ctx)
@@ -253,6 +235,8 @@ local run_fields = {
   frames = { kind = "integer", min = 1 },
   xyz = { kind = "string" },
   dump = { kind = "string" },
+  wrap = { kind = "string", choices = { "cell", "box" } },  -- xyz/dump positions: into the sheared cell | the box
+  dump_time = { kind = "boolean" },                         -- dump: ITEM: UNITS / ITEM: TIME (default true)
   author = { kind = "string" },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
@@ -322,7 +306,9 @@ layer.progress_line, layer.want_progress = progress_line, want_progress
 layer.open_output, layer.resume_output, layer.truncate_xyz = open_output, resume_output, truncate_xyz
 layer.write_frame, layer.write_xyz_frame, layer.write_sample = write_frame, write_xyz_frame, write_sample
 layer.truncate_dump = output.truncate
-layer.write_dump_frame = function(path, t, append) output.dump(M, path, t, append) end
+layer.write_dump_frame = function(path, t, append, o) output.dump(M, path, t, append, o) end
+layer.check_run_outputs = function(o, fn, resume) output.check_run(M, o, fn, resume) end
+layer.dump_lines = output.dump_lines
 layer.merge_stats = merge_stats
 layer.run_spec_with = run_spec_with
 

@@ -4,6 +4,8 @@
 --   output.install(M)                 -- once, after the protocols are defined
 --   local f = output.open(M, t, o, protocol, extra)   -- o.output, o.overwrite, o.author
 --   output.frame(f, t); output.xyz(path, t, append); output.dump(path, t, append)
+--   output.check_new_file(M, path, overwrite, fn)  -- THE rule of every output file
+--   output.check_run(M, o, fn)        -- every output of a run's options, before any work
 -- The provenance record: tsim.provenance(t) -> the list of preparation steps of t
 -- (tissue creation with its radii, relax with settings and result, age with protocol
 -- and time, ...), each a flat table; every H5MD file a protocol writes stores it under
@@ -24,6 +26,88 @@ end
 function O.steps(t)
   local r = records[t]
   return r and r.steps or {}
+end
+
+-- ---------------------------------------------------------------- the one rule
+-- Every file tsim writes for a user (H5MD `output`, its XDMF sidecar, `xyz`, `dump`,
+-- `checkpoint`, `tables`, `log`, ...) follows one rule (docs/output.md, "No file is
+-- lost"): it is refused when it exists unless the call says overwrite = true, and all
+-- of a call's outputs are checked when it is called, before any work.
+
+--- output.check_new_file(M, path, overwrite, fn[, field]) -> path
+-- Raise (at the user's line, naming fn and the field) if `path` exists and overwrite
+-- is not true, if it exists and cannot be written, or if its directory is missing or
+-- not writable.  For any new kind of output (e.g. a run log): call it with the call's
+-- own `overwrite` when the call starts.
+function O.check_new_file(M, path, overwrite, fn, field)
+  local raise = M._layer.raise
+  local what = field and ("%s: field '%s'"):format(fn, field) or fn
+  if type(path) ~= "string" or path == "" then
+    raise(("%s: the output path must be a non-empty string, got %s"):format(what, type(path)))
+  end
+  local f = io.open(path, "rb")
+  if f then
+    f:close()
+    if not overwrite then raise(("%s: output '%s' exists (give overwrite = true to replace it)"):format(what, path)) end
+    local w, err = io.open(path, "ab")
+    if not w then raise(("%s: output '%s' is not writable: %s"):format(what, path, err)) end
+    w:close()
+    return path
+  end
+  local dir = path:match("^(.*)/[^/]*$") or "."
+  if dir == "" then dir = "/" end
+  local probe = ("%s/.tsim-check-%d-%d"):format(dir, math.floor(M.clock() * 1e6) % 1000000000, math.random(1, 1e9))
+  local w = io.open(probe, "wb")
+  if not w then
+    local d = io.open(dir, "rb")
+    if d then d:close() end
+    raise(("%s: cannot write output '%s': %s"):format(what, path,
+          d and ("directory '" .. dir .. "' is not writable") or ("directory '" .. dir .. "' does not exist")))
+  end
+  w:close()
+  os.remove(probe)
+  return path
+end
+
+--- output.xdmf_path(path): the XDMF sidecar beside an H5MD file (run.h5 -> run.xdmf),
+-- as src/io/h5md_xdmf.c names it.
+function O.xdmf_path(path)
+  for _, ext in ipairs{ ".h5", ".hdf5", ".hdf", ".h5md" } do
+    if #path > #ext + 0 and path:sub(-#ext) == ext and path:sub(-#ext - 1, -#ext - 1) ~= "/" then
+      return path:sub(1, -#ext - 1) .. ".xdmf"
+    end
+  end
+  return path .. ".xdmf"
+end
+
+--- output.run_outputs(o[, resume]) -> { {field, path}, ... }: the files a run with the
+-- checked options o writes: output, its XDMF sidecar (with frames), xyz, dump, log
+-- and, on a fresh start (not resuming from it), checkpoint.
+function O.run_outputs(o, resume)
+  local list = {}
+  local function add(field, path) if path then list[#list + 1] = { field, path } end end
+  add("output", o.output)
+  if o.output and o.frames then add("output (its XDMF sidecar)", O.xdmf_path(o.output)) end
+  add("xyz", o.xyz)
+  add("dump", o.dump)
+  add("log", o.log)
+  if not resume then add("checkpoint", o.checkpoint) end
+  return list
+end
+
+--- output.check_run(M, o, fn[, resume]): check_new_file for every output of a run
+-- (o.overwrite), and no two of them the same file (resuming: only the latter; the
+-- files are the run's own, continued).
+function O.check_run(M, o, fn, resume)
+  local seen = {}
+  for _, it in ipairs(O.run_outputs(o, resume)) do
+    local field, path = it[1], it[2]
+    if seen[path] then
+      M._layer.raise(("%s: fields '%s' and '%s' name the same file '%s'"):format(fn, seen[path], field, path))
+    end
+    seen[path] = field
+    if not resume then O.check_new_file(M, path, o.overwrite, fn, field) end
+  end
 end
 
 local function radii_stats(t)
@@ -155,16 +239,26 @@ function O.frame(f, t)
            box = t:box(), offset = t:offset(), strain = t:strain() }
 end
 
--- The first frame of a file (append = false) carries the provenance summary.
-local function text_frame(M, writer, path, t, append)
-  writer{ path = path, positions = t:positions(), species = species0(t), radius = t:radii(),
-          names = type_names(t), box = t:box(), offset = t:offset(), step = t:step(), time = t:time(),
-          append = append, info = not append and O.summary(M, t) or nil }
+-- The first frame of an XYZ file (append = false) carries the provenance summary (the
+-- dump has none: docs/output.md).  o: the run's options (wrap, dump_time).
+local function text_frame(M, writer, path, t, append, o, dump)
+  local a = { path = path, positions = t:positions(), species = species0(t), radius = t:radii(),
+              names = type_names(t), box = t:box(), offset = t:offset(), step = t:step(), time = t:time(),
+              append = append, info = not append and not dump and O.summary(M, t) or nil, wrap = o and o.wrap }
+  if dump and o then a.dump_time = o.dump_time end
+  writer(a)
 end
 
 -- Extended-XYZ frame (OVITO, ASE, VMD) and LAMMPS dump frame, appended to path.
-function O.xyz(M, path, t, append) text_frame(M, M.write_xyz, path, t, append) end
-function O.dump(M, path, t, append) text_frame(M, M.write_dump, path, t, append) end
+function O.xyz(M, path, t, append, o) text_frame(M, M.write_xyz, path, t, append, o, false) end
+function O.dump(M, path, t, append, o) text_frame(M, M.write_dump, path, t, append, o, true) end
+
+-- The lines of the first `nframes` frames of a dump of n cells (resume).
+function O.dump_lines(nframes, n, dump_time)
+  if nframes == 0 then return 0 end
+  if dump_time == false then return nframes * (n + 9) end
+  return nframes * (n + 11) + 2
+end
 
 -- Keep the first `keep` lines of a text file (resume: the frames written by the checkpoint).
 function O.truncate(path, keep)

@@ -450,11 +450,8 @@ return function(M)
       raise(fn .. ": observer objects cannot be resumed from a checkpoint (their stored frames are not saved); " ..
             "resume without them or rerun from the start")
     end
-    if not resume then
-      if o.output then L.check_output(o.output, o.overwrite, fn) end
-      if o.xyz then L.check_output(o.xyz, true, fn) end
-      if o.dump then L.check_output(o.dump, true, fn) end
-    end
+    -- every output, before any work (lua/output.lua: the one rule)
+    L.check_run_outputs(o, fn, resume ~= nil)
     local show, done = L.progress_line(L.want_progress(o.progress, total * t:n()))
     local f = (resume and o.output) and L.resume_output(t, o, ctx.protocol, ctx.extra, resume.r, resume.nframes, resume.st.tabs)
               or L.open_output(t, o, ctx.protocol, ctx.extra)
@@ -472,7 +469,7 @@ return function(M)
     if resume then
       r, st = resume.r, resume.st
       if o.xyz then L.truncate_xyz(o.xyz, st.nframes, t:n()) end
-      if o.dump then L.truncate_dump(o.dump, st.nframes * (t:n() + 9)) end
+      if o.dump then L.truncate_dump(o.dump, L.dump_lines(st.nframes, t:n(), o.dump_time)) end
     end
     local function save_checkpoint()
       t:checkpoint(o.checkpoint, serialize.dump{ protocol = ctx.protocol, signature = ctx.signature, r = r, st = st,
@@ -494,8 +491,8 @@ return function(M)
       for _, obs in ipairs(observers) do obs(t, smp) end
       if o.frames and (st.nsample - 1) % o.frames == 0 then
         if f then L.write_frame(f, t) end
-        if o.xyz then L.write_xyz_frame(o.xyz, t, st.nframes > 0) end
-        if o.dump then L.write_dump_frame(o.dump, t, st.nframes > 0) end
+        if o.xyz then L.write_xyz_frame(o.xyz, t, st.nframes > 0, o) end
+        if o.dump then L.write_dump_frame(o.dump, t, st.nframes > 0, o) end
         st.nframes = st.nframes + 1
       end
       if f then

@@ -19,10 +19,16 @@ local B = A:with{ name = "stiff", E = 5e-3 }
 local t = tsim.tissue{ n = 60, phi = 0.8, radius = 4.5, polydispersity = 0.1, type = A, seed = 3 }
 t:assign(B, tsim.geometry.sphere{ radius = 7 })
 t:relax()
+local t2 = t:clone() -- the same run again, for the dump without ITEM: UNITS/TIME (MDAnalysis)
 -- strain 0.7: the offset passes L/2, so the written tilt wraps and cells carry y-images
 local r = t:shear{ rate = 1e-4, strain = 0.7, dt = 20, every = 0.1, frames = 1, output = tmp("run.h5"),
                    xyz = tmp("frames.xyz"), dump = tmp("frames.dump"), author = "Test Author" }
 T.ok(#r.strain == 8, "shear wrote 8 samples (frames)", #r.strain)
+t2:shear{ rate = 1e-4, strain = 0.7, dt = 20, every = 0.1, frames = 1, dump = tmp("plain.dump"), dump_time = false }
+local p1, p2 = t:positions(), t2:positions()
+local same2 = true
+for i = 1, t:n() do same2 = same2 and p1[i].x == p2[i].x and p1[i].y == p2[i].y and p1[i].z == p2[i].z end
+T.ok(same2, "the clone's run (dump_time = false) ends bitwise where the first did")
 
 -- what tsim says of the last frame (= the end state)
 local f = assert(io.open(tmp("ref.txt"), "w"))

@@ -45,6 +45,11 @@ if tilt >= 0.5 * L:
     tilt -= L
 lattice = np.array([[L, 0, 0], [tilt, L, 0], [0, 0, L]])
 times = np.array(ref["frame_time"])
+# the positions as the XYZ and the dump write them: wrapped into the sheared cell
+# (x - tilt*y/L in [0, L); the engine's are in the orthogonal box), by whole L in x
+in_cell = pos.copy()
+in_cell[:, 0] -= L * np.floor((pos[:, 0] - tilt * pos[:, 1] / L) / L)
+ok(np.any(in_cell[:, 0] != pos[:, 0]), "setup: some cells lie outside the sheared cell in the box (the wrap bites)")
 rmax = radius.max()
 print(f"# {n} cells, {contacts} contacts (t:contacts()), L = {L:.6g} um, offset {offset:.6g} um, tilt {tilt:.6g} um")
 ok(abs(tilt) > 1e-6 and abs(tilt - offset) > 1e-6, "setup: the tilt is wrapped (offset past L/2)",
@@ -129,7 +134,9 @@ from ase.neighborlist import neighbor_list
 fr = ase.io.read(os.path.join(D, "frames.xyz"), index=":")
 ok(len(fr) == nframes, "ASE (XYZ): every frame", len(fr))
 a = fr[-1]
-ok(np.allclose(a.positions, pos, rtol=1e-9, atol=1e-9 * L), "ASE (XYZ): positions")
+ok(np.allclose(a.positions, in_cell, rtol=1e-9, atol=1e-9 * L), "ASE (XYZ): positions, in the sheared cell")
+sa = np.linalg.solve(np.array(a.cell).T, a.positions.T).T  # fractional coordinates
+ok(np.all(sa >= -1e-12) and np.all(sa < 1 + 1e-12), "ASE (XYZ): every cell inside the cell (fractional in [0, 1))")
 ok(np.array_equal(np.array(a.cell), lattice), "ASE (XYZ): the tilted cell", np.array(a.cell))
 ok(list(a.arrays["type"]) == list(names) and np.allclose(a.arrays["radius"], radius, rtol=1e-9),
    "ASE (XYZ): types (names) and radii")
@@ -144,16 +151,22 @@ ok(count_contacts(np.c_[i, j], dist) == contacts, "ASE (XYZ): neighbor_list find
 
 # ---- LAMMPS dump through MDAnalysis and ASE
 dump = os.path.join(D, "frames.dump")
-dump_times = [float(m.group(1)) for m in re.finditer(r"ITEM: TIMESTEP time = (\S+) s", open(dump).read())]
-ok(np.allclose(dump_times, times, rtol=1e-15), "dump: time on each TIMESTEP line")
-line0 = open(dump).readline()
-ok("types 1 normal 2 stiff" in line0, "dump: type names on the TIMESTEP line")
-ok("| tissue " in line0 and "| relax " in line0 and "mean_radius=" in line0,
-   "dump: the first TIMESTEP line carries the provenance", line0[:200])
-ud = mda.Universe(dump, format="LAMMPSDUMP")
+text = open(dump).read()
+dump_times = [float(m.group(1)) for m in re.finditer(r"ITEM: TIME\n(\S+)\nITEM: TIMESTEP\n", text)]
+ok(np.allclose(dump_times, times, rtol=1e-15), "dump: ITEM: TIME before each ITEM: TIMESTEP", dump_times)
+ok(text.startswith("ITEM: UNITS\nlength:um time:s\nITEM: TIME\n") and text.count("ITEM: UNITS") == 1,
+   "dump: ITEM: UNITS once, first")
+ok(all(re.fullmatch(r"ITEM: TIMESTEP", l) for l in re.findall(r"ITEM: TIMESTEP.*", text)),
+   "dump: nothing after ITEM: TIMESTEP (LAMMPS's reader wants the keyword alone)")
+# MDAnalysis's DumpReader needs ITEM: TIMESTEP first: the run's twin with dump_time = false
+plain = open(os.path.join(D, "plain.dump")).read()
+ok(plain == re.sub(r"ITEM: (UNITS|TIME)\n[^\n]*\n", "", text),
+   "dump_time = false: the same file without the ITEM: UNITS and ITEM: TIME blocks")
+dump_plain = os.path.join(D, "plain.dump")
+ud = mda.Universe(dump_plain, format="LAMMPSDUMP")
 ok(ud.trajectory.n_frames == nframes, "MDAnalysis (dump): every frame", ud.trajectory.n_frames)
 ts = ud.trajectory[nframes - 1]
-ok(np.allclose(ts.positions, pos, rtol=0, atol=1e-5 * L), "MDAnalysis (dump): positions")
+ok(np.allclose(ts.positions, in_cell, rtol=0, atol=1e-5 * L), "MDAnalysis (dump): positions, in the sheared cell")
 ok(np.allclose(ts.dimensions, triclinic_box(*lattice), rtol=1e-6), "MDAnalysis (dump): the tilted box",
    ts.dimensions)
 ok(list(ud.atoms.types) == [str(s + 1) for s in species], "MDAnalysis (dump): types = species + 1")
@@ -164,7 +177,7 @@ ok(count_contacts(p, dd) == contacts, "MDAnalysis (dump): its distance search fi
 fa = ase.io.read(dump, format="lammps-dump-text", index=":")
 ok(len(fa) == nframes, "ASE (dump): every frame", len(fa))
 a = fa[-1]
-ok(np.allclose(a.positions, pos, rtol=1e-9, atol=1e-9 * L), "ASE (dump): positions")
+ok(np.allclose(a.positions, in_cell, rtol=1e-9, atol=1e-9 * L), "ASE (dump, with UNITS and TIME): positions")
 ok(np.allclose(np.array(a.cell), lattice, rtol=0, atol=1e-12 * L), "ASE (dump): the tilted cell", np.array(a.cell))
 ok(list(a.numbers) == list(species + 1), "ASE (dump): types as numbers = species + 1")
 i, j, dist = neighbor_list("ijd", a, 2 * rmax)
