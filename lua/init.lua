@@ -52,11 +52,36 @@ end
 local function check_output(path, overwrite, fn, field)
   return output.check_new_file(M, path, overwrite, fn or "tsim.check_output", field)
 end
+--- tsim.check_output(path[, overwrite]) -> path
+--- tsim.check_output{ output =, xyz =, dump =, checkpoint =, log =, frames =, overwrite =, "other.h5", ... }
+-- The second form takes a run's own options (the files that run will write, the XDMF
+-- sidecar with `frames` included) and any further paths in its array part, all
+-- checked with its `overwrite`: a script that prepares for hours checks first.
+local out_fields = { output = true, xyz = true, dump = true, checkpoint = true, log = true, frames = true,
+                     overwrite = true }
 function M.check_output(path, overwrite)
+  local fn = "tsim.check_output"
   if overwrite ~= nil and type(overwrite) ~= "boolean" then
-    raise("tsim.check_output: argument 2 (overwrite) must be a boolean, got " .. type(overwrite))
+    raise(fn .. ": argument 2 (overwrite) must be a boolean, got " .. type(overwrite))
   end
-  return check_output(path, overwrite)
+  if type(path) ~= "table" then return check_output(path, overwrite) end
+  local o = {}
+  for k, v in pairs(path) do
+    if math.type(k) ~= "integer" then
+      if not out_fields[k] then
+        raise(("%s: unknown field '%s' (the outputs of a run: output, xyz, dump, checkpoint, log, frames, overwrite)"):format(fn, tostring(k)))
+      end
+      if k == "overwrite" and type(v) ~= "boolean" then raise(fn .. ": field 'overwrite' must be a boolean, got " .. type(v)) end
+      if k ~= "overwrite" and k ~= "frames" and (type(v) ~= "string" or v == "") then
+        raise(("%s: field '%s' must be a non-empty string (a path), got %s"):format(fn, k, type(v)))
+      end
+      o[k] = v
+    end
+  end
+  if overwrite ~= nil then o.overwrite = overwrite end
+  output.check_run(M, o, fn)
+  for i, p in ipairs(path) do check_output(p, o.overwrite, fn, "[" .. i .. "]") end
+  return path
 end
 
 -- ---------------------------------------------------------------- restart

@@ -23,6 +23,7 @@ return function(M)
     dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
     relax_iter = { kind = "integer", default = 20000, min = 0 },
     cache = { kind = "any" },
+    outputs = { kind = "table" },     -- checked (tsim.check_output) before any work
   }
 
   local type_fields = { "name", "E", "nu", "mu", "eta", "eta_spread", "v0", "Dr" }
@@ -56,7 +57,9 @@ return function(M)
     return s
   end
 
-  --- tsim.prepare{ n, phi, radius, polydispersity, type, seed, age = t_w, dt, relax_iter, cache = DIR }
+  --- tsim.prepare{ n, phi, radius, polydispersity, type, seed, age = t_w, dt, relax_iter, cache = DIR,
+  --                outputs = { output = "run.h5", xyz = ..., frames = ... } }
+  -- (outputs: the files the script writes next, checked first: tsim.check_output)
   -- -> tissue, info = { cached, wall (s), relax (t:relax's result, nil if cached),
   --                     age (s), path (checkpoint, nil without cache), key }
   function M.prepare(opts)
@@ -68,6 +71,7 @@ return function(M)
     if o.cache ~= nil and o.cache ~= false and type(o.cache) ~= "string" then
       error("tsim.prepare: field 'cache' must be a directory (string) or false, got " .. type(o.cache), 2)
     end
+    if o.outputs then M.check_output(o.outputs) end
     local w0 = M.clock()
     local t = M.tissue{ n = o.n, phi = o.phi, radius = o.radius, polydispersity = o.polydispersity,
                         type = o.type, seed = o.seed }

@@ -52,6 +52,13 @@ return function(M)
     end
     return t
   end
+  -- the programme's files, before any work (the rule of lua/output.lua)
+  local function check_files(fn, o)
+    if o.tables and o.tables == o.output then
+      raise(("%s: fields 'output' and 'tables' name the same file '%s'"):format(fn, o.tables))
+    end
+    if o.tables then L.check_output(o.tables, o.overwrite, fn, "tables") end
+  end
   local function run_opts(o)
     return { dt = o.dt, noise = o.noise, integrator = o.integrator, progress = false }
   end
@@ -157,6 +164,7 @@ return function(M)
   -- oscillate steps; task(o, value, seed) runs one replica
   local function osc_sweep(kind, fn, opts, spec, axis, list, task)
     local o = check(fn, opts, spec)
+    check_files(fn, o)
     check_list(fn, list, o[list], true)
     if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
     local s = sweep(o, { [axis] = o[list] }, function(p, seed) return task(o, p[axis], seed) end, osc_units)
@@ -242,6 +250,7 @@ return function(M)
   function R.flow_curve(opts)
     local fn = "tsim.rheometer.flow_curve"
     local o = check(fn, opts, flow_spec)
+    check_files(fn, o)
     check_list(fn, "rates", o.rates, true)
     local s = sweep(o, { rate = o.rates }, function(p, seed)
       local t = prepared(fn, o.build, seed)
