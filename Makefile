@@ -186,6 +186,15 @@ PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
 # on it only for /usr).  Override with LUA_CMOD=... .
 LUA_CMOD   ?= $(PREFIX)/lib/lua/5.4
 INSTALL    ?= install
+# The Python reader python/tsim_h5.py (docs/output.md, "Python"): Debian's scheme for
+# the interpreter /usr/bin/python3 — PREFIX=/usr: /usr/lib/python3/dist-packages (the
+# directory of modules for every Python 3); any other PREFIX:
+# PREFIX/lib/python3.X/dist-packages (X of that interpreter: for /usr/local on its
+# default sys.path; elsewhere put it on PYTHONPATH: pkg-config --variable=pythondir tsim).
+PYTHON     ?= $(firstword $(wildcard /usr/bin/python3) python3)
+PY_VER     := $(shell $(PYTHON) -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null || echo 3)
+PYTHONDIR  ?= $(if $(filter /usr,$(PREFIX)),$(PREFIX)/lib/python3/dist-packages,$(PREFIX)/lib/python$(PY_VER)/dist-packages)
+PY_FILES   := python/tsim_h5.py
 SOMAJOR    := $(firstword $(subst ., ,$(VERSION)))
 SONAME     := libtsim.so.$(SOMAJOR)
 LIB_OBJ    := $(CORE_OBJ) $(BIND_OBJ)
@@ -227,13 +236,13 @@ $(LIB_SO): $(LIB_OBJ) $(BUILD)/lib/libtsim.map
 .PHONY: $(BUILD)/tsim.pc
 $(BUILD)/tsim.pc: | $(BUILD)/stamp
 	@sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
-	  -e 's|@LUA_CMOD@|$(LUA_CMOD)|g' -e 's|@VERSION@|$(VERSION)|g' tsim.pc.in > $@.tmp && \
+	  -e 's|@LUA_CMOD@|$(LUA_CMOD)|g' -e 's|@PYTHONDIR@|$(PYTHONDIR)|g' -e 's|@VERSION@|$(VERSION)|g' tsim.pc.in > $@.tmp && \
 	  if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@ && echo "made $@ (prefix $(PREFIX))"; fi
 
 install: all
 	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR) $(DESTDIR)$(PKGCONFIGDIR) \
 	  $(DESTDIR)$(LUA_CMOD) $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(DOCDIR)/examples \
-	  $(DESTDIR)$(DOCDIR)/results/figures
+	  $(DESTDIR)$(DOCDIR)/results/figures $(DESTDIR)$(PYTHONDIR)
 	$(INSTALL) -m 755 $(BUILD)/tsim $(DESTDIR)$(BINDIR)/tsim
 	$(INSTALL) -m 755 $(BUILD)/tsim.so $(DESTDIR)$(LUA_CMOD)/tsim.so
 	$(INSTALL) -m 644 $(LIB_A) $(DESTDIR)$(LIBDIR)/libtsim.a
@@ -244,6 +253,7 @@ install: all
 	  $(INSTALL) -d $(DESTDIR)$(INCLUDEDIR)/tsim/$$(dirname $$h) && \
 	  $(INSTALL) -m 644 src/$$h $(DESTDIR)$(INCLUDEDIR)/tsim/$$h || exit 1; done
 	$(INSTALL) -m 644 $(BUILD)/tsim.pc $(DESTDIR)$(PKGCONFIGDIR)/tsim.pc
+	$(INSTALL) -m 644 $(PY_FILES) $(DESTDIR)$(PYTHONDIR)
 	sed '/^\.TH/s/"tsim [^"]*"/"tsim $(VERSION)"/' docs/tsim.1 > $(DESTDIR)$(MANDIR)/man1/tsim.1 \
 	  && chmod 644 $(DESTDIR)$(MANDIR)/man1/tsim.1
 	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)
@@ -256,12 +266,13 @@ uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/tsim $(DESTDIR)$(LUA_CMOD)/tsim.so \
 	  $(DESTDIR)$(LIBDIR)/libtsim.a $(DESTDIR)$(LIBDIR)/libtsim.so $(DESTDIR)$(LIBDIR)/$(SONAME) \
 	  $(DESTDIR)$(LIBDIR)/libtsim.so.$(VERSION) $(DESTDIR)$(PKGCONFIGDIR)/tsim.pc \
-	  $(DESTDIR)$(MANDIR)/man1/tsim.1
-	rm -rf $(DESTDIR)$(INCLUDEDIR)/tsim
+	  $(DESTDIR)$(MANDIR)/man1/tsim.1 $(addprefix $(DESTDIR)$(PYTHONDIR)/,$(notdir $(PY_FILES)))
+	rm -rf $(DESTDIR)$(PYTHONDIR)/__pycache__/tsim_h5.*.pyc $(DESTDIR)$(INCLUDEDIR)/tsim
 	rm -f $(addprefix $(DESTDIR)$(DOCDIR)/,$(notdir $(DOC_FILES))) \
 	  $(addprefix $(DESTDIR)$(DOCDIR)/results/,$(notdir $(DOC_RESULTS))) \
 	  $(addprefix $(DESTDIR)$(DOCDIR)/results/figures/,$(notdir $(DOC_FIGURES))) \
 	  $(addprefix $(DESTDIR)$(DOCDIR)/examples/,$(notdir $(DOC_EXAMPLES)))
+	rmdir $(DESTDIR)$(PYTHONDIR)/__pycache__ 2>/dev/null || true
 	rmdir $(DESTDIR)$(DOCDIR)/results/figures $(DESTDIR)$(DOCDIR)/results \
 	  $(DESTDIR)$(DOCDIR)/examples $(DESTDIR)$(DOCDIR) 2>/dev/null || true
 	@$(LDCONFIG)

@@ -5,7 +5,8 @@
 -- HDF5: Debian's liblua5.4-dev, libgsl-dev, libhdf5-dev; scripts/install-deps.sh)
 -- and installs it into the rocks tree's C module directory, so that
 --   lua5.4 -e 'local tsim = require "tsim"'
--- works.  The tsim program, libtsim, headers and docs: `make install` (docs/embedding.md).
+-- works.  The tsim program, libtsim, headers, docs and the Python reader into Python's
+-- path: `make install` (docs/embedding.md).
 rockspec_format = "3.0"
 package = "tsim"
 version = "0.1.0-1"
@@ -35,5 +36,7 @@ build = {
    install = {
       lib = { tsim = "build/tsim.so" },
    },
-   copy_directories = { "docs" },
+   -- the Python reader (docs/output.md): python/tsim_h5.py in the rock's directory,
+   -- PYTHONPATH="$(luarocks --lua-version=5.4 show --rock-dir tsim)/python"
+   copy_directories = { "docs", "python" },
 }

@@ -24,6 +24,8 @@ local P = TMP .. "/prefix"       -- make install PREFIX=$P
 local STAGE = TMP .. "/stage"    -- make install DESTDIR=$STAGE (PREFIX /usr/local)
 local version = (readfile(ROOT .. "/VERSION") or ""):match("^%s*(%S+)") or "0.0.0"
 local major = version:match("^(%d+)")
+local PY = "/usr/bin/python3"
+local pyver = T.capture(PY .. " -c 'import sys; print(\"%d.%d\" % sys.version_info[:2])'"):gsub("\n$", "")
 
 -- Run a shell command; returns stdout, stderr, exit status (128+n if killed).
 local function sh(cmd)
@@ -52,7 +54,7 @@ local want = {
   "include/tsim/analysis/analysis.h", "include/tsim/analysis/fit.h", "include/tsim/io/h5md.h",
   "include/tsim/lua/tsim_lua.h", "share/man/man1/tsim.1", "share/doc/tsim/README.md",
   "share/doc/tsim/cli.md", "share/doc/tsim/embedding.md", "share/doc/tsim/examples/host_c.c",
-  "share/doc/tsim/examples/host_lua.c",
+  "share/doc/tsim/examples/host_lua.c", "lib/python" .. pyver .. "/dist-packages/tsim_h5.py",
 }
 do
   local missing = {}
@@ -109,6 +111,39 @@ do
   T.ok(static:find("-lgsl", 1, true) and static:find("-lhdf5", 1, true) and not flags:find("-lgsl", 1, true),
        "GSL and HDF5 only with --static (Requires.private)", static)
   T.ok(chomp((sh(PC .. "--variable=luacmoddir tsim"))) == P .. "/lib/lua/5.4", "luacmoddir names tsim.so's folder")
+end
+
+-- the Python reader, imported from the install ------------------------------------
+do
+  local pydir = chomp((sh(PC .. "--variable=pythondir tsim")))
+  T.ok(pydir == P .. "/lib/python" .. pyver .. "/dist-packages"
+       and readfile(pydir .. "/tsim_h5.py") == readfile(ROOT .. "/python/tsim_h5.py"),
+       "pkg-config --variable=pythondir tsim names the folder of the installed tsim_h5.py", pydir)
+  writefile(TMP .. "/mk.lua", "local t = tsim.tissue{ n = 50, phi = 0.75, seed = 4 }; t:relax{ max_iter = 300 }\n"
+    .. "t:shear{ rate = 1e-4, strain = 0.02, dt = 20, every = 0.01, frames = 1, output = 'py.h5' }\n"
+    .. "local p = t:positions(); print(('last %d %.17g %.17g %.17g'):format(t:n(), p[7].x, p[7].y, p[7].z))\n")
+  local says = sh("cd " .. q(TMP) .. " && " .. q(P .. "/bin/tsim") .. " mk.lua")
+  writefile(TMP .. "/open.py", "import tsim_h5, MDAnalysis\nprint('from', tsim_h5.__file__)\n"
+    .. "u = tsim_h5.universe('py.h5')\nts = u.trajectory[-1]\nx = ts.positions[6]\n"
+    .. "print('last %d %d %.9g %.9g %.9g' % (u.trajectory.n_frames, len(u.atoms), x[0], x[1], x[2]))\n")
+  -- from $TMP (not the source tree), with the prefix's folder as the only addition
+  local out, e2, r2 = sh("cd " .. q(TMP) .. " && env -u PYTHONPATH PYTHONPATH=" .. q(pydir) .. " PYTHONWARNINGS=ignore " .. PY
+                         .. " -W ignore open.py")
+  T.ok(r2 == 0 and out:find("from " .. pydir .. "/tsim_h5.py\n", 1, true), "python3 imports tsim_h5 from the install", out .. e2)
+  local n, x, y, z = says:match("last (%d+) (%S+) (%S+) (%S+)")
+  local nf, na, a, b, c = out:match("last (%d+) (%d+) (%S+) (%S+) (%S+)")
+  local close = n and a and math.abs(a - x) + math.abs(b - y) + math.abs(c - z) < 1e-4
+  T.ok(close and tonumber(nf) == 3 and na == n, "... and opens a run through MDAnalysis (tsim_h5.universe): 3 frames, "
+       .. "the cells and the last frame's positions of the run", says .. out .. e2)
+  if has("lua5.4") then
+    local dry = run(MAKE .. " -n install PREFIX=/usr/local DESTDIR=/nonexistent 2>&1")
+    local d1 = dry:match("tsim_h5%.py /nonexistent(%S+)") or "?"
+    dry = run(MAKE .. " -n install PREFIX=/usr DESTDIR=/nonexistent 2>&1")
+    local d2 = dry:match("tsim_h5%.py /nonexistent(%S+)") or "?"
+    local path = run(PY .. " -c 'import sys; print(sys.path)'")
+    T.ok(path:find("'" .. d1 .. "'", 1, true) and path:find("'" .. d2 .. "'", 1, true) and d2 == "/usr/lib/python3/dist-packages",
+         ("PREFIX=/usr/local: tsim_h5.py into %s, PREFIX=/usr: into %s, both on %s's default sys.path"):format(d1, d2, PY), path)
+  end
 end
 
 -- the installed tsim -----------------------------------------------------------------
