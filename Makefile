@@ -12,6 +12,7 @@
 #   make tsan       ThreadSanitizer over the threaded paths (tests/unit/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #   make test-viewers  ParaView (pvpython) on the XDMF sidecars; installs paraview on demand
+#   make deb        a Debian package of the portable build (build-deb/, dpkg-deb; scripts/deb.sh)
 #
 # Layout (docs/architecture.md): src/core the engine, src/analysis the analyses, src/io the
 # files (together libtsim, no Lua), src/lua the Lua binding, src/app the executable,
@@ -217,7 +218,11 @@ DOC_EXAMPLES := $(wildcard docs/examples/*.c)
 LDCONFIG = [ -n "$(DESTDIR)" ] || ! ldconfig -vN 2>/dev/null | grep -q '^$(LIBDIR):' \
 	   || ldconfig || echo "make: ldconfig failed: run it as root before using $(SONAME)"
 
-.PHONY: lib install uninstall
+# make deb: a Debian package of the portable build (ARCH=, in build-deb/), packed with
+# dpkg-deb and checked (scripts/deb.sh; docs/embedding.md, "Debian package")
+.PHONY: lib install uninstall deb
+deb:
+	@MAKE="$(MAKE)" sh scripts/deb.sh build-deb
 lib: $(LIB_A) $(LIB_SO) $(BUILD)/tsim.pc
 all: lib
 
