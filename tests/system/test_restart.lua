@@ -7,7 +7,7 @@ local dir = T.tmpdir()
 local function run(tag, kill) return T.run_scene(build, "tests/fixtures/restart_scene.lua", dir, tag, kill) end
 local ref, ok_ref = run("ref")
 T.ok(ok_ref and ref:find("^return"), "uninterrupted run completes", ref)
-local _, ok_killed, code = run("cut", 23)
+local _, ok_killed, code = run("cut", 30) -- after frame 8 (sample 29), past the checkpoint of sample 26 (7 frames): the resume trims the XYZ and dump
 T.ok(not ok_killed, "the victim run was killed (status " .. tostring(code) .. ")")
 local f = io.open(dir .. "/cut.ckpt", "rb")
 T.ok(f ~= nil, "the killed run left a checkpoint")
@@ -35,5 +35,11 @@ T.ok(ib.complete == true or ib.complete == 1, "restarted file is marked complete
 local function slurp(p) local f = io.open(p, "rb"); local s = f and f:read("a"); if f then f:close() end; return s end
 local xa, xb = slurp(dir .. "/ref.h5.xyz"), slurp(dir .. "/cut.h5.xyz")
 T.ok(xa and xa == xb, "restarted XYZ frame file is byte-identical to the uninterrupted one")
+local da, db = slurp(dir .. "/ref.h5.dump"), slurp(dir .. "/cut.h5.dump")
+T.ok(da and da == db and select(2, da:gsub("ITEM: TIMESTEP\n", "")) == 11,
+     "restarted LAMMPS dump (with ITEM: UNITS/TIME) is byte-identical to the uninterrupted one (11 frames)")
+local ma, mb = slurp(dir .. "/ref.xdmf"), slurp(dir .. "/cut.xdmf")
+T.ok(ma and mb and ma:gsub("ref%.h5", "X") == mb:gsub("cut%.h5", "X") and select(2, mb:gsub("<Grid Name=\"frame", "")) == 11,
+     "restarted XDMF sidecar names the same 11 frames as the uninterrupted one's")
 os.execute("rm -rf " .. dir)
 T.done()
