@@ -13,7 +13,10 @@ VERSION=$(cat VERSION)
 DARCH=$(dpkg --print-architecture)
 ROOT=$PWD/$B/deb-root
 DEB=$B/tsim_${VERSION}-1_${DARCH}.deb
-MAINT=${DEB_MAINTAINER:-tsim developers <tsim@localhost>}
+# the Maintainer: DEB_MAINTAINER, else the git identity of the tree, else a placeholder
+# (that lintian rejects: set DEB_MAINTAINER)
+GIT_ID=$(n=$(git config user.name 2>/dev/null) && m=$(git config user.email 2>/dev/null) && echo "$n <$m>" || true)
+MAINT=${DEB_MAINTAINER:-${GIT_ID:-tsim developers <tsim@localhost>}}
 
 rm -rf "$ROOT"
 # the portable build: the compiler's baseline for the architecture, no -march=native
@@ -25,6 +28,7 @@ $MAKE --no-print-directory build/tsim.pc >/dev/null # back to the default prefix
 find "$ROOT" -type f \( -name '*.so*' -o -path '*/bin/*' \) -exec strip --strip-unneeded \
   --remove-section=.comment --remove-section=.note {} \;
 strip --strip-debug "$ROOT/usr/lib/libtsim.a"
+chmod 644 "$ROOT/usr/lib/libtsim.so.$VERSION" "$ROOT/usr/lib/lua/5.4/tsim.so" # libraries are not executables
 gzip -9n "$ROOT/usr/share/man/man1/tsim.1"
 DOC=$ROOT/usr/share/doc/tsim
 printf 'tsim (%s-1) unstable; urgency=low\n\n  * Package built by make deb.\n\n -- %s  %s\n' \
@@ -36,7 +40,7 @@ Comment: The project has not chosen a licence yet (see the rockspec, license =
  "unspecified"); until it does, no licence is granted by this package.
 
 Files: *
-Copyright: the tsim authors
+Copyright: 2026 the tsim authors
 License: unspecified
  No licence has been chosen.
 EOT
@@ -56,7 +60,7 @@ Version: $VERSION-1
 Architecture: $DARCH
 Maintainer: $MAINT
 Installed-Size: $(du -sk "$ROOT/usr" | cut -f1)
-Depends: $deps
+Depends: $deps, python3
 Recommends: python3-h5py, python3-numpy
 Suggests: python3-mdanalysis, python3-ase, liblua5.4-dev, libgsl-dev, libhdf5-dev, lammps
 Section: science
@@ -68,7 +72,8 @@ Description: shear rheology of 3D model tissues (C11 engine, Lua 5.4 API)
  module tsim.so, the Python reader tsim_h5 and the documentation.
 EOT
 echo "activate-noawait ldconfig" > "$ROOT/DEBIAN/triggers"
-chmod 644 "$ROOT/DEBIAN/control" "$ROOT/DEBIAN/triggers"
+echo "libtsim ${VERSION%%.*} tsim (>= $VERSION)" > "$ROOT/DEBIAN/shlibs"
+chmod 644 "$ROOT/DEBIAN/control" "$ROOT/DEBIAN/triggers" "$ROOT/DEBIAN/shlibs"
 fakeroot dpkg-deb --build "$ROOT" "$DEB" >/dev/null
 
 # checks
@@ -87,7 +92,9 @@ out=$("$x/usr/bin/tsim" -e 'print(tsim.version)' 2>&1) || true
 grep -q '^pythondir=/usr/lib/python3/dist-packages$' "$x/usr/lib/pkgconfig/tsim.pc" || { echo "deb: tsim.pc pythondir" >&2; bad=1; }
 rm -rf "$x"
 if command -v lintian >/dev/null 2>&1; then
-  lintian --no-tag-display-limit "$DEB" || bad=1
+  # errors fail; the warnings of a one-package layout (libtsim0/-dev not split) are shown
+  lintian --tag-display-limit 0 "$DEB" 2>&1 | grep -v '^running with root privileges' || true
+  lintian --tag-display-limit 0 "$DEB" >/dev/null 2>&1 || { echo "deb: lintian reports errors" >&2; bad=1; }
 else
   echo "deb: lintian not installed: not run"
 fi
