@@ -65,4 +65,8 @@ typedef struct h5i_xdmf_frames {
 } h5i_xdmf_frames;
 char *h5i_xdmf_path(const char *path);
 int h5i_xdmf_sync(h5i_xdmf *st, const char *path, const h5i_xdmf_frames *fr, const char *fn, tsim_err *e);
+/* At close of a file written with overwrite and no frame in its sidecar: remove the
+ * sidecar the replaced file may have left (it would name frames that are gone).
+ * 0, or -1 if it cannot be removed. */
+int h5i_xdmf_drop_stale(const h5i_xdmf *st, const char *path);
 #endif

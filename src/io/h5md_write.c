@@ -535,6 +535,7 @@ int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e)
     /* everything else is on disk before the marker is set */
     if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) rc = h5fail(h, fn, "flushing");
     else if (sync_xdmf(h, fn) != TSIM_OK) rc = h->err.code;
+    h5i_xdmf_drop_stale(&h->xdmf, h->path); /* overwrite, no frames: no stale sidecar beside it */
     int mark = complete && !h->failed;
     hid_t t = H5Gopen2(h->file, "/tsim", H5P_DEFAULT);
     if (t < 0 || attr_int(t, "complete", mark) < 0) rc = h5fail(h, fn, "setting /tsim complete");

@@ -173,3 +173,13 @@ int h5i_xdmf_sync(h5i_xdmf *st, const char *path, const h5i_xdmf_frames *fr, con
     free(x);
     return rc;
 }
+
+int h5i_xdmf_drop_stale(const h5i_xdmf *st, const char *path)
+{
+    if (st->mode == TSIM_XDMF_NONE || st->written > 0 || !st->overwrite) return 0;
+    char *x = h5i_xdmf_path(path);
+    if (!x) return -1;
+    int rc = remove(x) == 0 || errno == ENOENT ? 0 : -1;
+    free(x);
+    return rc;
+}
