@@ -41,16 +41,19 @@ end
 -- own `overwrite` when the call starts.
 function O.check_new_file(M, path, overwrite, fn, field)
   local raise = M._layer.raise
-  local what = field and ("%s: field '%s'"):format(fn, field) or fn
+  local of = field and (" (field '%s')"):format(field) or ""
   if type(path) ~= "string" or path == "" then
-    raise(("%s: the output path must be a non-empty string, got %s"):format(what, type(path)))
+    raise(("%s: the output path%s must be a non-empty string, got %s"):format(fn, of, type(path)))
   end
   local f = io.open(path, "rb")
   if f then
     f:close()
-    if not overwrite then raise(("%s: output '%s' exists (give overwrite = true to replace it)"):format(what, path)) end
+    if not overwrite then
+      raise(("%s: output '%s' exists (%sgive overwrite = true to replace it)"):format(fn, path,
+            field and ("field '%s'; "):format(field) or ""))
+    end
     local w, err = io.open(path, "ab")
-    if not w then raise(("%s: output '%s' is not writable: %s"):format(what, path, err)) end
+    if not w then raise(("%s: output '%s'%s is not writable: %s"):format(fn, path, of, err)) end
     w:close()
     return path
   end
@@ -61,7 +64,7 @@ function O.check_new_file(M, path, overwrite, fn, field)
   if not w then
     local d = io.open(dir, "rb")
     if d then d:close() end
-    raise(("%s: cannot write output '%s': %s"):format(what, path,
+    raise(("%s: cannot write output '%s'%s: %s"):format(fn, path, of,
           d and ("directory '" .. dir .. "' is not writable") or ("directory '" .. dir .. "' does not exist")))
   end
   w:close()

@@ -30,7 +30,7 @@ local function walk(kind, file, call, extra_check)
   writefile(file, SENTINEL)
   local step0 = t:step()
   local ok, err = pcall(call, false)
-  T.ok(not ok and tostring(err):find("exists (give overwrite = true to replace it)", 1, true)
+  T.ok(not ok and tostring(err):find("' exists (field '", 1, true) and tostring(err):find("; give overwrite = true to replace it)", 1, true)
        and tostring(err):find(file, 1, true), kind .. ": an existing file is refused, naming it", tostring(err))
   T.ok(readfile(file) == SENTINEL and t:step() == step0, kind .. ": ... before any work (file kept, no step taken)")
   local ok2, err2 = pcall(call, true)
@@ -106,7 +106,7 @@ end
 do
   writefile(p("later.xyz"), SENTINEL)
   local ok, err = pcall(tsim.check_output, { output = p("later.h5"), xyz = p("later.xyz"), frames = 1 })
-  T.ok(not ok and tostring(err):find("tsim.check_output: field 'xyz': output '" .. p("later.xyz") .. "' exists", 1, true),
+  T.ok(not ok and tostring(err):find("tsim.check_output: output '" .. p("later.xyz") .. "' exists (field 'xyz';", 1, true),
        "tsim.check_output{ output, xyz, frames }: names the field of the existing file", tostring(err))
   writefile(p("later.xdmf"), SENTINEL)
   ok, err = pcall(tsim.check_output, { output = p("later.h5"), frames = 2 })
@@ -117,7 +117,7 @@ do
   T.ok(not ok and tostring(err):find("exists", 1, true) and tsim.clock() - t0 < 1,
        ("tsim.prepare{ outputs }: refused before the preparation (%.3f s)"):format(tsim.clock() - t0), tostring(err))
   ok, err = pcall(tsim.check_output, { p("later.xyz") })
-  T.ok(not ok and tostring(err):find("field '[1]'", 1, true), "tsim.check_output{ path, ... }: the array part too", tostring(err))
+  T.ok(not ok and tostring(err):find("(field '[1]';", 1, true), "tsim.check_output{ path, ... }: the array part too", tostring(err))
   ok, err = pcall(tsim.check_output, { outptu = "x" })
   T.ok(not ok and tostring(err):find("unknown field 'outptu'", 1, true), "tsim.check_output: unknown fields refused", tostring(err))
 end
