@@ -6,6 +6,9 @@
     run.positions[k], run.edges[k], run.time[k], run.type_names, run.radius
     run.observables["shear_stress"].value, run.unwrapped(k)
 
+    d = tsim_h5.read_dump("frames.dump")          # a LAMMPS text dump (with ITEM: TIME or not)
+    ud = tsim_h5.dump_universe("frames.dump")     # ... as an MDAnalysis Universe, with times
+
     u = tsim_h5.universe("run.h5")                # an MDAnalysis Universe
     u.atoms.types, u.atoms.radii, u.dimensions    # the sheared lattice as a triclinic box
     u.trajectory.ts.data["shear_stress"]          # observables at the frame's step
@@ -205,4 +208,89 @@ def universe(path):
     if run.radius is not None:
         u.add_TopologyAttr("radii", run.radius)
     u.load_new(path, format=_reader())
+    return u
+
+
+def _dump_box(rows):
+    """LAMMPS's BOX BOUNDS rows (with or without tilts) -> the 3x3 edges (rows a, b, c)."""
+    (xlo_b, xhi_b, *xy), (ylo_b, yhi_b, *xz), (zlo, zhi, *yz) = rows
+    xy, xz, yz = (xy or [0.0])[0], (xz or [0.0])[0], (yz or [0.0])[0]
+    xlo = xlo_b - min(0.0, xy, xz, xy + xz)
+    xhi = xhi_b - max(0.0, xy, xz, xy + xz)
+    ylo, yhi = ylo_b - min(0.0, yz), yhi_b - max(0.0, yz)
+    return np.array([[xhi - xlo, 0.0, 0.0], [xy, yhi - ylo, 0.0], [xz, yz, zhi - zlo]]), np.array([xlo, ylo, zlo])
+
+
+def read_dump(path):
+    """Every frame of a LAMMPS text dump (tsim's, or LAMMPS's own with or without
+    `dump_modify units yes time yes`): a dict of numpy arrays — step (nframes,), time
+    (nframes,; NaN where a frame has no ITEM: TIME), edges (nframes, 3, 3: rows a, b, c),
+    origin (nframes, 3), positions (nframes, n, 3, sorted by id, relative to the
+    origin), id and type (n,) and radius (n,) if the dump has that column, units (the
+    ITEM: UNITS line or None)."""
+    lines = open(path).read().split("\n")
+    out = {"step": [], "time": [], "edges": [], "origin": [], "positions": [], "units": None}
+    i, time, step, n, box = 0, np.nan, None, None, None
+    while i < len(lines):
+        key = lines[i].strip()
+        if key == "ITEM: UNITS":
+            out["units"], i = lines[i + 1].strip(), i + 2
+        elif key == "ITEM: TIME":
+            time, i = float(lines[i + 1]), i + 2
+        elif key == "ITEM: TIMESTEP":
+            step, i = int(lines[i + 1]), i + 2
+        elif key == "ITEM: NUMBER OF ATOMS":
+            n, i = int(lines[i + 1]), i + 2
+        elif key.startswith("ITEM: BOX BOUNDS"):
+            box, i = _dump_box([[float(x) for x in lines[i + k].split()] for k in (1, 2, 3)]), i + 4
+        elif key.startswith("ITEM: ATOMS"):
+            cols = key.split()[2:]
+            a = np.array([[float(x) for x in lines[i + 1 + k].split()] for k in range(n)]).reshape(n, len(cols))
+            c = {name: a[:, j] for j, name in enumerate(cols)}
+            order = np.argsort(c["id"], kind="stable")
+            out["step"].append(step)
+            out["time"].append(time)
+            out["edges"].append(box[0])
+            out["origin"].append(box[1])
+            out["positions"].append(np.c_[c["x"], c["y"], c["z"]][order] - box[1])
+            out["id"], out["type"] = c["id"][order].astype(int), c["type"][order].astype(int)
+            if "radius" in c:
+                out["radius"] = c["radius"][order]
+            time, i = np.nan, i + 1 + n
+        else:
+            i += 1
+    for k in ("step", "time", "edges", "origin", "positions"):
+        out[k] = np.array(out[k])
+    return out
+
+
+def dump_universe(path):
+    """An MDAnalysis Universe of a LAMMPS text dump, which MDAnalysis's own DumpReader
+    cannot open when it has ITEM: UNITS / ITEM: TIME (tsim's default): types "1", "2",
+    ... (species + 1), radii if present, each frame's triclinic box, ts.time the ITEM: TIME
+    value (s; else the frame index) and ts.data["step"]."""
+    import MDAnalysis as mda
+    from MDAnalysis.coordinates.memory import MemoryReader
+    from MDAnalysis.lib.mdamath import triclinic_box
+
+    d = read_dump(path)
+    times = np.where(np.isnan(d["time"]), np.arange(len(d["time"]), dtype=float), d["time"])
+
+    class TsimDumpMemoryReader(MemoryReader):
+        format = "TSIMDUMPMEMORY"
+
+        def _read_next_timestep(self, ts=None):
+            ts = super()._read_next_timestep(ts)
+            ts.time = times[ts.frame]
+            ts.data["step"] = int(d["step"][ts.frame])
+            return ts
+
+    n = d["positions"].shape[1]
+    u = mda.Universe.empty(n, trajectory=False)
+    u.add_TopologyAttr("types", [str(t) for t in d["type"]])
+    u.add_TopologyAttr("ids", d["id"])
+    if "radius" in d:
+        u.add_TopologyAttr("radii", d["radius"])
+    dims = np.array([triclinic_box(*e) for e in d["edges"]])
+    u.load_new(d["positions"].astype(np.float32), format=TsimDumpMemoryReader, dimensions=dims, order="fac")
     return u

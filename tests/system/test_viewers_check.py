@@ -174,6 +174,24 @@ ok(ts.data["step"] == int(ref["step"]), "MDAnalysis (dump): step")
 p, dd = self_capped_distance(ts.positions.astype(np.float64), 2 * rmax, box=ts.dimensions)
 ok(count_contacts(p, dd) == contacts, "MDAnalysis (dump): its distance search finds t:contacts() contacts",
    (count_contacts(p, dd), contacts))
+# the default dump (with ITEM: UNITS/TIME) through tsim_h5.dump_universe
+uu = tsim_h5.dump_universe(dump)
+ok(uu.trajectory.n_frames == nframes, "tsim_h5.dump_universe (dump with UNITS/TIME): every frame", uu.trajectory.n_frames)
+tu = uu.trajectory[nframes - 1]
+ok(np.allclose(tu.positions, in_cell, rtol=0, atol=1e-5 * L) and np.array_equal(tu.positions, ts.positions),
+   "tsim_h5.dump_universe: positions in the cell, the same as MDAnalysis's DumpReader on the twin")
+ok(np.allclose(tu.dimensions, ts.dimensions, rtol=1e-6) and tu.data["step"] == int(ref["step"]),
+   "tsim_h5.dump_universe: the tilted box and the step", tu.dimensions)
+ok(np.allclose([t.time for t in uu.trajectory], times, rtol=1e-15), "tsim_h5.dump_universe: ts.time from ITEM: TIME (s)")
+ok(list(uu.atoms.types) == [str(s + 1) for s in species] and np.allclose(uu.atoms.radii, radius, rtol=1e-9),
+   "tsim_h5.dump_universe: types = species + 1, radii")
+tu = uu.trajectory[nframes - 1]  # (the loop above left the trajectory at frame 0)
+p, dd = self_capped_distance(tu.positions.astype(np.float64), 2 * rmax, box=tu.dimensions)
+ok(count_contacts(p, dd) == contacts, "tsim_h5.dump_universe: MDAnalysis's distance search finds t:contacts() contacts",
+   (count_contacts(p, dd), contacts))
+rd = tsim_h5.read_dump(dump)
+ok(rd["units"] == "length:um time:s" and np.allclose(rd["positions"][-1], in_cell, rtol=1e-9, atol=1e-9 * L)
+   and np.allclose(rd["edges"][-1], lattice, rtol=0, atol=1e-12 * L), "tsim_h5.read_dump: units, positions, edges")
 fa = ase.io.read(dump, format="lammps-dump-text", index=":")
 ok(len(fa) == nframes, "ASE (dump): every frame", len(fa))
 a = fa[-1]
