@@ -155,7 +155,7 @@ if perf stat -e task-clock true >/dev/null 2>&1; then
     for p in $PATHS; do
         TSIM_SIMD=$p TSIM_THREADS=1 perf record -q -o "$OUT/perf_$p.data" -- "$TSIM" scripts/bench.lua time "$OUT" workload "$n" 5 1 "profile_$p" >/dev/null 2>&1 || continue
         perf report -i "$OUT/perf_$p.data" --stdio --sort symbol 2>/dev/null |
-            awk -v p="$p" -v n="$n" '/^ +[0-9.]+%/ { pct = $1; sub("%", "", pct); sym = $NF; if (pct + 0 >= 0.5)
+            awk -v p="$p" -v n="$n" '/^ +[0-9.]+%/ { pct = $1; sub("%", "", pct); sym = $3; if (pct + 0 >= 0.5)
                 printf "tool=profile\tpath=%s\tn=%d\tsym=%s\tpct=%s\n", p, n, sym, pct }' >> "$OUT/results.tsv"
     done
 fi

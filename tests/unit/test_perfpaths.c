@@ -17,6 +17,7 @@
 #include "check.h"
 #include "core/kernels.h"
 #include "core/nlist_impl.h"
+#include "core/tissue_impl.h"
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "core/tsim.h"
@@ -240,7 +241,7 @@ static void eval_path(tsim_tissue *t, const char *name, double g, kernel_out *o)
     tsim_forces(t, o->f, &e);
     tsim_stress(t, o->st, &e);
     o->s = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), o->f, 10.0, &o->imax);
-    o->ent = t->nl.mode == 2 ? 0 : flat_list(t->nl.d, &o->E, &o->P);
+    o->ent = t->nl.mode == TSIM_NL_MULTI_IMAGE ? 0 : flat_list(t->nl.d, &o->E, &o->P);
 }
 
 static int same_out(const kernel_out *a, const kernel_out *b, int n, int *lists)
