@@ -273,16 +273,14 @@ static void pairs_chunk(void *arg, int c, int nk)
 /* Visit each contact once through the full list (pairs i < j); the energy and the
  * contact count.  Per-row partials are stored by cell id and added in id order, so
  * the result does not depend on the traversal order. */
-static double list_pairs(tsim_tissue *t, long *ncontact)
+static int list_pairs(tsim_tissue *t, double *energy_out, long *ncontact, const char *fn, tsim_err *e)
 {
     tsim_nldata *d = t->nl.d;
     const double L = t->L, invL = t->invL, delta = tsim_le_offset_(t);
     const double *pos = t->pos;
     const int n = t->n;
-    if (!d->part) {
-        d->part = malloc(8 * (size_t)n * sizeof(double));
-        if (!d->part) return NAN;
-    }
+    if (!d->part && !(d->part = malloc(8 * (size_t)n * sizeof(double))))
+        return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory (%d cells)", fn, n);
     double *part = d->part;
     pairs_ctx x = {t, d, pos, L, invL, delta, part};
     tsim_par_run_(tsim_nthreads_(n), pairs_chunk, &x);
@@ -294,7 +292,8 @@ static double list_pairs(tsim_tissue *t, long *ncontact)
         nc += (long)pp[7];
     }
     if (ncontact) *ncontact = nc;
-    return energy;
+    if (energy_out) *energy_out = energy;
+    return TSIM_OK;
 }
 
 /* The rows' virials (part[8 i + 0..5]) added in cell-id order, halved, in Pa. */
@@ -330,36 +329,44 @@ int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e)
     return TSIM_OK;
 }
 
-int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6])
+int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6],
+                             tsim_err *e)
 {
     if (t->nl.mode == TSIM_NL_MULTI_IMAGE) {
         *sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), f, stab_dt, imax);
-        return tsim_stress(t, s, NULL);
+        return tsim_stress(t, s, e);
     }
     tsim_nldata *d = t->nl.d;
     const int n = t->n;
-    if (!d->part && !(d->part = malloc(8 * (size_t)n * sizeof(double)))) return TSIM_ENOMEM;
+    if (!d->part && !(d->part = malloc(8 * (size_t)n * sizeof(double))))
+        return tsim_err_set(e, TSIM_ENOMEM, "tsim_advance: out of memory for the stress control (%d cells)", n);
     *sn = forces_stab_part(t, t->pos, tsim_le_offset_(t), f, stab_dt, imax, d->part);
     sum_part_stress(t, d->part, s);
     return TSIM_OK;
 }
 
+int tsim_energy_ex(tsim_tissue *t, double *energy, long *contacts, tsim_err *e)
+{
+    int st = tsim_nlist_ensure_(t, e);
+    if (st) return st;
+    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) {
+        long nc;
+        double u = brute(t, t->pos, tsim_le_offset_(t), NULL, NULL, &nc);
+        if (energy) *energy = u;
+        if (contacts) *contacts = nc;
+        return TSIM_OK;
+    }
+    return list_pairs(t, energy, contacts, "tsim_energy_ex", e);
+}
+
 double tsim_energy(tsim_tissue *t)
 {
-    if (tsim_nlist_ensure_(t, NULL)) return NAN;
-    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) return brute(t, t->pos, tsim_le_offset_(t), NULL, NULL, NULL);
-    return list_pairs(t, NULL);
+    double u;
+    return tsim_energy_ex(t, &u, NULL, NULL) == TSIM_OK ? u : NAN;
 }
 
 long tsim_contacts(tsim_tissue *t)
 {
-    if (tsim_nlist_ensure_(t, NULL)) return -1;
-    if (t->nl.mode == TSIM_NL_MULTI_IMAGE) {
-        long nc;
-        brute(t, t->pos, tsim_le_offset_(t), NULL, NULL, &nc);
-        return nc;
-    }
     long nc;
-    if (isnan(list_pairs(t, &nc))) return -1;
-    return nc;
+    return tsim_energy_ex(t, NULL, &nc, NULL) == TSIM_OK ? nc : -1;
 }

@@ -552,6 +552,61 @@ int tsim_affine_shear(tsim_tissue *t, double dgamma, tsim_err *e)
     return TSIM_OK;
 }
 
+/* The sub-steps of this step (>= 1): those the stability number sn asks for under
+ * the policy, more when an adaptive tolerance asks, rounded up to whole noise-grid
+ * intervals; an error when more than 1e5 would be needed. */
+static int substeps_for(const tsim_tissue *t, const tsim_run_params *p, double sn, int ci, int *out, tsim_err *e)
+{
+    int newm = (p->stability == TSIM_STAB_SUBSTEP && sn > p->stab_limit) ? (int)ceil(sn / p->stab_limit) : 1;
+    if (p->tolerance > 0) {
+        /* adaptive: also split the step so that no cell's deterministic move
+         * (F_i/α_i)·h exceeds the tolerance (µm) */
+        double d2 = 0;
+        for (int i = 0; i < t->n; i++) {
+            const double *f = &t->force[3 * i];
+            double v2 = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) * t->inv_alpha[i] * t->inv_alpha[i];
+            if (v2 > d2) d2 = v2;
+        }
+        double dmax = sqrt(d2) * p->dt;
+        if (dmax > p->tolerance) {
+            double mt = ceil(dmax / p->tolerance);
+            if (mt > newm) newm = mt > 1e6 ? 1000000 : (int)mt;
+        }
+    }
+    if (p->noise_grid > 0 && newm > 1) {
+        /* sub-steps must cover whole grid intervals: the next divisor of dt/grid */
+        long K = llround(p->dt / p->noise_grid);
+        long mm = newm;
+        while (mm < K && K % mm != 0) mm++;
+        newm = (int)(mm < K ? mm : K);
+    }
+    if (!(newm <= 100000))
+        return tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: stability number %.3g at cell %d needs more than 1e5 sub-steps", sn, ci + 1);
+    *out = newm;
+    return TSIM_OK;
+}
+
+/* m sub-steps of h = dt/m from path time tau0: forces (those of the step for the
+ * first), then the update of the integrator. */
+static int substep_loop(tsim_tissue *t, const tsim_run_params *p, const step_coeffs *c, int m, double tau0,
+                        double *maxd2, tsim_err *e)
+{
+    const double h = p->dt / m;
+    for (int k = 0; k < m; k++) {
+        int st;
+        if (k > 0) {
+            if ((st = tsim_nlist_ensure_known_(t, *maxd2, e))) return st;
+            tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), t->force);
+        }
+        const double tau = tau0 + (double)k * h;
+        st = (p->integrator == TSIM_HEUN) ? heun_update(t, p, c, h, tau, (uint32_t)k, maxd2, e)
+                                          : euler_update(t, p, c, h, tau, (uint32_t)k, maxd2);
+        if (st == NONFINITE) st = report_nonfinite(t, e);
+        if (st) return st;
+    }
+    return TSIM_OK;
+}
+
 int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats, tsim_err *e)
 {
     int st = check_params(p, e);
@@ -576,10 +631,7 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
         double sn;
         if (p->control && p->control->count % p->control->every == 0) {
             double sig[6];
-            if ((st = tsim_forces_stab_stress_(t, t->force, p->dt, &ci, &sn, sig))) {
-                tsim_err_set(e, st, "tsim_advance: out of memory (stress control)");
-                break;
-            }
+            if ((st = tsim_forces_stab_stress_(t, t->force, p->dt, &ci, &sn, sig, e))) break;
             if ((st = control_update(t, p, sig, e))) break;
         } else {
             sn = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), t->force, p->dt, &ci);
@@ -594,53 +646,16 @@ int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats
                               tsim_stiffest_partner_(t, ci) + 1, safe);
             break;
         }
-        int newm = (p->stability == TSIM_STAB_SUBSTEP && sn > p->stab_limit) ? (int)ceil(sn / p->stab_limit) : 1;
-        if (p->tolerance > 0) {
-            /* adaptive: also split the step so that no cell's deterministic move
-             * (F_i/α_i)·h exceeds the tolerance (µm) */
-            double d2 = 0;
-            for (int i = 0; i < t->n; i++) {
-                const double *f = &t->force[3 * i];
-                double v2 = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) * t->inv_alpha[i] * t->inv_alpha[i];
-                if (v2 > d2) d2 = v2;
-            }
-            double dmax = sqrt(d2) * p->dt;
-            if (dmax > p->tolerance) {
-                double mt = ceil(dmax / p->tolerance);
-                if (mt > newm) newm = mt > 1e6 ? 1000000 : (int)mt;
-            }
-        }
-        if (p->noise_grid > 0 && newm > 1) {
-            /* sub-steps must cover whole grid intervals: the next divisor of dt/grid */
-            long K = llround(p->dt / p->noise_grid);
-            long mm = newm;
-            while (mm < K && K % mm != 0) mm++;
-            newm = (int)(mm < K ? mm : K);
-        }
-        if (!(newm <= 100000)) {
-            st = tsim_err_set(e, TSIM_EUNSTABLE, "tsim_advance: stability number %.3g at cell %d needs more than 1e5 sub-steps", sn, ci + 1);
-            break;
-        }
+        int newm = 1;
+        if ((st = substeps_for(t, p, sn, ci, &newm, e))) break;
         t->sub_m = newm;
         t->sub_dt = p->dt;
         t->sub_limit = p->stab_limit;
         t->sub_policy = (int)p->stability;
         t->sub_valid = 1;
         if (t->sub_m != m) { m = t->sub_m; coeffs(t, p, p->dt / m, &c); }
-        double h = p->dt / m, tau0 = p->path_time + (double)s * p->dt;
-        for (int k = 0; k < m; k++) {
-            if (k > 0) {
-                if ((st = tsim_nlist_ensure_known_(t, maxd2, e))) break;
-                tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), t->force);
-            }
-            double tau = tau0 + (double)k * h;
-            st = (p->integrator == TSIM_HEUN) ? heun_update(t, p, &c, h, tau, (uint32_t)k, &maxd2, e)
-                                              : euler_update(t, p, &c, h, tau, (uint32_t)k, &maxd2);
-            known = 1;
-            if (st == NONFINITE) st = report_nonfinite(t, e);
-            if (st) break;
-        }
-        if (st) break;
+        if ((st = substep_loop(t, p, &c, m, p->path_time + (double)s * p->dt, &maxd2, e))) break;
+        known = 1;
         substeps += m - 1;
         t->step++;
         taken++;

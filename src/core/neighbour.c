@@ -310,7 +310,68 @@ static void sort_row(const tsim_nldata *d, int *q, int k, int *tmp)
     free(v);
 }
 
-/* Build slices [g0, g1) into chunk ch.  Returns 0 or -1 (out of memory). */
+/* Lane l of a slice (entries E, prefactors P, width w): the n1 neighbours q of the
+ * row at slot `slot` with their Hertz prefactors, then padding (the row's own slot,
+ * prefactor 0). */
+static void fill_lane(const tsim_nl_input *in, const tsim_nldata *d, tsim_nlchunk *ch, int32_t *E, double *P, int l,
+                      int slot, const int *restrict q, int n1, int w)
+{
+    if (n1 > 0) {
+        const double invRi = d->sinvR[slot];
+        const double *restrict crow = in->pair_c + d->ssp[slot] * TSIM_MAX_TYPES;
+        const double *restrict sinvR = d->sinvR;
+        const int32_t *restrict ssp = d->ssp;
+        double *restrict rp = ch->rowp;
+        double *restrict rc = ch->rowc;
+        /* scalar loads (gathers are slow here), then a vectorised sqrt/div */
+        for (int k = 0; k < n1; k++) {
+            rc[k] = crow[ssp[q[k]]];
+            rp[k] = sinvR[q[k]];
+        }
+        for (int k = 0; k < n1; k++) rp[k] = tsim_hertz_pref_inv(rc[k], invRi, rp[k]);
+        for (int k = 0; k < n1; k++) {
+            E[TSIM_SLICE * k + l] = q[k];
+            P[TSIM_SLICE * k + l] = rp[k];
+        }
+    }
+    for (int k = n1; k < w; k++) {
+        E[TSIM_SLICE * k + l] = slot;
+        P[TSIM_SLICE * k + l] = 0.0;
+    }
+}
+
+/* The slices [gw, ge) of a sorting window from its rows (offsets off, lengths len
+ * into ch->qbuf, ord: rows by decreasing length). */
+static int write_slices(const tsim_nl_input *in, tsim_nldata *d, tsim_nlchunk *ch, int gw, int ge, const int *off,
+                        const int *len, const int *ord, long *goff)
+{
+    const int s0 = gw * TSIM_SLICE;
+    for (int g = gw; g < ge; g++) {
+        int w = 0;
+        for (int l = 0; l < TSIM_SLICE; l++) {
+            int j = ord[(g - gw) * TSIM_SLICE + l], r = g * TSIM_SLICE + l, slot = s0 + j;
+            int real = slot < d->n;
+            d->rslot[r] = real ? slot : 0;
+            d->rowid[r] = real ? d->sid[slot] : -1;
+            d->rlen[r] = len[j];
+            if (real) d->rowof[d->sid[slot]] = r;
+            if (len[j] > w) w = len[j];
+        }
+        if (grow_ent(ch, ch->len + (long)w * TSIM_SLICE)) return -1;
+        if (grow_row(ch, w)) return -1;
+        int32_t *E = ch->ent + ch->len;
+        double *P = ch->pref + ch->len;
+        for (int l = 0; l < TSIM_SLICE; l++) {
+            int j = ord[(g - gw) * TSIM_SLICE + l], r = g * TSIM_SLICE + l;
+            fill_lane(in, d, ch, E, P, l, d->rslot[r], ch->qbuf + off[j], len[j], w);
+        }
+        d->gw[g] = w;
+        goff[g] = ch->len;
+        ch->len += (long)w * TSIM_SLICE;
+    }
+    return 0;
+}
+
 /* Slices [g0, g1) into chunk ch, in windows of WIN slices: the 8·WIN rows of a
  * window (consecutive slots, so neighbouring cells) are built, then ordered by
  * decreasing length before being cut into slices, so that a slice's rows have
@@ -354,51 +415,7 @@ static int build_slices(const tsim_nl_input *in, tsim_nldata *d, tsim_nlchunk *c
             while (p > 0 && len[ord[p - 1]] < cnt) { ord[p] = ord[p - 1]; p--; }
             ord[p] = j;
         }
-        for (int g = gw; g < ge; g++) {
-            int w = 0;
-            for (int l = 0; l < TSIM_SLICE; l++) {
-                int j = ord[(g - gw) * TSIM_SLICE + l], r = g * TSIM_SLICE + l, slot = s0 + j;
-                int real = slot < d->n;
-                d->rslot[r] = real ? slot : 0;
-                d->rowid[r] = real ? d->sid[slot] : -1;
-                d->rlen[r] = len[j];
-                if (real) d->rowof[d->sid[slot]] = r;
-                if (len[j] > w) w = len[j];
-            }
-            if (grow_ent(ch, ch->len + (long)w * TSIM_SLICE)) return -1;
-            if (grow_row(ch, w)) return -1;
-            int32_t *E = ch->ent + ch->len;
-            double *P = ch->pref + ch->len;
-            for (int l = 0; l < TSIM_SLICE; l++) {
-                int j = ord[(g - gw) * TSIM_SLICE + l], r = g * TSIM_SLICE + l, slot = d->rslot[r], n1 = len[j];
-                const int *restrict q = ch->qbuf + off[j];
-                if (n1 > 0) {
-                    const double invRi = d->sinvR[slot];
-                    const double *restrict crow = in->pair_c + d->ssp[slot] * TSIM_MAX_TYPES;
-                    const double *restrict sinvR = d->sinvR;
-                    const int32_t *restrict ssp = d->ssp;
-                    double *restrict rp = ch->rowp;
-                    double *restrict rc = ch->rowc;
-                    /* scalar loads (gathers are slow here), then a vectorised sqrt/div */
-                    for (int k = 0; k < n1; k++) {
-                        rc[k] = crow[ssp[q[k]]];
-                        rp[k] = sinvR[q[k]];
-                    }
-                    for (int k = 0; k < n1; k++) rp[k] = tsim_hertz_pref_inv(rc[k], invRi, rp[k]);
-                    for (int k = 0; k < n1; k++) {
-                        E[TSIM_SLICE * k + l] = q[k];
-                        P[TSIM_SLICE * k + l] = rp[k];
-                    }
-                }
-                for (int k = n1; k < w; k++) {
-                    E[TSIM_SLICE * k + l] = slot;
-                    P[TSIM_SLICE * k + l] = 0.0;
-                }
-            }
-            d->gw[g] = w;
-            goff[g] = ch->len;
-            ch->len += (long)w * TSIM_SLICE;
-        }
+        if (write_slices(in, d, ch, gw, ge, off, len, ord, goff)) return -1;
     }
     return 0;
 }

@@ -80,8 +80,9 @@ double tsim_forces_stab_(tsim_tissue *t, const double *pos, double delta, double
                          int *imax);
 /* The same at the current state (t->pos, δ(t)) and, in the same pass, the stress
  * of tsim_stress (the same bits) into s (Pa); *sn the stability number.  For the
- * stress control of tsim_advance.  Returns a TSIM_* status. */
-int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6]);
+ * stress control of tsim_advance.  Returns a TSIM_* status (the message in e). */
+int tsim_forces_stab_stress_(tsim_tissue *t, double *f, double stab_dt, int *imax, double *sn, double s[6],
+                             tsim_err *e);
 /* The stiffest contact partner of cell i (argmax_j k_ij, first in id order), −1 if none. */
 int tsim_stiffest_partner_(tsim_tissue *t, int i);
 #endif

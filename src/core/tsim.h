@@ -136,9 +136,12 @@ int tsim_forces(tsim_tissue *t, double *f, tsim_err *e);
 int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e);
 /* O(N²·images) reference implementations (tests). */
 int tsim_forces_brute(const tsim_tissue *t, double *f, double s[6]);
-/* Hertz elastic energy Σ (2/5)·c_ij·h^{5/2} (µN·µm = pJ) */
+/* Hertz elastic energy Σ (2/5)·c_ij·h^{5/2} (µN·µm = pJ) and the number of contacts
+ * (pairs with h > 0), each if its pointer is not NULL; TSIM_ENOMEM with a message when
+ * the list cannot be built. */
+int tsim_energy_ex(tsim_tissue *t, double *energy, long *contacts, tsim_err *e);
+/* The same without the message: NaN (energy) or −1 (contacts) on that failure. */
 double tsim_energy(tsim_tissue *t);
-/* Number of contacts (pairs with h > 0). */
 long tsim_contacts(tsim_tissue *t);
 
 /* ---- dynamics --------------------------------------------------------------- */
