@@ -40,7 +40,10 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-int tsim_par_min_ = 8192;
+static atomic_int par_min = 8192; /* cells below which loops stay on one thread */
+
+int tsim_par_min_cells_(void) { return atomic_load_explicit(&par_min, memory_order_relaxed); }
+void tsim_par_set_min_cells_(int n) { atomic_store_explicit(&par_min, n < 1 ? 1 : n, memory_order_relaxed); }
 
 typedef struct {
     _Atomic(tsim_par_fn) fn;

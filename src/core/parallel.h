@@ -10,7 +10,7 @@
  *
  * Threads: tsim_set_threads(k) (tsim.h), else the environment variable
  * TSIM_THREADS, else the number of online processors.  Loops over fewer than
- * tsim_par_min_ cells run on the caller alone.
+ * tsim_par_min_cells_() cells run on the caller alone.
  */
 #ifndef TSIM_PARALLEL_H
 #define TSIM_PARALLEL_H
@@ -22,13 +22,15 @@ typedef void (*tsim_par_fn)(void *arg, int chunk, int nchunks);
 
 void tsim_par_run_(int nchunks, tsim_par_fn fn, void *arg);
 int tsim_par_threads_(void);   /* configured threads (>= 1)                     */
-extern int tsim_par_min_;       /* cells below which loops stay on one thread    */
+/* cells below which loops stay on one thread (default 8192; tests lower it) */
+int tsim_par_min_cells_(void);
+void tsim_par_set_min_cells_(int n);
 
-/* Chunks to split a loop over n cells into: 1 below tsim_par_min_ cells or with
+/* Chunks to split a loop over n cells into: 1 below tsim_par_min_cells_() cells or with
  * one thread, else 4 per thread (at most TSIM_MAX_CHUNKS). */
 static inline int tsim_nthreads_(int n)
 {
-    if (n < tsim_par_min_) return 1;
+    if (n < tsim_par_min_cells_()) return 1;
     int t = tsim_par_threads_();
     return t <= 1 ? 1 : (4 * t < TSIM_MAX_CHUNKS ? 4 * t : TSIM_MAX_CHUNKS);
 }

@@ -397,8 +397,8 @@ static void test_invariance(void)
         CHECK(same(ref, u, 3 * (size_t)n + 6), name);
         free(u);
         tsim_tissue_free(t);
-        int par0 = tsim_par_min_;
-        tsim_par_min_ = 1;
+        int par0 = tsim_par_min_cells_();
+        tsim_par_set_min_cells_(1);
         int ok_thr = 1;
         for (int th = 1; th <= 3; th++) {
             tsim_set_threads(th);
@@ -409,7 +409,7 @@ static void test_invariance(void)
             tsim_tissue_free(t);
         }
         tsim_set_threads(0);
-        tsim_par_min_ = par0;
+        tsim_par_set_min_cells_(par0);
         snprintf(name, sizeof name, "%s: 1, 2 and 3 threads give bitwise identical results", iname);
         CHECK(ok_thr, name);
         free(ref);
