@@ -198,7 +198,7 @@ tsan: deps
 	TSAN_OPTIONS="halt_on_error=1" build-tsan/tests/test_perfpaths
 
 clean:
-	rm -rf build build-asan build-vg build-tsan build-mpi tsim
+	rm -rf build build-asan build-vg build-tsan build-mpi build-arm64 build-deb tsim
 
 -include $(wildcard $(BUILD)/obj/*/*.d $(BUILD)/tests/*.d)
 

@@ -1,1 +1,0 @@
-#define TSIM_GIT "389d1d7"

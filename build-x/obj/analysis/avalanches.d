@@ -1,4 +1,0 @@
-build-x/obj/analysis/avalanches.o: src/analysis/avalanches.c \
- src/analysis/avalanches.h src/core/err.h
-src/analysis/avalanches.h:
-src/core/err.h:

@@ -1,4 +1,0 @@
-build-x/obj/analysis/oscillatory.o: src/analysis/oscillatory.c \
- src/analysis/oscillatory.h src/core/err.h
-src/analysis/oscillatory.h:
-src/core/err.h:

@@ -1,5 +1,0 @@
-build-x/obj/analysis/pairs.o: src/analysis/pairs.c src/analysis/pairs.h \
- src/core/err.h src/core/minimage.h
-src/analysis/pairs.h:
-src/core/err.h:
-src/core/minimage.h:

@@ -1,5 +1,0 @@
-build-x/obj/analysis/rdf.o: src/analysis/rdf.c src/analysis/rdf.h \
- src/core/err.h src/analysis/pairs.h
-src/analysis/rdf.h:
-src/core/err.h:
-src/analysis/pairs.h:

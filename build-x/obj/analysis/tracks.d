@@ -1,4 +1,0 @@
-build-x/obj/analysis/tracks.o: src/analysis/tracks.c \
- src/analysis/tracks.h src/core/err.h
-src/analysis/tracks.h:
-src/core/err.h:

@@ -1,7 +1,0 @@
-build-x/obj/analysis/tracks_dynamics.o: src/analysis/tracks_dynamics.c \
- src/analysis/tracks_dynamics.h src/core/err.h src/analysis/dynamics.h \
- src/analysis/tracks.h
-src/analysis/tracks_dynamics.h:
-src/core/err.h:
-src/analysis/dynamics.h:
-src/analysis/tracks.h:

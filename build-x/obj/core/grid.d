@@ -1,2 +1,0 @@
-build-x/obj/core/grid.o: src/core/grid.c src/core/grid.h
-src/core/grid.h:

@@ -1,2 +1,0 @@
-build-x/obj/core/interrupt.o: src/core/interrupt.c src/core/interrupt.h
-src/core/interrupt.h:

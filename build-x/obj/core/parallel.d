@@ -1,6 +1,0 @@
-build-x/obj/core/parallel.o: src/core/parallel.c src/core/parallel.h \
- src/core/tsim.h src/core/err.h src/core/interrupt.h
-src/core/parallel.h:
-src/core/tsim.h:
-src/core/err.h:
-src/core/interrupt.h:

@@ -1,1 +1,0 @@
-build-x/obj/lua/l_mpi.o: src/lua/l_mpi.c

@@ -1,9 +1,0 @@
-build-x/obj/lua/ltsim.o: src/lua/ltsim.c /usr/include/lua5.4/lua.h \
- /usr/include/lua5.4/luaconf.h /usr/include/lua5.4/lauxlib.h \
- /usr/include/lua5.4/lua.h src/lua/lbind.h src/lua/ltsim.h
-/usr/include/lua5.4/lua.h:
-/usr/include/lua5.4/luaconf.h:
-/usr/include/lua5.4/lauxlib.h:
-/usr/include/lua5.4/lua.h:
-src/lua/lbind.h:
-src/lua/ltsim.h:
