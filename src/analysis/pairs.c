@@ -66,69 +66,89 @@ int tsim_points_check_finite(const char *fn, const char *what, const double *v, 
     return TSIM_OK;
 }
 
-int tsim_pair_grid_build(grid *g, const double *pos, size_t n, const tsim_geom *geo, double rc,
-                         const char *fn, tsim_err *e)
+/* the cells of a periodic box: at least rc wide across the sheared x faces, at most cap */
+static int periodic_cells(grid *g, const tsim_geom *geo, double rc, double cap, const char *fn, tsim_err *e)
 {
-    memset(g, 0, sizeof *g);
-    g->pos = pos;
-    g->n = n;
-    g->dim = geo->dim;
-    g->periodic = geo->periodic;
-    g->rc2 = rc * rc;
-    g->nc[0] = g->nc[1] = g->nc[2] = 1;
     int d = geo->dim;
-    /* cap the number of cells at max(64, 4n) */
-    double cap = 4.0 * (double)n;
-    if (cap < 64) cap = 64;
-    if (geo->periodic) {
-        for (int a = 0; a < 3; a++) {
-            g->L[a] = a < d ? geo->box[a] : 1.0;
-            g->invL[a] = 1.0 / g->L[a];
+    for (int a = 0; a < 3; a++) {
+        g->L[a] = a < d ? geo->box[a] : 1.0;
+        g->invL[a] = 1.0 / g->L[a];
+    }
+    g->off = geo->offset;
+    double w = tsim_geom_min_width(geo);
+    if (!(rc < 0.5 * w))
+        return tsim_err_set(e, TSIM_EINVAL,
+                            "%s: cutoff must be < half the smallest box width (%g µm), got %g µm",
+                            fn, 0.5 * w, rc);
+    double o = fabs(g->off - g->L[0] * tsim_image_round(g->off / g->L[0]));
+    double s = 1.0;
+    for (;;) {
+        double ncx = floor(g->L[0] / (s * rc * (1.0 + o / g->L[1])));
+        double ncy = floor(g->L[1] / (s * rc));
+        double ncz = d == 3 ? floor(g->L[2] / (s * rc)) : 1.0;
+        if (ncx < 1) ncx = 1;
+        if (ncy < 1) ncy = 1;
+        if (ncz < 1) ncz = 1;
+        if (ncx * ncy * ncz <= cap) {
+            g->nc[0] = (int)ncx; g->nc[1] = (int)ncy; g->nc[2] = (int)ncz;
+            return 0;
         }
-        g->off = geo->offset;
-        double w = tsim_geom_min_width(geo);
-        if (!(rc < 0.5 * w))
-            return tsim_err_set(e, TSIM_EINVAL,
-                                "%s: cutoff must be < half the smallest box width (%g µm), got %g µm",
-                                fn, 0.5 * w, rc);
-        double o = fabs(g->off - g->L[0] * tsim_image_round(g->off / g->L[0]));
-        double s = 1.0;
-        for (;;) {
-            double ncx = floor(g->L[0] / (s * rc * (1.0 + o / g->L[1])));
-            double ncy = floor(g->L[1] / (s * rc));
-            double ncz = d == 3 ? floor(g->L[2] / (s * rc)) : 1.0;
-            if (ncx < 1) ncx = 1;
-            if (ncy < 1) ncy = 1;
-            if (ncz < 1) ncz = 1;
-            if (ncx * ncy * ncz <= cap) {
-                g->nc[0] = (int)ncx; g->nc[1] = (int)ncy; g->nc[2] = (int)ncz;
-                break;
-            }
-            s *= 1.5;
+        s *= 1.5;
+    }
+}
+
+/* the cells over the points' bounding box in open space: at least rc wide, at most cap */
+static void open_cells(grid *g, const double *pos, size_t n, int d, double rc, double cap)
+{
+    double hi[3] = {0, 0, 0};
+    for (int a = 0; a < 3; a++) g->lo[a] = 0;
+    for (int a = 0; a < d; a++) { g->lo[a] = pos[a]; hi[a] = pos[a]; }
+    for (size_t i = 1; i < n; i++)
+        for (int a = 0; a < d; a++) {
+            double x = pos[i * (size_t)d + (size_t)a];
+            if (x < g->lo[a]) g->lo[a] = x;
+            if (x > hi[a]) hi[a] = x;
+        }
+    double s = rc;
+    for (;;) {
+        double tot = 1;
+        for (int a = 0; a < d; a++) tot *= floor((hi[a] - g->lo[a]) / s) + 1;
+        if (tot <= cap) break;
+        s *= 1.5;
+    }
+    for (int a = 0; a < 3; a++) {
+        g->cw[a] = s;
+        g->nc[a] = a < d ? (int)(floor((hi[a] - g->lo[a]) / s) + 1) : 1;
+    }
+}
+
+/* the index of the cell that holds point r */
+static size_t cell_of(const grid *g, const double *r)
+{
+    int d = g->dim, c[3] = {0, 0, 0};
+    if (g->periodic) {
+        double u[3];
+        u[1] = r[1] / g->L[1];
+        u[0] = (r[0] - g->off * u[1]) / g->L[0];
+        u[2] = d == 3 ? r[2] / g->L[2] : 0.0;
+        for (int a = 0; a < 3; a++) {
+            c[a] = (int)(wrap01(u[a]) * g->nc[a]);
+            if (c[a] >= g->nc[a]) c[a] = g->nc[a] - 1;
         }
     } else {
-        double hi[3] = {0, 0, 0};
-        for (int a = 0; a < 3; a++) g->lo[a] = 0;
-        for (int a = 0; a < d; a++) { g->lo[a] = pos[a]; hi[a] = pos[a]; }
-        for (size_t i = 1; i < n; i++)
-            for (int a = 0; a < d; a++) {
-                double x = pos[i * (size_t)d + (size_t)a];
-                if (x < g->lo[a]) g->lo[a] = x;
-                if (x > hi[a]) hi[a] = x;
-            }
-        double s = rc;
-        for (;;) {
-            double tot = 1;
-            for (int a = 0; a < d; a++) tot *= floor((hi[a] - g->lo[a]) / s) + 1;
-            if (tot <= cap) break;
-            s *= 1.5;
-        }
-        for (int a = 0; a < 3; a++) {
-            g->cw[a] = s;
-            g->nc[a] = a < d ? (int)(floor((hi[a] - g->lo[a]) / s) + 1) : 1;
+        for (int a = 0; a < d; a++) {
+            c[a] = (int)((r[a] - g->lo[a]) / g->cw[a]);
+            if (c[a] >= g->nc[a]) c[a] = g->nc[a] - 1;
+            if (c[a] < 0) c[a] = 0;
         }
     }
-    size_t ncell = (size_t)g->nc[0] * (size_t)g->nc[1] * (size_t)g->nc[2];
+    return ((size_t)c[2] * (size_t)g->nc[1] + (size_t)c[1]) * (size_t)g->nc[0] + (size_t)c[0];
+}
+
+/* the points sorted into their cells: start[c] .. start[c + 1] index item[] */
+static int fill_cells(grid *g, const char *fn, tsim_err *e)
+{
+    size_t n = g->n, ncell = (size_t)g->nc[0] * (size_t)g->nc[1] * (size_t)g->nc[2];
     g->start = calloc(ncell + 1, sizeof(size_t));
     g->item = malloc((n ? n : 1) * sizeof(size_t));
     g->cellof = malloc((n ? n : 1) * sizeof(size_t));
@@ -137,25 +157,7 @@ int tsim_pair_grid_build(grid *g, const double *pos, size_t n, const tsim_geom *
         return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory for the cell list (%zu cells)", fn, ncell);
     }
     for (size_t i = 0; i < n; i++) {
-        const double *r = pos + i * (size_t)d;
-        int c[3] = {0, 0, 0};
-        if (g->periodic) {
-            double u[3];
-            u[1] = r[1] / g->L[1];
-            u[0] = (r[0] - g->off * u[1]) / g->L[0];
-            u[2] = d == 3 ? r[2] / g->L[2] : 0.0;
-            for (int a = 0; a < 3; a++) {
-                c[a] = (int)(wrap01(u[a]) * g->nc[a]);
-                if (c[a] >= g->nc[a]) c[a] = g->nc[a] - 1;
-            }
-        } else {
-            for (int a = 0; a < d; a++) {
-                c[a] = (int)((r[a] - g->lo[a]) / g->cw[a]);
-                if (c[a] >= g->nc[a]) c[a] = g->nc[a] - 1;
-                if (c[a] < 0) c[a] = 0;
-            }
-        }
-        size_t ci = ((size_t)c[2] * (size_t)g->nc[1] + (size_t)c[1]) * (size_t)g->nc[0] + (size_t)c[0];
+        size_t ci = cell_of(g, g->pos + i * (size_t)g->dim);
         g->cellof[i] = ci;
         g->start[ci + 1]++;
     }
@@ -169,6 +171,28 @@ int tsim_pair_grid_build(grid *g, const double *pos, size_t n, const tsim_geom *
     for (size_t i = 0; i < n; i++) g->item[fill[g->cellof[i]]++] = i;
     free(fill);
     return TSIM_OK;
+}
+
+int tsim_pair_grid_build(grid *g, const double *pos, size_t n, const tsim_geom *geo, double rc,
+                         const char *fn, tsim_err *e)
+{
+    memset(g, 0, sizeof *g);
+    g->pos = pos;
+    g->n = n;
+    g->dim = geo->dim;
+    g->periodic = geo->periodic;
+    g->rc2 = rc * rc;
+    g->nc[0] = g->nc[1] = g->nc[2] = 1;
+    /* cap the number of cells at max(64, 4n) */
+    double cap = 4.0 * (double)n;
+    if (cap < 64) cap = 64;
+    if (geo->periodic) {
+        int s = periodic_cells(g, geo, rc, cap, fn, e);
+        if (s) return s;
+    } else {
+        open_cells(g, pos, n, geo->dim, rc, cap);
+    }
+    return fill_cells(g, fn, e);
 }
 
 /* r_i - r_j with the minimum image; shift receives the image vector subtracted. */

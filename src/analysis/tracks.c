@@ -151,6 +151,225 @@ static int map_columns(const char *fn, const char *path, size_t lineno, char **f
 }
 
 #define MAXF 64
+/* The reader's state while it goes through the file's lines. */
+typedef struct reader {
+    const char *fn, *path;
+    tsim_tracks *t;
+    tsim_err *e;
+    int col[TSIM_TRK_NCOL], dim, ncolmin, header, in_data, seen_first;
+    size_t lineno, nrec, rcap, untracked, hdr_rows;
+    rec *R;
+    double *P, *Tm; /* positions (3 a record) and times of the records, in file order */
+} reader;
+
+/* The first row: a header (names the columns) or the first record (id,frame,x,y[,z]).
+ * Sets *skip when the row is a header and holds no record. */
+static int first_row(reader *rd, char **f, int nf, int *skip)
+{
+    double tmp;
+    *skip = 0;
+    rd->seen_first = 1;
+    if (!parse_num(f[0], &tmp)) { /* header */
+        int s = map_columns(rd->fn, rd->path, rd->lineno, f, nf, rd->col, rd->t, rd->e);
+        if (s) return s;
+        rd->header = 1;
+        rd->dim = rd->col[TSIM_TRK_Z] >= 0 ? 3 : 2;
+        rd->ncolmin = 0;
+        for (int q = 0; q < TSIM_TRK_NCOL; q++)
+            if (rd->col[q] + 1 > rd->ncolmin) rd->ncolmin = rd->col[q] + 1;
+        *skip = 1;
+        return 0;
+    }
+    if (nf != 4 && nf != 5)
+        return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s line %zu: expected 4 or 5 columns (id,frame,x,y[,z]), got %d",
+                            rd->fn, rd->path, rd->lineno, nf);
+    rd->dim = nf == 5 ? 3 : 2;
+    rd->ncolmin = nf;
+    if (rd->dim == 2) rd->col[TSIM_TRK_Z] = -1;
+    static const char *const pos_names[] = {"1 (id)", "2 (frame)", "3 (x)", "4 (y)", "5 (z)"};
+    for (int q = 0; q < nf; q++) snprintf(rd->t->column[q], sizeof rd->t->column[q], "column %s", pos_names[q]);
+    return 0;
+}
+
+/* an extra header row (TrackMate) before the first record: no number in frame or x */
+static int extra_header_row(const reader *rd, char **f, int nf)
+{
+    double a, b;
+    return nf < rd->ncolmin || !parse_num(f[rd->col[TSIM_TRK_FRAME]], &a) || !parse_num(f[rd->col[TSIM_TRK_X]], &b);
+}
+
+/* room for one more record */
+static int grow(reader *rd)
+{
+    if (rd->nrec < rd->rcap) return 0;
+    size_t nc = rd->rcap ? 2 * rd->rcap : 1024;
+    rec *r2 = realloc(rd->R, nc * sizeof(rec));
+    if (!r2) return tsim_err_set(rd->e, TSIM_ENOMEM, "%s: out of memory", rd->fn);
+    rd->R = r2;
+    double *p2 = realloc(rd->P, nc * 3 * sizeof(double));
+    if (!p2) return tsim_err_set(rd->e, TSIM_ENOMEM, "%s: out of memory", rd->fn);
+    rd->P = p2;
+    double *t2 = realloc(rd->Tm, nc * sizeof(double));
+    if (!t2) return tsim_err_set(rd->e, TSIM_ENOMEM, "%s: out of memory", rd->fn);
+    rd->Tm = t2;
+    rd->rcap = nc;
+    return 0;
+}
+
+/* one record's id, frame, position and time, appended to the records */
+static int parse_record(reader *rd, char **f)
+{
+    const int *col = rd->col;
+    const char *fn = rd->fn, *path = rd->path;
+    size_t lineno = rd->lineno, n = rd->nrec;
+    rec *r = &rd->R[n];
+    if (!parse_int(f[col[TSIM_TRK_ID]], &r->id))
+        return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s line %zu: field 'id' (column '%s') must be an integer, got '%s'", fn,
+                            path, lineno, rd->t->column[TSIM_TRK_ID], f[col[TSIM_TRK_ID]]);
+    if (!parse_int(f[col[TSIM_TRK_FRAME]], &r->frame))
+        return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s line %zu: field 'frame' (column '%s') must be an integer, got '%s'",
+                            fn, path, lineno, rd->t->column[TSIM_TRK_FRAME], f[col[TSIM_TRK_FRAME]]);
+    static const char *const cn[] = {"x", "y", "z"};
+    for (int c = 0; c < rd->dim; c++)
+        if (!parse_num(f[col[TSIM_TRK_X + c]], &rd->P[n * 3 + (size_t)c]))
+            return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s line %zu: field '%s' must be a finite number, got '%s'", fn, path,
+                                lineno, cn[c], f[col[TSIM_TRK_X + c]]);
+    rd->Tm[n] = NAN;
+    if (col[TSIM_TRK_TIME] >= 0 && !parse_num(f[col[TSIM_TRK_TIME]], &rd->Tm[n]))
+        return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s line %zu: field 'time' (column '%s') must be a finite number, got '%s'",
+                            fn, path, lineno, rd->t->column[TSIM_TRK_TIME], f[col[TSIM_TRK_TIME]]);
+    r->row = n;
+    rd->nrec++;
+    return 0;
+}
+
+/* one line of the file: skipped (blank, comment, header), or one record */
+static int read_line(reader *rd, char *line)
+{
+    char *l = trim(line);
+    if (!*l || *l == '#') return 0;
+    char *f[MAXF];
+    int nf = split(l, f, MAXF), s, skip;
+    if (nf > MAXF) nf = MAXF;
+    for (int i = 0; i < nf; i++) f[i] = unquote(f[i]);
+    if (!rd->seen_first) {
+        if ((s = first_row(rd, f, nf, &skip))) return s;
+        if (skip) return 0;
+    }
+    if (rd->header && !rd->in_data && extra_header_row(rd, f, nf)) {
+        rd->hdr_rows++;
+        return 0;
+    }
+    rd->in_data = 1;
+    if (nf < rd->ncolmin)
+        return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s line %zu: expected %d columns, got %d", rd->fn, rd->path, rd->lineno,
+                            rd->ncolmin, nf);
+    if (is_untracked(f[rd->col[TSIM_TRK_ID]])) {
+        rd->untracked++;
+        return 0;
+    }
+    if ((s = grow(rd))) return s;
+    return parse_record(rd, f);
+}
+
+/* at least one record, sorted by frame then id, no id twice in a frame */
+static int sort_records(reader *rd)
+{
+    if (rd->nrec == 0)
+        return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s holds no track records%s", rd->fn, rd->path,
+                            rd->untracked ? " (only spots without a track id)" : "");
+    rec *R = rd->R;
+    qsort(R, rd->nrec, sizeof(rec), rec_cmp);
+    for (size_t i = 1; i < rd->nrec; i++)
+        if (R[i].frame == R[i - 1].frame && R[i].id == R[i - 1].id)
+            return tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s: cell id %lld appears twice in frame %lld", rd->fn, rd->path,
+                                R[i].id, R[i].frame);
+    return 0;
+}
+
+/* the coordinates kept (keep[0..nd-1]): a constant coordinate of a 3D file is dropped
+ * (e.g. POSITION_Z = 0 everywhere); returns nd */
+static int kept_coordinates(reader *rd, int keep[3])
+{
+    int nd = rd->dim;
+    rd->t->dropped = 0;
+    if (rd->dim != 3) return nd;
+    int nconst = 0, which = -1;
+    for (int c = 0; c < 3; c++) {
+        int cst = 1;
+        for (size_t i = 1; i < rd->nrec && cst; i++) cst = rd->P[i * 3 + (size_t)c] == rd->P[(size_t)c];
+        if (cst) { nconst++; which = c; }
+    }
+    if (nconst == 1) {
+        nd = 2;
+        for (int c = 0, k = 0; c < 3; c++)
+            if (c != which) keep[k++] = c;
+        rd->t->dropped = "xyz"[which];
+    }
+    return nd;
+}
+
+/* the result's arrays, sized for the sorted records */
+static int alloc_tracks(reader *rd, int nd)
+{
+    tsim_tracks *t = rd->t;
+    size_t nrec = rd->nrec, nfr = 1;
+    for (size_t i = 1; i < nrec; i++)
+        if (rd->R[i].frame != rd->R[i - 1].frame) nfr++;
+    t->nrec = nrec;
+    t->nframes = nfr;
+    t->untracked = rd->untracked;
+    t->header_rows = rd->hdr_rows;
+    t->frames = malloc(nfr * sizeof(long long));
+    t->frame_start = malloc((nfr + 1) * sizeof(size_t));
+    t->id = malloc(nrec * sizeof(long long));
+    t->pos = malloc(nrec * (size_t)nd * sizeof(double));
+    if (rd->col[TSIM_TRK_TIME] >= 0) t->time = malloc(nfr * sizeof(double));
+    if (!t->frames || !t->frame_start || !t->id || !t->pos || (rd->col[TSIM_TRK_TIME] >= 0 && !t->time)) {
+        tsim_tracks_free(t);
+        return tsim_err_set(rd->e, TSIM_ENOMEM, "%s: out of memory", rd->fn);
+    }
+    return 0;
+}
+
+/* frames, their first record and time, the ids and kept coordinates, in sorted order */
+static int fill_tracks(reader *rd, const int keep[3], int nd)
+{
+    tsim_tracks *t = rd->t;
+    const rec *R = rd->R;
+    size_t k = 0;
+    for (size_t i = 0; i < rd->nrec; i++) {
+        double tr = rd->Tm[R[i].row];
+        if (i == 0 || R[i].frame != R[i - 1].frame) {
+            t->frames[k] = R[i].frame;
+            t->frame_start[k] = i;
+            if (t->time) t->time[k] = tr;
+            k++;
+        } else if (t->time && fabs(tr - t->time[k - 1]) > 1e-6 * fmax(1.0, fabs(tr))) {
+            int s = tsim_err_set(rd->e, TSIM_EINVAL, "%s: %s: frame %lld has two times in column '%s': %g and %g s", rd->fn,
+                                 rd->path, R[i].frame, t->column[TSIM_TRK_TIME], t->time[k - 1], tr);
+            tsim_tracks_free(t);
+            return s;
+        }
+        t->id[i] = R[i].id;
+        for (int c = 0; c < nd; c++) t->pos[i * (size_t)nd + (size_t)c] = rd->P[R[i].row * 3 + (size_t)keep[c]];
+    }
+    t->frame_start[t->nframes] = rd->nrec;
+    return 0;
+}
+
+/* the records into frames: sorted, checked, the constant coordinate dropped */
+static int build_tracks(reader *rd)
+{
+    int s, keep[3] = {0, 1, 2};
+    if ((s = sort_records(rd))) return s;
+    int nd = kept_coordinates(rd, keep);
+    rd->t->dim = nd;
+    for (int c = 0; c < 3; c++) rd->t->coord[c] = c < nd ? keep[c] : -1;
+    if ((s = alloc_tracks(rd, nd))) return s;
+    return fill_tracks(rd, keep, nd);
+}
+
 int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e)
 {
     const char *fn = "tsim_tracks_read";
@@ -159,169 +378,19 @@ int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e)
     if (!path) return tsim_err_set(e, TSIM_EINVAL, "%s: path must not be NULL", fn);
     FILE *fp = fopen(path, "r");
     if (!fp) return tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s': %s", fn, path, strerror(errno));
-    int col[TSIM_TRK_NCOL] = {0, 1, 2, 3, 4, -1}, dim = 0, ncolmin = 0, header = 0, in_data = 0;
+    reader rd = {.fn = fn, .path = path, .t = t, .e = e, .col = {0, 1, 2, 3, 4, -1}};
     char *line = NULL;
-    size_t cap = 0, lineno = 0, nrec = 0, rcap = 0, untracked = 0, hdr_rows = 0;
-    rec *R = NULL;
-    double *P = NULL, *Tm = NULL;
-    int s = TSIM_OK, seen_first = 0;
-    ssize_t len;
-    while ((len = getline(&line, &cap, fp)) != -1) {
-        lineno++;
-        char *l = trim(line);
-        if (!*l || *l == '#') continue;
-        char *f[MAXF];
-        int nf = split(l, f, MAXF);
-        if (nf > MAXF) nf = MAXF;
-        for (int i = 0; i < nf; i++) f[i] = unquote(f[i]);
-        if (!seen_first) {
-            seen_first = 1;
-            double tmp;
-            if (!parse_num(f[0], &tmp)) { /* header */
-                if ((s = map_columns(fn, path, lineno, f, nf, col, t, e))) goto out;
-                header = 1;
-                dim = col[TSIM_TRK_Z] >= 0 ? 3 : 2;
-                ncolmin = 0;
-                for (int q = 0; q < TSIM_TRK_NCOL; q++)
-                    if (col[q] + 1 > ncolmin) ncolmin = col[q] + 1;
-                continue;
-            }
-            if (nf != 4 && nf != 5) {
-                s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: expected 4 or 5 columns (id,frame,x,y[,z]), got %d",
-                                 fn, path, lineno, nf);
-                goto out;
-            }
-            dim = nf == 5 ? 3 : 2;
-            ncolmin = nf;
-            if (dim == 2) col[TSIM_TRK_Z] = -1;
-            static const char *const pos_names[] = {"1 (id)", "2 (frame)", "3 (x)", "4 (y)", "5 (z)"};
-            for (int q = 0; q < nf; q++) snprintf(t->column[q], sizeof t->column[q], "column %s", pos_names[q]);
-        }
-        if (header && !in_data) { /* extra header rows (TrackMate): no number in frame or x */
-            double a, b;
-            int short_row = nf < ncolmin;
-            if (short_row || !parse_num(f[col[TSIM_TRK_FRAME]], &a) || !parse_num(f[col[TSIM_TRK_X]], &b)) {
-                hdr_rows++;
-                continue;
-            }
-        }
-        in_data = 1;
-        if (nf < ncolmin) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: expected %d columns, got %d", fn, path, lineno, ncolmin, nf);
-            goto out;
-        }
-        if (is_untracked(f[col[TSIM_TRK_ID]])) { untracked++; continue; }
-        if (nrec == rcap) {
-            size_t nc = rcap ? 2 * rcap : 1024;
-            rec *r2 = realloc(R, nc * sizeof(rec));
-            if (!r2) { s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn); goto out; }
-            R = r2;
-            double *p2 = realloc(P, nc * 3 * sizeof(double));
-            if (!p2) { s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn); goto out; }
-            P = p2;
-            double *t2 = realloc(Tm, nc * sizeof(double));
-            if (!t2) { s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn); goto out; }
-            Tm = t2;
-            rcap = nc;
-        }
-        rec *r = &R[nrec];
-        if (!parse_int(f[col[TSIM_TRK_ID]], &r->id)) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'id' (column '%s') must be an integer, got '%s'", fn, path,
-                             lineno, t->column[TSIM_TRK_ID], f[col[TSIM_TRK_ID]]);
-            goto out;
-        }
-        if (!parse_int(f[col[TSIM_TRK_FRAME]], &r->frame)) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'frame' (column '%s') must be an integer, got '%s'", fn,
-                             path, lineno, t->column[TSIM_TRK_FRAME], f[col[TSIM_TRK_FRAME]]);
-            goto out;
-        }
-        static const char *const cn[] = {"x", "y", "z"};
-        for (int c = 0; c < dim; c++) {
-            if (!parse_num(f[col[TSIM_TRK_X + c]], &P[nrec * 3 + (size_t)c])) {
-                s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field '%s' must be a finite number, got '%s'", fn, path,
-                                 lineno, cn[c], f[col[TSIM_TRK_X + c]]);
-                goto out;
-            }
-        }
-        Tm[nrec] = NAN;
-        if (col[TSIM_TRK_TIME] >= 0 && !parse_num(f[col[TSIM_TRK_TIME]], &Tm[nrec])) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s line %zu: field 'time' (column '%s') must be a finite number, got '%s'", fn,
-                             path, lineno, t->column[TSIM_TRK_TIME], f[col[TSIM_TRK_TIME]]);
-            goto out;
-        }
-        r->row = nrec;
-        nrec++;
+    size_t cap = 0;
+    int s = TSIM_OK;
+    while (!s && getline(&line, &cap, fp) != -1) {
+        rd.lineno++;
+        s = read_line(&rd, line);
     }
-    if (nrec == 0) {
-        s = tsim_err_set(e, TSIM_EINVAL, "%s: %s holds no track records%s", fn, path,
-                         untracked ? " (only spots without a track id)" : "");
-        goto out;
-    }
-    qsort(R, nrec, sizeof(rec), rec_cmp);
-    for (size_t i = 1; i < nrec; i++)
-        if (R[i].frame == R[i - 1].frame && R[i].id == R[i - 1].id) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s: cell id %lld appears twice in frame %lld", fn, path, R[i].id, R[i].frame);
-            goto out;
-        }
-    /* a constant coordinate of a 3D file is dropped (e.g. POSITION_Z = 0 everywhere) */
-    int keep[3] = {0, 1, 2}, nd = dim;
-    t->dropped = 0;
-    if (dim == 3) {
-        int nconst = 0, which = -1;
-        for (int c = 0; c < 3; c++) {
-            int cst = 1;
-            for (size_t i = 1; i < nrec && cst; i++) cst = P[i * 3 + (size_t)c] == P[(size_t)c];
-            if (cst) { nconst++; which = c; }
-        }
-        if (nconst == 1) {
-            nd = 2;
-            for (int c = 0, k = 0; c < 3; c++)
-                if (c != which) keep[k++] = c;
-            t->dropped = "xyz"[which];
-        }
-    }
-    size_t nfr = 1;
-    for (size_t i = 1; i < nrec; i++)
-        if (R[i].frame != R[i - 1].frame) nfr++;
-    t->dim = nd;
-    for (int c = 0; c < 3; c++) t->coord[c] = c < nd ? keep[c] : -1;
-    t->nrec = nrec;
-    t->nframes = nfr;
-    t->untracked = untracked;
-    t->header_rows = hdr_rows;
-    t->frames = malloc(nfr * sizeof(long long));
-    t->frame_start = malloc((nfr + 1) * sizeof(size_t));
-    t->id = malloc(nrec * sizeof(long long));
-    t->pos = malloc(nrec * (size_t)nd * sizeof(double));
-    if (col[TSIM_TRK_TIME] >= 0) t->time = malloc(nfr * sizeof(double));
-    if (!t->frames || !t->frame_start || !t->id || !t->pos || (col[TSIM_TRK_TIME] >= 0 && !t->time)) {
-        tsim_tracks_free(t);
-        s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
-        goto out;
-    }
-    size_t k = 0;
-    for (size_t i = 0; i < nrec; i++) {
-        double tr = Tm[R[i].row];
-        if (i == 0 || R[i].frame != R[i - 1].frame) {
-            t->frames[k] = R[i].frame;
-            t->frame_start[k] = i;
-            if (t->time) t->time[k] = tr;
-            k++;
-        } else if (t->time && fabs(tr - t->time[k - 1]) > 1e-6 * fmax(1.0, fabs(tr))) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: %s: frame %lld has two times in column '%s': %g and %g s", fn, path, R[i].frame,
-                             t->column[TSIM_TRK_TIME], t->time[k - 1], tr);
-            tsim_tracks_free(t);
-            goto out;
-        }
-        t->id[i] = R[i].id;
-        for (int c = 0; c < nd; c++) t->pos[i * (size_t)nd + (size_t)c] = P[R[i].row * 3 + (size_t)keep[c]];
-    }
-    t->frame_start[nfr] = nrec;
-out:
+    if (!s) s = build_tracks(&rd);
     free(line);
-    free(R);
-    free(P);
-    free(Tm);
+    free(rd.R);
+    free(rd.P);
+    free(rd.Tm);
     fclose(fp);
     return s;
 }
