@@ -327,13 +327,17 @@ layer.merge_stats = merge_stats
 layer.run_spec_with = run_spec_with
 
 -- ---------------------------------------------------------------- extensions
--- Modules of the Lua layer that add functions to the module table: each returns a
--- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
--- lua/observe.lua: analysis observers; lua/prepare.lua: the shared glass preparation).
+-- Modules of the Lua layer that add functions to the module table (lua/sweep.lua:
+-- ensembles, sweeps, phase diagrams; lua/observe.lua: analysis observers;
+-- lua/prepare.lua: the shared glass preparation).  A module is a table of small
+-- functions whose install(tsim) puts the public ones into the table (the way liolib
+-- registers a luaL_Reg table); a module not yet in that form returns a function
+-- taking the table.
 output.install(M) -- provenance: tsim.tissue, t:relax, t:age, ... record themselves
 for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe", "tsim.observe_cyclic", "tsim.rheometer",
                        "tsim.prepare" } do
-  require(name)(M)
+  local mod = require(name)
+  if type(mod) == "table" then mod.install(M) else mod(M) end
 end
 
 return M
