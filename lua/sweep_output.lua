@@ -98,15 +98,13 @@ local function write_phase(f, ph)
   f:dataset(base .. "/n", "1", ph.n)
 end
 
-local function write_output(fn, path, ctx, s, units, phases)
-  local tmp = path .. ".tmp"
-  local f <close> = tsim.h5.create{ path = tmp, overwrite = true }
-  local T, Pn = ctx.ntasks, #ctx.points
+-- the sweep's description under /parameters/sweep
+local function write_header(f, ctx, s)
   f:param("sweep/kind", ctx.kind)
   f:param("sweep/seed", ctx.seed, "1")
   f:param("sweep/replicas", ctx.replicas, "1")
-  f:param("sweep/points", Pn, "1")
-  f:param("sweep/tasks", T, "1")
+  f:param("sweep/points", #ctx.points, "1")
+  f:param("sweep/tasks", ctx.ntasks, "1")
   f:param("sweep/names", table.concat(ctx.names, ","))
   f:param("sweep/seed_rule", "task k = (point - 1) * replicas + replica; seed_k = splitmix64 output k of the sweep seed >> 12")
   f:param("sweep/nfailed", #s.failed, "1")
@@ -115,11 +113,14 @@ local function write_output(fn, path, ctx, s, units, phases)
     f:param("sweep/slice/task", s.slice.task, "1")
     f:param("sweep/slice/tasks", s.slice.tasks, "1")
   end
-  -- parameters of every point and of every task
+end
+
+-- parameters of every point and of every task (and the grid's axes)
+local function write_params(f, ctx, s, units)
   for _, n in ipairs(ctx.names) do
     local pv, tv = {}, {}
     for p, q in ipairs(ctx.points) do pv[p] = q[n] end
-    for k = 1, T do tv[k] = ctx.points[s.tasks[k].point][n] end
+    for k = 1, ctx.ntasks do tv[k] = ctx.points[s.tasks[k].point][n] end
     local col, u = param_column(f, "sweep", n, pv, units)
     f:dataset("/tsim/sweep/points/params/" .. n, u, col)
     col, u = param_column(f, "sweep", n, tv, units)
@@ -129,6 +130,32 @@ local function write_output(fn, path, ctx, s, units, phases)
       f:dataset("/tsim/sweep/grid/" .. n, u, col)
     end
   end
+end
+
+-- one task's result fields (or its error); scalar_fields[path][k] collects the numbers
+local function write_task(f, ctx, k, t, units, scalar_fields)
+  if t.ok then
+    for fpath, fl in pairs(flatten(t.result, {}, {}, "")) do
+      local v = fl.value
+      f:dataset("/tsim/sweep/task/" .. pad(ctx, k) .. "/" .. fpath, unit_of(units, fpath),
+                type(v) == "number" and { v } or v)
+      if type(v) == "number" then
+        if scalar_fields[fpath] == nil then scalar_fields[fpath] = {} end
+        if scalar_fields[fpath] then scalar_fields[fpath][k] = v end
+      else
+        scalar_fields[fpath] = false
+      end
+    end
+  elseif t.ok == false then
+    local b = "sweep/failed/" .. pad(ctx, k) .. "/"
+    f:param(b .. "error", t.error or "?")
+    if t.signal then f:param(b .. "signal", t.signal, "1") end
+  end
+end
+
+-- every task: its results, then the columns over tasks; returns the wall times
+local function write_tasks(f, ctx, s, units)
+  local T = ctx.ntasks
   local tp, tr, ts, tst, wall = {}, {}, {}, {}, {}
   local scalar_fields = {}
   for k = 1, T do
@@ -136,23 +163,7 @@ local function write_output(fn, path, ctx, s, units, phases)
     tp[k], tr[k], ts[k] = t.point, t.replica, t.seed
     tst[k] = t.ok == true and 1 or t.ok == false and 0 or -1
     wall[k] = t.wall or 0.0
-    if t.ok then
-      for fpath, fl in pairs(flatten(t.result, {}, {}, "")) do
-        local v = fl.value
-        f:dataset("/tsim/sweep/task/" .. pad(ctx, k) .. "/" .. fpath, unit_of(units, fpath),
-                  type(v) == "number" and { v } or v)
-        if type(v) == "number" then
-          if scalar_fields[fpath] == nil then scalar_fields[fpath] = {} end
-          if scalar_fields[fpath] then scalar_fields[fpath][k] = v end
-        else
-          scalar_fields[fpath] = false
-        end
-      end
-    elseif t.ok == false then
-      local b = "sweep/failed/" .. pad(ctx, k) .. "/"
-      f:param(b .. "error", t.error or "?")
-      if t.signal then f:param(b .. "signal", t.signal, "1") end
-    end
+    write_task(f, ctx, k, t, units, scalar_fields)
   end
   f:dataset("/tsim/sweep/tasks/point", "1", tp)
   f:dataset("/tsim/sweep/tasks/replica", "1", tr)
@@ -166,27 +177,37 @@ local function write_output(fn, path, ctx, s, units, phases)
       f:dataset("/tsim/sweep/tasks/result/" .. fpath, unit_of(units, fpath), col)
     end
   end
-  -- statistics per point
+  return wall
+end
+
+-- one point's statistics; tables[path][p] collects the scalar ones
+local function write_point(f, p, pt, Pn, units, tables)
+  local base = "/tsim/sweep/point/" .. pad({ width = #tostring(Pn) }, p) .. "/"
+  for _, fpath in ipairs(sorted_keys(pt.stats)) do
+    local st = pt.stats[fpath]
+    local u = unit_of(units, fpath)
+    if st.kind == "scalar" then
+      f:dataset(base .. "mean/" .. fpath, u, { st.mean })
+      f:dataset(base .. "se/" .. fpath, u, { st.se })
+      if tables[fpath] == nil then tables[fpath] = {} end
+      if tables[fpath] then tables[fpath][p] = st end
+    else
+      f:dataset(base .. "mean/" .. fpath, u, st.mean)
+      f:dataset(base .. "se/" .. fpath, u, st.se)
+      if st.length ~= st.longest then f:dataset(base .. "length/" .. fpath, "1", { st.length, st.longest }) end
+      tables[fpath] = false
+    end
+    f:dataset(base .. "n/" .. fpath, "1", { st.n })
+  end
+end
+
+-- statistics per point, then the scalar ones as columns over points
+local function write_points(f, ctx, s, units)
+  local Pn = #ctx.points
   local np, tables = {}, {}
   for p, pt in ipairs(s.points) do
     np[p] = pt.n
-    local base = "/tsim/sweep/point/" .. pad({ width = #tostring(Pn) }, p) .. "/"
-    for _, fpath in ipairs(sorted_keys(pt.stats)) do
-      local st = pt.stats[fpath]
-      local u = unit_of(units, fpath)
-      if st.kind == "scalar" then
-        f:dataset(base .. "mean/" .. fpath, u, { st.mean })
-        f:dataset(base .. "se/" .. fpath, u, { st.se })
-        if tables[fpath] == nil then tables[fpath] = {} end
-        if tables[fpath] then tables[fpath][p] = st end
-      else
-        f:dataset(base .. "mean/" .. fpath, u, st.mean)
-        f:dataset(base .. "se/" .. fpath, u, st.se)
-        if st.length ~= st.longest then f:dataset(base .. "length/" .. fpath, "1", { st.length, st.longest }) end
-        tables[fpath] = false
-      end
-      f:dataset(base .. "n/" .. fpath, "1", { st.n })
-    end
+    write_point(f, p, pt, Pn, units, tables)
   end
   f:dataset("/tsim/sweep/points/n", "1", np)
   for _, fpath in ipairs(sorted_keys(tables)) do
@@ -203,6 +224,16 @@ local function write_output(fn, path, ctx, s, units, phases)
       f:dataset("/tsim/sweep/points/count/" .. fpath, "1", n)
     end
   end
+end
+
+-- the sweep's HDF5 file, written to path.tmp and moved into place
+local function write_output(fn, path, ctx, s, units, phases)
+  local tmp = path .. ".tmp"
+  local f <close> = tsim.h5.create{ path = tmp, overwrite = true }
+  write_header(f, ctx, s)
+  write_params(f, ctx, s, units)
+  local wall = write_tasks(f, ctx, s, units)
+  write_points(f, ctx, s, units)
   for _, ph in ipairs(phases or {}) do write_phase(f, ph) end
   -- timing metadata (differs from run to run; everything else does not)
   f:dataset("/tsim/sweep/timing/wall", "s", wall)
