@@ -5,6 +5,7 @@ local M = ...
 local options = require "tsim.options"
 local serialize = require "tsim.serialize"
 local output = require "tsim.output"
+local specs = require "tsim.specs"
 local T = M._Tissue
 local layer = {}
 M._layer = layer
@@ -45,6 +46,15 @@ local function check(fn, opts, spec)
   return o
 end
 
+-- a name for a probe file in dir, unique to this process and call (the user's
+-- math.random sequence is not touched)
+local probes = 0
+local function probe_name(dir)
+  probes = probes + 1
+  local pid = M.proc and M.proc.pid and M.proc.pid() or 0
+  return ("%s/.tsim-check-%d-%d-%d"):format(dir, pid, math.floor(M.clock() * 1e6) % 1000000000, probes)
+end
+
 --- tsim.check_output(path[, overwrite]): raise now (at the caller's line) if the
 -- output `path` exists and overwrite is not true, or if its directory is missing
 -- or not writable.  Every protocol checks its outputs this way when it is called.
@@ -64,7 +74,7 @@ local function check_output(path, overwrite, fn)
   end
   local dir = path:match("^(.*)/[^/]*$") or "."
   if dir == "" then dir = "/" end
-  local probe = ("%s/.tsim-check-%d-%d"):format(dir, math.floor(M.clock() * 1e6) % 1000000000, math.random(1, 1e9))
+  local probe = probe_name(dir)
   local w, err = io.open(probe, "wb")
   if not w then
     local d = io.open(dir, "rb")
@@ -135,8 +145,6 @@ local function want_progress(asked, cell_steps)
   return M.isatty(2) and cell_steps > 1e7
 end
 
-local integrators = { "euler", "heun", "adaptive" }
-local policies = { "substep", "error", "ignore" }
 
 -- Output files (lua/output.lua): H5MD with provenance, XYZ and LAMMPS dump frames.
 local function open_output(t, o, protocol, extra) return output.open(M, t, o, protocol, extra) end
@@ -196,23 +204,15 @@ local function find_peak(r)
 end
 
 -- ---------------------------------------------------------------- age
-local age_spec = {
-  time = { kind = "number", min = 0, unit = "s" },
-  steps = { kind = "integer", min = 0 },
-  dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
-  integrator = { kind = "string", default = "euler", choices = integrators },
-  stability = { kind = "string", default = "substep", choices = policies },
-  stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
-  tolerance = { kind = "number", min = 0, unit = "um" },
-  every = { kind = "number", min = 0, min_open = true, unit = "s" },
-  observe = { kind = "function" },
-  output = { kind = "string" },
-  overwrite = { kind = "boolean", default = false },
-  author = { kind = "string" },
-  frames = { kind = "integer", min = 1 },
-  progress = { kind = "boolean" },
-  noise = { kind = "boolean", default = true },
-}
+-- t:age takes a part of the run fields (lua/specs.lua) and its own
+local age_spec = specs.with(
+  specs.pick(specs.run_fields, { "dt", "integrator", "stability", "stability_limit", "tolerance", "observe", "output",
+                                 "overwrite", "author", "frames", "progress", "noise" }),
+  {
+    time = { kind = "number", min = 0, unit = "s" },
+    steps = { kind = "integer", min = 0 },
+    every = { kind = "number", min = 0, min_open = true, unit = "s" },
+  })
 
 --- t:age{ time = s | steps = n, dt = 10, every = s, observe = fn(t, sample), output = path }
 -- Active dynamics without shear (the paper's ageing before shear): a rest step of
@@ -238,34 +238,8 @@ end
 
 
 -- ---------------------------------------------------------------- shear
--- the run options shared by t:shear and t:run (lua/protocol.lua adds its own)
-local run_fields = {
-  dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
-  integrator = { kind = "string", default = "euler", choices = integrators },
-  stability = { kind = "string", default = "substep", choices = policies },
-  stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
-  tolerance = { kind = "number", min = 0, unit = "um" },
-  noise_grid = { kind = "number", min = 0, unit = "s" },
-  observe = { kind = "function" },
-  observers = { kind = "table" },
-  output = { kind = "string" },
-  overwrite = { kind = "boolean", default = false },
-  frames = { kind = "integer", min = 1 },
-  xyz = { kind = "string" },
-  dump = { kind = "string" },
-  author = { kind = "string" },
-  progress = { kind = "boolean" },
-  noise = { kind = "boolean", default = true },
-  checkpoint = { kind = "string" },
-  checkpoint_every = { kind = "integer", min = 1 },
-}
--- a spec of the run fields and the given ones
-local function run_spec_with(extra)
-  local spec = {}
-  for k, v in pairs(run_fields) do spec[k] = v end
-  for k, v in pairs(extra) do spec[k] = v end
-  return spec
-end
+-- the run options shared by t:shear and t:run (lua/protocol.lua adds its own): specs.run_fields
+local run_spec_with = specs.run_spec_with
 
 local shear_spec = run_spec_with{
   rate = { kind = "number", required = true, min = 0, min_open = true, max = 1e3, unit = "1/s" },

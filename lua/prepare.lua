@@ -9,6 +9,7 @@
 -- "glass-like" initial state (Methods; Appendix "Glass-like dynamics in the absence of
 -- shear").  With `cache = DIR` the prepared state is kept as a checkpoint in DIR and
 -- reused, bitwise, by any later call with the same parameters.
+local specs = require "tsim.specs"
 return function(M)
   local options = M.options
 
@@ -20,7 +21,7 @@ return function(M)
     type = { kind = "any" },
     seed = { kind = "integer", default = 1, min = 0 },
     age = { kind = "number", default = 1e5, min = 0, unit = "s" },
-    dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
+    dt = specs.dt,
     relax_iter = { kind = "integer", default = 20000, min = 0 },
     cache = { kind = "any" },
   }

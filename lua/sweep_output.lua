@@ -256,12 +256,12 @@ local function merge(a, ...)
                                quiet = { kind = "boolean", default = false } })
   else
     o = { output = a, inputs = { ... }, partial = false }
-    if type(a) ~= "string" then error("usage: tsim.merge(output, slice1, slice2, ...)", 2) end
+    if type(a) ~= "string" then raise("usage: tsim.merge(output, slice1, slice2, ...)") end
   end
-  if #o.inputs == 0 then error(fn .. ": no input files (usage: tsim --merge out.h5 slice1.h5 slice2.h5 ...)", 2) end
+  if #o.inputs == 0 then raise(fn .. ": no input files (usage: tsim --merge out.h5 slice1.h5 slice2.h5 ...)") end
   local ctx, sig, byk = nil, nil, {}
   for _, inp in ipairs(o.inputs) do
-    if type(inp) ~= "string" then error(fn .. ": inputs must be file names", 2) end
+    if type(inp) ~= "string" then raise(fn .. ": inputs must be file names") end
     local jp = inp:find("%.journal$") and inp or (inp .. ".journal")
     local recs, good, size = read_journal(jp)
     if not recs then

@@ -82,4 +82,40 @@ local ok, m = pcall(api, { ftol = -1 })
 T.ok(not ok and tostring(m):find(":" .. line .. ": api: field 'ftol'", 1, true), "the caller's line", tostring(m))
 local ok2, m2 = pcall(function() t:relax{ ftol = -1 } end) local line2 = debug.getinfo(1, "l").currentline
 T.ok(not ok2 and tostring(m2):find(":" .. line2 .. ": tissue:relax: field 'ftol'", 1, true), "C: the caller's line", tostring(m2))
+
+-- the shared specs (lua/specs.lua): the integrator names are the engine's, t:age's
+-- fields are a part of the run fields, and checking an output leaves the user's
+-- math.random sequence alone
+local specs = require "tsim.specs"
+for _, name in ipairs(specs.integrators) do
+  local ok3, m3 = pcall(function() return t:clone():advance{ steps = 1, dt = 10, integrator = name } end)
+  T.ok(ok3, "specs.integrators: the engine runs '" .. name .. "'", tostring(m3))
+end
+local engine_names = message(function() t:clone():advance{ steps = 1, integrator = "no-such" } end) or ""
+local listed = {}
+for q in engine_names:gmatch('"([^"]+)"') do if q ~= "no-such" then listed[#listed + 1] = q end end
+T.ok(table.concat(listed, ",") == table.concat(specs.integrators, ","),
+  "specs.integrators is the engine's list (t:advance's message)", engine_names)
+T.ok(message(function() t:age{ time = 10, integrator = "rk4" } end) ==
+  'tissue:age: field \'integrator\' must be one of "euler", "heun", "adaptive", got "rk4"',
+  "t:age: a bad integrator is refused at the call, with the allowed names")
+T.ok(message(function() t:run(tsim.protocol.steady{ rate = 1e-3, strain = 0.01 }, { integrator = "rk4" }) end) ==
+  'tissue:run: field \'integrator\' must be one of "euler", "heun", "adaptive", got "rk4"',
+  "t:run: a bad integrator is refused at the call, with the allowed names")
+T.ok(message(function() t:age{ time = 10, xyz = "a.xyz" } end) ==
+  "tissue:age: unknown field 'xyz'; valid fields: author, dt, every, frames, integrator, noise, observe, output, " ..
+  "overwrite, progress, stability, stability_limit, steps, time, tolerance",
+  "t:age takes its part of the run fields only")
+T.ok(message(function() t:age{ time = 10, dt = 0 } end) == "tissue:age: field 'dt' must be > 0 (s), got 0",
+  "t:age: the shared dt spec")
+T.ok(not pcall(specs.pick, specs.run_fields, { "dt", "no_such_field" }), "specs.pick: an unknown field is an error")
+local merged = specs.with({ a = 1, b = 2 }, { b = 3 })
+T.ok(merged.a == 1 and merged.b == 3, "specs.with: later specs win")
+math.randomseed(7)
+local want = { math.random(), math.random() }
+math.randomseed(7)
+local dir = T.tmpdir()
+tsim.check_output(dir .. "/out.h5")
+T.ok(math.random() == want[1] and math.random() == want[2], "tsim.check_output leaves math.random's sequence alone")
+os.execute("rm -rf " .. T.q(dir))
 T.done()
