@@ -3,7 +3,8 @@
 #   make            build ./tsim, build/libtsim.a and build/tsim.so (Lua C module)
 #   make test       build and run every test; ends with "N passed, N failed"
 #                   (make test T=NAME: only the tests whose file name contains NAME)
-#   make demo       the main job (scripts/demo.lua): N=1000 tissue, sheared to γ=0.5
+#   make demo       the main job (scripts/demo.lua): N=1000 tissue, sheared to γ=0.5;
+#                   its numbers into README.md (between <!-- demo:begin/end -->)
 #   make bench      regenerate docs/performance.md
 #   make robustness regenerate docs/robustness.md (hard cases)
 #   make paper      every figure family of the paper (full; hours); paper-quick: CI-sized
@@ -127,7 +128,7 @@ valgrind: deps valgrind-build
 
 demo: deps
 	@$(MAKE) --no-print-directory all
-	./tsim scripts/demo.lua
+	./tsim scripts/demo.lua --readme README.md
 
 bench: deps
 	@$(MAKE) --no-print-directory all

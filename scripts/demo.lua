@@ -4,13 +4,16 @@
 --   relaxed (FIRE), aged 1e5 s, sheared at γ̇ = 1e-5 1/s to γ = 0.5 with dt = 10 s.
 -- Writes out/demo.h5 (H5MD) and out/demo_stress.png; prints σ_P, the strain at the
 -- peak and the wall time.
--- Usage: tsim scripts/demo.lua [--quick] [--out DIR]
-local quick, outdir = false, "out"
+-- With --readme FILE, the run's numbers are written into FILE's block between
+-- <!-- demo:begin --> and <!-- demo:end --> (make demo: README.md; scripts/fill_block.lua).
+-- Usage: tsim scripts/demo.lua [--quick] [--out DIR] [--readme FILE]
+local quick, outdir, readme = false, "out", nil
 local i = 1
 while arg and arg[i] do
   if arg[i] == "--quick" then quick = true
   elseif arg[i] == "--out" then i = i + 1; outdir = arg[i]
-  else error("demo.lua: unknown argument '" .. arg[i] .. "' (use --quick, --out DIR)") end
+  elseif arg[i] == "--readme" then i = i + 1; readme = arg[i]
+  else error("demo.lua: unknown argument '" .. arg[i] .. "' (use --quick, --out DIR, --readme FILE)") end
   i = i + 1
 end
 os.execute("mkdir -p '" .. outdir .. "'")
@@ -40,3 +43,17 @@ print(("wall time %.2f s (shear %.2f s); output %s"):format(wall, r.wall, h5))
 local png = outdir .. "/demo_stress.png"
 local ok = os.execute(("/usr/bin/python3 scripts/plot_stress.py '%s' --out '%s' --title 'tsim demo: N=%d, phi=0.77, rate=1e-5/s'"):format(h5, png, n))
 if ok then print("figure " .. png) else io.stderr:write("demo.lua: plotting failed (is python3-matplotlib installed?)\n") end
+
+-- the numbers for README.md (make demo): one run of one tissue (seed 1), so no error bar
+if readme then
+  local cmd = "./tsim scripts/demo.lua" .. (quick and " --quick" or "") .. " --readme " .. readme
+  local text = ([[
+`%s` on %s UTC (tsim %s, %d cores), one tissue (seed 1, so no error bar):
+N = %d, box %.2f µm, σ_P = %.4g Pa at γ = %.3g (%.3g Pa on the running mean over %d samples),
+%.2f s of wall time on the program's clock, of which the shear is %.2f s (%d steps) and the
+rest the preparation (FIRE, %g s of ageing); the figure is drawn after that.]]):format(
+    cmd, os.date("!%Y-%m-%d %H:%M"), tsim.version, tsim.proc.ncpu(), t:n(), t:box(), r.peak.stress, r.peak.strain,
+    y.sigma_p, y.smooth, wall, r.wall, r.stats.steps, age_time)
+  dofile("scripts/fill_block.lua")(readme, "demo", text)
+  print("numbers written into " .. readme)
+end
