@@ -267,12 +267,25 @@ end
 f:close()
 local png = quick and (outdir .. "/accuracy.png") or "docs/accuracy.png"
 os.execute(("/usr/bin/python3 scripts/plot_accuracy.py %s/accuracy.csv --out %s"):format(outdir, png))
--- the report: docs/accuracy.md in full mode; DIR/accuracy.md with --quick, so that the
--- quick run in make test exercises every line of the report's code
+-- the report: the block between <!-- accuracy:begin --> and <!-- accuracy:end --> of
+-- docs/accuracy.md in full mode (scripts/fill_block.lua: the page shows exactly what
+-- this writes); with --quick the same block of a copy, DIR/accuracy.md, so that the
+-- quick run in make test exercises every line of the report's code and the markers
+local function report(path)
+  local parts = {}
+  return { write = function(_, ...) for k = 1, select("#", ...) do parts[#parts + 1] = select(k, ...) end end,
+           close = function() dofile("scripts/fill_block.lua")(path, "accuracy", table.concat(parts)) end }
+end
 do
   local md_path = quick and (outdir .. "/accuracy.md") or "docs/accuracy.md"
-  local md = assert(io.open(md_path, "w"))
-  md:write("# Speed against error\n\n")
+  if quick then
+    local src = assert(io.open("docs/accuracy.md", "rb"))
+    local dst = assert(io.open(md_path, "wb"))
+    dst:write(src:read("a"))
+    src:close()
+    dst:close()
+  end
+  local md = report(md_path)
   local rsum, rad = 0, base:radii()
   for _, r in ipairs(rad) do rsum = rsum + r end
   local A0 = tsim.celltype{}
