@@ -1,4 +1,4 @@
-/* l_analysis — Lua binding of the analyses (src/analysis.h) and fits (src/fit.h):
+/* l_analysis — Lua binding of the analyses (src/analysis/analysis.h) and fits (src/analysis/fit.h):
  * tsim.analysis.* and tsim.fit.*.  Thin: argument checking (lbind), tables <-> arrays,
  * core errors raised as Lua errors.  Reference: docs/analysis.md.
  * This file registers every binding (the tables below); the bindings are by concern

@@ -3,7 +3,7 @@
 -- LAMMPS dump through MDAnalysis and ASE (tests/system/test_viewers_check.py).  Each
 -- tool's positions, tilted box (its own distance search finds t:contacts() contacts),
 -- types, radii and times are compared with the values tsim prints here (ref.txt).
--- ParaView (both XDMF readers) is `make test-viewers` (tests/system/viewers_paraview.py).
+-- ParaView (both XDMF readers) is `make test-viewers` (tests/system/test_viewers_paraview.py).
 local T = require "check"
 local function run(cmd)
   local p = io.popen(cmd .. " 2>&1", "r")

@@ -360,7 +360,7 @@ if tsim.tissue then
   local L, cells = 40, {}
   for i = 1, 300 do cells[i] = { x = L * math.random(), y = L * math.random(), z = L * math.random(), R = 0.05 } end
   -- cells 1 and 2 within the engine's list cutoff (not touching), so its Verlet list is
-  -- never empty at cell 1 (src/neighbour.c qsorts a NULL list otherwise: UBSan in make asan)
+  -- never empty at cell 1 (src/core/neighbour.c qsorts a NULL list otherwise: UBSan in make asan)
   cells[2].x, cells[2].y, cells[2].z = cells[1].x + 1.0, cells[1].y, cells[1].z
   local t = tsim.tissue{ box = L, cells = cells, type = tsim.celltype{ mu = 0 }, seed = 3 }
   local frames, times = {}, {}
