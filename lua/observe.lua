@@ -33,7 +33,6 @@ local function step_of_strain(strain, info, fn)
   return math.floor(strain / (math.abs(info.rate) * info.dt) + 0.5)
 end
 local function step_of_time(time, info) return math.floor(time / info.dt + 0.5) end
-M.step_of_strain, M.step_of_time = step_of_strain, step_of_time
 
 -- a non-empty list of finite numbers >= 0
 local function check_list(fn, field, list)
@@ -44,7 +43,6 @@ local function check_list(fn, field, list)
   end
   if #list == 0 then raise(("%s: field '%s' must not be empty"):format(fn, field)) end
 end
-M.check_list = check_list
 
 -- ---------------------------------------------------------------- d2min
 local d2min_spec = {

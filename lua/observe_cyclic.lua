@@ -37,7 +37,6 @@ local function msd(a, b, dg)
   end
   return s / #a
 end
-M.msd = msd
 
 -- plan: the steps at the chosen phase of every cycle of the oscillatory steps
 local function plan(obs, info)
