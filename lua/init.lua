@@ -145,7 +145,6 @@ local function want_progress(asked, cell_steps)
   return M.isatty(2) and cell_steps > 1e7
 end
 
-
 -- Output files (lua/output.lua): H5MD with provenance, XYZ and LAMMPS dump frames.
 local function open_output(t, o, protocol, extra) return output.open(M, t, o, protocol, extra) end
 local write_frame = output.frame

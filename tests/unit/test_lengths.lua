@@ -6,30 +6,29 @@ local T = require "check"
 local p = assert(io.popen("sh scripts/dev/check_lengths.sh 2>&1; echo \"exit $?\"", "r"))
 local out = p:read("a")
 p:close()
-local allowed, seen = {}, {}
+local allowed, nallowed, badlines = {}, 0, {}
 for line in io.lines("scripts/dev/long_functions.txt") do
   if line:match("%S") and not line:match("^%s*#") then
     local file, name = line:match("^(%S+)%s+(%S+)%s*$")
-    T.ok(file, "long_functions.txt: line reads FILE NAME", line)
-    if file then allowed[file .. " " .. name] = true end
+    if file then allowed[file .. " " .. name], nallowed = true, nallowed + 1
+    else badlines[#badlines + 1] = line end
   end
 end
-local offenders, code = 0, out:match("exit (%d+)%s*$")
-T.ok(code == "0", "check_lengths.sh ran", out)
+T.ok(#badlines == 0, "long_functions.txt: every line reads FILE NAME", table.concat(badlines, "; "))
+T.ok(out:match("exit (%d+)%s*$") == "0", "check_lengths.sh ran", out)
+local seen, new = {}, {}
+local offenders = 0
 for file, line, name, n in out:gmatch("([^\n:]+):(%d+) (%S+) (%d+)\n") do
   offenders = offenders + 1
-  local key = file .. " " .. name
-  seen[key] = true
-  if not allowed[key] then
-    T.ok(false, ("%s:%s %s is %s lines"):format(file, line, name, n),
-      "split it (C <= 80 lines, Lua <= 100); the allow-list is for old code only")
-  end
+  seen[file .. " " .. name] = true
+  if not allowed[file .. " " .. name] then new[#new + 1] = ("%s:%s %s (%s lines)"):format(file, line, name, n) end
 end
-for key in pairs(allowed) do
-  T.ok(seen[key], "allow-listed " .. key .. " is still long",
-    "it is short now: remove its line from scripts/dev/long_functions.txt")
-end
-T.ok(offenders == 0 or next(allowed) ~= nil, "every long function is listed",
-  offenders .. " offenders")
-print(("# %d functions over the limit, all on the allow-list"):format(offenders))
+T.ok(#new == 0, "no function over the limit except the allow-listed ones",
+  "split them (C <= 80 lines, Lua <= 100; the allow-list is for old code only): " .. table.concat(new, ", "))
+local stale = {}
+for key in pairs(allowed) do if not seen[key] then stale[#stale + 1] = key end end
+table.sort(stale)
+T.ok(#stale == 0, "every allow-listed function is still long",
+  "short now, remove from scripts/dev/long_functions.txt: " .. table.concat(stale, ", "))
+print(("# %d functions over the limit, %d on the allow-list"):format(offenders, nallowed))
 T.done()
