@@ -142,21 +142,23 @@ static void m_step(const double *z, size_t n, int k, gsl_rng *rng, const double 
 }
 
 /* one EM run from a k-means++ start; returns its final log-likelihood */
-static double em_run(const double *z, size_t n, int k, int maxit, double tol, gsl_rng *rng, double *d2, mix *q,
+static double em_run(const double *z, size_t n, int k, int maxit, double tol, gsl_rng *rng, double *d2, mix *out,
                      int *iterations, int *converged)
 {
-    seed_means(z, n, k, rng, d2, q);
+    mix q;
+    seed_means(z, n, k, rng, d2, &q);
     double N[TSIM_GMM_MAXK], S1[TSIM_GMM_MAXK], S2[TSIM_GMM_MAXK], prev = -INFINITY, ll = -INFINITY;
     int it, conv = 0;
     for (it = 0; it < maxit; it++) {
-        ll = estep(z, n, k, q, N, S1, S2);
+        ll = estep(z, n, k, &q, N, S1, S2);
         if (it > 0 && fabs(ll - prev) <= tol * (double)n) { conv = 1; break; }
         prev = ll;
-        m_step(z, n, k, rng, N, S1, S2, q);
+        m_step(z, n, k, rng, N, S1, S2, &q);
     }
     *iterations = it;
     *converged = conv;
-    return estep(z, n, k, q, NULL, NULL, NULL);
+    *out = q;
+    return estep(z, n, k, &q, NULL, NULL, NULL);
 }
 
 /* the result in data units, components sorted by mean */
