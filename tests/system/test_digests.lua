@@ -6,7 +6,10 @@
 local T = require "check"
 local build = os.getenv("TSIM_TEST_BUILD") or "build"
 local base = assert(T.readfile("scripts/dev/digests.base.txt"), "no scripts/dev/digests.base.txt")
-local got = T.capture("sh scripts/dev/digests.sh " .. T.q(build .. "/tsim") .. " 2>&1")
+local errf = os.tmpname()
+local got = T.capture("sh scripts/dev/digests.sh " .. T.q(build .. "/tsim") .. " 2>" .. T.q(errf))
+local stderr = T.readfile(errf) or ""
+os.remove(errf)
 local want_lines, got_lines = {}, {}
 for l in base:gmatch("[^\n]+") do want_lines[#want_lines + 1] = l end
 for l in got:gmatch("[^\n]+") do got_lines[#got_lines + 1] = l end
@@ -25,5 +28,5 @@ end
 T.ok(#missing == 0 and #extra == 0 and #got_lines == #want_lines,
   ("digests: %d datasets bitwise as in scripts/dev/digests.base.txt"):format(#want_lines),
   ("expected but not produced:\n  %s\nproduced instead:\n  %s"):format(
-    table.concat(missing, "\n  "), table.concat(extra, "\n  ")))
+    table.concat(missing, "\n  "), table.concat(extra, "\n  ")) .. (stderr ~= "" and ("\nstderr:\n" .. stderr) or ""))
 T.done()
