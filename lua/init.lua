@@ -5,6 +5,7 @@ local M = ...
 local options = require "tsim.options"
 local serialize = require "tsim.serialize"
 local output = require "tsim.output"
+local specs = require "tsim.specs"
 local T = M._Tissue
 local layer = {}
 M._layer = layer
@@ -135,9 +136,6 @@ local function want_progress(asked, cell_steps)
   if asked ~= nil then return asked end
   return M.isatty(2) and cell_steps > 1e7
 end
-
-local integrators = { "euler", "heun", "adaptive" }
-local policies = { "substep", "error", "ignore" }
 
 -- Output files (lua/output.lua): H5MD with provenance, XYZ and LAMMPS dump frames.
 local function open_output(t, o, protocol, extra) return output.open(M, t, o, protocol, extra) end
@@ -338,13 +336,17 @@ layer.merge_stats = merge_stats
 layer.run_spec_with = run_spec_with
 
 -- ---------------------------------------------------------------- extensions
--- Modules of the Lua layer that add functions to the module table: each returns a
--- function taking the table (lua/sweep.lua: ensembles, sweeps, phase diagrams;
--- lua/observe.lua: analysis observers; lua/prepare.lua: the shared glass preparation).
+-- Modules of the Lua layer that add functions to the module table (lua/sweep.lua:
+-- ensembles, sweeps, phase diagrams; lua/observe.lua: analysis observers;
+-- lua/prepare.lua: the shared glass preparation).  A module is a table of small
+-- functions whose install(tsim) puts the public ones into the table (the way liolib
+-- registers a luaL_Reg table); a module not yet in that form returns a function
+-- taking the table.
 output.install(M) -- provenance: tsim.tissue, t:relax, t:age, ... record themselves
 for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe", "tsim.observe_cyclic", "tsim.rheometer",
                        "tsim.prepare" } do
-  require(name)(M)
+  local mod = require(name)
+  if type(mod) == "table" then mod.install(M) else mod(M) end
 end
 
 return M

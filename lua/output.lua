@@ -39,6 +39,7 @@ end
 -- is not true, if it exists and cannot be written, or if its directory is missing or
 -- not writable.  For any new kind of output (e.g. a run log): call it with the call's
 -- own `overwrite` when the call starts.
+local probes = 0
 function O.check_new_file(M, path, overwrite, fn, field)
   local raise = M._layer.raise
   local of = field and (" (field '%s')"):format(field) or ""
@@ -59,7 +60,9 @@ function O.check_new_file(M, path, overwrite, fn, field)
   end
   local dir = path:match("^(.*)/[^/]*$") or "."
   if dir == "" then dir = "/" end
-  local probe = ("%s/.tsim-check-%d-%d"):format(dir, math.floor(M.clock() * 1e6) % 1000000000, math.random(1, 1e9))
+  probes = probes + 1 -- a name unique to this process and call; the user's math.random is not touched
+  local pid = M.proc and M.proc.pid and M.proc.pid() or 0
+  local probe = ("%s/.tsim-check-%d-%d-%d"):format(dir, pid, math.floor(M.clock() * 1e6) % 1000000000, probes)
   local w = io.open(probe, "wb")
   if not w then
     local d = io.open(dir, "rb")
