@@ -1,16 +1,15 @@
-/* relax — FIRE minimisation of the Hertz energy, to remove the overlaps of a
- * random placement before the active dynamics starts.
- *
- * Unit masses, global FIRE mixing (Bitzek et al., PRL 97, 170201 (2006)), and a cap
- * on the move of any cell per iteration so that the huge forces of a random start
- * at high φ cannot throw cells across the box.  No noise, no shear.
+/* relax — minimisation of the Hertz energy (no noise, no shear): the driver of the
+ * minimisers of minimise.h (FIRE 2.0, CG, classic FIRE), its defaults and shared
+ * helpers.  Used to remove the overlaps of a random placement before the active
+ * dynamics starts, and for every step of athermal quasistatic shear.
  */
 #include <string.h>
 #include <stdlib.h>
 
 #include "hertz.h"
+#include "minimise.h"
 #include "neighbour.h"
-#include "tissue_impl.h"
+#include "nlist_impl.h"
 
 void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p)
 {
@@ -26,70 +25,97 @@ void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p)
     double Fref = tsim_hertz(cmin, h, NULL, NULL) / sqrt(2.0 / R); /* the Hertz force of two R̄ cells at h */
     p->ftol = 1e-3 * Fref;
     p->max_step = 0.05 * R;
+    p->method = tsim_minimiser_fire1;
 }
 
-int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r, tsim_err *e)
+const tsim_minimiser_type *tsim_minimiser_by_name(const char *name)
+{
+    const tsim_minimiser_type *const all[] = {tsim_minimiser_fire, tsim_minimiser_cg, tsim_minimiser_fire1};
+    for (size_t k = 0; name && k < sizeof all / sizeof all[0]; k++)
+        if (!strcmp(name, all[k]->name)) return all[k];
+    return NULL;
+}
+
+const char *tsim_minimiser_name(const tsim_minimiser_type *m) { return m ? m->name : NULL; }
+
+double tsim_min_kmax_(const tsim_tissue *t)
+{
+    double cmax = 0;
+    for (int a = 0; a < t->ntypes; a++)
+        for (int b = 0; b < t->ntypes; b++)
+            if (t->pair_c[a * TSIM_MAX_TYPES + b] > cmax) cmax = t->pair_c[a * TSIM_MAX_TYPES + b];
+    double R = t->Rmean;
+    return 12 * 1.5 * cmax * sqrt(0.2 * R) / sqrt(2.0 / R);
+}
+
+/* lambda: from the stability number max_i dt·2·inv_alpha_i·Σ_j k_ij at
+ * dt = 1/min_i inv_alpha (an upper bound on 2·max_i Σ_j k_ij: cell i weighed by its
+ * mobility over the smallest one); 2·kmax when nothing touches. */
+int tsim_min_forces_(tsim_tissue *t, tsim_min_ctx_ *c, double *lambda, tsim_err *e)
+{
+    int st = tsim_nlist_ensure_(t, e);
+    if (st) return st;
+    if (lambda) {
+        double ia = HUGE_VAL;
+        for (int i = 0; i < t->n; i++)
+            if (t->inv_alpha[i] < ia) ia = t->inv_alpha[i];
+        double s = tsim_forces_stab_(t, t->pos, tsim_le_offset_(t), t->force, 1.0 / ia, NULL);
+        *lambda = s > 0 && isfinite(s) ? s : 2 * tsim_min_kmax_(t);
+    } else
+        tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), t->force);
+    c->evals++;
+    const double *f = t->force;
+    double f2max = 0;
+    for (int i = 0; i < t->n; i++) {
+        double s = f[3 * i] * f[3 * i] + f[3 * i + 1] * f[3 * i + 1] + f[3 * i + 2] * f[3 * i + 2];
+        if (s > f2max) f2max = s;
+    }
+    c->fmax = sqrt(f2max);
+    if (!isfinite(c->fmax)) return tsim_err_set(e, TSIM_EUNSTABLE, "relax: non-finite force at iteration %ld", c->iter);
+    return TSIM_OK;
+}
+
+void tsim_min_move_(tsim_tissue *t, int i, const double dx[3])
+{
+    for (int c = 0; c < 3; c++) { t->pos[4 * i + c] += dx[c]; t->disp[3 * i + c] += dx[c]; }
+    tsim_wrap_cell_(t, i);
+}
+
+static int check_params(const tsim_relax_params *p, tsim_err *e)
 {
     const char *fn = "relax";
     if (p->max_iter < 0) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'max_iter' must be >= 0, got %ld", fn, p->max_iter);
     if (!(p->ftol >= 0 && isfinite(p->ftol))) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'ftol' must be >= 0 (µN), got %g", fn, p->ftol);
     if (!(p->max_step > 0 && isfinite(p->max_step))) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'max_step' must be > 0 (µm), got %g", fn, p->max_step);
-    const int n = t->n;
-    double *v = calloc(3 * (size_t)n, sizeof(double));
-    if (!v) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
-    /* time-step scale from the stiffest contact at h = 0.2 R̄ with ~12 contacts */
-    double cmax = 0;
-    for (int a = 0; a < t->ntypes; a++)
-        for (int b = 0; b < t->ntypes; b++)
-            if (t->pair_c[a * TSIM_MAX_TYPES + b] > cmax) cmax = t->pair_c[a * TSIM_MAX_TYPES + b];
-    double R = t->Rmean, kmax = 12 * 1.5 * cmax * sqrt(0.2 * R) / sqrt(2.0 / R);
-    const double dt0 = 0.1 / sqrt(kmax), dtmax = 1.0 / sqrt(kmax);
-    double dtf = dt0, alpha = 0.1;
-    int npos = 0, st = TSIM_OK;
-    long it;
-    double fmax = 0;
-    for (it = 0; it <= p->max_iter; it++) {
-        if (tsim_interrupt_pending()) { st = tsim_err_set(e, TSIM_EINTR, "%s: interrupted at iteration %ld", fn, it); break; }
-        if ((st = tsim_nlist_ensure_(t, e))) break;
-        tsim_compute_forces_(t, t->pos, tsim_le_offset_(t), t->force);
-        const double *f = t->force;
-        double P = 0, vv = 0, ff = 0, f2max = 0;
-        for (int i = 0; i < 3 * n; i++) { P += f[i] * v[i]; vv += v[i] * v[i]; ff += f[i] * f[i]; }
-        for (int i = 0; i < n; i++) {
-            double s = f[3 * i] * f[3 * i] + f[3 * i + 1] * f[3 * i + 1] + f[3 * i + 2] * f[3 * i + 2];
-            if (s > f2max) f2max = s;
-        }
-        fmax = sqrt(f2max);
-        if (!isfinite(fmax)) { st = tsim_err_set(e, TSIM_EUNSTABLE, "%s: non-finite force at iteration %ld", fn, it); break; }
-        if (fmax <= p->ftol || it == p->max_iter) break;
-        if (P > 0) {
-            double mix = ff > 0 ? alpha * sqrt(vv / ff) : 0;
-            for (int i = 0; i < 3 * n; i++) v[i] = (1 - alpha) * v[i] + mix * f[i];
-            if (++npos > 5) { dtf = fmin(dtf * 1.1, dtmax); alpha *= 0.99; }
-        } else {
-            memset(v, 0, 3 * (size_t)n * sizeof(double));
-            dtf *= 0.5;
-            alpha = 0.1;
-            npos = 0;
-        }
-        for (int i = 0; i < n; i++) {
-            double dx[3];
-            for (int c = 0; c < 3; c++) { v[3 * i + c] += f[3 * i + c] * dtf; dx[c] = v[3 * i + c] * dtf; }
-            double d = sqrt(dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]);
-            if (d > p->max_step) {
-                double sc = p->max_step / d;
-                for (int c = 0; c < 3; c++) { dx[c] *= sc; v[3 * i + c] *= sc; }
-            }
-            for (int c = 0; c < 3; c++) { t->pos[4 * i + c] += dx[c]; t->disp[3 * i + c] += dx[c]; }
-            tsim_wrap_cell_(t, i);
-        }
+    if (!(p->dt >= 0 && isfinite(p->dt))) return tsim_err_set(e, TSIM_EINVAL, "%s: field 'dt' must be >= 0 (0 = cold start), got %g", fn, p->dt);
+    return TSIM_OK;
+}
+
+int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r, tsim_err *e)
+{
+    int st = check_params(p, e);
+    if (st) return st;
+    const tsim_minimiser_type *m = p->method ? p->method : tsim_minimiser_fire1;
+    void *s = calloc(1, m->size);
+    if (!s) return tsim_err_set(e, TSIM_ENOMEM, "relax: out of memory");
+    tsim_min_ctx_ c = {0};
+    if (tsim_interrupt_pending()) st = tsim_err_set(e, TSIM_EINTR, "relax: interrupted at iteration 0");
+    else if (!(st = tsim_min_forces_(t, &c, &c.lambda, e))) st = m->setup(s, t, p, &c, e);
+    while (!st && c.fmax > p->ftol && c.iter < p->max_iter && !c.stop) {
+        if (tsim_interrupt_pending()) { st = tsim_err_set(e, TSIM_EINTR, "relax: interrupted at iteration %ld", c.iter); break; }
+        st = m->iterate(s, t, p, &c, e);
+        c.iter++;
     }
-    free(v);
+    double dt = m->step(s);
+    m->release(s);
+    free(s);
     if (r) {
-        r->iterations = it;
-        r->max_force = fmax;
+        r->iterations = c.iter;
+        r->evaluations = c.evals;
+        r->max_force = c.fmax;
+        r->dt = dt;
         r->energy = st ? NAN : tsim_energy(t);
-        r->converged = (st == TSIM_OK && fmax <= p->ftol);
+        r->converged = (st == TSIM_OK && c.fmax <= p->ftol);
     }
     return st;
 }

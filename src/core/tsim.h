@@ -232,14 +232,44 @@ int tsim_affine_shear(tsim_tissue *t, double dgamma, tsim_err *e);
 /* Largest stability number of the current contacts for step dt. */
 double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj);
 
+/* Energy minimisation of the Hertz energy (no noise, no shear), by a minimiser
+ * chosen as a descriptor (GSL style, like gsl_multimin_fdfminimizer_type):
+ *   tsim_minimiser_fire   FIRE 2.0 (Guénolé et al., Comput. Mater. Sci. 175, 109584
+ *                         (2020)): semi-implicit Euler, half step back on P <= 0,
+ *                         N_delay steps before dt grows, dt in [dt_min, dt_max];
+ *   tsim_minimiser_cg     Polak–Ribière conjugate gradients with restarts and a line
+ *                         search on the Hertz energy that never raises it;
+ *   tsim_minimiser_fire1  classic FIRE (Bitzek et al. 2006), tsim's minimiser up to
+ *                         version 0.x, kept for comparison.
+ * Every method stops when max_i |F_i| <= ftol (LAMMPS: min_modify norm max) or after
+ * max_iter iterations (converged = 0), and moves no cell by more than max_step per
+ * iteration (FIRE) or per line search (CG). */
+typedef struct tsim_minimiser_type tsim_minimiser_type;
+extern const tsim_minimiser_type *const tsim_minimiser_fire;
+extern const tsim_minimiser_type *const tsim_minimiser_cg;
+extern const tsim_minimiser_type *const tsim_minimiser_fire1;
+/* NULL for an unknown name ("fire", "cg", "fire1"). */
+const tsim_minimiser_type *tsim_minimiser_by_name(const char *name);
+const char *tsim_minimiser_name(const tsim_minimiser_type *m);
+
 typedef struct tsim_relax_params {
     long max_iter;      /* default 20000                                               */
     double ftol;        /* stop when max |F_i| <= ftol (µN); default 1e-3 × F(h=0.1R̄) */
     double max_step;    /* largest move per iteration, µm; default 0.05·R̄             */
+    const tsim_minimiser_type *method; /* default tsim_minimiser_fire1                */
+    double dt;          /* FIRE: the first step (unit masses); CG: the first trial step
+                           length (µm/µN); 0 = the method's cold start.  A warm start
+                           passes the previous result's dt.                          */
 } tsim_relax_params;
-typedef struct tsim_relax_result { long iterations; double max_force; double energy; int converged; } tsim_relax_result;
+typedef struct tsim_relax_result {
+    long iterations;    /* FIRE steps, or CG line searches                             */
+    long evaluations;   /* force evaluations (CG: also energy evaluations)            */
+    double max_force;   /* max_i |F_i| at the end, µN                                  */
+    double energy;      /* Hertz energy at the end                                     */
+    double dt;          /* the adaptive step at the end (for a warm start)             */
+    int converged;      /* max_force <= ftol                                           */
+} tsim_relax_result;
 void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p);
-/* FIRE energy minimisation of the Hertz energy (no noise, no shear). */
 int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r, tsim_err *e);
 
 /* ---- neighbour list ---------------------------------------------------------- */

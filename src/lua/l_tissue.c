@@ -416,7 +416,7 @@ static int t_select(lua_State *L)
     return 1;
 }
 
-/* t:relax{ max_iter =, ftol =, max_step = } */
+/* t:relax{ method =, max_iter =, ftol =, max_step =, dt = } */
 static int t_relax(lua_State *L)
 {
     const char *fn = "tissue:relax";
@@ -424,21 +424,29 @@ static int t_relax(lua_State *L)
     tsim_relax_params p;
     tsim_relax_params_default(t, &p);
     if (!lua_isnoneornil(L, 2)) {
-        static const char *const keys[] = {"max_iter", "ftol", "max_step", NULL};
+        static const char *const keys[] = {"method", "max_iter", "ftol", "max_step", "dt", NULL};
+        static const char *const methods[] = {"fire", "cg", "fire1", NULL};
         tsimL_check_fields(L, 2, fn, keys);
+        int mk = tsimL_get_choice(L, 2, fn, "method", tsim_minimiser_name(p.method), methods);
+        p.method = tsim_minimiser_by_name(methods[mk]);
         p.max_iter = (long)tsimL_get_int(L, 2, fn, "max_iter", p.max_iter, 0, 1000000000, 0);
         p.ftol = tsimL_get_num(L, 2, fn, "ftol", p.ftol, 0, HUGE_VAL, 0);
         p.max_step = tsimL_get_num(L, 2, fn, "max_step", p.max_step, 0, HUGE_VAL, TSIML_LO_OPEN);
+        p.dt = tsimL_get_num(L, 2, fn, "dt", 0.0, 0, HUGE_VAL, 0);
     }
     tsim_relax_result r;
     tsim_err e = {0};
     int st = tsim_relax(t, &p, &r, &e);
     if (st) return tsimL_core_error(L, NULL, st, e.msg);
-    lua_createtable(L, 0, 5);
+    lua_createtable(L, 0, 9);
+    tsimL_set_str(L, "method", tsim_minimiser_name(p.method));
     tsimL_set_int(L, "iterations", r.iterations);
+    tsimL_set_int(L, "evaluations", r.evaluations);
+    tsimL_set_int(L, "max_iter", p.max_iter);
     tsimL_set_num(L, "max_force", r.max_force);
     tsimL_set_num(L, "energy", r.energy);
     tsimL_set_num(L, "ftol", p.ftol);
+    tsimL_set_num(L, "dt", r.dt);
     lua_pushboolean(L, r.converged);
     lua_setfield(L, -2, "converged");
     return 1;
@@ -894,7 +902,7 @@ static int l_isatty(lua_State *L)
 static const luaL_Reg tissue_methods[] = {
     {"assign", t_assign},             /* t:assign(type, geometry) -> cells given the type */
     {"select", t_select},             /* t:select(geometry) -> cell indices */
-    {"relax", t_relax},               /* t:relax{ max_iter, ftol, max_step } -> stats */
+    {"relax", t_relax},               /* t:relax{ method, max_iter, ftol, max_step, dt } -> stats */
     {"advance", t_advance},           /* t:advance{ steps, dt, rate, ... } -> stats */
     {"set_strain", t_set_strain},     /* t:set_strain(gamma) */
     {"stress", t_stress},             /* t:stress() -> {xx, yy, zz, xy, xz, yz}, Pa */
