@@ -143,10 +143,15 @@ return function(M)
     cycles = { kind = "integer", min = 1, max = 1e6 },
     ftol = { kind = "number", min = 0, min_open = true, unit = "uN" },
     max_iter = { kind = "integer", min = 1, max = 1e9 },
+    method = { kind = "string", choices = { "fire", "cg", "fire1" } },
+    warm = { kind = "boolean" },
   }
-  --- tsim.protocol.aqs{ step, strain | amplitude, cycles, ftol }: athermal
-  -- quasistatic shear: minimise, then affine increments of `step`, each followed by
-  -- a minimisation to max|F| <= ftol (µN).  `amplitude` + `cycles`: cyclic AQS.
+  --- tsim.protocol.aqs{ step, strain | amplitude, cycles, ftol, max_iter, method, warm }:
+  -- athermal quasistatic shear: minimise, then affine increments of `step`, each
+  -- followed by a minimisation (t:relax{ method }) to max|F| <= ftol (µN).
+  -- `amplitude` + `cycles`: cyclic AQS.  warm (default true): each minimisation
+  -- starts from the adaptive step the previous one ended with (FIRE: dt; CG: the
+  -- step length), not from a cold start; velocities and directions start at zero.
   function P.aqs(opts)
     local fn = "tsim.protocol.aqs"
     local o = ucheck(fn, opts, aqs_spec)
@@ -557,6 +562,21 @@ return function(M)
       if ph.mode == "function" then return k == 0 and ph.jump or ph.last_g end
       return t:strain() - st.tstrain0seg
     end
+    -- one AQS minimisation; the warm start's step is kept in st (checkpointed)
+    local function aqs_relax(seg, ex)
+      local so = seg.o
+      local rr = call(t.relax, { ftol = so.ftol, max_iter = so.max_iter, method = so.method,
+                                 dt = so.warm ~= false and ex.warm_dt or nil })
+      ex.warm_dt = rr.dt
+      if not rr.converged then
+        ex.unconverged = (ex.unconverged or 0) + 1
+        if ex.unconverged <= 3 then
+          io.stderr:write(("tsim.protocol.aqs: minimisation %d of segment %d stopped at max_iter = %d with max|F| = %.3g uN > ftol = %.3g uN (r.segments[%d].converged)\n")
+            :format(#(ex.energy or {}) + 1, st.seg, rr.max_iter, rr.max_force, rr.ftol, st.seg))
+        end
+      end
+      return rr
+    end
     local function seg_start(seg)
       st.gseg0 = st.gnow
       st.tseg0 = t:time()
@@ -570,8 +590,9 @@ return function(M)
         ex.settle = math.max(1, round(0.1 * seg.steps))
       elseif seg.kind == "aqs" then
         local e_pre = t:energy()
-        local rr = t:relax{ ftol = seg.o.ftol, max_iter = seg.o.max_iter }
+        local rr = aqs_relax(seg, ex)
         ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol = { rr.energy }, { e_pre }, { rr.iterations }, { rr.converged }, rr.ftol
+        ex.max_force, ex.evaluations, ex.method = { rr.max_force }, { rr.evaluations }, rr.method
       end
     end
     local function phase_start(seg, ph)
@@ -596,9 +617,10 @@ return function(M)
             st.k = st.k + 1
             t:affine(ph.incs[st.k])
             local eb = t:energy()
-            local rr = call(t.relax, { ftol = seg.o.ftol, max_iter = seg.o.max_iter })
+            local rr = aqs_relax(seg, ex)
             local j = #ex.energy + 1
             ex.energy[j], ex.energy_before[j], ex.iterations[j], ex.converged[j] = rr.energy, eb, rr.iterations, rr.converged
+            ex.max_force[j], ex.evaluations[j] = rr.max_force, rr.evaluations
             st.kseg = st.kseg + 1
             st.gnow = st.gnow + ph.incs[st.k]
             sample()
@@ -672,6 +694,7 @@ return function(M)
       if seg.kind == "creep" then s.control = ex.control end
       if seg.kind == "aqs" then
         s.energy, s.energy_before, s.iterations, s.converged, s.ftol = ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol
+        s.max_force, s.evaluations, s.method, s.unconverged = ex.max_force, ex.evaluations, ex.method, ex.unconverged or 0
         s.drops = {}
         for i = 2, #s.stress do
           local dir = (s.strain[i] - s.strain[i - 1]) >= 0 and 1 or -1
