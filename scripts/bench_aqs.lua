@@ -1,19 +1,41 @@
--- bench_aqs — an AQS step of tsim beside LAMMPS's change_box + minimize (FIRE) on the
--- same configuration at the same tolerance (issue 13, Speed), as a ratio.
---   tsim scripts/bench_aqs.lua [OUT.md] [N ...]          (default N = 1000 4000)
--- scripts/bench.sh can call it (needs `lmp`; without it only tsim is timed).
--- Per N: a tissue (φ = 0.77, seed 1) minimised to ftol; then K = 10 affine steps of
--- Δγ = 1e-4, each minimised to max|F_i| ≤ ftol (tsim: t:affine + t:relax, what
--- tsim.protocol.aqs does per step; LAMMPS: change_box all xy delta … remap + minimize
--- 0 ftol with min_style fire, min_modify norm max = the same criterion, m = 1 per cell,
--- the fastest of timesteps 0.5, 2, 8, 16 (32 diverges)).  Times are the minimisation
--- loops only (LAMMPS: its "Loop time" of each minimize; tsim: the wall clock of the
--- K steps), one thread each.
-local out = arg[1] and not tonumber(arg[1]) and arg[1] or nil
-local sizes = {}
-for i = out and 2 or 1, #arg do sizes[#sizes + 1] = tonumber(arg[i]) end
+-- bench_aqs — an AQS step of tsim beside LAMMPS's change_box + minimize on the same
+-- configuration at the same tolerance (issues 13 and 23, Speed), as ratios measured
+-- side by side in one run; and the preparation relax from random placement.
+--   tsim scripts/bench_aqs.lua [OUT.md] [N ...] [--prep N ...] [--rounds R]
+--   (defaults: N = 1000 4000, --prep 1000, --rounds 2)
+-- scripts/bench.sh calls it (needs `lmp`; without it only tsim is timed).
+-- Per N: a tissue (φ = 0.77, seed 1) minimised to ftol (classic FIRE); from that same
+-- state (t:clone) K = 10 affine steps of Δγ = 1e-4, each minimised to max|F_i| ≤ ftol
+-- = 1e-6 µN, by each tsim method as tsim.protocol.aqs does it (t:affine + t:relax;
+-- "fire1 cold": today's minimiser before issue 23, no warm start; "fire", "cg": warm
+-- starts, the adaptive step carried from step to step); LAMMPS: change_box all xy
+-- delta … remap + minimize 0 ftol, min_modify norm max (the same criterion), m = 1
+-- per cell, min_style fire at timesteps 2, 8, 16 (its fastest; 0.5 is slower, 32
+-- diverges).  Not LAMMPS's min_style cg: its line searches need the energy, which
+-- pair_style granular does not compute (zero), so it stops after one iteration
+-- ("linesearch alpha is zero"); with min_modify line forcezero the first
+-- minimisation had not ended after 60 s (N = 1000).  Times are the minimisation loops only (LAMMPS: the
+-- "Loop time" of each minimize; tsim: the wall clock of the K steps), one thread
+-- each, the fastest of R rounds (tsim and LAMMPS alternate within a round).
+local out, sizes, prep, rounds = nil, {}, {}, 2
+do
+  local i, list = 1, sizes
+  while i <= #arg do
+    local a = arg[i]
+    if a == "--prep" then list = prep
+    elseif a == "--rounds" then rounds = tonumber(arg[i + 1]); i = i + 1
+    elseif tonumber(a) then list[#list + 1] = tonumber(a)
+    elseif i == 1 then out = a
+    else error("bench_aqs: unknown argument '" .. a .. "'") end
+    i = i + 1
+  end
+end
 if #sizes == 0 then sizes = { 1000, 4000 } end
+if #prep == 0 then prep = { 1000 } end
 local K, DG, FTOL = 10, 1e-4, 1e-6
+local METHODS = { { name = "fire1", warm = false, label = "fire1 cold (before)" },
+                  { name = "fire", warm = true, label = "fire (FIRE 2.0, warm)" },
+                  { name = "cg", warm = true, label = "cg (warm)" } }
 tsim.threads(1)
 local h = io.popen("command -v lmp 2>/dev/null")
 local lmp = h:read("l")
@@ -21,12 +43,10 @@ h:close()
 local dir = os.tmpname()
 os.remove(dir)
 os.execute("mkdir -p " .. dir)
-local rows = {}
-for _, n in ipairs(sizes) do
-  local t = tsim.tissue{ n = n, phi = 0.77, seed = 1 }
-  t:relax{ ftol = FTOL, max_iter = 1e6 }
-  local L, p, R = t:box(), t:positions(), t:radii()
-  local f = assert(io.open(dir .. "/c.data", "w"))
+
+local function write_data(t, path)
+  local n, L, p, R = t:n(), t:box(), t:positions(), t:radii()
+  local f = assert(io.open(path, "w"))
   f:write("tsim bench_aqs\n\n", n, " atoms\n1 atom types\n\n")
   f:write(("0 %.17g xlo xhi\n0 %.17g ylo yhi\n0 %.17g zlo zhi\n0 0 0 xy xz yz\n\nAtoms # sphere\n\n"):format(L, L, L))
   for i = 1, n do
@@ -34,16 +54,27 @@ for _, n in ipairs(sizes) do
     f:write(("%d 1 %.17g %.17g %.17g %.17g %.17g\n"):format(i, d, 1 / (math.pi / 6 * d ^ 3), p[i].x, p[i].y, p[i].z))
   end
   f:close()
-  local it, c0 = 0, tsim.clock()
+end
+
+-- tsim: K AQS steps of one method from a clone of the start; per step s, iterations, evaluations
+local function run_tsim(base, m)
+  local t = base:clone()
+  local it, ev, dt = 0, 0, nil
+  local c0 = tsim.clock()
   for _ = 1, K do
     t:affine(DG)
-    it = it + t:relax{ ftol = FTOL, max_iter = 1e6 }.iterations
+    local r = t:relax{ method = m.name, ftol = FTOL, max_iter = 1000000, dt = m.warm and dt or nil }
+    assert(r.converged, "bench_aqs: a tsim minimisation did not converge")
+    it, ev, dt = it + r.iterations, ev + r.evaluations, r.dt
   end
-  local tw = tsim.clock() - c0
-  local row = { n = n, tsim = tw / K, tsim_it = it / K }
-  local function run_lammps(ts)
-    f = assert(io.open(dir .. "/in.aqs", "w"))
-    f:write(([[
+  local w = tsim.clock() - c0
+  return { s = w / K, it = it / K, ev = ev / K, sxy = t:stress().xy }
+end
+
+-- LAMMPS: the same K steps; per step s, iterations, force evaluations, final pxy (Pa)
+local function run_lammps(style, ts)
+  local f = assert(io.open(dir .. "/in.aqs", "w"))
+  f:write(([[
 units lj
 atom_style sphere
 boundary p p p
@@ -55,7 +86,7 @@ pair_coeff * * hertz/material 1.0e-3 0.0 0.5 tangential linear_nohistory 0.0 0.0
 neighbor 2.0 bin
 neigh_modify every 1 delay 0 check yes
 timestep %.17g
-min_style fire
+min_style %s
 min_modify norm max
 thermo_style custom step pxy fmax
 minimize 0.0 %.17g 1000000 2000000
@@ -66,41 +97,93 @@ change_box all xy delta ${d} remap units box
 minimize 0.0 %.17g 1000000 2000000
 next k
 jump SELF loop
-]]):format(dir, ts, FTOL, DG, K, FTOL))
-    f:close()
-    os.execute(("%s -in %s/in.aqs -log %s/log -screen none -echo none > /dev/null 2>&1"):format(lmp, dir, dir))
-    local loops, iters = {}, {}
-    for line in io.lines(dir .. "/log") do
-      local lt = line:match("^Loop time of (%S+)")
-      if lt then loops[#loops + 1] = tonumber(lt) end
-      local ni = line:match("Iterations, force evaluations = (%d+)")
-      if ni then iters[#iters + 1] = tonumber(ni) end
-    end
-    local s, si = 0, 0
-    for k = 2, #loops do s = s + loops[k] end
-    for k = 2, #iters do si = si + iters[k] end
-    if #loops == K + 1 then return s / K, si / K end
+print "PXY $(pxy:%%.17g)"
+]]):format(dir, ts, style, FTOL, DG, K, FTOL))
+  f:close()
+  os.execute(("OMP_NUM_THREADS=1 %s -in %s/in.aqs -log %s/log -screen none -echo none > /dev/null 2>&1"):format(lmp, dir, dir))
+  local loops, iters, evals, pxy = {}, {}, {}, nil
+  for line in io.lines(dir .. "/log") do
+    local lt = line:match("^Loop time of (%S+)")
+    if lt then loops[#loops + 1] = tonumber(lt) end
+    local ni, ne = line:match("Iterations, force evaluations = (%d+) (%d+)")
+    if ni then iters[#iters + 1], evals[#evals + 1] = tonumber(ni), tonumber(ne) end
+    local px = line:match("^PXY (%S+)")
+    if px then pxy = tonumber(px) end
   end
-  if lmp then
-    for _, ts in ipairs{ 0.5, 2, 8, 16 } do
-      local w, it2 = run_lammps(ts)
-      if w then print(("  LAMMPS timestep %g: %.4g s per step, %.0f iterations"):format(ts, w, it2)) end
-      if w and (not row.lammps or w < row.lammps) then row.lammps, row.lammps_it, row.ts = w, it2, ts end
-    end
-  end
-  rows[#rows + 1] = row
-  print(("N = %d: tsim %.4g s per AQS step (%.0f FIRE iterations); LAMMPS %s"):format(n, row.tsim, row.tsim_it,
-        row.lammps and ("%.4g s (%.0f iterations), LAMMPS/tsim = %.2f"):format(row.lammps, row.lammps_it, row.lammps / row.tsim)
-        or "not run"))
+  if #loops ~= K + 1 then return nil end
+  local s, si, se = 0, 0, 0
+  for k = 2, K + 1 do s, si, se = s + loops[k], si + iters[k], se + evals[k] end
+  return { s = s / K, it = si / K, ev = se / K, sxy = pxy and -pxy * 1e6 }
 end
-os.execute("rm -rf " .. dir)
-local lines = { "| N | tsim s/step | tsim FIRE iterations | LAMMPS s/step (best timestep) | LAMMPS iterations | LAMMPS / tsim per step | LAMMPS / tsim per iteration |", "|---|---|---|---|---|---|---|" }
+
+local function keep_best(best, key, r)
+  if r and (not best[key] or r.s < best[key].s) then best[key] = r end
+end
+
+local rows = {}
+for _, n in ipairs(sizes) do
+  local base = tsim.tissue{ n = n, phi = 0.77, seed = 1 }
+  base:relax{ ftol = FTOL, max_iter = 1000000 }
+  write_data(base, dir .. "/c.data")
+  local best = {}
+  for round = 1, rounds do
+    for _, m in ipairs(METHODS) do keep_best(best, m.label, run_tsim(base, m)) end
+    if lmp then
+      for _, ts in ipairs(os.getenv("BENCH_AQS_TS") and { tonumber(os.getenv("BENCH_AQS_TS")) } or { 2, 8, 16 }) do keep_best(best, "lammps fire " .. ts, run_lammps("fire", ts)) end
+    end
+    print(("N = %d: round %d of %d done"):format(n, round, rounds))
+  end
+  local lf
+  for _, ts in ipairs{ 2, 8, 16 } do
+    local r = best["lammps fire " .. ts]
+    if r and (not lf or r.s < lf.s) then lf = r; lf.ts = ts end
+  end
+  rows[#rows + 1] = { n = n, best = best, lf = lf, lcg = best["lammps cg"], base_sxy = base:stress().xy }
+end
+
+-- preparation: t:relax from random placement at φ = 0.77 to the default ftol (what
+-- tsim.prepare does), seeds 1..S, per method: force evaluations, iterations, wall
+local prow = {}
+for _, n in ipairs(prep) do
+  local S = n <= 1000 and 6 or 2
+  local row = { n = n, seeds = S }
+  for _, m in ipairs{ "fire1", "fire", "cg" } do
+    local ev, it, w, conv = 0, 0, 0, 0
+    for seed = 1, S do
+      local t = tsim.tissue{ n = n, phi = 0.77, seed = seed }
+      local c0 = tsim.clock()
+      local r = t:relax{ method = m, max_iter = 100000 }
+      w = w + tsim.clock() - c0
+      ev, it, conv = ev + r.evaluations, it + r.iterations, conv + (r.converged and 1 or 0)
+    end
+    row[m] = { ev = ev / S, it = it / S, s = w / S, conv = conv }
+  end
+  prow[#prow + 1] = row
+  print(("prep N = %d done"):format(n))
+end
+if not os.getenv("BENCH_AQS_KEEP") then os.execute("rm -rf " .. dir) else print("kept " .. dir) end
+
+local L = { "| N | minimiser | s/step | iterations/step | force evaluations/step | −σxy after 10 steps (Pa) | LAMMPS fire / this | LAMMPS cg / this |",
+            "|---|---|---|---|---|---|---|---|" }
 for _, r in ipairs(rows) do
-  lines[#lines + 1] = ("| %d | %.4g | %.0f | %s | %s | %s | %s |"):format(r.n, r.tsim, r.tsim_it,
-    r.lammps and ("%.4g (%g)"):format(r.lammps, r.ts) or "–", r.lammps_it and ("%.0f"):format(r.lammps_it) or "–",
-    r.lammps and ("%.2f"):format(r.lammps / r.tsim) or "–",
-    r.lammps and ("%.2f"):format((r.lammps / r.lammps_it) / (r.tsim / r.tsim_it)) or "–")
+  local function line(label, x, lam)
+    local fr = r.lf and ("%.2f"):format(r.lf.s / x.s) or "–"
+    local cr = r.lcg and ("%.2f"):format(r.lcg.s / x.s) or "–"
+    L[#L + 1] = ("| %d | %s | %.4g | %.1f | %.1f | %s | %s | %s |"):format(r.n, label, x.s, x.it, x.ev,
+      x.sxy and ("%.6g"):format(lam and x.sxy or -x.sxy) or "–", fr, cr)
+  end
+  for _, m in ipairs(METHODS) do line("tsim " .. m.label, r.best[m.label]) end
+  if r.lf then line(("LAMMPS fire (timestep %g)"):format(r.lf.ts), r.lf, true) end
+  if r.lcg then line("LAMMPS cg", r.lcg, true) end
 end
-local md = table.concat(lines, "\n") .. ("\n\nAQS step = affine Δγ = %g + minimisation to max|F_i| ≤ %g µN, K = %d steps, one thread.\n"):format(DG, FTOL, K)
+local md = table.concat(L, "\n") .. ("\n\nAQS step = affine Δγ = %g + minimisation to max|F_i| ≤ %g µN (LAMMPS: min_modify norm max), K = %d steps from the same minimised start (φ = 0.77, seed 1), one thread, the fastest of %d rounds (tsim and LAMMPS alternating). Iterations: FIRE steps or CG line searches; tsim's cg counts a force and an energy pass per evaluation. The stresses differ between minimisers where a step crossed an instability (each reaches a nearby minimum of its own).\n"):format(DG, FTOL, K, rounds)
+local P = { "| N | minimiser | force evaluations (mean) | iterations (mean) | s per relax (mean) | converged | evaluations / fire1's |", "|---|---|---|---|---|---|---|" }
+for _, r in ipairs(prow) do
+  for _, m in ipairs{ "fire1", "fire", "cg" } do
+    local x = r[m]
+    P[#P + 1] = ("| %d | %s | %.0f | %.0f | %.3g | %d of %d | %.2f |"):format(r.n, m, x.ev, x.it, x.s, x.conv, r.seeds, x.ev / r.fire1.ev)
+  end
+end
+md = md .. "\n" .. table.concat(P, "\n") .. ("\n\nPreparation: t:relax{ method } from uniform random placement at φ = 0.77 to the default ftol (1e-3 of the Hertz force at h = 0.1 R̄), seeds 1..S (S = 6 at N ≤ 1000, else 2), one thread; no error bar beyond the spread over seeds (it is wide: each start finds its own minimum).\n")
 if out then local fo = assert(io.open(out, "w")); fo:write(md); fo:close() end
 print(md)

@@ -5,19 +5,21 @@
  *   Parameters: the values of the paper's Table 1, which are LAMMPS's min_modify
  *   defaults for min_style fire: dtgrow f_inc = 1.1, dtshrink f_dec = 0.5,
  *   alpha0 α_start = 0.25, alphashrink f_α = 0.99, delaystep N_delay = 20,
- *   tmax = Δt_max/Δt_start = 10, tmin = Δt_min/Δt_start = 0.02, halfstepback yes,
+ *   tmax = Δt_max/Δt_start = 10 (tsim: 2, below), tmin = Δt_min/Δt_start = 0.02, halfstepback yes,
  *   initialdelay yes (no dt shrink in the first N_delay steps).  Not done: LAMMPS's
  *   vdfmax stop after 2000 consecutive P <= 0 (max_iter bounds the loop instead).
- *   LAMMPS takes Δt_start from the user's timestep; tsim sets it from the contacts
- *   at the start, Δt_start = 0.3/sqrt(λ) with λ the Gershgorin bound on the largest
- *   eigenvalue of the Hessian (unit masses; tsim_min_forces_): 0.15 of the linear
- *   stability limit 2/sqrt(λ) of the semi-implicit Euler step, so Δt_max = 10 Δt_start
- *   is 1.5× that limit.  Chosen from random starts at φ = 0.77 (N = 1000, six seeds):
- *   0.3 needs 1638 force evaluations on average, 1.0 needs 5001 (larger Δt_max, more
- *   restarts with cells at the step cap); AQS steps change little (22.6 against
- *   22.1 iterations, four seeds) — issue 23's report.  A warm start (p->dt > 0)
- *   begins at p->dt clamped to [Δt_min, Δt_max]; the bounds are always those of the
- *   cold start at the current contacts, so they cannot drift from call to call.
+ *   One departure: LAMMPS takes Δt_start from the user's timestep (an MD step far
+ *   below the stability limit) and allows 10× that; tsim sets Δt_start from the
+ *   contacts at the start, Δt_start = 2/sqrt(λ) with λ the Gershgorin bound on the
+ *   largest eigenvalue of the Hessian (unit masses; tsim_min_forces_), i.e. the
+ *   linear stability limit of the semi-implicit Euler step, and so uses tmax = 2
+ *   (Δt_max = 4/sqrt(λ)), tmin = 0.02.  Measured (issue 23's report; N = 1000,
+ *   φ = 0.77): Δt_max = 20/sqrt(λ) needs 3.3× the force evaluations from random
+ *   starts (5573 against 1696, six seeds) and no fewer per AQS step; Δt_start =
+ *   0.3/sqrt(λ) gives 22.6 against 18.3 iterations per AQS step (four seeds).
+ *   A warm start (p->dt > 0) begins at p->dt clamped to [Δt_min, Δt_max]; the
+ *   bounds are always those of the cold start at the current contacts, so they
+ *   cannot drift from call to call.
  *   LAMMPS caps the global step so that no atom moves more than dmax; tsim caps the
  *   move of each cell at max_step (its velocity scaled alike), which a random
  *   placement at high φ needs.
@@ -44,9 +46,9 @@ enum { FIRE2_DELAY = 20 };
 #define FIRE2_SHRINK 0.5
 #define FIRE2_ALPHA0 0.25
 #define FIRE2_ALPHASHRINK 0.99
-#define FIRE2_TMAX 10.0
+#define FIRE2_TMAX 2.0 /* LAMMPS: 10, relative to a user timestep far below the limit */
 #define FIRE2_TMIN 0.02
-#define FIRE2_START 0.3 /* Δt_start·sqrt(λ_bound) */
+#define FIRE2_START 2.0 /* Δt_start·sqrt(λ_bound): the linear stability limit */
 
 static int fire_alloc(fire_state *s, const tsim_tissue *t, tsim_err *e)
 {
