@@ -9,14 +9,17 @@
  *   initialdelay yes (no dt shrink in the first N_delay steps).  Not done: LAMMPS's
  *   vdfmax stop after 2000 consecutive P <= 0 (max_iter bounds the loop instead).
  *   One departure: LAMMPS takes Δt_start from the user's timestep (an MD step far
- *   below the stability limit) and allows 10× that; tsim sets Δt_start from the
- *   contacts at the start, Δt_start = 2/sqrt(λ) with λ the Gershgorin bound on the
- *   largest eigenvalue of the Hessian (unit masses; tsim_min_forces_), i.e. the
- *   linear stability limit of the semi-implicit Euler step, and so uses tmax = 2
- *   (Δt_max = 4/sqrt(λ)), tmin = 0.02.  Measured (issue 23's report; N = 1000,
- *   φ = 0.77): Δt_max = 20/sqrt(λ) needs 3.3× the force evaluations from random
- *   starts (5573 against 1696, six seeds) and no fewer per AQS step; Δt_start =
- *   0.3/sqrt(λ) gives 22.6 against 18.3 iterations per AQS step (four seeds).
+ *   below the stability limit) and lets dt grow to 10× that; tsim sets Δt_start from
+ *   the contacts at the start, Δt_start = 1/sqrt(λ) with λ the Gershgorin bound on
+ *   the largest eigenvalue of the Hessian (unit masses; tsim_min_forces_), and caps
+ *   dt at Δt_max = 2 Δt_start = 2/sqrt(λ), the linear stability limit of the
+ *   semi-implicit Euler step for that bound (so tmax = 2).  Measured (issue 23's
+ *   report; N = 300, φ = 0.8, cyclic AQS of amplitude 0.08 in steps of 2e-3): with
+ *   Δt_max = 4/sqrt(λ) or 20/sqrt(λ) dt keeps overshooting the stiff modes, FIRE
+ *   restarts every ~30 steps with α back at 0.25, and a step costs ~400 iterations;
+ *   with 2/sqrt(λ) 126 (classic FIRE 170).  At N = 1000, φ = 0.77: 20.5 iterations
+ *   per AQS step of 1e-4 (four seeds), 1966 force evaluations from random starts
+ *   (six seeds; Δt_max = 20/sqrt(λ): 5573).
  *   A warm start (p->dt > 0) begins at p->dt clamped to [Δt_min, Δt_max]; the
  *   bounds are always those of the cold start at the current contacts, so they
  *   cannot drift from call to call.
@@ -48,7 +51,7 @@ enum { FIRE2_DELAY = 20 };
 #define FIRE2_ALPHASHRINK 0.99
 #define FIRE2_TMAX 2.0 /* LAMMPS: 10, relative to a user timestep far below the limit */
 #define FIRE2_TMIN 0.02
-#define FIRE2_START 2.0 /* Δt_start·sqrt(λ_bound): the linear stability limit */
+#define FIRE2_START 1.0 /* Δt_start·sqrt(λ_bound): half the linear stability limit */
 
 static int fire_alloc(fire_state *s, const tsim_tissue *t, tsim_err *e)
 {
