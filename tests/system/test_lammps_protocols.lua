@@ -1,7 +1,8 @@
 -- test_lammps_protocols — tsim's protocols against LAMMPS (Debian's `lmp`, pair
 -- granular hertz/material: the paper's Hertz force, as bench/in.tsim_workload.lmp),
 -- noise off, from the same configuration (N = 128, φ = 0.85, relaxed):
---   aqs       ↔ change_box … xy delta … remap + minimize (FIRE), five steps of 1e-3:
+--   aqs       ↔ change_box … xy delta … remap + minimize (FIRE), five steps of 1e-3
+--               (tsim's fire, cg and fire1 each against LAMMPS's min_style fire):
 --               minimised stresses equal within the minimisers' tolerance;
 --   step      ↔ change_box … xy final … remap: the stress just after the affine jump,
 --               equal to round-off; then the hold (LAMMPS: Newton + drag, see below);
@@ -104,12 +105,8 @@ end
 
 -- ------------------------------------------------------------------ AQS
 do
-  local t = build()
-  write_data(t, dir .. "/unit.data", "unit")
-  local c0 = tsim.clock()
-  local r = t:run(P.aqs{ step = 1e-3, strain = 5e-3, ftol = 1e-11, max_iter = 200000 }, { noise = false })
-  local tw = tsim.clock() - c0
-  local seg = r.segments[1]
+  local t0 = build()
+  write_data(t0, dir .. "/unit.data", "unit")
   local ok, rows, lw = run_lmp("aqs", dir .. "/unit.data", [[
 timestep 0.5
 thermo_style custom step pxy pxx pyy
@@ -126,24 +123,34 @@ print "AQS ${k} $(pxy:%.17g) $(pxx:%.17g) $(pyy:%.17g)"
 next k
 jump SELF loop
 ]])
-  T.ok(ok and #rows == 6 and #seg.stress == 6, "aqs vs LAMMPS: both ran 1 + 5 minimisations",
-       ("lmp ok %s, %d LAMMPS rows, %d tsim samples"):format(tostring(ok), #rows, #seg.stress))
-  -- tolerance: each minimum is reached to max|F_i| <= ftol, so the two stopping points
-  -- differ by ~ftol/k per cell and the stresses by about N·ftol·d/V times the basin's
-  -- conditioning: 1e-6 Pa here (the stresses are 0.4–19 Pa; measured: ~1e-8 Pa)
-  local worst, worst_rel = 0, 0
-  for k = 1, math.min(#rows, #seg.stress) do
-    local l = rows[k].v
-    local d1 = math.abs(seg.stress[k] - (-l[2] * 1e6))
-    local d2 = math.abs(seg.sigma[k].xx - l[3] * 1e6)
-    local d3 = math.abs(seg.sigma[k].yy - l[4] * 1e6)
-    worst = math.max(worst, d1, d2, d3)
-    worst_rel = math.max(worst_rel, d1 / math.abs(seg.stress[k]))
+  -- every tsim minimiser (issue 23) against LAMMPS's FIRE, from the same start
+  for _, method in ipairs{ "fire", "cg", "fire1" } do
+    local t = t0:clone()
+    local c0 = tsim.clock()
+    local r = t:run(P.aqs{ step = 1e-3, strain = 5e-3, ftol = 1e-11, max_iter = 200000, method = method }, { noise = false })
+    local tw = tsim.clock() - c0
+    local seg = r.segments[1]
+    T.ok(ok and #rows == 6 and #seg.stress == 6, "aqs (" .. method .. ") vs LAMMPS: both ran 1 + 5 minimisations",
+         ("lmp ok %s, %d LAMMPS rows, %d tsim samples"):format(tostring(ok), #rows, #seg.stress))
+    -- tolerance: each minimum is reached to max|F_i| <= ftol, so the two stopping points
+    -- differ by ~ftol/k per cell and the stresses by about N·ftol·d/V times the basin's
+    -- conditioning: 1e-6 Pa here (the stresses are 0.4–19 Pa; measured: ~1e-8 Pa)
+    local worst, worst_rel = 0, 0
+    for k = 1, math.min(#rows, #seg.stress) do
+      local l = rows[k].v
+      local d1 = math.abs(seg.stress[k] - (-l[2] * 1e6))
+      local d2 = math.abs(seg.sigma[k].xx - l[3] * 1e6)
+      local d3 = math.abs(seg.sigma[k].yy - l[4] * 1e6)
+      worst = math.max(worst, d1, d2, d3)
+      worst_rel = math.max(worst_rel, d1 / math.abs(seg.stress[k]))
+    end
+    local its = 0
+    for _, x in ipairs(seg.iterations) do its = its + x end
+    print(("# aqs (%s) vs LAMMPS fire: max |delta sigma| = %.3g Pa (shear stress rel. %.3g) over 6 minimised states; %d tsim iterations; wall tsim %.2f s, LAMMPS %.2f s (incl. start-up)")
+          :format(method, worst, worst_rel, its, tw, lw))
+    T.ok(#rows == 6 and worst < 1e-6, "aqs (" .. method .. ") vs LAMMPS: -sigma_xy, sigma_xx, sigma_yy of every minimised state equal within 1e-6 Pa",
+         ("max difference %.3g Pa"):format(worst))
   end
-  print(("# aqs vs LAMMPS: max |delta sigma| = %.3g Pa (shear stress rel. %.3g) over 6 minimised states; wall tsim %.2f s, LAMMPS %.2f s (incl. start-up)")
-        :format(worst, worst_rel, tw, lw))
-  T.ok(#rows == 6 and worst < 1e-6, "aqs vs LAMMPS: -sigma_xy, sigma_xx, sigma_yy of every minimised state equal within 1e-6 Pa",
-       ("max difference %.3g Pa"):format(worst))
 end
 
 -- ------------------------------------------------------------------ step
