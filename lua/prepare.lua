@@ -3,8 +3,9 @@
 --
 --   local t, info = tsim.prepare{ n = 1000, phi = 0.77, seed = 3, age = 1e5, cache = "out/cache" }
 --
--- Builds tsim.tissue{ n, phi, radius, polydispersity, type, seed }, relaxes it with
--- FIRE (t:relax{ max_iter = relax_iter }), then ages it for `age` seconds of the
+-- Builds tsim.tissue{ n, phi, radius, polydispersity, type, seed }, relaxes it
+-- (t:relax{ method = relax_method, max_iter = relax_iter }; FIRE 2.0 by default),
+-- then ages it for `age` seconds of the
 -- active dynamics without shear (t:age{ time = age, dt = dt }): the paper's
 -- "glass-like" initial state (Methods; Appendix "Glass-like dynamics in the absence of
 -- shear").  With `cache = DIR` the prepared state is kept as a checkpoint in DIR and
@@ -22,6 +23,7 @@ return function(M)
     age = { kind = "number", default = 1e5, min = 0, unit = "s" },
     dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
     relax_iter = { kind = "integer", default = 20000, min = 0 },
+    relax_method = { kind = "string", default = "fire", choices = { "fire", "cg", "fire1" } },
     cache = { kind = "any" },
   }
 
@@ -32,7 +34,7 @@ return function(M)
   -- engine version; a short FNV-1a hash of it names the file, the key sits beside it
   local function cache_key(o, t)
     local s = { ("n=%d"):format(o.n), ("seed=%d"):format(o.seed), ("age=%.17g"):format(o.age),
-                ("dt=%.17g"):format(o.dt), ("relax_iter=%d"):format(o.relax_iter),
+                ("dt=%.17g"):format(o.dt), ("relax_iter=%d"):format(o.relax_iter), "relax_method=" .. o.relax_method,
                 ("box=%.17g"):format(t:box()) }
     local rs, s1, s2 = t:radii(), 0.0, 0.0
     for i = 1, #rs do s1, s2 = s1 + rs[i], s2 + rs[i] * rs[i] end
@@ -56,7 +58,7 @@ return function(M)
     return s
   end
 
-  --- tsim.prepare{ n, phi, radius, polydispersity, type, seed, age = t_w, dt, relax_iter, cache = DIR }
+  --- tsim.prepare{ n, phi, radius, polydispersity, type, seed, age = t_w, dt, relax_iter, relax_method, cache = DIR }
   -- -> tissue, info = { cached, wall (s), relax (t:relax's result, nil if cached),
   --                     age (s), path (checkpoint, nil without cache), key }
   function M.prepare(opts)
@@ -85,7 +87,7 @@ return function(M)
         end
       end
     end
-    local rel = t:relax{ max_iter = o.relax_iter }
+    local rel = t:relax{ max_iter = o.relax_iter, method = o.relax_method }
     if o.age > 0 then t:age{ time = o.age, dt = o.dt } end
     if path then
       -- the key is written after the checkpoint, so a run stopped in between leaves

@@ -129,7 +129,7 @@ for _, n in ipairs(sizes) do
   for round = 1, rounds do
     for _, m in ipairs(METHODS) do keep_best(best, m.label, run_tsim(base, m)) end
     if lmp then
-      for _, ts in ipairs(os.getenv("BENCH_AQS_TS") and { tonumber(os.getenv("BENCH_AQS_TS")) } or { 2, 8, 16 }) do keep_best(best, "lammps fire " .. ts, run_lammps("fire", ts)) end
+          for _, ts in ipairs{ 2, 8, 16 } do keep_best(best, "lammps fire " .. ts, run_lammps("fire", ts)) end
     end
     print(("N = %d: round %d of %d done"):format(n, round, rounds))
   end
@@ -138,7 +138,7 @@ for _, n in ipairs(sizes) do
     local r = best["lammps fire " .. ts]
     if r and (not lf or r.s < lf.s) then lf = r; lf.ts = ts end
   end
-  rows[#rows + 1] = { n = n, best = best, lf = lf, lcg = best["lammps cg"], base_sxy = base:stress().xy }
+  rows[#rows + 1] = { n = n, best = best, lf = lf }
 end
 
 -- preparation: t:relax from random placement at φ = 0.77 to the default ftol (what
@@ -161,20 +161,18 @@ for _, n in ipairs(prep) do
   prow[#prow + 1] = row
   print(("prep N = %d done"):format(n))
 end
-if not os.getenv("BENCH_AQS_KEEP") then os.execute("rm -rf " .. dir) else print("kept " .. dir) end
+os.execute("rm -rf " .. dir)
 
-local L = { "| N | minimiser | s/step | iterations/step | force evaluations/step | −σxy after 10 steps (Pa) | LAMMPS fire / this | LAMMPS cg / this |",
-            "|---|---|---|---|---|---|---|---|" }
+local L = { "| N | minimiser | s/step | iterations/step | force evaluations/step | −σxy after 10 steps (Pa) | LAMMPS fire / this (per step) |",
+            "|---|---|---|---|---|---|---|" }
 for _, r in ipairs(rows) do
   local function line(label, x, lam)
     local fr = r.lf and ("%.2f"):format(r.lf.s / x.s) or "–"
-    local cr = r.lcg and ("%.2f"):format(r.lcg.s / x.s) or "–"
-    L[#L + 1] = ("| %d | %s | %.4g | %.1f | %.1f | %s | %s | %s |"):format(r.n, label, x.s, x.it, x.ev,
-      x.sxy and ("%.6g"):format(lam and x.sxy or -x.sxy) or "–", fr, cr)
+    L[#L + 1] = ("| %d | %s | %.4g | %.1f | %.1f | %s | %s |"):format(r.n, label, x.s, x.it, x.ev,
+      x.sxy and ("%.6g"):format(lam and x.sxy or -x.sxy) or "–", fr)
   end
   for _, m in ipairs(METHODS) do line("tsim " .. m.label, r.best[m.label]) end
   if r.lf then line(("LAMMPS fire (timestep %g)"):format(r.lf.ts), r.lf, true) end
-  if r.lcg then line("LAMMPS cg", r.lcg, true) end
 end
 local md = table.concat(L, "\n") .. ("\n\nAQS step = affine Δγ = %g + minimisation to max|F_i| ≤ %g µN (LAMMPS: min_modify norm max), K = %d steps from the same minimised start (φ = 0.77, seed 1), one thread, the fastest of %d rounds (tsim and LAMMPS alternating). Iterations: FIRE steps or CG line searches; tsim's cg counts a force and an energy pass per evaluation. The stresses differ between minimisers where a step crossed an instability (each reaches a nearby minimum of its own).\n"):format(DG, FTOL, K, rounds)
 local P = { "| N | minimiser | force evaluations (mean) | iterations (mean) | s per relax (mean) | converged | evaluations / fire1's |", "|---|---|---|---|---|---|---|" }

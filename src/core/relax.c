@@ -25,7 +25,7 @@ void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p)
     double Fref = tsim_hertz(cmin, h, NULL, NULL) / sqrt(2.0 / R); /* the Hertz force of two R̄ cells at h */
     p->ftol = 1e-3 * Fref;
     p->max_step = 0.05 * R;
-    p->method = tsim_minimiser_fire1;
+    p->method = tsim_minimiser_fire;
 }
 
 const tsim_minimiser_type *tsim_minimiser_by_name(const char *name)
@@ -95,7 +95,7 @@ int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r,
 {
     int st = check_params(p, e);
     if (st) return st;
-    const tsim_minimiser_type *m = p->method ? p->method : tsim_minimiser_fire1;
+    const tsim_minimiser_type *m = p->method ? p->method : tsim_minimiser_fire;
     void *s = calloc(1, m->size);
     if (!s) return tsim_err_set(e, TSIM_ENOMEM, "relax: out of memory");
     tsim_min_ctx_ c = {0};

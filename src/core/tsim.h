@@ -256,7 +256,7 @@ typedef struct tsim_relax_params {
     long max_iter;      /* default 20000                                               */
     double ftol;        /* stop when max |F_i| <= ftol (µN); default 1e-3 × F(h=0.1R̄) */
     double max_step;    /* largest move per iteration, µm; default 0.05·R̄             */
-    const tsim_minimiser_type *method; /* default tsim_minimiser_fire1                */
+    const tsim_minimiser_type *method; /* default (and NULL) tsim_minimiser_fire      */
     double dt;          /* FIRE: the first step (unit masses); CG: the first trial step
                            length (µm/µN); 0 = the method's cold start.  A warm start
                            passes the previous result's dt.                          */
