@@ -88,6 +88,10 @@ return function(M)
       end
     end
     local rel = t:relax{ max_iter = o.relax_iter, method = o.relax_method }
+    if o.relax_iter > 0 and not rel.converged then
+      io.stderr:write(("tsim.prepare: t:relax stopped at relax_iter = %d with max|F| = %.3g uN > ftol = %.3g uN (info.relax.converged is false)\n")
+        :format(o.relax_iter, rel.max_force, rel.ftol))
+    end
     if o.age > 0 then t:age{ time = o.age, dt = o.dt } end
     if path then
       -- the key is written after the checkpoint, so a run stopped in between leaves

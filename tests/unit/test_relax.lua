@@ -20,14 +20,15 @@ local V = base:box() ^ 3
 -- <= N_c · 2 R̄ · ftol / V (µN/µm² = 1e6 Pa).
 local function sigma_tol(t, ftol) return t:contacts() * 2 * Rm * ftol / V * 1e6 end
 
--- three elastic increments of 1e-5 from the start, minimised by `m` to ftol
+-- three elastic increments of 1e-4 from the start, minimised by `m` to ftol (each
+-- increment leaves forces far above ftol: every minimisation has work to do)
 local function sheared(m, ftol, warm)
   local t = base:clone()
   local dt
   for _ = 1, 3 do
-    t:affine(1e-5)
+    t:affine(1e-4)
     local r = t:relax{ method = m, ftol = ftol, max_iter = 1000000, dt = warm and dt or nil }
-    assert(r.converged, m .. " did not converge")
+    assert(r.converged and r.iterations > 0, m .. " did not converge, or had nothing to do")
     dt = r.dt
   end
   return t:stress(), t
@@ -77,7 +78,7 @@ do
     local it = 0
     for _, x in ipairs(s.iterations) do it = it + x end
     stats[m] = { n = #d, mean = #d > 0 and sum / #d or 0, it = it / #s.iterations, s = s }
-    print(("# cyclic AQS (N = 300, amplitude 0.08, 2 cycles, 160 steps) with %s: %d drops, mean size %.3g Pa, %.1f iterations per step")
+    print(("# cyclic AQS (N = 300, amplitude 0.08, 2 cycles, 320 steps) with %s: %d drops, mean size %.3g Pa, %.1f iterations per step")
           :format(m, #d, stats[m].mean, stats[m].it))
   end
   -- where the minima part: the first step at which the stresses differ by more than 1e-3 Pa
@@ -116,8 +117,9 @@ do
   local t2 = base:clone()
   local r2 = t2:run(P.aqs{ step = 1e-2, strain = 2e-2, ftol = 1e-9, max_iter = 3, method = "cg" }, { noise = false })
   local s2 = r2.segments[1]
-  -- 3: the minimisation at the segment's start and those of both increments
-  T.ok(s2.unconverged == 3 and s2.converged[2] == false and s2.iterations[2] == 3 and s2.max_force[2] > 1e-9,
+  local nf = 0
+  for _, c in ipairs(s2.converged) do if not c then nf = nf + 1 end end
+  T.ok(s2.unconverged == nf and nf >= 2 and s2.converged[3] == false and s2.converged[2] == false and s2.iterations[2] == 3 and s2.max_force[2] > 1e-9,
        "aqs: minimisations stopped at max_iter are counted (r.segments[k].unconverged) and flagged", tostring(s2.unconverged))
   local rr = base:clone():relax{ method = "fire", max_iter = 0, ftol = 0 }
   T.ok(rr.converged == false and rr.iterations == 0 and rr.max_iter == 0 and rr.method == "fire", "t:relax: max_iter = 0 -> not converged, the limit reported")

@@ -78,7 +78,7 @@ ht = H.text(tsim.tissue)
 T.ok(ht:find("^tsim.tissue{ n, phi") and ht:find("packing fraction", 1, true)
      and ht:find("tsim.tissue{ box, cells", 1, true), "help(tsim.tissue): both forms, the field table", ht:sub(1, 200))
 ht = H.text(t.relax)
-T.ok(ht:find("^t:relax{ max_iter") and ht:find("FIRE", 1, true), "help(t.relax): the row of the methods table", ht)
+T.ok(ht:find("^t:relax{ method") and ht:find("FIRE", 1, true), "help(t.relax): its section (docs/api.md)", ht)
 ht = H.text()
 T.ok(ht:find("Tissues (docs/api.md)", 1, true) and ht:find("t:shear", 1, true) and ht:find("tsim.merge", 1, true),
      "help(): the API by section", ht:sub(1, 300))
