@@ -236,11 +236,12 @@ double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj);
  * chosen as a descriptor (GSL style, like gsl_multimin_fdfminimizer_type):
  *   tsim_minimiser_fire   FIRE 2.0 (Guénolé et al., Comput. Mater. Sci. 175, 109584
  *                         (2020)): semi-implicit Euler, half step back on P <= 0,
- *                         N_delay steps before dt grows, dt in [dt_min, dt_max];
+ *                         N_delay steps before dt grows, dt in [dt_min, dt_max]
+ *                         (the default; parameters in minimise_fire.c);
  *   tsim_minimiser_cg     Polak–Ribière conjugate gradients with restarts and a line
  *                         search on the Hertz energy that never raises it;
- *   tsim_minimiser_fire1  classic FIRE (Bitzek et al. 2006), tsim's minimiser up to
- *                         version 0.x, kept for comparison.
+ *   tsim_minimiser_fire1  classic FIRE (Bitzek et al. 2006), tsim 0.1's minimiser
+ *                         and default, kept for comparison (the same bits).
  * Every method stops when max_i |F_i| <= ftol (LAMMPS: min_modify norm max) or after
  * max_iter iterations (converged = 0), and moves no cell by more than max_step per
  * iteration (FIRE) or per line search (CG). */
