@@ -5,6 +5,7 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,14 +70,9 @@ static int harmonic_fit(const double *t, const double *y, size_t a, size_t b, do
     return 0;
 }
 
-int tsim_oscillatory(const double *time, const double *strain, const double *stress, size_t n,
-                     const tsim_osc_opts *o, tsim_osc *out, tsim_osc_cycle *cycles, tsim_err *e)
+static int check_inputs(const char *fn, const double *time, const double *strain, const double *stress, size_t n,
+                        const tsim_osc_opts *o, tsim_err *e)
 {
-    const char *fn = "tsim_oscillatory";
-    gsl_set_error_handler_off();
-    if (!time || !strain || !stress || !o || !out)
-        return tsim_err_set(e, TSIM_EINVAL, "%s: time, strain, stress, opts and out must not be NULL", fn);
-    memset(out, 0, sizeof *out);
     double T = o->period;
     if (!(T > 0) || !isfinite(T)) return tsim_err_set(e, TSIM_EINVAL, "%s: period must be a finite time > 0 (s), got %g", fn, T);
     if (!(o->skip >= 0) || !isfinite(o->skip))
@@ -90,106 +86,232 @@ int tsim_oscillatory(const double *time, const double *strain, const double *str
                                 time[i], time[i - 1]);
     }
     if (n < 3) return tsim_err_set(e, TSIM_EINVAL, "%s: need at least 3 samples, got %zu", fn, n);
-    double t0 = isnan(o->start) ? time[0] : o->start;
+    return TSIM_OK;
+}
+
+/* the fit of cycle k: strain harmonics cg[], stress harmonics cs[] (2H + 1 each) */
+static int fit_cycle(const char *fn, const double *time, const double *strain, const double *stress, size_t n,
+                     double ts, double T, int H, double *cg, double *cs, size_t *m_out, tsim_err *e)
+{
+    size_t a, b, np = (size_t)(2 * H + 1);
+    window(time, n, ts, T, &a, &b);
+    size_t m = b - a;
+    *m_out = m;
+    gsl_matrix *X = gsl_matrix_alloc(m, np), *C = gsl_matrix_alloc(np, np);
+    gsl_vector *yv = gsl_vector_alloc(m), *cv = gsl_vector_alloc(np);
+    gsl_multifit_linear_workspace *ws = gsl_multifit_linear_alloc(m, np);
+    int s = TSIM_OK;
+    double w = 2 * M_PI / T;
+    if (!X || !C || !yv || !cv || !ws) s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
+    else if (harmonic_fit(time, strain, a, b, ts, w, H, X, yv, cv, C, ws, cg) ||
+             harmonic_fit(time, stress, a, b, ts, w, H, X, yv, cv, C, ws, cs))
+        s = tsim_err_set(e, TSIM_ESINGULAR, "%s: the least-squares fit of the cycle at t = %g failed", fn, ts);
+    if (X) gsl_matrix_free(X);
+    if (C) gsl_matrix_free(C);
+    if (yv) gsl_vector_free(yv);
+    if (cv) gsl_vector_free(cv);
+    if (ws) gsl_multifit_linear_free(ws);
+    return s;
+}
+
+/* G′_n, G″_n of the stress harmonic n in the strain's phase φ */
+static void moduli_n(const double *cs, int nn, double phi, double g0, double *Gp, double *Gpp)
+{
+    double an = cs[2 * nn - 1], bn = cs[2 * nn], cp = cos(nn * phi), sp = sin(nn * phi);
+    *Gp = (an * cp + bn * sp) / g0;
+    *Gpp = (-an * sp + bn * cp) / g0;
+}
+
+/* every per-cycle quantity from the fitted harmonics */
+static void cycle_quantities(tsim_osc_cycle *c, const double *cg, const double *cs, int H, double w)
+{
+    double g0 = hypot(cg[1], cg[2]), phi = atan2(cg[2], cg[1]);
+    c->amplitude = g0;
+    c->phase = phi;
+    for (int q = 0; q < TSIM_OSC_NODD && 2 * q + 1 <= H; q++) {
+        double Gp, Gpp, sgn = (q % 2) ? -1.0 : 1.0;
+        moduli_n(cs, 2 * q + 1, phi, g0, &Gp, &Gpp);
+        c->Gp[q] = Gp;
+        c->Gpp[q] = Gpp;
+        c->harmonics[q] = hypot(Gp, Gpp) / hypot(c->Gp[0], c->Gpp[0]);
+        c->e[q] = Gp * sgn;
+        c->v[q] = Gpp / w;
+    }
+    for (int q = 0; q < 2 && 2 * q + 2 <= H; q++) moduli_n(cs, 2 * q + 2, phi, g0, &c->Gp_even[q], &c->Gpp_even[q]);
+    double GM = 0, GL = 0, eM = 0, eL = 0;
+    for (int nn = 1; nn <= H; nn += 2) { /* GM, GL, ηM, ηL over every odd harmonic fitted */
+        double Gp, Gpp, sgn = ((nn - 1) / 2 % 2) ? -1.0 : 1.0;
+        moduli_n(cs, nn, phi, g0, &Gp, &Gpp);
+        GM += nn * Gp;
+        GL += sgn * Gp;
+        eM += nn * sgn * Gpp;
+        eL += Gpp;
+    }
+    c->GM = GM;
+    c->GL = GL;
+    c->etaM = eM / w;
+    c->etaL = eL / w;
+    c->storage = c->Gp[0];
+    c->loss = c->Gpp[0];
+    c->modulus = hypot(c->Gp[0], c->Gpp[0]);
+    c->tan_delta = c->Gpp[0] / c->Gp[0];
+}
+
+#define Q(c, q) (((const double *)(c))[q])
+#define OFF(member) (offsetof(tsim_osc_cycle, member) / sizeof(double))
+
+/* delta-method se of f(x̄): grad[j] at the member offsets idx[j] (nv of them) */
+static double delta_se(const tsim_osc_cycle *cyc, size_t K, const tsim_osc_cycle *mean, const size_t *idx,
+                       const double *grad, int nv)
+{
+    if (K < 2) return NAN;
+    double v = 0;
+    for (size_t k = 0; k < K; k++) {
+        double d = 0;
+        for (int j = 0; j < nv; j++) d += grad[j] * (Q(&cyc[k], idx[j]) - Q(mean, idx[j]));
+        v += d * d;
+    }
+    return sqrt(v / (double)(K - 1) / (double)K);
+}
+
+/* |G*|, tan δ and I_n/I_1 of the mean harmonics, with delta-method errors */
+static void ratios_of_means(const tsim_osc_cycle *cyc, size_t K, tsim_osc *out)
+{
+    tsim_osc_cycle *m = &out->mean, *se = &out->se;
+    double a = m->Gp[0], b = m->Gpp[0], r1 = hypot(a, b);
+    size_t i1[2] = {OFF(Gp[0]), OFF(Gpp[0])};
+    m->modulus = r1;
+    se->modulus = delta_se(cyc, K, m, i1, (double[]){a / r1, b / r1}, 2);
+    m->tan_delta = b / a;
+    se->tan_delta = delta_se(cyc, K, m, i1, (double[]){-b / (a * a), 1 / a}, 2);
+    for (int q = 0; q < TSIM_OSC_NODD; q++) {
+        if (isnan(m->Gp[q])) continue;
+        double c = m->Gp[q], d = m->Gpp[q], rn = hypot(c, d);
+        size_t ix[4] = {OFF(Gp[0]), OFF(Gpp[0]), OFF(Gp[0]) + (size_t)q, OFF(Gpp[0]) + (size_t)q};
+        double g[4] = {-rn * a / (r1 * r1 * r1), -rn * b / (r1 * r1 * r1), c / (rn * r1), d / (rn * r1)};
+        m->harmonics[q] = rn / r1;
+        se->harmonics[q] = q == 0 ? 0 : (rn > 0 ? delta_se(cyc, K, m, ix, g, 4) : NAN);
+    }
+}
+
+/* the noise floor from the mean even harmonics; resolved[] against twice it */
+static void noise_floor(tsim_osc *out)
+{
+    const tsim_osc_cycle *m = &out->mean;
+    double r1 = hypot(m->Gp[0], m->Gpp[0]), s2 = 0;
+    int ne = 0;
+    for (int q = 0; q < 2; q++) {
+        out->even[q] = hypot(m->Gp_even[q], m->Gpp_even[q]) / r1;
+        if (!isnan(out->even[q])) { s2 += out->even[q] * out->even[q]; ne++; }
+    }
+    out->floor = ne ? sqrt(s2 / ne) : NAN;
+    for (int q = 0; q < TSIM_OSC_NODD; q++)
+        out->resolved[q] = q == 0 ? 1 : (!isnan(m->harmonics[q]) && !isnan(out->floor) && m->harmonics[q] >= 2 * out->floor);
+}
+
+/* slope of a member over the cycle index, se from the residuals (K >= 3) */
+static void cycle_trend(const tsim_osc_cycle *cyc, size_t K, size_t q, double *slope, double *se)
+{
+    *slope = *se = NAN;
+    if (K < 3) return;
+    double mx = 0.5 * (double)(K - 1), my = 0, sxx = 0, sxy = 0, ssr = 0;
+    for (size_t k = 0; k < K; k++) my += Q(&cyc[k], q) / (double)K;
+    for (size_t k = 0; k < K; k++) {
+        sxx += ((double)k - mx) * ((double)k - mx);
+        sxy += ((double)k - mx) * (Q(&cyc[k], q) - my);
+    }
+    *slope = sxy / sxx;
+    for (size_t k = 0; k < K; k++) {
+        double r = Q(&cyc[k], q) - my - *slope * ((double)k - mx);
+        ssr += r * r;
+    }
+    *se = sqrt(ssr / (double)(K - 2) / sxx);
+}
+
+/* member-wise means and se over the cycles, then ratios, floor and trend */
+static void reduce(const tsim_osc_cycle *cyc, size_t K, tsim_osc *out)
+{
+    for (size_t q = 0; q < NQ; q++) {
+        double m = 0, v = 0;
+        for (size_t k = 0; k < K; k++) m += Q(&cyc[k], q);
+        m /= (double)K;
+        for (size_t k = 0; k < K; k++) v += (Q(&cyc[k], q) - m) * (Q(&cyc[k], q) - m);
+        ((double *)&out->mean)[q] = m;
+        ((double *)&out->se)[q] = K > 1 ? sqrt(v / (double)(K - 1) / (double)K) : NAN;
+    }
+    ratios_of_means(cyc, K, out);
+    noise_floor(out);
+    out->drifting = 0;
+    for (int j = 0; j < 2; j++) {
+        cycle_trend(cyc, K, j ? OFF(loss) : OFF(storage), &out->trend[j], &out->trend_se[j]);
+        if (fabs(out->trend[j]) > 2 * out->trend_se[j]) out->drifting = 1;
+    }
+}
+
+/* the smallest sample count of the K cycles */
+static size_t min_samples(const double *time, size_t n, double t0, const tsim_osc_opts *o, size_t K)
+{
+    size_t mmin = (size_t)-1;
+    for (size_t k = 0; k < K; k++) {
+        size_t a, b;
+        window(time, n, t0 + (o->skip + (double)k) * o->period, o->period, &a, &b);
+        if (b - a < mmin) mmin = b - a;
+    }
+    return mmin;
+}
+
+static int analyse_cycles(const char *fn, const double *time, const double *strain, const double *stress, size_t n,
+                          const tsim_osc_opts *o, double t0, int H, size_t K, tsim_osc_cycle *cyc, tsim_err *e)
+{
+    double T = o->period, w = 2 * M_PI / T;
+    for (size_t k = 0; k < K; k++) {
+        double ts = t0 + (o->skip + (double)k) * T, cg[2 * HMAX + 1], cs[2 * HMAX + 1];
+        size_t m;
+        int s = fit_cycle(fn, time, strain, stress, n, ts, T, H, cg, cs, &m, e);
+        if (s) return s;
+        tsim_osc_cycle *c = &cyc[k];
+        for (size_t q = 0; q < NQ; q++) ((double *)c)[q] = NAN;
+        c->start = ts;
+        c->samples = (double)m;
+        if (!(hypot(cg[1], cg[2]) > 0))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: the strain does not oscillate at the period %g s in cycle %zu (amplitude 0)",
+                                fn, T, k + 1);
+        cycle_quantities(c, cg, cs, H, w);
+    }
+    return TSIM_OK;
+}
+
+int tsim_oscillatory(const double *time, const double *strain, const double *stress, size_t n,
+                     const tsim_osc_opts *o, tsim_osc *out, tsim_osc_cycle *cycles, tsim_err *e)
+{
+    const char *fn = "tsim_oscillatory";
+    gsl_set_error_handler_off();
+    if (!time || !strain || !stress || !o || !out)
+        return tsim_err_set(e, TSIM_EINVAL, "%s: time, strain, stress, opts and out must not be NULL", fn);
+    memset(out, 0, sizeof *out);
+    int s = check_inputs(fn, time, strain, stress, n, o, e);
+    if (s) return s;
+    double T = o->period, t0 = isnan(o->start) ? time[0] : o->start;
     if (!isfinite(t0)) return tsim_err_set(e, TSIM_EINVAL, "%s: start must be finite, got %g", fn, t0);
     size_t K = count_cycles(time, n, t0, T, o->skip);
     if (K < 1)
         return tsim_err_set(e, TSIM_EINVAL,
                             "%s: the series (%g s from start to its end) holds no whole cycle of period %g s after skip = %g cycles",
                             fn, time[n - 1] - t0, T, o->skip);
-    size_t mmin = (size_t)-1;
-    for (size_t k = 0; k < K; k++) {
-        size_t a, b;
-        window(time, n, t0 + (o->skip + (double)k) * T, T, &a, &b);
-        if (b - a < mmin) mmin = b - a;
-    }
+    size_t mmin = min_samples(time, n, t0, o, K);
     if (mmin < 3)
         return tsim_err_set(e, TSIM_EINVAL, "%s: a cycle holds %zu samples; at least 3 per cycle are needed (64 are usual)", fn,
                             mmin);
     int H = (int)((mmin - 1) / 2);
     if (H > HMAX) H = HMAX;
-    double w = 2 * M_PI / T;
-    size_t np = (size_t)(2 * H + 1);
     tsim_osc_cycle *cyc = malloc(K * sizeof *cyc);
     if (!cyc) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
-    int s = TSIM_OK;
-    for (size_t k = 0; k < K && !s; k++) {
-        double ts = t0 + (o->skip + (double)k) * T;
-        size_t a, b;
-        window(time, n, ts, T, &a, &b);
-        size_t m = b - a;
-        gsl_matrix *X = gsl_matrix_alloc(m, np), *C = gsl_matrix_alloc(np, np);
-        gsl_vector *yv = gsl_vector_alloc(m), *cv = gsl_vector_alloc(np);
-        gsl_multifit_linear_workspace *ws = gsl_multifit_linear_alloc(m, np);
-        double cg[2 * HMAX + 1], cs[2 * HMAX + 1];
-        if (!X || !C || !yv || !cv || !ws) s = tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
-        else if (harmonic_fit(time, strain, a, b, ts, w, H, X, yv, cv, C, ws, cg) ||
-                 harmonic_fit(time, stress, a, b, ts, w, H, X, yv, cv, C, ws, cs))
-            s = tsim_err_set(e, TSIM_ESINGULAR, "%s: the least-squares fit of cycle %zu failed", fn, k + 1);
-        if (X) gsl_matrix_free(X);
-        if (C) gsl_matrix_free(C);
-        if (yv) gsl_vector_free(yv);
-        if (cv) gsl_vector_free(cv);
-        if (ws) gsl_multifit_linear_free(ws);
-        if (s) break;
-        tsim_osc_cycle *c = &cyc[k];
-        for (size_t q = 0; q < NQ; q++) ((double *)c)[q] = NAN;
-        c->start = ts;
-        c->samples = (double)m;
-        double g0 = hypot(cg[1], cg[2]), phi = atan2(cg[2], cg[1]);
-        if (!(g0 > 0)) {
-            s = tsim_err_set(e, TSIM_EINVAL, "%s: the strain does not oscillate at the period %g s in cycle %zu (amplitude 0)", fn,
-                             T, k + 1);
-            break;
-        }
-        c->amplitude = g0;
-        c->phase = phi;
-        double I1 = NAN, GM = 0, GL = 0, eM = 0, eL = 0;
-        for (int q = 0; q < TSIM_OSC_NODD; q++) {
-            int nn = 2 * q + 1;
-            if (nn > H) break;
-            double an = cs[2 * nn - 1], bn = cs[2 * nn], cp = cos(nn * phi), sp = sin(nn * phi);
-            double Gp = (an * cp + bn * sp) / g0, Gpp = (-an * sp + bn * cp) / g0, sgn = (q % 2) ? -1.0 : 1.0;
-            c->Gp[q] = Gp;
-            c->Gpp[q] = Gpp;
-            double I = hypot(Gp, Gpp);
-            if (q == 0) I1 = I;
-            c->harmonics[q] = I / I1;
-            c->e[q] = Gp * sgn;
-            c->v[q] = Gpp / w;
-        }
-        for (int nn = 1; nn <= H; nn += 2) { /* GM, GL, ηM, ηL over every odd harmonic fitted */
-            double an = cs[2 * nn - 1], bn = cs[2 * nn], cp = cos(nn * phi), sp = sin(nn * phi);
-            double Gp = (an * cp + bn * sp) / g0, Gpp = (-an * sp + bn * cp) / g0, sgn = ((nn - 1) / 2 % 2) ? -1.0 : 1.0;
-            GM += nn * Gp;
-            GL += sgn * Gp;
-            eM += nn * sgn * Gpp;
-            eL += Gpp;
-        }
-        c->GM = GM;
-        c->GL = GL;
-        c->etaM = eM / w;
-        c->etaL = eL / w;
-        c->storage = c->Gp[0];
-        c->loss = c->Gpp[0];
-        c->modulus = I1;
-        c->tan_delta = c->Gpp[0] / c->Gp[0];
-    }
+    s = analyse_cycles(fn, time, strain, stress, n, o, t0, H, K, cyc, e);
     if (!s) {
-        for (size_t q = 0; q < NQ; q++) {
-            double m = 0, v = 0;
-            for (size_t k = 0; k < K; k++) m += ((double *)&cyc[k])[q];
-            m /= (double)K;
-            for (size_t k = 0; k < K; k++) {
-                double d = ((double *)&cyc[k])[q] - m;
-                v += d * d;
-            }
-            ((double *)&out->mean)[q] = m;
-            ((double *)&out->se)[q] = K > 1 ? sqrt(v / (double)(K - 1) / (double)K) : NAN;
-        }
+        reduce(cyc, K, out);
         out->ncycles = K;
         out->nharm = H;
-        out->omega = w;
+        out->omega = 2 * M_PI / T;
         if (cycles) memcpy(cycles, cyc, K * sizeof *cyc);
     }
     free(cyc);

@@ -15,8 +15,21 @@
  * e_n = G′_n (−1)^((n−1)/2) (stress units) and v_n = G″_n/ω (stress units × s), and
  *     GM = Σ n G′_n,  GL = Σ G′_n (−1)^((n−1)/2),
  *     ηM = (1/ω) Σ n G″_n (−1)^((n−1)/2),  ηL = (1/ω) Σ G″_n      (odd n ≤ H).
- * Reported values are means over the cycles, standard errors sd/√cycles (NaN for one
- * cycle).  Quantities of a harmonic above H are NaN. */
+ * Means and errors.  Quantities linear in the harmonics (G′_n, G″_n, e_n, v_n, GM, GL,
+ * ηM, ηL, γ0) are means over the cycles.  Ratios are taken of the means, never averaged:
+ * modulus = |Ḡ*_1|, tan_delta = Ḡ″_1/Ḡ′_1 and I_n/I_1 = |Ḡ*_n|/|Ḡ*_1| from the mean
+ * complex harmonics (Ḡ: mean over cycles).  Standard errors: sd/√cycles for the means;
+ * for a ratio f(x̄) the delta method, se² = Σ_k (∇f·(x_k − x̄))² / (K (K − 1)) over the
+ * per-cycle vectors x_k (the covariances of the parts included).  One cycle: NaN.
+ * Quantities of a harmonic above H are NaN.
+ *
+ * Noise floor: the even harmonics n = 2, 4 (zero for a material symmetric under γ → −γ,
+ * so what remains is noise and start-up transient), floor = rms of Ī_2/Ī_1 and Ī_4/Ī_1
+ * (of those fitted).  I_n/I_1 below 2·floor is marked unresolved (resolved[q] = 0).
+ *
+ * Per-cycle trend: the least-squares slope of the cycles' G′_1 and G″_1 against the
+ * cycle index, with its standard error from the residuals (K ≥ 3); `drifting` when
+ * either |slope| > 2 se (a t-test at ≈ 5 %), i.e. the cycles are not stationary. */
 #ifndef TSIM_OSCILLATORY_H
 #define TSIM_OSCILLATORY_H
 #include <stddef.h>
@@ -36,6 +49,7 @@ typedef struct tsim_osc_cycle {
     double harmonics[TSIM_OSC_NODD];             /* I_n/I_1 (1 for n = 1) */
     double e[TSIM_OSC_NODD], v[TSIM_OSC_NODD];
     double GM, GL, etaM, etaL;
+    double Gp_even[2], Gpp_even[2];              /* G′_n, G″_n, n = 2, 4 (noise floor) */
 } tsim_osc_cycle;
 
 typedef struct tsim_osc_opts {
@@ -50,6 +64,11 @@ typedef struct tsim_osc {
     size_t ncycles;
     int nharm;               /* H */
     double omega;            /* 2π/T (1/s) */
+    double even[2];          /* Ī_2/Ī_1, Ī_4/Ī_1 from the mean harmonics (NaN: not fitted) */
+    double floor;            /* rms of even[] (NaN when neither is fitted) */
+    int resolved[TSIM_OSC_NODD]; /* I_n/I_1 >= 2 floor (1 for n = 1; 0 when not fitted) */
+    double trend[2], trend_se[2]; /* slope of G′_1, G″_1 per cycle (Pa per cycle), K >= 3 */
+    int drifting;            /* |trend| > 2 trend_se for G′_1 or G″_1 */
 } tsim_osc;
 
 /* The number of whole cycles the series holds after skip (for sizing cycles[]). */

@@ -986,6 +986,33 @@ static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
     }
 }
 
+/* the noise floor, resolved[n] and the per-cycle trend */
+static void push_osc_quality(lua_State *L, const tsim_osc *r)
+{
+    lua_createtable(L, 0, 2);
+    for (int q = 0; q < 2; q++)
+        if (!isnan(r->even[q])) {
+            lua_pushnumber(L, r->even[q]);
+            lua_rawseti(L, -2, 2 * q + 2);
+        }
+    lua_setfield(L, -2, "even");
+    tsimL_set_num(L, "floor", r->floor);
+    lua_createtable(L, 0, 3);
+    for (int q = 1; q < TSIM_OSC_NODD; q++)
+        if (!isnan(r->mean.harmonics[q])) {
+            lua_pushboolean(L, r->resolved[q]);
+            lua_rawseti(L, -2, 2 * q + 1);
+        }
+    lua_setfield(L, -2, "resolved");
+    lua_createtable(L, 0, 5);
+    tsimL_set_num(L, "storage", r->trend[0]);
+    tsimL_set_num(L, "storage_se", r->trend_se[0]);
+    tsimL_set_num(L, "loss", r->trend[1]);
+    tsimL_set_num(L, "loss_se", r->trend_se[1]);
+    tsimL_set_bool(L, "drifting", r->drifting);
+    lua_setfield(L, -2, "trend");
+}
+
 static int l_oscillatory(lua_State *L)
 {
     const char *fn = "tsim.analysis.oscillatory";
@@ -1016,6 +1043,7 @@ static int l_oscillatory(lua_State *L)
         lua_rawseti(L, -2, (lua_Integer)k + 1);
     }
     lua_setfield(L, -2, "per_cycle");
+    push_osc_quality(L, &r);
     tsimL_set_int(L, "cycles", (long long)r.ncycles);
     tsimL_set_int(L, "nharm", r.nharm);
     tsimL_set_num(L, "omega", r.omega);

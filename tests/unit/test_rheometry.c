@@ -226,9 +226,67 @@ static void test_avalanches(void)
           "avalanches: consecutive drop steps form one avalanche");
 }
 
+/* a signal whose cycle k has G′ = gp[k], G″ = gpp[k] and, relative to γ0, stress
+ * harmonics amp[n] sin(nθ) (n = 2 … 5); 64 samples per cycle, skip 0 */
+static int run_cycles(int K, const double *gp, const double *gpp, const double *amp, tsim_osc *r, tsim_osc_cycle *cyc)
+{
+    enum { PER = 64 };
+    size_t n = (size_t)K * PER + 1;
+    double *t = malloc(n * sizeof(double)), *g = malloc(n * sizeof(double)), *s = malloc(n * sizeof(double));
+    double g0 = 0.05, w = 2 * M_PI / T;
+    for (size_t i = 0; i < n; i++) {
+        size_t k = i / PER < (size_t)K ? i / PER : (size_t)K - 1;
+        t[i] = T * (double)i / PER;
+        double th = w * t[i];
+        g[i] = g0 * sin(th);
+        s[i] = g0 * (gp[k] * sin(th) + gpp[k] * cos(th));
+        for (int h = 2; h <= 5; h++) s[i] += g0 * amp[h] * (h == 4 ? cos(h * th) : sin(h * th));
+    }
+    tsim_osc_opts o;
+    tsim_osc_opts_init(&o);
+    o.period = T;
+    o.skip = 0;
+    tsim_err e;
+    int st = tsim_oscillatory(t, g, s, n, &o, r, cyc, &e);
+    free(t);
+    free(g);
+    free(s);
+    return st;
+}
+
+static void test_osc_statistics(void)
+{
+    tsim_osc r;
+    tsim_osc_cycle cyc[8];
+    double zero[6] = {0};
+    /* ratio of means: tan δ = (1 + 9)/(10 + 30) = 0.25, not the mean ratio (0.1 + 0.3)/2 */
+    double gp2[2] = {10, 30}, gpp2[2] = {1, 9};
+    CHECK(run_cycles(2, gp2, gpp2, zero, &r, cyc) == 0 && r.ncycles == 2, "ratio of means: two cycles");
+    CHECK_REL(r.mean.tan_delta, 0.25, 1e-9, "tan delta = mean G''/mean G' (0.25), not the mean of ratios (0.2)");
+    CHECK_REL(0.5 * (cyc[0].tan_delta + cyc[1].tan_delta), 0.2, 1e-9, "per-cycle tan delta still the cycle's own ratio");
+    /* delta method, closed form: grad (−b/a², 1/a) at (20, 5), deviations ±(10, 4) → ±0.075, se = 0.075 */
+    CHECK_REL(r.se.tan_delta, 0.075, 1e-9, "tan delta se by the delta method (closed form 0.075)");
+    CHECK_REL(r.mean.modulus, hypot(20, 5), 1e-9, "|G*| of the mean harmonics");
+    /* noise floor: I2/I1 = I4/I1 = 0.01 → floor 0.01; I3/I1 = 0.015 < 2 floor, I5/I1 = 0.05 */
+    double gp[5] = {100, 100, 100, 100, 100}, gpp[5] = {0, 0, 0, 0, 0}, amp[6] = {0, 0, 1.0, 1.5, 1.0, 5.0};
+    CHECK(run_cycles(3, gp, gpp, amp, &r, cyc) == 0, "noise floor: ok");
+    CHECK_REL(r.even[0], 0.01, 1e-9, "noise floor: I2/I1");
+    CHECK_REL(r.even[1], 0.01, 1e-9, "noise floor: I4/I1");
+    CHECK_REL(r.floor, 0.01, 1e-9, "noise floor: rms of the even harmonics");
+    CHECK(!r.resolved[1] && r.resolved[2] && r.resolved[0], "I3/I1 = 1.5 floor unresolved, I5/I1 = 5 floor resolved");
+    /* trend: G′ = 100 + 3k drifts; G′ = 100 + small scatter does not (slope −0.055 by hand) */
+    double up[5] = {100, 103, 106, 109, 112}, sc[5] = {100.3, 99.8, 100.1, 99.75, 100.05};
+    CHECK(run_cycles(5, up, gpp, zero, &r, cyc) == 0 && r.drifting, "trend: G' rising 3 Pa per cycle flagged drifting");
+    CHECK_REL(r.trend[0], 3.0, 1e-9, "trend: slope 3 Pa per cycle");
+    CHECK(run_cycles(5, sc, gpp, zero, &r, cyc) == 0 && !r.drifting, "trend: scatter without trend not flagged");
+    CHECK_REL(r.trend[0], -0.055, 1e-9, "trend: slope of the scatter (-0.055, by hand)");
+    CHECK(run_cycles(2, gp2, gpp2, zero, &r, cyc) == 0 && isnan(r.trend[0]) && !r.drifting, "trend: NaN with 2 cycles");
+}
+
 int main(void)
 {
     test_oscillatory();
+    test_osc_statistics();
     test_relaxation();
     test_creep();
     test_avalanches();
