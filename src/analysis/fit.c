@@ -696,7 +696,7 @@ static void init_result(tsim_fit *r, int model)
     r->np = MODELS[model].np;
     for (int k = 0; k < r->np; k++) r->name[k] = MODELS[model].pname[k];
     for (int k = 0; k < TSIM_FIT_MAXP; k++) r->p[k] = r->se[k] = NAN;
-    r->tau_c = r->tau_c_se = NAN;
+    r->tau_c = r->tau_c_se = r->upper = NAN;
 }
 
 /* linearise, then LM unless the linearisation solved it; fills r on success */
@@ -713,6 +713,40 @@ static int solve(const char *fn, const model_desc *M, int model, pts *P, pts *Q,
     r->linear = st.linear;
     finish(r, P, covfree);
     return TSIM_OK;
+}
+
+/* the profile χ² with parameter b held at u (the others refitted); NaN on failure */
+static double profile_chi2(const char *fn, const model_desc *M, int model, pts *P, pts *Q, const int *fixed,
+                           int max_iter, const tsim_fit *r, int b, double u)
+{
+    tsim_fit t = *r;
+    tsim_err e = {0};
+    t.p[b] = u;
+    return solve(fn, M, model, P, Q, fixed, max_iter, &t, &e) ? NAN : t.chi2;
+}
+
+/* at the bound: the one-sided upper bound of parameter b (see fit.h), by doubling then
+ * bisection on the profile χ²; its se is NaN and a warning says so */
+static void profile_upper(const char *fn, const model_desc *M, int model, pts *P, pts *Q, const int *fixed,
+                          int max_iter, tsim_fit *r)
+{
+    int b = M->bounded;
+    double d = r->weighted ? 1.0 : r->chi2_dof, c0 = r->chi2, ymax = 0;
+    r->se[b] = NAN;
+    r->warning = "sigma0 is held at its bound 0 (nonnegative): no symmetric error; upper is a one-sided bound "
+                 "(profile chi2 + 1); the data do not resolve a yield stress";
+    for (size_t i = 0; i < P->n; i++) ymax = fmax(ymax, fabs(P->y[i]));
+    if (!(d > 0) || !(ymax > 0)) return;
+    double lo = 0, hi = 1e-6 * ymax, ch = NAN;
+    for (int k = 0; k < 60; k++, lo = hi, hi *= 2)
+        if (!((ch = profile_chi2(fn, M, model, P, Q, fixed, max_iter, r, b, hi)) - c0 < d)) break;
+    if (!(ch - c0 >= d)) return;
+    for (int k = 0; k < 50; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (profile_chi2(fn, M, model, P, Q, fixed, max_iter, r, b, mid) - c0 < d) lo = mid;
+        else hi = mid;
+    }
+    r->upper = 0.5 * (lo + hi);
 }
 
 static int do_fit(const char *fn, int model, const char *xn, const char *yn, const double *x,
@@ -781,6 +815,7 @@ static int do_fit(const char *fn, int model, const char *xn, const char *yn, con
         s = solve(fn, M, model, &P, &Q, fixed, max_iter, r, e);
         r->fixed[b] = 0; /* not fixed by the caller: held by the bound (at_bound) */
         r->at_bound = 1;
+        if (!s) profile_upper(fn, M, model, &P, &Q, fixed, max_iter, r);
     }
     if (!s && M->derived) M->derived(r);
     free(Sl);

@@ -9,7 +9,11 @@
  *                     inverse of the rate (sigma0/K)^(1/n) where K γ̇^n equals sigma0;
  *                     NaN when sigma0 <= 0 or K <= 0 (tau_c_note says which).
  *                     opts.nonnegative = 1 constrains sigma0 >= 0 (a minimum below 0 is
- *                     refitted with sigma0 held at 0: at_bound = 1, se(sigma0) = 0);
+ *                     refitted with sigma0 held at 0: at_bound = 1, se(sigma0) NaN (no
+ *                     symmetric error exists at a bound), upper = the one-sided bound:
+ *                     the sigma0 > 0 where the profile χ² (K, n refitted) exceeds its
+ *                     value at 0 by 1 (weighted) or by chi2_dof (unweighted: the errors
+ *                     scaled by the residuals), ≈ an 84 % one-sided bound, and `warning`);
  *                     without it a negative sigma0 sets `warning`.
  *   gaussian          y = A exp(-(x-mean)²/(2 sd²))        A, mean, sd
  *   stretched_exp     y = A exp(-B |x|^alpha)              A, B, alpha (fixable)
@@ -64,6 +68,7 @@ typedef struct tsim_fit {
     int logspace, weighted, iterations, linear; /* linear: solved in closed form  */
     double tau_c, tau_c_se;          /* Herschel–Bulkley only (else NaN)          */
     int at_bound;                    /* the nonnegative bound holds sigma0 at 0   */
+    double upper;                    /* at_bound: one-sided upper bound of sigma0, else NaN */
     const char *warning;             /* static text, or NULL: e.g. sigma0 < 0     */
     const char *tau_c_note;          /* static text when tau_c is NaN (HB), or NULL */
 } tsim_fit;

@@ -789,6 +789,7 @@ static void push_fit(lua_State *L, const tsim_fit *r)
         tsimL_set_num(L, "tau_c_se", r->tau_c_se);
         if (r->tau_c_note) tsimL_set_str(L, "tau_c_note", r->tau_c_note);
         tsimL_set_bool(L, "at_bound", r->at_bound);
+        if (r->at_bound) tsimL_set_num(L, "sigma0_upper", r->upper);
     }
     if (r->warning) tsimL_set_str(L, "warning", r->warning);
     tsimL_set_str(L, "model", tsim_fit_model_name(r->model));
@@ -1122,6 +1123,7 @@ static int l_creep_analysis(lua_State *L)
     tsimL_set_num(L, "from", c.from);
     tsimL_set_num(L, "to", c.to);
     tsimL_set_int(L, "npoints", (long long)c.nfit);
+    tsimL_set_int(L, "blocks", (long long)c.blocks);
     tsimL_set_str(L, "kind", "creep");
     return 1;
 }

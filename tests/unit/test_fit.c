@@ -226,14 +226,28 @@ static void test_hb_nonnegative(void)
     double nb = 0.5 * (lo + hi), ssb = hb0_ss(rate, sig, N, nb, &K);
     printf("# HB nonnegative: sigma0 = %g, K = %.8g (brute %.8g), n = %.8g (brute %.8g), chi2 %.6g (brute %.6g)\n",
            r.p[0], r.p[1], K, r.p[2], nb, r.chi2, ssb);
-    CHECK(s == 0 && r.at_bound && r.p[0] == 0 && r.se[0] == 0 && !r.fixed[0], "HB nonnegative: sigma0 held at the bound 0");
+    CHECK(s == 0 && r.at_bound && r.p[0] == 0 && isnan(r.se[0]) && !r.fixed[0],
+          "HB nonnegative: sigma0 held at the bound 0, its se NaN (no symmetric error at a bound)");
     CHECK_REL(r.p[2], nb, 1e-6, "HB nonnegative: n = brute-force minimum with sigma0 = 0");
     CHECK_REL(r.p[1], K, 1e-6, "HB nonnegative: K = brute-force minimum with sigma0 = 0");
     CHECK(r.chi2 <= ssb * (1 + 1e-9), "HB nonnegative: chi2 no larger than the brute-force minimum");
     double g0 = 0;
     for (int i = 0; i < N; i++) g0 += tsim_fit_eval(&r, rate[i]) - sig[i];
     CHECK(g0 >= 0, "HB nonnegative: KKT, dSS/dsigma0 >= 0 at the bound");
-    CHECK(r.warning == NULL && r.tau_c_note && strstr(r.tau_c_note, "sigma0 = 0"), "HB nonnegative: no warning, tau_c NaN explained");
+    CHECK(r.warning && strstr(r.warning, "one-sided") && r.tau_c_note && strstr(r.tau_c_note, "sigma0 = 0"),
+          "HB nonnegative: a warning names the one-sided bound, tau_c NaN explained");
+    {   /* the one-sided bound by brute force: the profile SS with sigma0 = upper (n by
+         * golden section, K in closed form) exceeds the bound's SS by chi2/dof */
+        double su[N], a0 = 0.05, b0 = 3, Ku;
+        for (int i = 0; i < N; i++) su[i] = sig[i] - r.upper;
+        for (int it = 0; it < 200; it++) {
+            double a = b0 - gr * (b0 - a0), b = a0 + gr * (b0 - a0), Ka, Kb;
+            if (hb0_ss(rate, su, N, a, &Ka) < hb0_ss(rate, su, N, b, &Kb)) b0 = b; else a0 = a;
+        }
+        double ssu = hb0_ss(rate, su, N, 0.5 * (a0 + b0), &Ku);
+        CHECK(r.upper > 0, "HB nonnegative: a one-sided upper bound > 0");
+        CHECK_REL(ssu - r.chi2, r.chi2_dof, 1e-4, "HB nonnegative: brute-force profile SS at upper = SS(0) + chi2/dof");
+    }
     CHECK(r.dof == N - 2, "HB nonnegative: dof counts the two free parameters");
     /* n fixed and the bound active: K = Σ z y / Σ z², exactly */
     o.fixed = 0.3;

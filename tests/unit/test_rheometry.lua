@@ -80,8 +80,52 @@ T.ok(hb.sigma0 < 0 and hb.warning and hb.warning:find("nonnegative", 1, true) an
      and hb.tau_c_note and hb.tau_c_note:find("sigma0 < 0", 1, true) and hb.at_bound == false,
      "herschel_bulkley: sigma0 < 0 comes with a warning and tau_c NaN with its note")
 local hb0 = tsim.fit.herschel_bulkley{ rate = rates, stress = sig, nonnegative = true }
-T.ok(hb0.sigma0 == 0 and hb0.at_bound and hb0.se.sigma0 == 0 and hb0.warning == nil and hb0.fixed.sigma0 == false,
-     "herschel_bulkley nonnegative: sigma0 held at the bound, no warning")
+T.ok(hb0.sigma0 == 0 and hb0.at_bound and hb0.se.sigma0 ~= hb0.se.sigma0 and hb0.fixed.sigma0 == false
+     and hb0.warning and hb0.warning:find("one-sided", 1, true),
+     "herschel_bulkley nonnegative: sigma0 held at the bound: se NaN (not 0) and a warning")
+-- the one-sided bound, checked by brute force: refit with sigma0 fixed (K, n free) by
+-- tsim.fit.power_law on stress - u, and find where chi2 rises by chi2_dof
+do
+  local function chi2_at(u)
+    local y = {}
+    for i = 1, #sig do y[i] = sig[i] - u end
+    local f = tsim.fit.power_law{ x = rates, y = y }
+    local c = 0
+    for i = 1, #sig do c = c + (f.eval(rates[i]) - y[i]) ^ 2 end
+    return c
+  end
+  local up = hb0.sigma0_upper
+  T.ok(up and up > 0, "herschel_bulkley at bound: sigma0_upper > 0", up)
+  T.close(chi2_at(up) - chi2_at(0), hb0.chi2_dof, 1e-3, "herschel_bulkley at bound: profile chi2 rises by chi2_dof at sigma0_upper")
+end
 T.raises(function() tsim.fit.line{ x = rates, y = sig, nonnegative = true } end, { "nonnegative" },
          "nonnegative is a field of herschel_bulkley only")
+
+-- creep rate_se by batch means: coverage of the 1-sigma interval over 400 synthetic
+-- creep series (strain = integral of a rate with AR(1) fluctuations, lag-1 0.95 per
+-- sample, plus white noise), the true rate known.  An error that assumed independent
+-- samples (the window's least-squares error) covers ~20 %; batch means with B = 10
+-- (a t with 9 degrees of freedom) ~66 %.
+do
+  local seed = 12345
+  local function unif() seed = (seed * 1103515245 + 12345) % 2147483648; return (seed + 0.5) / 2147483648 end
+  local function gauss() return math.sqrt(-2 * math.log(unif())) * math.cos(2 * pi * unif()) end
+  local rate0, hits, M, blocks = 1e-3, 0, 400, 0
+  for _ = 1, M do
+    local tt2, gg2, x, g = {}, {}, 0, 0
+    for i = 1, 2000 do
+      x = 0.95 * x + math.sqrt(1 - 0.95 ^ 2) * gauss()
+      g = g + rate0 * (1 + 0.5 * x)
+      tt2[i], gg2[i] = i, g + 1e-4 * gauss()
+    end
+    local c = tsim.analysis.creep{ time = tt2, strain = gg2, stress = 1 }
+    if math.abs(c.rate - rate0) <= c.rate_se then hits = hits + 1 end
+    blocks = c.blocks
+  end
+  T.ok(blocks == 10, "creep: 10 batch-means blocks", blocks)
+  T.ok(hits / M > 0.58 and hits / M < 0.76, "creep: rate_se from batch means covers ~66 % (1 sigma, t9) of 400 series", hits / M)
+  local c = tsim.analysis.creep{ time = { 1, 2, 3, 4, 5 }, strain = { 0, 1, 2, 3, 4 }, stress = 1, from = 1 }
+  T.ok(c.rate == 1 and c.rate_se ~= c.rate_se and c.blocks == 0, "creep: too few samples for batch means: rate_se NaN, not 0")
+end
+
 T.done()
