@@ -4,11 +4,12 @@
 #include <math.h>
 
 int tsim_relaxation(const double *time, const double *stress, const double *strain, double strain0, size_t n,
-                    double *G, double *tau_e, tsim_err *e)
+                    double stress_pre, double *G, double *tau_e, tsim_err *e)
 {
     const char *fn = "tsim_relaxation";
     if (!time || !stress || !G) return tsim_err_set(e, TSIM_EINVAL, "%s: time, stress and G must not be NULL", fn);
     if (n < 1) return tsim_err_set(e, TSIM_EINVAL, "%s: the series must not be empty", fn);
+    if (!isfinite(stress_pre)) return tsim_err_set(e, TSIM_EINVAL, "%s: the pre-step stress must be finite, got %g", fn, stress_pre);
     if (!strain && (!isfinite(strain0) || strain0 == 0))
         return tsim_err_set(e, TSIM_EINVAL, "%s: strain must be a finite step != 0, got %g", fn, strain0);
     for (size_t i = 0; i < n; i++) {
@@ -20,7 +21,7 @@ int tsim_relaxation(const double *time, const double *stress, const double *stra
         double g = strain ? strain[i] : strain0;
         if (!isfinite(g) || g == 0)
             return tsim_err_set(e, TSIM_EINVAL, "%s: strain[%zu] must be finite and != 0 (the step held), got %g", fn, i + 1, g);
-        G[i] = stress[i] / g;
+        G[i] = (stress[i] - stress_pre) / g;
     }
     if (tau_e) {
         *tau_e = NAN;
@@ -34,6 +35,34 @@ int tsim_relaxation(const double *time, const double *stress, const double *stra
                         *tau_e = time[i - 1] + (time[i] - time[i - 1]) * (G[i - 1] - lv) / (G[i - 1] - G[i]);
                     break;
                 }
+    }
+    return TSIM_OK;
+}
+
+int tsim_relaxation_baseline(const double *pre, size_t n, double *mean, double *se, double *sd, tsim_err *e)
+{
+    const char *fn = "tsim_relaxation_baseline";
+    if (!pre || n < 1) return tsim_err_set(e, TSIM_EINVAL, "%s: the pre-step series must hold at least 1 sample", fn);
+    double m = 0, v = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(pre[i])) return tsim_err_set(e, TSIM_EINVAL, "%s: pre[%zu] must be finite, got %g", fn, i + 1, pre[i]);
+        m += pre[i] / (double)n;
+    }
+    for (size_t i = 0; i < n; i++) v += (pre[i] - m) * (pre[i] - m);
+    *mean = m;
+    *sd = n > 1 ? sqrt(v / (double)(n - 1)) : NAN;
+    size_t nb = n / 2 < 10 ? n / 2 : 10;
+    *se = NAN;
+    if (nb >= 3) {
+        double bm[10], mb = 0, vb = 0;
+        for (size_t k = 0; k < nb; k++) {
+            size_t a = k * n / nb, b = (k + 1) * n / nb;
+            bm[k] = 0;
+            for (size_t i = a; i < b; i++) bm[k] += pre[i] / (double)(b - a);
+            mb += bm[k] / (double)nb;
+        }
+        for (size_t k = 0; k < nb; k++) vb += (bm[k] - mb) * (bm[k] - mb);
+        *se = sqrt(vb / (double)(nb - 1) / (double)nb);
     }
     return TSIM_OK;
 }

@@ -1069,26 +1069,47 @@ static double *num_or_array(lua_State *L, const char *fn, const char *field, siz
     return v;
 }
 
+/* the pre-step stress: field `pre` (a series before the step) or `stress_pre` (a number) */
+static void relaxation_pre(lua_State *L, const char *fn, double *m, double *se, double *sd)
+{
+    *m = 0, *se = *sd = NAN;
+    size_t np;
+    double *pre = tsimL_field_numarray(L, 1, fn, "pre", 0, 1, &np);
+    tsim_err e;
+    if (pre) {
+        if (tsim_relaxation_baseline(pre, np, m, se, sd, &e)) tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    } else {
+        *m = tsimL_get_num(L, 1, fn, "stress_pre", 0, -HUGE_VAL, HUGE_VAL, 0);
+    }
+}
+
 static int l_relaxation(lua_State *L)
 {
     const char *fn = "tsim.analysis.relaxation";
-    static const char *const keys[] = {"time", "stress", "strain", NULL};
+    static const char *const keys[] = {"time", "stress", "strain", "pre", "stress_pre", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n, n2;
     double *t = tsimL_field_numarray(L, 1, fn, "time", TSIML_REQUIRED, 1, &n);
     double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 1, &n2);
     same_len(L, fn, "stress", n2, "time", n);
-    double g0 = NAN;
+    double g0 = NAN, pm, pse, psd;
     double *g = num_or_array(L, fn, "strain", n, &g0);
-    double *G = lua_newuserdatauv(L, n * sizeof(double), 0), tau;
+    relaxation_pre(L, fn, &pm, &pse, &psd);
+    double *G = lua_newuserdatauv(L, 2 * n * sizeof(double), 0), *Gse = G + n, tau;
     tsim_err e;
-    if (tsim_relaxation(t, s, g, g0, n, G, &tau, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
-    lua_createtable(L, 0, 5);
+    if (tsim_relaxation(t, s, g, g0, n, pm, G, &tau, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    for (size_t i = 0; i < n; i++) Gse[i] = sqrt(psd * psd + pse * pse) / fabs(g ? g[i] : g0);
+    lua_createtable(L, 0, 9);
     tsimL_push_numarray(L, t, n);
     lua_setfield(L, -2, "t");
     tsimL_push_numarray(L, G, n);
     lua_setfield(L, -2, "G");
+    tsimL_push_numarray(L, Gse, n);
+    lua_setfield(L, -2, "G_se");
     tsimL_set_num(L, "G0", G[0]);
+    tsimL_set_num(L, "G0_se", Gse[0]);
+    tsimL_set_num(L, "stress_pre", pm);
+    tsimL_set_num(L, "stress_pre_se", pse);
     if (!isnan(tau)) tsimL_set_num(L, "tau_e", tau);
     tsimL_set_str(L, "kind", "relaxation");
     return 1;

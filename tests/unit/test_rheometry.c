@@ -136,7 +136,7 @@ static void test_relaxation(void)
     double t[N], s[N], G[N], tau = 3.7, Gm = 120.0, g0 = 0.05, tau_e;
     for (int i = 0; i < N; i++) { t[i] = 0.01 * pow(1.1, i); s[i] = g0 * Gm * exp(-t[i] / tau); }
     tsim_err e;
-    int st = tsim_relaxation(t, s, NULL, g0, N, G, &tau_e, &e);
+    int st = tsim_relaxation(t, s, NULL, g0, N, 0, G, &tau_e, &e);
     CHECK(st == 0, "relaxation: ok");
     double worst = 0;
     for (int i = 0; i < N; i++) worst = fmax(worst, fabs(G[i] / (Gm * exp(-t[i] / tau)) - 1));
@@ -146,7 +146,7 @@ static void test_relaxation(void)
     double gg[N];
     for (int i = 0; i < N; i++) gg[i] = g0;
     gg[5] = 0;
-    st = tsim_relaxation(t, s, gg, 0, N, G, &tau_e, &e);
+    st = tsim_relaxation(t, s, gg, 0, N, 0, G, &tau_e, &e);
     CHECK(st == TSIM_EINVAL && strstr(e.msg, "strain[6]"), "relaxation: a zero strain is refused, named");
 }
 

@@ -128,4 +128,23 @@ do
   T.ok(c.rate == 1 and c.rate_se ~= c.rate_se and c.blocks == 0, "creep: too few samples for batch means: rate_se NaN, not 0")
 end
 
+-- relaxation after a pre-sheared state: the pre-step stress (-0.075 Pa) is subtracted;
+-- G_se from the pre-step series (sd and its batch-means se, computed here by hand)
+do
+  local pre, tt3, ss3 = {}, {}, {}
+  for i = 1, 40 do pre[i] = -0.075 + 0.01 * ((i % 4) - 1.5) end        -- mean -0.075, blocks of 4 equal
+  for i = 1, 30 do tt3[i] = i; ss3[i] = -0.075 + 0.01 * 39.8 * math.exp(-i / 7) end
+  local rr = tsim.analysis.relaxation{ time = tt3, stress = ss3, strain = 0.01, pre = pre }
+  T.close(rr.stress_pre, -0.075, 1e-12, "relaxation: pre-step stress = mean of pre")
+  T.close(rr.G0, 39.8 * math.exp(-1 / 7), 1e-10, "relaxation: G0 with the pre-step stress subtracted")
+  local sd = 0
+  for i = 1, 40 do sd = sd + (pre[i] + 0.075) ^ 2 end
+  sd = math.sqrt(sd / 39)
+  T.ok(math.abs(rr.stress_pre_se) < 1e-12, "relaxation: batch means of a series whose 10 blocks agree: se 0", rr.stress_pre_se)
+  T.close(rr.G0_se, sd / 0.01, 1e-10, "relaxation: G0_se = sqrt(sd^2 + se^2)/strain")
+  local r0 = tsim.analysis.relaxation{ time = tt3, stress = ss3, strain = 0.01 }
+  T.close(r0.G0, (ss3[1]) / 0.01, 1e-12, "relaxation: without pre the stress is taken as is")
+  T.ok(r0.G0_se ~= r0.G0_se, "relaxation: without pre no error is claimed (NaN)")
+end
+
 T.done()
