@@ -77,6 +77,19 @@ return function(M)
     for _, n in ipairs{ 1, 3 } do
       if m.e[n] then res["e" .. n], res["v" .. n] = m.e[n], m.v[n] end
     end
+    -- the complex harmonics (for ratios of means over the replicas), the run's own
+    -- errors over its cycles (batch means: used when there is one replica), the floor
+    res.parts = { storage_n = m.storage_n, loss_n = m.loss_n, storage_even = m.storage_even, loss_even = m.loss_even }
+    res.own_se = {}
+    for _, k in ipairs(osc_fields) do res.own_se[k] = m.se[k] end
+    for _, n in ipairs{ 3, 5, 7 } do res.own_se["I" .. n] = m.se.harmonics[n] end
+    for _, n in ipairs{ 1, 3 } do
+      if m.e[n] then res.own_se["e" .. n], res.own_se["v" .. n] = m.se.e[n], m.se.v[n] end
+    end
+    res.own_se.gamma0 = m.se.amplitude
+    res.drifting = m.trend.drifting and 1 or 0
+    if m.floor == m.floor then res.floor = m.floor end
+    for k, v in pairs(res.own_se) do if v ~= v then res.own_se[k] = nil end end
     -- the last whole cycle, for Lissajous–Bowditch figures (strain about its mean)
     local tend, ls, lt, lg = r.time[#r.time], {}, {}, {}
     local t0 = r.time[1] + (o.cycles - 1) * period
@@ -95,7 +108,8 @@ return function(M)
   local osc_units = { storage = "Pa", loss = "Pa", modulus = "Pa", tan_delta = "1", GM = "Pa", GL = "Pa",
                       etaM = "Pa s", etaL = "Pa s", amplitude = "1", gamma0 = "1", I3 = "1", I5 = "1", I7 = "1", e1 = "Pa",
                       e3 = "Pa", v1 = "Pa s", v3 = "Pa s", period = "s", ["lissajous/time"] = "s",
-                      ["lissajous/strain"] = "1", ["lissajous/stress"] = "Pa" }
+                      ["lissajous/strain"] = "1", ["lissajous/stress"] = "Pa", floor = "1", drifting = "1",
+                      I3_resolved = "1", I5_resolved = "1", I7_resolved = "1" }
 
   -- columns of a programme's table from the sweep's points
   local function columns(s, xname, order, extra)
@@ -114,14 +128,24 @@ return function(M)
     return tab
   end
 
+  -- the writer's datasets hold finite numbers only: a column with a NaN (an error that
+  -- cannot be given) is left out of the file and named in rheometer/omitted
+  local function finite(v)
+    for i = 1, #v do if v[i] ~= v[i] or v[i] == math.huge or v[i] == -math.huge then return false end end
+    return true
+  end
   local function write_tables(fn, path, group, tab, cols, units, overwrite)
     if not M.h5 then raise(fn .. ": HDF5 output is not available in this build") end
     local tmp = path .. ".tmp"
     local f <close> = M.h5.create{ path = tmp, overwrite = true }
     f:param("rheometer/programme", group)
+    local omitted = {}
     for _, c in ipairs(cols) do
-      if tab[c] and #tab[c] > 0 then f:dataset("/tsim/rheometer/" .. group .. "/" .. c, units[c] or "1", tab[c]) end
+      local u = units[c] or units[(c:gsub("_se$", ""))] or "1"
+      if tab[c] and #tab[c] > 0 and finite(tab[c]) then f:dataset("/tsim/rheometer/" .. group .. "/" .. c, u, tab[c])
+      elseif tab[c] and #tab[c] > 0 then omitted[#omitted + 1] = c end
     end
+    f:param("rheometer/omitted", table.concat(omitted, ","))
     for k, lj in pairs(tab.lissajous or {}) do
       for _, q in ipairs{ "time", "strain", "stress" } do
         if lj[q] then f:dataset(("/tsim/rheometer/%s/lissajous/%d/%s"):format(group, k, q), units["lissajous/" .. q] or "1", lj[q]) end
@@ -146,6 +170,71 @@ return function(M)
     if not ok then raise(("%s: cannot write '%s': %s"):format(fn, path, tostring(err))) end
   end
 
+  -- mean over the replicas of parts[key][n], and the deviations of each replica
+  local function part_mean(reps, key, n)
+    local m, d = 0, {}
+    for i, r in ipairs(reps) do m = m + (r.parts[key][n] or 0 / 0) / #reps end
+    for i, r in ipairs(reps) do d[i] = (r.parts[key][n] or 0 / 0) - m end
+    return m, d
+  end
+  -- delta-method se of f(means): the gradient g against the deviations dev[j][i]
+  local function delta_se(g, dev, n)
+    if n < 2 then return 0 / 0 end
+    local v = 0
+    for i = 1, n do
+      local x = 0
+      for j = 1, #g do x = x + g[j] * dev[j][i] end
+      v = v + x * x
+    end
+    return math.sqrt(v / (n - 1) / n)
+  end
+  -- ratios of the means over the replicas (tan δ, |G*|, I_n/I_1, the even floor); with
+  -- one replica the run's own ratios and its errors over its cycles (batch means)
+  local function osc_ratios(tab, k, pt)
+    local reps = pt.replicas or {}
+    if #reps == 1 then
+      for f, col in pairs(tab) do
+        if type(f) == "string" and f:match("_se$") then col[k] = reps[1].own_se[f:sub(1, -4)] or 0 / 0 end
+      end
+    end
+    if #reps < 2 then return end
+    local a, da = part_mean(reps, "storage_n", 1)
+    local b, db = part_mean(reps, "loss_n", 1)
+    local r1 = math.sqrt(a * a + b * b)
+    tab.tan_delta[k], tab.tan_delta_se[k] = b / a, delta_se({ -b / (a * a), 1 / a }, { da, db }, #reps)
+    tab.modulus[k], tab.modulus_se[k] = r1, delta_se({ a / r1, b / r1 }, { da, db }, #reps)
+    for _, n in ipairs{ 3, 5, 7 } do
+      local c, dc = part_mean(reps, "storage_n", n)
+      local d, dd = part_mean(reps, "loss_n", n)
+      local rn = math.sqrt(c * c + d * d)
+      if rn == rn then
+        tab["I" .. n][k] = rn / r1
+        tab["I" .. n .. "_se"][k] = delta_se({ -rn * a / r1 ^ 3, -rn * b / r1 ^ 3, c / (rn * r1), d / (rn * r1) },
+                                             { da, db, dc, dd }, #reps)
+      end
+    end
+    local s2, ne = 0, 0
+    for _, n in ipairs{ 2, 4 } do
+      local c = part_mean(reps, "storage_even", n)
+      local d = part_mean(reps, "loss_even", n)
+      if c == c and d == d then s2, ne = s2 + (c * c + d * d) / (r1 * r1), ne + 1 end
+    end
+    tab.floor[k] = ne > 0 and math.sqrt(s2 / ne) or 0 / 0
+  end
+  -- the floor of one replica, the resolved flags and the warnings of every point
+  local function osc_flags(tab, k, pt, fn)
+    local reps = pt.replicas or {}
+    if #reps == 1 then tab.floor[k] = reps[1].floor end
+    for _, n in ipairs{ 3, 5, 7 } do
+      local I, fl = tab["I" .. n][k], tab.floor[k]
+      tab["I" .. n .. "_resolved"][k] = (I == I and fl == fl and I >= 2 * fl) and 1 or 0
+    end
+    if tab.drifting[k] > 0 and not tab.quiet then
+      io.stderr:write(("%s: warning: point %d: the cycles drift in %.0f %% of the replicas (per-cycle trend test); "
+                       .. "G', G'' are not stationary\n"):format(fn, k, 100 * tab.drifting[k]))
+    end
+  end
+
   local osc_order = { "storage", "loss", "modulus", "tan_delta", "I3", "I5", "I7", "e1", "e3", "v1", "v3", "GM", "GL",
                       "etaM", "etaL", "gamma0" }
 
@@ -160,13 +249,23 @@ return function(M)
     check_list(fn, list, o[list], true)
     if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
     local s = sweep(o, { [axis] = o[list] }, function(p, seed) return task(o, p[axis], seed) end, osc_units)
-    local tab = columns(s, axis, osc_order)
+    local tab = columns(s, axis, osc_order, function(tab, k, pt)
+      tab.floor = tab.floor or {}
+      tab.drifting = tab.drifting or {}
+      for _, n in ipairs{ 3, 5, 7 } do tab["I" .. n .. "_resolved"] = tab["I" .. n .. "_resolved"] or {} end
+      tab.drifting[k] = pt.mean and pt.mean.drifting or 0 / 0
+      tab.quiet = o.quiet
+      osc_ratios(tab, k, pt)
+      osc_flags(tab, k, pt, fn)
+    end)
+    tab.quiet = nil
     tab.cycles, tab.replicas, tab.kind = o.cycles, o.replicas, kind
     return o, tab
   end
   local function osc_columns(first)
     local cols = first
     for _, f in ipairs(osc_order) do cols[#cols + 1] = f; cols[#cols + 1] = f .. "_se" end
+    for _, f in ipairs{ "floor", "I3_resolved", "I5_resolved", "I7_resolved", "drifting" } do cols[#cols + 1] = f end
     return cols
   end
 

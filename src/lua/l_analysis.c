@@ -956,6 +956,17 @@ static void push_odd(lua_State *L, const double *v)
         }
 }
 
+/* t[n] for n = 2, 4 (even harmonics); NaN entries left out */
+static void push_even(lua_State *L, const double *v)
+{
+    lua_createtable(L, 0, 2);
+    for (int q = 0; q < 2; q++)
+        if (!isnan(v[q])) {
+            lua_pushnumber(L, v[q]);
+            lua_rawseti(L, -2, 2 * q + 2);
+        }
+}
+
 static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
 {
     lua_createtable(L, 0, 20);
@@ -976,6 +987,10 @@ static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
     lua_setfield(L, -2, "storage_n");
     push_odd(L, c->Gpp);
     lua_setfield(L, -2, "loss_n");
+    push_even(L, c->Gp_even);
+    lua_setfield(L, -2, "storage_even");
+    push_even(L, c->Gpp_even);
+    lua_setfield(L, -2, "loss_even");
     tsimL_set_num(L, "GM", c->GM);
     tsimL_set_num(L, "GL", c->GL);
     tsimL_set_num(L, "etaM", c->etaM);

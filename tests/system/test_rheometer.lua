@@ -30,6 +30,18 @@ T.ok(pt.replicas[2].storage == m.storage and pt.replicas[2].loss == m.loss and p
 local s1, s2 = pt.replicas[1].storage, pt.replicas[2].storage
 T.close(a.storage[2], (s1 + s2) / 2, 1e-14, "amplitude_sweep: storage = mean over replicas")
 T.close(a.storage_se[2], math.abs(s1 - s2) / 2, 1e-12, "amplitude_sweep: storage_se = sd/sqrt(n) over replicas")
+-- ratios of means over the replicas, not means of ratios (computed here from the replicas)
+local rp = pt.replicas
+local ma = (rp[1].storage + rp[2].storage) / 2
+local mb = (rp[1].loss + rp[2].loss) / 2
+T.close(a.tan_delta[2], mb / ma, 1e-12, "amplitude_sweep: tan_delta = mean G'' / mean G' over the replicas")
+T.ok(a.tan_delta[2] ~= (rp[1].tan_delta + rp[2].tan_delta) / 2, "amplitude_sweep: ... and not the mean of the replicas' ratios")
+-- delta method by hand: d(b/a) = db/a - b da/a^2 per replica
+local v = 0
+for i = 1, 2 do v = v + ((rp[i].loss - mb) / ma - mb * (rp[i].storage - ma) / ma ^ 2) ^ 2 end
+T.close(a.tan_delta_se[2], math.sqrt(v / 2), 1e-10, "amplitude_sweep: tan_delta_se by the delta method over the replicas")
+T.ok(a.floor[2] > 0 and (a.I3_resolved[2] == 0 or a.I3_resolved[2] == 1) and
+     (a.I3_resolved[2] == 1) == (a.I3[2] >= 2 * a.floor[2]), "amplitude_sweep: noise floor and I3 resolved against twice it")
 T.close(a.gamma0[2], 0.1, 1e-3, "amplitude_sweep: gamma0, the measured strain amplitude, is the one set")
 T.ok(#a.lissajous[1].strain > 30 and #a.lissajous[1].strain == #a.lissajous[1].stress, "amplitude_sweep: a Lissajous cycle per amplitude")
 local c0 = tsim.clock()
@@ -43,10 +55,13 @@ h:close()
 T.ok(ls:find("/tsim/rheometer/amplitude_sweep/storage_se", 1, true) and ls:find("lissajous/2/stress", 1, true),
      "amplitude_sweep: the tables in HDF5")
 
-local f = tsim.rheometer.frequency_sweep{ build = build, amplitude = 0.05, periods = { 200, 800 }, cycles = 2, replicas = 1,
+local f = tsim.rheometer.frequency_sweep{ build = build, amplitude = 0.05, periods = { 200, 800 }, cycles = 3, replicas = 1,
                                           workers = 2, noise = false, quiet = true }
 T.ok(#f.period == 2 and math.abs(f.omega[1] - 2 * math.pi / 200) < 1e-15 and f.storage[2] == f.storage[2],
      "frequency_sweep: periods, omega, moduli")
+local own = f.sweep.points[1].replicas[1].own_se
+T.ok(f.storage_se[1] == own.storage and own.storage > 0 and f.tan_delta_se[1] == own.tan_delta,
+     "one replica: the _se are the run's own errors over its cycles, not 0")
 
 local fc = tsim.rheometer.flow_curve{ build = build, rates = { 1e-4, 3e-4, 1e-3, 3e-3 }, strain = 0.2, replicas = 2,
                                       workers = 2, noise = false, n = 0.5, quiet = true, tables = dir .. "/flow.h5" }
