@@ -13,6 +13,12 @@ return function(M)
   local raise, check = L.raise, L.check
   local R = {}
   M.rheometer = R
+  local function warn(fn, msg) io.stderr:write(fn, ": warning: ", msg, "\n"); io.stderr:flush() end
+  -- a result holds finite numbers only: NaN (no error) fields are left out
+  local function finite_fields(t)
+    for k, v in pairs(t) do if v ~= v or v == math.huge or v == -math.huge then t[k] = nil end end
+    return t
+  end
 
   local common = {
     build = { kind = "function", required = true },
@@ -89,7 +95,7 @@ return function(M)
     res.own_se.gamma0 = m.se.amplitude
     res.drifting = m.trend.drifting and 1 or 0
     if m.floor == m.floor then res.floor = m.floor end
-    for k, v in pairs(res.own_se) do if v ~= v then res.own_se[k] = nil end end
+    finite_fields(res.own_se)
     -- the last whole cycle, for Lissajous–Bowditch figures (strain about its mean)
     local tend, ls, lt, lg = r.time[#r.time], {}, {}, {}
     local t0 = r.time[1] + (o.cycles - 1) * period
@@ -230,8 +236,8 @@ return function(M)
       tab["I" .. n .. "_resolved"][k] = (I == I and fl == fl and I >= 2 * fl) and 1 or 0
     end
     if tab.drifting[k] > 0 and not tab.quiet then
-      io.stderr:write(("%s: warning: point %d: the cycles drift in %.0f %% of the replicas (per-cycle trend test); "
-                       .. "G', G'' are not stationary\n"):format(fn, k, 100 * tab.drifting[k]))
+      warn(fn, ("point %d: the cycles drift in %.0f %% of the replicas (per-cycle trend test): "
+                .. "G', G'' are not stationary"):format(k, 100 * tab.drifting[k]))
     end
   end
 
@@ -308,26 +314,82 @@ return function(M)
   end
 
   -- ------------------------------------------------------------ flow curve
-  -- Steady state: the first start f·γ_end (f = 0.1, 0.2, …, 0.8) from which the mean
-  -- stress of the first and the second half of [f·γ_end, γ_end] differ by at most
-  -- 2√2 standard errors of the second half's mean (5 blocks; the √2 for the difference
-  -- of two means of a stationary series); else the last 30 %, flagged steady = false.
-  local function block_mean_se(g, s, lo, hi)
-    local m = M.analysis.steady_state{ strain = g, stress = s, from = lo, to = hi, blocks = 5 }
-    local se = m.sem_block
-    if se ~= se then se = m.sem end
-    return m.mean, se
-  end
-  function R.steady_start(strain, stress)
-    local gend = strain[#strain]
-    for f = 0.1, 0.80001, 0.1 do
-      local lo = f * gend
-      local mid = 0.5 * (lo + gend)
-      local ok, m1 = pcall(block_mean_se, strain, stress, lo, mid)
-      local ok2, m2, e2 = pcall(block_mean_se, strain, stress, mid, gend)
-      if ok and ok2 and math.abs(m1 - m2) <= 2 * math.sqrt(2) * e2 then return lo, true end
+  -- Steady state (docs/rheometer.md): a trend test over the whole averaging window.
+  -- The window [lo, γ_end] is cut into 10 equal strain blocks (fewer when it holds fewer
+  -- than 20 samples; below 4 blocks there is no test: not steady, no error); the block means m_j
+  -- against the block centres x_j are fitted by a line, slope ± se from the residuals
+  -- (8 degrees of freedom: block means of blocks longer than the correlation strain are
+  -- close to independent, so the error holds for a correlated series, where one over the
+  -- samples would not).  drift = slope · (γ_end − lo) / mean: the relative change of the
+  -- stress across the window, drift_se likewise.  Steady when the drift is not
+  -- significant (|slope| <= t·se, t the 5 % two-sided quantile of Student's t with
+  -- blocks − 2 degrees of freedom: 2.306 for 10) or below `tolerance` (relative,
+  -- default 0.02), and the same for the difference of the means of the second and the
+  -- first half of the blocks (a step near the window's start, which a line fits badly),
+  -- its se from the second half's blocks alone.
+  local function block_means(g, s, lo, hi)
+    local sum, cnt, x, m, ns = {}, {}, {}, {}, 0
+    for i = 1, #g do if g[i] >= lo and g[i] <= hi then ns = ns + 1 end end
+    local NBLK = math.max(1, math.min(10, ns // 2))
+    for j = 1, NBLK do sum[j], cnt[j] = 0, 0 end
+    for i = 1, #g do
+      if g[i] >= lo and g[i] <= hi then
+        local j = math.min(NBLK, math.floor((g[i] - lo) / (hi - lo) * NBLK) + 1)
+        sum[j], cnt[j] = sum[j] + s[i], cnt[j] + 1
+      end
     end
-    return 0.7 * gend, false
+    for j = 1, NBLK do
+      if cnt[j] > 0 then x[#x + 1], m[#m + 1] = lo + (j - 0.5) * (hi - lo) / NBLK, sum[j] / cnt[j] end
+    end
+    return x, m
+  end
+  -- two-sided 5 % quantiles of Student's t, 1 … 8 degrees of freedom
+  local T95 = { 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306 }
+  -- the second half's block mean minus the first's, se from the scatter of the second
+  -- half's blocks alone (n − h − 1 dof: a transient in the first half would inflate a
+  -- pooled one and hide itself)
+  local function halves(m)
+    local n, h = #m, #m // 2
+    local a, b, q = 0, 0, 0
+    for j = 1, h do a = a + m[j] / h end
+    for j = h + 1, n do b = b + m[j] / (n - h) end
+    for j = h + 1, n do q = q + (m[j] - b) ^ 2 end
+    return b - a, math.sqrt(q / (n - h - 1) * (1 / h + 1 / (n - h))), n - h - 1
+  end
+  --- tsim.rheometer.stationarity(strain, stress, from, to, tolerance) -> { steady, drift, drift_se, slope, slope_se, mean, mean_se }
+  function R.stationarity(g, s, lo, hi, tol)
+    lo, hi, tol = lo or g[1], hi or g[#g], tol or 0.02
+    local x, m = block_means(g, s, lo, hi)
+    local n = #x
+    if n < 4 then -- too few samples for a test: the mean of what there is, no error, not steady
+      local a, c = 0, 0
+      for i = 1, #g do if g[i] >= lo and g[i] <= hi then a, c = a + s[i], c + 1 end end
+      return { steady = false, drift = 0 / 0, drift_se = 0 / 0, mean = c > 0 and a / c or 0 / 0, mean_se = 0 / 0, blocks = n }
+    end
+    local mx, my, sxx, sxy, ssr, v = 0, 0, 0, 0, 0, 0
+    for j = 1, n do mx, my = mx + x[j] / n, my + m[j] / n end
+    for j = 1, n do sxx, sxy = sxx + (x[j] - mx) ^ 2, sxy + (x[j] - mx) * (m[j] - my) end
+    local b = sxy / sxx
+    for j = 1, n do ssr, v = ssr + (m[j] - my - b * (x[j] - mx)) ^ 2, v + (m[j] - my) ^ 2 end
+    local bse = math.sqrt(ssr / (n - 2) / sxx)
+    local L, tq = hi - lo, T95[n - 2]
+    local r = { slope = b, slope_se = bse, mean = my, mean_se = math.sqrt(v / (n - 1) / n), blocks = n,
+                drift = b * L / math.abs(my), drift_se = bse * L / math.abs(my) }
+    local dh, dh_se, dof = halves(m)
+    r.halves, r.halves_se = dh / math.abs(my), dh_se / math.abs(my)
+    r.steady = (math.abs(b) <= tq * bse or math.abs(r.drift) <= tol)
+               and (math.abs(dh) <= T95[dof] * dh_se or math.abs(r.halves) <= tol)
+    return r
+  end
+  -- the first start f·γ_end (f = 0.1 … 0.5: the window is at least the last half) whose
+  -- whole window passes; else the last half, not steady
+  function R.steady_start(strain, stress, tol)
+    local gend = strain[#strain]
+    for f = 0.1, 0.50001, 0.1 do
+      local st = R.stationarity(strain, stress, f * gend, gend, tol)
+      if st.steady then return f * gend, true, st end
+    end
+    return 0.5 * gend, false, R.stationarity(strain, stress, 0.5 * gend, gend, tol)
   end
 
   local flow_spec = spec_with{
@@ -336,6 +398,7 @@ return function(M)
     nonnegative = { kind = "boolean", default = false },
     n = { kind = "number", min = 0, min_open = true, unit = "1" },
     every = { kind = "number", min = 0, min_open = true, unit = "s" },
+    tolerance = { kind = "number", default = 0.02, min = 0, unit = "1" },
   }
   --- tsim.rheometer.flow_curve{ build, rates, strain, replicas = 4, nonnegative = false, n, ... }
   function R.flow_curve(opts)
@@ -347,13 +410,23 @@ return function(M)
       local ro = run_opts(o)
       ro.every = o.every
       local r = t:run(M.protocol.steady{ rate = p.rate, strain = o.strain }, ro)
-      local from, steady = R.steady_start(r.strain, r.stress)
-      local m, se = block_mean_se(r.strain, r.stress, from, r.strain[#r.strain])
-      return { stress = m, stress_sem = se, from = from, steady = steady and 1 or 0 }
-    end, { stress = "Pa", stress_sem = "Pa", from = "1", steady = "1", rate = "1/s" })
-    local tab = columns(s, "rate", { "stress", "from", "steady" }, function(tab, k, pt)
-      -- one replica: the run's own block standard error
-      if pt.n == 1 and pt.mean then tab.stress_se[k] = pt.mean.stress_sem end
+      local from, steady, st = R.steady_start(r.strain, r.stress, o.tolerance)
+      local res = { stress = st.mean, from = from, steady = steady and 1 or 0 }
+      res.own_se = finite_fields{ stress = st.mean_se, drift = st.drift_se }
+      if st.drift == st.drift then res.drift = st.drift end
+      return res
+    end, { stress = "Pa", from = "1", steady = "1", rate = "1/s", drift = "1" })
+    local tab = columns(s, "rate", { "stress", "from", "steady", "drift" }, function(tab, k, pt)
+      -- one replica: the run's own errors (block means), NaN where it has none
+      if pt.n == 1 and pt.mean then
+        tab.stress_se[k], tab.drift_se[k] = pt.mean.own_se.stress or 0 / 0, pt.mean.own_se.drift or 0 / 0
+      end
+      if pt.n > 0 and pt.mean.steady < 1 and not o.quiet then
+        warn(fn, ("rate %g 1/s: steady in %d of %d replicas (drift %.3g ± %.2g across the window): "
+                           .. "the stress is a transient's, not a flow curve's; run to a larger strain"):format(
+                           pt.params.rate, math.floor(pt.mean.steady * pt.n + 0.5), pt.n, pt.mean.drift or 0 / 0,
+                           tab.drift_se[k]))
+      end
     end)
     tab.kind, tab.strain, tab.replicas, tab.lissajous = "flow_curve", o.strain, o.replicas, nil
     local weights = true
@@ -370,8 +443,8 @@ return function(M)
       tab.fit_error = tostring(fit)
     end
     if o.tables then
-      write_tables(fn, o.tables, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady" },
-                   { rate = "1/s", stress = "Pa", stress_se = "Pa", from = "1", steady = "1" }, o.overwrite)
+      write_tables(fn, o.tables, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady", "drift", "drift_se" },
+                   { rate = "1/s", stress = "Pa", from = "1", steady = "1", drift = "1" }, o.overwrite)
     end
     return tab
   end

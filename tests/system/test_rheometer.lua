@@ -71,8 +71,58 @@ for k = 1, 4 do w = w and fc.stress_se[k] > 0 end
 local ref = tsim.fit.herschel_bulkley{ rate = fc.rate, stress = fc.stress, sigma = w and fc.stress_se or nil, n = 0.5 }
 T.ok(fc.fit.sigma0 == ref.sigma0 and fc.fit.K == ref.K and fc.fit.se.K == ref.se.K, "flow_curve: the fit is the (weighted) HB fit of the table")
 local from, steady = tsim.rheometer.steady_start({ 0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5,
-  1.6, 1.7, 1.8, 1.9, 2.0 }, { 0, 1, 2, 3, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5 })
-T.ok(steady and from >= 0.5 - 1e-12 and from <= 1.0 + 1e-12, "steady_start: a ramp then a plateau: the steady state starts on the plateau", from)
+  1.6, 1.7, 1.8, 1.9, 2.0 }, { 0, 1, 2, 3, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5 }, 0)
+T.ok(steady and from >= 0.5 - 1e-12 and from <= 1.0 + 1e-12,
+     "steady_start (tolerance 0): a ramp then a plateau: the steady state starts on the plateau", from)
+
+-- the stationarity test over the whole window (synthetic series; an AR(1) noise of
+-- correlation strain ~0.2 and sd 0.15 Pa, sampled every 0.01)
+do
+  local seed = 777
+  local function unif() seed = (seed * 1103515245 + 12345) % 2147483648; return (seed + 0.5) / 2147483648 end
+  local function gauss() return math.sqrt(-2 * math.log(unif())) * math.cos(2 * math.pi * unif()) end
+  local function series(level)
+    local g, st, x = {}, {}, 0
+    for i = 0, 3000 do
+      x = 0.95 * x + math.sqrt(1 - 0.95 ^ 2) * gauss()
+      g[#g + 1], st[#st + 1] = 0.01 * i, level(0.01 * i) + 0.15 * x
+    end
+    return g, st
+  end
+  -- the issue's measurement: mean stress in strain windows 0-3, ..., 27-30 (N = 1000,
+  -- 1e-3 1/s), interpolated between the window centres
+  local w = { 5.15, 5.32, 4.82, 4.33, 3.98, 3.70, 3.43, 3.27, 2.89, 2.80 }
+  local function measured(g)
+    local u = math.max(0, math.min(8.999, (g - 1.5) / 3))
+    local j = math.floor(u)
+    return w[j + 1] + (u - j) * (w[j + 2] - w[j + 1])
+  end
+  local g, st = series(measured)
+  local _, steady = tsim.rheometer.steady_start(g, st)
+  local never = not steady
+  for lo = 0, 15 do never = never and not tsim.rheometer.stationarity(g, st, lo, 30).steady end
+  T.ok(never, "stationarity: the measured 1e-3 1/s, strain-30 decay is never steady (steady_start, any window from 0..15 to 30)")
+  local d = tsim.rheometer.stationarity(g, st, 15, 30)
+  T.ok(d.drift < -0.2 and d.drift_se > 0 and d.drift_se < 0.1, "stationarity: its drift over [15, 30] is about -25 % with an error", d.drift)
+  -- a linear decay: the drift is the closed form slope * L / mean
+  local gl, sl = {}, {}
+  for i = 0, 3000 do gl[#gl + 1], sl[#sl + 1] = 0.01 * i, 5 - 0.05 * 0.01 * i end
+  local dl = tsim.rheometer.stationarity(gl, sl, 15, 30)
+  T.close(dl.drift, -0.05 * 15 / (5 - 0.05 * 22.5), 1e-3, "stationarity: drift of a linear decay = slope L / mean")
+  T.ok(not dl.steady, "stationarity: a 19 % linear decay is not steady")
+  -- stationary noise: coverage of drift_se over 200 series (t with 8 dof: 65 %)
+  local hits, steadies = 0, 0
+  for _ = 1, 200 do
+    local g2, s2 = series(function() return 3 end)
+    local r = tsim.rheometer.stationarity(g2, s2, 0, 30)
+    if math.abs(r.drift) <= r.drift_se then hits = hits + 1 end
+    if r.steady then steadies = steadies + 1 end
+  end
+  T.ok(hits / 200 > 0.56 and hits / 200 < 0.76, "stationarity: drift_se covers ~65 % (1 sigma) of 200 stationary series", hits / 200)
+  T.ok(steadies / 200 > 0.85, "stationarity: stationary series are steady (> 85 %; two 5 % tests pass ~90 %)", steadies / 200)
+end
+T.ok(fc.steady[1] >= 0 and fc.steady[1] <= 1 and fc.drift[1] == fc.drift[1] and fc.drift_se[1] >= 0,
+     "flow_curve: steady (fraction of replicas), drift and drift_se per rate")
 
 T.raises(function() tsim.rheometer.amplitude_sweep{ period = 1, amplitudes = { 0.1 } } end, { "amplitude_sweep", "build" },
          "amplitude_sweep: build required")
