@@ -8,6 +8,7 @@
 #include "analysis/analysis.h"
 #include "analysis/fit.h"
 #include "analysis/avalanches.h"
+#include "analysis/bond_order.h"
 #include "analysis/creep.h"
 #include "analysis/oscillatory.h"
 #include "analysis/relaxation.h"
@@ -545,6 +546,57 @@ static int l_rdf(lua_State *L)
         const char *m = strstr(e.msg, ": ");
         tsimL_set_str(L, "landmarks_error", m ? m + 2 : e.msg);
     }
+    return 1;
+}
+
+/* ------------------------------------------------------------ bond order ---- */
+
+/* (t[, { k }]) -> the table { pos = t:positions(), box = t:box(), offset = t:offset(), k } at index 1 */
+static void tissue_to_fields(lua_State *L)
+{
+    lua_createtable(L, 0, 4);
+    static const char *const m[] = {"positions", "box", "offset"}, *const f[] = {"pos", "box", "offset"};
+    for (int i = 0; i < 3; i++) {
+        lua_getfield(L, 1, m[i]);
+        lua_pushvalue(L, 1);
+        lua_call(L, 1, 1);
+        lua_setfield(L, -2, f[i]);
+    }
+    if (lua_istable(L, 2)) {
+        lua_getfield(L, 2, "k");
+        lua_setfield(L, -2, "k");
+    }
+    lua_replace(L, 1);
+    lua_settop(L, 1);
+}
+
+static int l_bond_order(lua_State *L)
+{
+    const char *fn = "tsim.analysis.bond_order";
+    static const char *const keys[] = {"pos", "box", "offset", "k", NULL};
+    if (lua_type(L, 1) == LUA_TUSERDATA) tissue_to_fields(L);
+    tsimL_check_fields(L, 1, fn, keys);
+    int dim = 0;
+    size_t n;
+    double *pos = tsimL_field_points(L, 1, fn, "pos", TSIML_REQUIRED, &dim, &n);
+    if (dim != 3) tsimL_field_error(L, fn, "pos", "must hold 3D points (Steinhardt order is 3D), got %dD", dim);
+    double box[3];
+    if (!get_box(L, 1, fn, 3, box)) tsimL_field_error(L, fn, "box", "is required (a periodic box, µm)");
+    double off = tsimL_get_num(L, 1, fn, "offset", 0, -HUGE_VAL, HUGE_VAL, 0);
+    int k = (int)tsimL_get_int(L, 1, fn, "k", 12, 1, TSIM_BOND_KMAX, 0);
+    tsim_bond_order_result r;
+    tsim_err e = {0};
+    if (tsim_bond_order(pos, n, box, off, k, &r, &e)) return tsimL_core_error(L, fn, e.code, e.msg);
+    lua_createtable(L, 0, 9);
+    tsimL_set_num(L, "q4", r.q4);
+    tsimL_set_num(L, "q6", r.q6);
+    tsimL_set_num(L, "q4_se", r.q4_se);
+    tsimL_set_num(L, "q6_se", r.q6_se);
+    tsimL_set_num(L, "Q4", r.Q4);
+    tsimL_set_num(L, "Q6", r.Q6);
+    tsimL_set_num(L, "q6_sq", r.q6_sq);
+    tsimL_set_int(L, "k", r.k);
+    tsimL_set_int(L, "n", (long long)n);
     return 1;
 }
 
@@ -1409,7 +1461,8 @@ static const luaL_Reg analysis_funcs[] = {
     {"isf", l_isf},                   /* { frames, ..., k | r_max, mode } */
     {"tau_alpha", l_tau_alpha},       /* { t, fs, level } or (isf result[, level]) */
     {"diffusion", l_diffusion},       /* { t, msd, dim, from, to } or (msd result) */
-    {"rdf", l_rdf},                   /* { pos, box, range, bins, ... } -> {r, g, ...} */
+    {"rdf", l_rdf},
+    {"bond_order", l_bond_order},     /* (t) or { pos, box, offset, k = 12 } -> {q6, Q6, q4, Q4} */                   /* { pos, box, range, bins, ... } -> {r, g, ...} */
     {"yield", l_yield},               /* { strain, stress, smooth } -> {sigma_p, ...} */
     {"steady_state", l_steady_state}, /* { strain, stress, from, to, blocks } */
     {"viscosity", l_viscosity},       /* { stress, rate } -> eta */
