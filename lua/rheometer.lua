@@ -409,14 +409,17 @@ return function(M)
       local t = prepared(fn, o.build, seed)
       local ro = run_opts(o)
       ro.every = o.every
+      local ok0, b0 = pcall(M.analysis.bond_order, t)
       local r = t:run(M.protocol.steady{ rate = p.rate, strain = o.strain }, ro)
       local from, steady, st = R.steady_start(r.strain, r.stress, o.tolerance)
       local res = { stress = st.mean, from = from, steady = steady and 1 or 0 }
+      local ok1, b1 = pcall(M.analysis.bond_order, t) -- 3D tissues: shear-induced order
+      if ok0 and ok1 then res.Q6_start, res.Q6 = b0.Q6, b1.Q6 end
       res.own_se = finite_fields{ stress = st.mean_se, drift = st.drift_se }
       if st.drift == st.drift then res.drift = st.drift end
       return res
-    end, { stress = "Pa", from = "1", steady = "1", rate = "1/s", drift = "1" })
-    local tab = columns(s, "rate", { "stress", "from", "steady", "drift" }, function(tab, k, pt)
+    end, { stress = "Pa", from = "1", steady = "1", rate = "1/s", drift = "1", Q6 = "1", Q6_start = "1" })
+    local tab = columns(s, "rate", { "stress", "from", "steady", "drift", "Q6", "Q6_start" }, function(tab, k, pt)
       -- one replica: the run's own errors (block means), NaN where it has none
       if pt.n == 1 and pt.mean then
         tab.stress_se[k], tab.drift_se[k] = pt.mean.own_se.stress or 0 / 0, pt.mean.own_se.drift or 0 / 0
@@ -443,8 +446,9 @@ return function(M)
       tab.fit_error = tostring(fit)
     end
     if o.tables then
-      write_tables(fn, o.tables, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady", "drift", "drift_se" },
-                   { rate = "1/s", stress = "Pa", from = "1", steady = "1", drift = "1" }, o.overwrite)
+      write_tables(fn, o.tables, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady", "drift", "drift_se",
+                                                         "Q6", "Q6_se", "Q6_start", "Q6_start_se" },
+                   { rate = "1/s", stress = "Pa", from = "1", steady = "1", drift = "1", Q6 = "1", Q6_start = "1" }, o.overwrite)
     end
     return tab
   end

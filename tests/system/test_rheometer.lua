@@ -123,6 +123,13 @@ do
 end
 T.ok(fc.steady[1] >= 0 and fc.steady[1] <= 1 and fc.drift[1] == fc.drift[1] and fc.drift_se[1] >= 0,
      "flow_curve: steady (fraction of replicas), drift and drift_se per rate")
+do -- Q6 at the end of a replica's run = bond_order of that replica's tissue, run directly
+  local p1 = fc.sweep.points[1]
+  local tq = build(p1.seeds[1])
+  tq:run(P.steady{ rate = 1e-4, strain = 0.2 }, { noise = false })
+  T.ok(p1.replicas[1].Q6 == A.bond_order(tq).Q6 and fc.Q6[1] == fc.Q6[1] and fc.Q6_start[1] == fc.Q6_start[1],
+       "flow_curve: Q6 per rate, a replica's = bond_order of its tissue at the end (and Q6_start before)")
+end
 
 T.raises(function() tsim.rheometer.amplitude_sweep{ period = 1, amplitudes = { 0.1 } } end, { "amplitude_sweep", "build" },
          "amplitude_sweep: build required")
