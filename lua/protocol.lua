@@ -547,7 +547,12 @@ return function(M)
         a.control = st.ctl
       end
       local s = call(t.advance_path, a)
-      if s.control then st.ctl = s.control end
+      if s.control then
+        st.ctl = s.control
+        -- saturation: the controller's rate at ±rate_max when this advance ends
+        local sat = math.abs(st.ctl.rate) >= st.ctl.rate_max * (1 - 1e-9)
+        st.sat_n, st.sat_m = (st.sat_n or 0) + (sat and 1 or 0), (st.sat_m or 0) + 1
+      end
       return s
     end
     -- the nominal strain after k steps of phase ph (relative to the segment start)
@@ -642,7 +647,14 @@ return function(M)
         -- e = target − (−σxy); the result reports −σxy − target
         ex.control.mean, ex.control.sd, ex.control.samples = -m, math.sqrt(math.max(v, 0)), n
         ex.control.settle_time = (ex.settle or 0) * o.dt
-        st.ctl = nil
+        ex.control.saturated = (st.sat_m or 0) > 0 and st.sat_n / st.sat_m or 0
+        if ex.control.saturated > 0 then
+          io.stderr:write(("tsim.protocol.creep: warning: the controller's rate sat at ±rate_max = %g 1/s at %.0f %% of "
+                           .. "the control checks: the stress %g Pa was not held (mean −σxy − target %.3g Pa); raise "
+                           .. "rate_max or lower the stress\n"):format(c.rate_max, 100 * ex.control.saturated, c.target,
+                           ex.control.mean))
+        end
+        st.ctl, st.sat_n, st.sat_m = nil, 0, 0
       end
       st.seg, st.phase, st.k, st.kseg, st.started = st.seg + 1, 1, 0, 0, false
     end

@@ -148,6 +148,13 @@ do
   T.ok(math.abs(c.mean) < 0.02 * target and c.samples > 100,
        ("creep (noise off): mean(−σxy − target) = %.3g Pa for target %.3g Pa, sd %.3g (%d samples)"):format(c.mean, target, c.sd, c.samples))
   T.ok(math.abs(r.stress[#r.stress] - target) < 0.02 * target, ("creep (noise off): final stress %.4g Pa vs target %.4g"):format(r.stress[#r.stress], target))
+  T.ok(c.saturated == 0, "creep (noise off): a held stress: control.saturated = 0", c.saturated)
+  -- a rate_max far below the rate the stress needs: the controller saturates and says so
+  local ts = base:clone()
+  local rsat = ts:run(P.creep{ stress = target, time = 2e4, rate_max = 1e-9 }, { noise = false })
+  local cs = rsat.segments[1].control
+  T.ok(cs.saturated > 0.9 and math.abs(cs.mean) > 0.1 * target,
+       ("creep with rate_max 1e-9: control.saturated = %.2g, the stress missed by %.3g Pa"):format(cs.saturated, cs.mean))
   local tn = base:clone()
   local rn = tn:run(P.creep{ stress = 2 * target, time = 2e4 }, {})
   local cn = rn.segments[1].control
@@ -278,6 +285,8 @@ do -- creep without contacts: no stress to hold, the rate goes to its bound (0.0
   local tt = dilute()
   local r = tt:run(P.creep{ stress = 1, time = 1000 }, { noise = false })
   T.near(r.strain[#r.strain], 1e-3 * 1000, 1e-12, "creep without contacts: strain at rate_max = 0.01/dt")
+  T.ok(r.segments[1].control.saturated == 1, "creep without contacts: control.saturated = 1 (the rate at rate_max throughout)",
+       r.segments[1].control.saturated)
 end
 do -- time-keyed observers work on any protocol
   local fr = tsim.observe.frames{ times = { 0, 50, 100 } }
