@@ -70,13 +70,19 @@ return function(M)
   -- ------------------------------------------------------------ oscillatory
   -- the quantities of one oscillatory run kept per replica (all numbers or arrays)
   local osc_fields = { "storage", "loss", "modulus", "tan_delta", "GM", "GL", "etaM", "etaL" }
+  -- the time step of an oscillatory point: dt, or less so that a cycle has at least
+  -- steps_per_cycle steps (the table's dt column says which was used)
+  local function osc_dt(o, period) return math.min(o.dt, period / o.steps_per_cycle) end
   local function osc_task(fn, o, amplitude, period, seed)
     local t = prepared(fn, o.build, seed)
-    local r = t:run(M.protocol.oscillate{ amplitude = amplitude, period = period, cycles = o.cycles }, run_opts(o))
+    local ro = run_opts(o)
+    ro.dt = osc_dt(o, period)
+    local r = t:run(M.protocol.oscillate{ amplitude = amplitude, period = period, cycles = o.cycles }, ro)
     local m = M.analysis.oscillatory{ time = r.time, strain = r.strain, stress = r.stress, period = period, skip = o.skip }
     local res = {}
     for _, k in ipairs(osc_fields) do res[k] = m[k] end
     res.gamma0 = m.amplitude -- the measured strain amplitude (the column `amplitude` is the one set)
+    res.dt = ro.dt
     for _, n in ipairs{ 3, 5, 7 } do
       if m.harmonics[n] then res["I" .. n] = m.harmonics[n] end
     end
@@ -112,7 +118,7 @@ return function(M)
   end
 
   local osc_units = { storage = "Pa", loss = "Pa", modulus = "Pa", tan_delta = "1", GM = "Pa", GL = "Pa",
-                      etaM = "Pa s", etaL = "Pa s", amplitude = "1", gamma0 = "1", I3 = "1", I5 = "1", I7 = "1", e1 = "Pa",
+                      etaM = "Pa s", etaL = "Pa s", amplitude = "1", dt = "s", gamma0 = "1", I3 = "1", I5 = "1", I7 = "1", e1 = "Pa",
                       e3 = "Pa", v1 = "Pa s", v3 = "Pa s", period = "s", ["lissajous/time"] = "s",
                       ["lissajous/strain"] = "1", ["lissajous/stress"] = "Pa", floor = "1", drifting = "1",
                       I3_resolved = "1", I5_resolved = "1", I7_resolved = "1" }
@@ -246,6 +252,7 @@ return function(M)
 
   local cycles_fields = {
     cycles = { kind = "integer", default = 4, min = 2, max = 1e6 },
+    steps_per_cycle = { kind = "integer", default = 64, min = 8, max = 1e7 },
     skip = { kind = "number", default = 1, min = 0, unit = "cycles" },
   }
   -- the oscillatory programmes: one sweep over `axis` (the list o[list]) of
@@ -258,6 +265,8 @@ return function(M)
     local tab = columns(s, axis, osc_order, function(tab, k, pt)
       tab.floor = tab.floor or {}
       tab.drifting = tab.drifting or {}
+      tab.dt = tab.dt or {}
+      tab.dt[k] = osc_dt(o, axis == "period" and pt.params.period or o.period)
       for _, n in ipairs{ 3, 5, 7 } do tab["I" .. n .. "_resolved"] = tab["I" .. n .. "_resolved"] or {} end
       tab.drifting[k] = pt.mean and pt.mean.drifting or 0 / 0
       tab.quiet = o.quiet
@@ -271,7 +280,7 @@ return function(M)
   local function osc_columns(first)
     local cols = first
     for _, f in ipairs(osc_order) do cols[#cols + 1] = f; cols[#cols + 1] = f .. "_se" end
-    for _, f in ipairs{ "floor", "I3_resolved", "I5_resolved", "I7_resolved", "drifting" } do cols[#cols + 1] = f end
+    for _, f in ipairs{ "floor", "I3_resolved", "I5_resolved", "I7_resolved", "drifting", "dt" } do cols[#cols + 1] = f end
     return cols
   end
 

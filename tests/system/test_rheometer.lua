@@ -23,7 +23,7 @@ T.ok(#a.amplitude == 2 and a.amplitude[1] == 0.02 and a.amplitude[2] == 0.1 and 
 -- replica 2 of amplitude 0.1, run directly
 local pt = a.sweep.points[2]
 local t = build(pt.seeds[2])
-local r = t:run(P.oscillate{ amplitude = 0.1, period = per, cycles = 3 }, { noise = false })
+local r = t:run(P.oscillate{ amplitude = 0.1, period = per, cycles = 3 }, { noise = false, dt = per / 64 }) -- 64 steps per cycle
 local m = A.oscillatory{ time = r.time, strain = r.strain, stress = r.stress, period = per, skip = 1 }
 T.ok(pt.replicas[2].storage == m.storage and pt.replicas[2].loss == m.loss and pt.replicas[2].I3 == m.harmonics[3],
      "amplitude_sweep: a replica's G', G'', I3/I1 = a direct run of its seed (bitwise)")
@@ -59,6 +59,8 @@ local f = tsim.rheometer.frequency_sweep{ build = build, amplitude = 0.05, perio
                                           workers = 2, noise = false, quiet = true }
 T.ok(#f.period == 2 and math.abs(f.omega[1] - 2 * math.pi / 200) < 1e-15 and f.storage[2] == f.storage[2],
      "frequency_sweep: periods, omega, moduli")
+T.ok(f.dt[1] == 200 / 64 and f.dt[2] == 10 and f.sweep.points[1].replicas[1].dt == 200 / 64,
+     "frequency_sweep: the shortest period (200 s) forces dt = 200/64 s (steps_per_cycle = 64); dt is a column", f.dt[1])
 local own = f.sweep.points[1].replicas[1].own_se
 T.ok(f.storage_se[1] == own.storage and own.storage > 0 and f.tan_delta_se[1] == own.tan_delta,
      "one replica: the _se are the run's own errors over its cycles, not 0")
