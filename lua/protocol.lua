@@ -291,6 +291,23 @@ return function(M)
   end
 
   -- compile(leaf, run options, tissue) -> segment
+  -- the largest strain per step the accuracy report measured (docs/accuracy.md (i):
+  -- 1e-5 1/s × 100 s, error <= 1.5e-3 of the stress); above it a steady run warns once
+  -- per (rate, dt) with the dt to use (docs/rheometer.md measures the error above it)
+  P.max_strain_step = 1e-3
+  local warned_step = {}
+  function P.check_strain_step(rate, dt)
+    local g = math.abs(rate) * dt
+    local key = rate .. "@" .. dt
+    if g > P.max_strain_step and not warned_step[key] then
+      warned_step[key] = true
+      io.stderr:write(("tsim.protocol.steady: warning: strain per step rate·dt = %.3g exceeds %g, beyond what "
+                       .. "docs/accuracy.md measured; use dt <= %.3g s for rate %g 1/s\n"):format(
+                       g, P.max_strain_step, P.max_strain_step / math.abs(rate), rate))
+    end
+    return g > P.max_strain_step
+  end
+
   local function compile(p, ro, t)
     local o, dt = p.o, ro.dt
     local seg = { kind = p.kind, o = o, dt = dt, phases = {} }
@@ -300,6 +317,7 @@ return function(M)
       if n < 1 then raise(("tsim.protocol.steady: strain %g at rate %g 1/s and dt %g s is less than one step"):format(o.strain or 0, o.rate, dt)) end
       phase{ mode = "rate", rate = o.rate, steps = n, dt = dt }
       seg.plan = sample_plan(o, ro, n, dt, o.rate ~= 0 and round(0.005 / (math.abs(o.rate) * dt)) or round(n / 100))
+      P.check_strain_step(o.rate, dt)
     elseif p.kind == "rest" then
       local n = nsteps_of(o.time, dt)
       phase{ mode = "rate", rate = 0, steps = n, dt = dt }

@@ -281,6 +281,9 @@ raises_here(function() t:run(P.oscillate{ amplitude = 0.01, period = 100, cycles
             { "strain-keyed observers need a constant-rate run" }, "strain-keyed observer refused on an oscillation, at the caller's line")
 raises_here(function() dilute():run(P.path{ strain = function(s) return s > 50 and "x" or 0 end, time = 100 }, { noise = false }) end,
             { "tsim.protocol.path: field 'strain' must return a finite number, got x at t = 60 s" }, "path: a function returning a non-number")
+-- the strain per step of a steady run: above 1e-3 (the accuracy report's range) it warns
+T.ok(P.check_strain_step(0.01, 10) == true and P.check_strain_step(1e-5, 10) == false and P.max_strain_step == 1e-3,
+     "steady: rate*dt = 0.1 is beyond the measured accuracy (warns), 1e-4 is within")
 do -- creep without contacts: no stress to hold, the rate goes to its bound (0.01/dt)
   local tt = dilute()
   local r = tt:run(P.creep{ stress = 1, time = 1000 }, { noise = false })
