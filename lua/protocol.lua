@@ -479,8 +479,8 @@ return function(M)
     -- on an error (or an interruption) the output is closed, marked incomplete; on
     -- success the caller adds its parameters and closes it complete
     local guard <close> = setmetatable({}, { __close = function(_, err) if err ~= nil and f then f:close() end end })
-    local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, dt = o.dt,
-                units = { strain = "1", stress = "Pa", time = "s" } }
+    local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, dt = o.dt, N1 = {}, N2 = {},
+                units = { strain = "1", stress = "Pa", time = "s", N1 = "Pa", N2 = "Pa" } }
     if ctx.segment_series then r.segment = {} end
     for k, v in pairs(ctx.r_extra or {}) do r[k] = v end
     local st = { stats = new_stats(), seg = 1, phase = 1, k = 0, kseg = 0, offset = 0, nsample = 0, nframes = 0,
@@ -505,6 +505,9 @@ return function(M)
       st.tabs[k] = t:time()
       r.stress[k] = -s.xy
       r.sigma[k] = s
+      -- normal stress differences in the continuum sign (tension positive): σ = −(the
+      -- virial-sign tensor of t:stress()), N1 = σxx − σyy, N2 = σyy − σzz
+      r.N1[k], r.N2[k] = s.yy - s.xx, s.zz - s.yy
       if r.segment then r.segment[k] = st.seg end
       st.nsample = st.nsample + 1
       local smp = { index = st.nsample, strain = st.gnow, time = r.time[k], stress = -s.xy, sigma = s, segment = st.seg, step = t:step() }

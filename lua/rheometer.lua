@@ -424,14 +424,17 @@ return function(M)
       local res = { stress = st.mean, from = from, steady = steady and 1 or 0 }
       local ok1, b1 = pcall(M.analysis.bond_order, t) -- 3D tissues: shear-induced order
       if ok0 and ok1 then res.Q6_start, res.Q6 = b0.Q6, b1.Q6 end
-      res.own_se = finite_fields{ stress = st.mean_se, drift = st.drift_se }
+      local n1 = R.stationarity(r.strain, r.N1, from, r.strain[#r.strain])
+      local n2 = R.stationarity(r.strain, r.N2, from, r.strain[#r.strain])
+      res.N1, res.N2 = n1.mean, n2.mean -- over the steady window, continuum sign
+      res.own_se = finite_fields{ stress = st.mean_se, drift = st.drift_se, N1 = n1.mean_se, N2 = n2.mean_se }
       if st.drift == st.drift then res.drift = st.drift end
       return res
-    end, { stress = "Pa", from = "1", steady = "1", rate = "1/s", drift = "1", Q6 = "1", Q6_start = "1" })
-    local tab = columns(s, "rate", { "stress", "from", "steady", "drift", "Q6", "Q6_start" }, function(tab, k, pt)
+    end, { stress = "Pa", from = "1", steady = "1", rate = "1/s", drift = "1", Q6 = "1", Q6_start = "1", N1 = "Pa", N2 = "Pa" })
+    local tab = columns(s, "rate", { "stress", "from", "steady", "drift", "N1", "N2", "Q6", "Q6_start" }, function(tab, k, pt)
       -- one replica: the run's own errors (block means), NaN where it has none
       if pt.n == 1 and pt.mean then
-        tab.stress_se[k], tab.drift_se[k] = pt.mean.own_se.stress or 0 / 0, pt.mean.own_se.drift or 0 / 0
+        for _, q in ipairs{ "stress", "drift", "N1", "N2" } do tab[q .. "_se"][k] = pt.mean.own_se[q] or 0 / 0 end
       end
       if pt.n > 0 and pt.mean.steady < 1 and not o.quiet then
         warn(fn, ("rate %g 1/s: steady in %d of %d replicas (drift %.3g ± %.2g across the window): "
@@ -456,8 +459,9 @@ return function(M)
     end
     if o.tables then
       write_tables(fn, o.tables, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady", "drift", "drift_se",
-                                                         "Q6", "Q6_se", "Q6_start", "Q6_start_se" },
-                   { rate = "1/s", stress = "Pa", from = "1", steady = "1", drift = "1", Q6 = "1", Q6_start = "1" }, o.overwrite)
+                                                         "N1", "N1_se", "N2", "N2_se", "Q6", "Q6_se", "Q6_start", "Q6_start_se" },
+                   { rate = "1/s", stress = "Pa", from = "1", steady = "1", drift = "1", Q6 = "1", Q6_start = "1",
+                     N1 = "Pa", N2 = "Pa" }, o.overwrite)
     end
     return tab
   end

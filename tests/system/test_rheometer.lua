@@ -129,6 +129,10 @@ do -- Q6 at the end of a replica's run = bond_order of that replica's tissue, ru
   local p1 = fc.sweep.points[1]
   local tq = build(p1.seeds[1])
   tq:run(P.steady{ rate = 1e-4, strain = 0.2 }, { noise = false })
+  local rq = build(p1.seeds[1]):run(P.steady{ rate = 1e-4, strain = 0.2 }, { noise = false })
+  local m1 = tsim.rheometer.stationarity(rq.strain, rq.N1, p1.replicas[1].from, rq.strain[#rq.strain]).mean
+  T.ok(p1.replicas[1].N1 == m1 and fc.N1_se[1] == fc.N1_se[1] and fc.N2[1] == fc.N2[1],
+       "flow_curve: N1, N2 per rate (a replica's = mean of r.N1 over its steady window) with errors")
   T.ok(p1.replicas[1].Q6 == A.bond_order(tq).Q6 and fc.Q6[1] == fc.Q6[1] and fc.Q6_start[1] == fc.Q6_start[1],
        "flow_curve: Q6 per rate, a replica's = bond_order of its tissue at the end (and Q6_start before)")
 end

@@ -281,6 +281,16 @@ raises_here(function() t:run(P.oscillate{ amplitude = 0.01, period = 100, cycles
             { "strain-keyed observers need a constant-rate run" }, "strain-keyed observer refused on an oscillation, at the caller's line")
 raises_here(function() dilute():run(P.path{ strain = function(s) return s > 50 and "x" or 0 end, time = 100 }, { noise = false }) end,
             { "tsim.protocol.path: field 'strain' must return a finite number, got x at t = 60 s" }, "path: a function returning a non-number")
+-- N1, N2 in the continuum sign on a known tensor: two cells overlapping along x push
+-- apart, a compression along x: virial s.xx > 0, continuum σxx = −s.xx < 0, σyy = σzz = 0,
+-- so N1 = σxx − σyy < 0 and N2 = 0
+do
+  local t2 = tsim.tissue{ box = 88.0, cells = { { x = 10, y = 20, z = 30, R = 5 }, { x = 18, y = 20, z = 30, R = 5 } }, seed = 1 }
+  local s = t2:stress()
+  local r2 = t2:run(P.rest{ time = 1 }, { dt = 1, noise = false, progress = false })
+  T.ok(s.xx > 0 and s.yy == 0 and r2.N1[1] == -s.xx and r2.N1[1] < 0 and r2.N2[1] == 0 and r2.units.N1 == "Pa",
+       "N1 = sigma_xx - sigma_yy < 0 for a compression along x (tension positive), N2 = 0", r2.N1[1])
+end
 -- the strain per step of a steady run: above 1e-3 (the accuracy report's range) it warns
 T.ok(P.check_strain_step(0.01, 10) == true and P.check_strain_step(1e-5, 10) == false and P.max_strain_step == 1e-3,
      "steady: rate*dt = 0.1 is beyond the measured accuracy (warns), 1e-4 is within")
