@@ -13,6 +13,7 @@ return function(M)
   local raise, check = L.raise, L.check
   local R = {}
   M.rheometer = R
+  local Red = require "tsim.rheometer_reduce"
   local function warn(fn, msg) io.stderr:write(fn, ": warning: ", msg, "\n"); io.stderr:flush() end
   -- a result holds finite numbers only: NaN (no error) fields are left out
   local function finite_fields(t)
@@ -27,6 +28,7 @@ return function(M)
     workers = { kind = "integer", min = 0, max = 4096 },
     output = { kind = "string" },         -- the sweep's HDF5 file (and its journal)
     tables = { kind = "string" },         -- the programme's tables as HDF5
+    tables_csv = { kind = "string" },     -- ... and as CSV (names, units, rows)
     resume = { kind = "boolean", default = true },
     overwrite = { kind = "boolean", default = false },
     progress = { kind = "boolean" },
@@ -60,6 +62,13 @@ return function(M)
   end
   local function run_opts(o)
     return { dt = o.dt, noise = o.noise, integrator = o.integrator, progress = false }
+  end
+  -- before any run: the table files must not exist unless overwrite
+  local function preflight(fn, o)
+    for _, field in ipairs{ "tables", "tables_csv" } do
+      local e = o[field] and not o.overwrite and io.open(o[field], "r")
+      if e then e:close(); raise(("%s: field '%s': '%s' exists (overwrite = true replaces it)"):format(fn, field, o[field])) end
+    end
   end
   local function sweep(o, params, run, units)
     return M.sweep{ params = params, replicas = o.replicas, seed = o.seed, workers = o.workers, output = o.output,
@@ -247,6 +256,12 @@ return function(M)
     end
   end
 
+  -- the programme's table as HDF5 (tables) and CSV (tables_csv)
+  local function write_all(fn, o, group, tab, cols, units)
+    if o.tables then write_tables(fn, o.tables, group, tab, cols, units, o.overwrite) end
+    if o.tables_csv then Red.write_csv(fn, o.tables_csv, tab, cols, units, o.overwrite) end
+  end
+
   local osc_order = { "storage", "loss", "modulus", "tan_delta", "I3", "I5", "I7", "e1", "e3", "v1", "v3", "GM", "GL",
                       "etaM", "etaL", "gamma0" }
 
@@ -260,6 +275,7 @@ return function(M)
   local function osc_sweep(kind, fn, opts, spec, axis, list, task)
     local o = check(fn, opts, spec)
     check_list(fn, list, o[list], true)
+    preflight(fn, o)
     if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
     local s = sweep(o, { [axis] = o[list] }, function(p, seed) return task(o, p[axis], seed) end, osc_units)
     local tab = columns(s, axis, osc_order, function(tab, k, pt)
@@ -296,10 +312,8 @@ return function(M)
     tab.period = o.period
     tab.storage_rel_se = {}
     for k = 1, #tab.amplitude do tab.storage_rel_se[k] = tab.storage_se[k] / math.abs(tab.storage[k]) end
-    if o.tables then
-      write_tables(fn, o.tables, "amplitude_sweep", tab, osc_columns{ "amplitude", "n", "storage_rel_se" },
-                   osc_units, o.overwrite)
-    end
+    tab.linear_limit, tab.crossover = Red.linear_limit(tab), Red.crossover(tab)
+    write_all(fn, o, "amplitude_sweep", tab, osc_columns{ "amplitude", "n", "storage_rel_se" }, osc_units)
     return tab
   end
 
@@ -315,10 +329,8 @@ return function(M)
     tab.omega = {}
     for k = 1, #tab.period do tab.omega[k] = 2 * math.pi / tab.period[k] end
     tab.amplitude_set = o.amplitude
-    if o.tables then
-      local u = setmetatable({ omega = "1/s" }, { __index = osc_units })
-      write_tables(fn, o.tables, "frequency_sweep", tab, osc_columns{ "period", "omega", "n" }, u, o.overwrite)
-    end
+    write_all(fn, o, "frequency_sweep", tab, osc_columns{ "period", "omega", "n" },
+              setmetatable({ omega = "rad/s" }, { __index = osc_units }))
     return tab
   end
 
@@ -414,6 +426,7 @@ return function(M)
     local fn = "tsim.rheometer.flow_curve"
     local o = check(fn, opts, flow_spec)
     check_list(fn, "rates", o.rates, true)
+    preflight(fn, o)
     local s = sweep(o, { rate = o.rates }, function(p, seed)
       local t = prepared(fn, o.build, seed)
       local ro = run_opts(o)
@@ -457,17 +470,27 @@ return function(M)
     else
       tab.fit_error = tostring(fit)
     end
-    if o.tables then
-      write_tables(fn, o.tables, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady", "drift", "drift_se",
+    do
+      write_all(fn, o, "flow_curve", tab, { "rate", "n", "stress", "stress_se", "from", "steady", "drift", "drift_se",
                                                          "N1", "N1_se", "N2", "N2_se", "Q6", "Q6_se", "Q6_start", "Q6_start_se" },
                    { rate = "1/s", stress = "Pa", from = "1", steady = "1", drift = "1", Q6 = "1", Q6_start = "1",
-                     N1 = "Pa", N2 = "Pa" }, o.overwrite)
+                     N1 = "Pa", N2 = "Pa" })
     end
     return tab
   end
 
   -- ------------------------------------------------------------ saving
-  --- tsim.rheometer.save{ path, overwrite = false, relaxation =, creep =, aqs =, avalanches =, ... }
+  -- units of the keys of tsim's results (an _se key has its value's unit); others "1"
+  -- unless units[name][key] says otherwise
+  local known_units = { t = "s", time = "s", G = "Pa", G0 = "Pa", stress = "Pa", stress_pre = "Pa", J = "1/Pa",
+                        rate = "1/s", viscosity = "Pa s", strain = "1", tau_e = "s", from = "s", to = "s",
+                        size = "Pa", sigma = "Pa", N1 = "Pa", N2 = "Pa" }
+  local function save_unit(units, name, key)
+    local base = key:gsub("_se$", "")
+    local u = units and units[name] and (units[name][key] or units[name][base])
+    return u or known_units[key] or known_units[base] or "1"
+  end
+  --- tsim.rheometer.save{ path, overwrite = false, units, relaxation =, creep =, aqs =, avalanches =, ... }
   -- Write results as HDF5 tables for scripts/plot_rheology.py: each named field is a
   -- table whose numeric arrays (and numbers) become /tsim/rheometer/<name>/<key>
   -- (e.g. relaxation = tsim.analysis.relaxation{...} gives .../relaxation/t and /G).
@@ -479,7 +502,7 @@ return function(M)
     local f <close> = M.h5.create{ path = tmp, overwrite = true }
     local names = {}
     for name, v in pairs(opts) do
-      if name ~= "path" and name ~= "overwrite" then
+      if name ~= "path" and name ~= "overwrite" and name ~= "units" then
         if type(v) ~= "table" or not name:match("^[%w_]+$") then
           raise(("%s: field '%s' must be a table of arrays (a result), got %s"):format(fn, name, type(v)))
         end
@@ -497,7 +520,7 @@ return function(M)
         if type(v) == "table" and #v > 0 and type(v[1]) == "number" then
           local ok = true
           for i = 1, #v do if type(v[i]) ~= "number" or v[i] ~= v[i] then ok = false end end
-          if ok then f:dataset("/tsim/rheometer/" .. name .. "/" .. k, "1", v) end
+          if ok then f:dataset("/tsim/rheometer/" .. name .. "/" .. k, save_unit(opts.units, name, k), v) end
         end
       end
     end

@@ -137,6 +137,55 @@ do -- Q6 at the end of a replica's run = bond_order of that replica's tissue, ru
        "flow_curve: Q6 per rate, a replica's = bond_order of its tissue at the end (and Q6_start before)")
 end
 
+-- the amplitude sweep's reductions on a synthetic table (closed forms): G' = 100 up to
+-- 0.01 then falling as a power law; G'' = 20 rising; values at the points exactly
+do
+  local Red = require "tsim.rheometer_reduce"
+  local amp, Gp, Gpp = { 0.001, 0.01, 0.1, 1 }, { 100, 100, 80, 10 }, { 20, 20, 40, 30 }
+  local tab = { amplitude = amp, storage = Gp, loss = Gpp, storage_se = { 1, 1, 1, 1 }, loss_se = { 1, 1, 1, 1 } }
+  local ll = Red.linear_limit(tab)
+  -- 0.95 * 100 = 95 between (0.01, 100) and (0.1, 80): u = 0.25 in ln gamma
+  T.close(ll.strain, math.exp(math.log(0.01) + 0.25 * math.log(10)), 1e-12, "linear_limit: 5 % below the plateau, in ln gamma0")
+  T.ok(ll.strain_se > 0 and ll.strain_se < ll.strain, "linear_limit: with an error", ll.strain_se)
+  local co = Red.crossover(tab)
+  -- G' - G'': 40 at 0.1, -20 at 1: u = 2/3
+  local gc = math.exp(math.log(0.1) + 2 / 3 * math.log(10))
+  T.close(co.strain, gc, 1e-12, "crossover: G' = G'' interpolated in ln gamma0")
+  T.close(co.stress, gc * math.sqrt((80 + 2 / 3 * (10 - 80)) ^ 2 + (40 + 2 / 3 * (30 - 40)) ^ 2), 1e-12, "crossover: stress = gamma |G*|")
+  T.ok(co.strain_se > 0 and co.stress_se > 0, "crossover: with errors")
+  T.ok(Red.crossover{ amplitude = { 1, 2 }, storage = { 5, 5 }, loss = { 1, 1 }, storage_se = { 1, 1 }, loss_se = { 1, 1 } }.note,
+       "crossover: none in range says so")
+end
+-- CSV: a row of names, a row of units, a row per point
+do
+  local csv = dir .. "/amp.csv"
+  local a2 = tsim.rheometer.amplitude_sweep{ build = build, period = per, amplitudes = { 0.02, 0.1 }, cycles = 3, replicas = 2,
+                                             workers = 2, noise = false, output = dir .. "/amp.h5", quiet = true, tables_csv = csv }
+  local lines = {}
+  for l in io.lines(csv) do lines[#lines + 1] = l end
+  local names, units = {}, {}
+  for x in lines[1]:gmatch("[^,]+") do names[#names + 1] = x end
+  for x in lines[2]:gmatch("[^,]+") do units[#units + 1] = x end
+  local col = {}
+  for i, nm in ipairs(names) do col[nm] = i end
+  local row3 = {}
+  for x in lines[4]:gmatch("[^,]+") do row3[#row3 + 1] = x end
+  T.ok(#lines == 4 and units[col.storage_se] == "Pa" and units[col.amplitude] == "1" and tonumber(row3[col.storage]) == a2.storage[2],
+       "tables_csv: names, units (storage_se in Pa), one row per amplitude, full precision")
+  T.raises(function() tsim.rheometer.amplitude_sweep{ build = build, period = per, amplitudes = { 0.02 }, cycles = 3, replicas = 1,
+                                                      output = dir .. "/amp.h5", quiet = true, tables_csv = csv } end,
+           { "tables_csv", "exists" }, "tables_csv: an existing file is not overwritten")
+end
+do -- save: units on every dataset, _se with the value's unit
+  local rel = tsim.analysis.relaxation{ time = { 1, 2, 3 }, stress = { 3, 2, 1 }, strain = 0.1, pre = { 0.1, -0.1, 0.1, -0.1, 0.1, -0.1 } }
+  local path = tsim.rheometer.save{ path = dir .. "/s.h5", relaxation = rel }
+  local h = io.popen(("%s -c \"import h5py; f = h5py.File('%s'); g = f['/tsim/rheometer/relaxation']; "
+                      .. "print(*[(lambda u: u.decode() if isinstance(u, bytes) else u)(g[k].attrs['unit']) for k in ('G', 'G_se', 't', 'G0_se')])\""):format("/usr/bin/python3", path))
+  local out = h:read("a")
+  h:close()
+  T.ok(out:find("Pa Pa s Pa", 1, true), "save: units Pa for G, G_se, G0_se and s for t", out)
+end
+
 T.raises(function() tsim.rheometer.amplitude_sweep{ period = 1, amplitudes = { 0.1 } } end, { "amplitude_sweep", "build" },
          "amplitude_sweep: build required")
 T.raises(function() tsim.rheometer.amplitude_sweep{ build = build, period = 1, amplitudes = {} } end, { "amplitudes" },
