@@ -70,7 +70,7 @@ $(BUILD)/git_commit.h: FORCE | $(BUILD)/stamp
 $(BUILD)/obj/io/h5md_write.o: $(BUILD)/git_commit.h
 FORCE:
 # The docs' sections for help() at the prompt (lua/help.lua), embedded as tsim.help_docs.
-HELP_DOCS := docs/api.md docs/analysis.md docs/sweeps.md docs/output.md
+HELP_DOCS := docs/api.md docs/analysis.md docs/sweeps.md docs/output.md docs/protocols.md docs/rheometer.md
 $(BUILD)/obj/lua/help_docs.lua: $(HELP_DOCS) scripts/help_docs.sh | $(BUILD)/stamp
 	@mkdir -p $(dir $@)
 	sh scripts/help_docs.sh $(HELP_DOCS) > $@.tmp && mv $@.tmp $@

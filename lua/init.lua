@@ -335,5 +335,6 @@ for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe", "tsim.obse
                        "tsim.prepare" } do
   require(name)(M)
 end
+M.help = require "tsim.help" -- tsim.help(name) in scripts and -e (the prompt's global help too)
 
 return M
