@@ -69,9 +69,18 @@ return function(M)
     cycles = { kind = "number", required = true, min = 0, min_open = true, max = 1e9, unit = "cycles" },
     phase = { kind = "number", default = 0, min = -1e3, max = 1e3, unit = "rad" },
   })
+  local sosc_spec -- stress control: the creep controller's fields and stress_amplitude
   --- tsim.protocol.oscillate{ amplitude, period, cycles, phase = 0 }:
-  -- γ(t) = γ0 sin(2πt/T + phase) about the strain at its start.
-  function P.oscillate(opts) return make("oscillate", ucheck("tsim.protocol.oscillate", opts, osc_spec)) end
+  -- γ(t) = γ0 sin(2πt/T + phase) about the strain at its start; with stress_amplitude
+  -- instead, −σxy follows σ0 sin(2πt/T + phase) by the creep controller (docs/protocols.md).
+  function P.oscillate(opts)
+    if type(opts) == "table" and opts.stress_amplitude ~= nil then
+      local o = ucheck("tsim.protocol.oscillate", opts, sosc_spec)
+      o.stress, o.time, o.oscillate = 0, o.cycles * o.period, true
+      return make("creep", o)
+    end
+    return make("oscillate", ucheck("tsim.protocol.oscillate", opts, osc_spec))
+  end
 
   local step_spec = with_sampling({
     strain = { kind = "number", required = true, min = -1e3, max = 1e3, unit = "1" },
@@ -97,6 +106,12 @@ return function(M)
     integral_time = { kind = "number", min = 0, min_open = true, unit = "s" },
     rate_max = { kind = "number", min = 0, min_open = true, max = 1e3, unit = "1/s" },
   }, true)
+  sosc_spec = with_sampling({
+    stress_amplitude = { kind = "number", required = true, min = 0, min_open = true, max = 1e9, unit = "Pa" },
+    period = osc_spec.period, cycles = osc_spec.cycles, phase = osc_spec.phase,
+    control_every = creep_spec.control_every, gain = creep_spec.gain, integral_time = creep_spec.integral_time,
+    rate_max = creep_spec.rate_max,
+  })
   --- tsim.protocol.creep{ stress, time }: −σxy held at `stress` (Pa; 0 = recovery)
   -- by a PI controller on the rate (docs/protocols.md).
   function P.creep(opts) return make("creep", ucheck("tsim.protocol.creep", opts, creep_spec)) end
@@ -371,7 +386,7 @@ return function(M)
     elseif p.kind == "creep" then
       local n = nsteps_of(o.time, dt)
       phase{ mode = "control", steps = n, dt = dt }
-      seg.plan = sample_plan(o, ro, n, dt, round(n / 100), true)
+      seg.plan = sample_plan(o, ro, n, dt, o.oscillate and round(o.period / 64 / dt) or round(n / 100), not o.oscillate)
     elseif p.kind == "aqs" then
       -- increments: monotonic to `strain`, or cycles of 0 → A → −A → 0
       local incs = {}
@@ -566,6 +581,10 @@ return function(M)
         ph.last_g = gs[n + 1]
       elseif ph.mode == "control" then
         a.control = st.ctl
+        local so = segs[st.seg].o
+        if so.oscillate then -- the target at the middle of this advance (a staircase, 64 levels per cycle or finer)
+          st.ctl.target = so.stress_amplitude * math.sin(2 * math.pi * (k0 + 0.5 * n) * ph.dt / so.period + so.phase)
+        end
       end
       local s = call(t.advance_path, a)
       if s.control then
@@ -714,9 +733,14 @@ return function(M)
           end
         end
       end
-      if seg.kind == "oscillate" and M.analysis and M.analysis.oscillatory then
-        local ok, res = pcall(M.analysis.oscillatory, { time = s.time, strain = s.strain, stress = s.stress, period = seg.o.period })
+      if (seg.kind == "oscillate" or seg.o.oscillate) and M.analysis and M.analysis.oscillatory then
+        local ok, res = pcall(M.analysis.oscillatory, { time = s.time, strain = s.strain, stress = s.stress, period = seg.o.period,
+                                                        detrend = seg.o.oscillate })
         if ok then s.moduli = res else s.moduli_error = tostring(res) end
+        if ok and seg.o.oscillate then -- stress control: the compliance J* = 1/G*
+          local g2 = res.storage ^ 2 + res.loss ^ 2
+          s.period, s.compliance = seg.o.period, { storage = res.storage / g2, loss = res.loss / g2 }
+        end
       end
       r.segments[k] = s
     end

@@ -21,6 +21,7 @@ void tsim_osc_opts_init(tsim_osc_opts *o)
     o->period = NAN;
     o->skip = 1;
     o->start = NAN;
+    o->detrend = 0;
 }
 
 /* [a, b): indices of the samples of the window [ts, ts + T) (tolerance 1e-9 T) */
@@ -55,6 +56,7 @@ static int harmonic_fit(const double *t, const double *y, size_t a, size_t b, do
                         gsl_matrix *X, gsl_vector *yv, gsl_vector *c, gsl_matrix *C,
                         gsl_multifit_linear_workspace *ws, double *out)
 {
+    int lin = X->size2 > (size_t)(2 * H + 1); /* detrend: a linear term (th/2π − 1/2) */
     for (size_t i = a; i < b; i++) {
         double th = w * (t[i] - ts);
         gsl_matrix_set(X, i - a, 0, 1.0);
@@ -62,6 +64,7 @@ static int harmonic_fit(const double *t, const double *y, size_t a, size_t b, do
             gsl_matrix_set(X, i - a, (size_t)(2 * j - 1), sin(j * th));
             gsl_matrix_set(X, i - a, (size_t)(2 * j), cos(j * th));
         }
+        if (lin) gsl_matrix_set(X, i - a, (size_t)(2 * H + 1), th / (2 * M_PI) - 0.5);
         gsl_vector_set(yv, i - a, y[i]);
     }
     double chisq;
@@ -91,9 +94,9 @@ static int check_inputs(const char *fn, const double *time, const double *strain
 
 /* the fit of cycle k: strain harmonics cg[], stress harmonics cs[] (2H + 1 each) */
 static int fit_cycle(const char *fn, const double *time, const double *strain, const double *stress, size_t n,
-                     double ts, double T, int H, double *cg, double *cs, size_t *m_out, tsim_err *e)
+                     double ts, double T, int H, int detrend, double *cg, double *cs, size_t *m_out, tsim_err *e)
 {
-    size_t a, b, np = (size_t)(2 * H + 1);
+    size_t a, b, np = (size_t)(2 * H + 1 + (detrend != 0));
     window(time, n, ts, T, &a, &b);
     size_t m = b - a;
     *m_out = m;
@@ -267,7 +270,7 @@ static int analyse_cycles(const char *fn, const double *time, const double *stra
     for (size_t k = 0; k < K; k++) {
         double ts = t0 + (o->skip + (double)k) * T, cg[2 * HMAX + 1], cs[2 * HMAX + 1];
         size_t m;
-        int s = fit_cycle(fn, time, strain, stress, n, ts, T, H, cg, cs, &m, e);
+        int s = fit_cycle(fn, time, strain, stress, n, ts, T, H, o->detrend, cg, cs, &m, e);
         if (s) return s;
         tsim_osc_cycle *c = &cyc[k];
         for (size_t q = 0; q < NQ; q++) ((double *)c)[q] = NAN;
@@ -302,8 +305,9 @@ int tsim_oscillatory(const double *time, const double *strain, const double *str
     if (mmin < 3)
         return tsim_err_set(e, TSIM_EINVAL, "%s: a cycle holds %zu samples; at least 3 per cycle are needed (64 are usual)", fn,
                             mmin);
-    int H = (int)((mmin - 1) / 2);
+    int H = (int)((mmin - 1 - (o->detrend != 0)) / 2);
     if (H > HMAX) H = HMAX;
+    if (H < 1) return tsim_err_set(e, TSIM_EINVAL, "%s: a cycle holds %zu samples; detrend needs at least 4", fn, mmin);
     tsim_osc_cycle *cyc = malloc(K * sizeof *cyc);
     if (!cyc) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
     s = analyse_cycles(fn, time, strain, stress, n, o, t0, H, K, cyc, e);

@@ -15,6 +15,10 @@
  * e_n = G′_n (−1)^((n−1)/2) (stress units) and v_n = G″_n/ω (stress units × s), and
  *     GM = Σ n G′_n,  GL = Σ G′_n (−1)^((n−1)/2),
  *     ηM = (1/ω) Σ n G″_n (−1)^((n−1)/2),  ηL = (1/ω) Σ G″_n      (odd n ≤ H).
+ * detrend = 1 adds a term linear in τ to both fits (H then min(9, (m − 2)/2)): a strain
+ * that drifts within a cycle (creep under stress control) would otherwise leak into the
+ * first harmonic's phase.
+ *
  * Means and errors.  Quantities linear in the harmonics (G′_n, G″_n, e_n, v_n, GM, GL,
  * ηM, ηL, γ0) are means over the cycles.  Ratios are taken of the means, never averaged:
  * modulus = |Ḡ*_1|, tan_delta = Ḡ″_1/Ḡ′_1 and I_n/I_1 = |Ḡ*_n|/|Ḡ*_1| from the mean
@@ -56,6 +60,7 @@ typedef struct tsim_osc_opts {
     double period; /* T (s), > 0 */
     double skip;   /* cycles skipped at the start, >= 0 (may be fractional); default 1 */
     double start;  /* time of the start of the oscillation (s); NaN: time[0] */
+    int detrend;   /* 1: a linear term per cycle in both fits (a drifting strain, e.g. under stress control) */
 } tsim_osc_opts;
 void tsim_osc_opts_init(tsim_osc_opts *o);
 

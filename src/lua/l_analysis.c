@@ -1084,7 +1084,7 @@ static void push_osc_quality(lua_State *L, const tsim_osc *r)
 static int l_oscillatory(lua_State *L)
 {
     const char *fn = "tsim.analysis.oscillatory";
-    static const char *const keys[] = {"time", "strain", "stress", "period", "skip", "start", NULL};
+    static const char *const keys[] = {"time", "strain", "stress", "period", "skip", "start", "detrend", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n, n2, n3;
     double *t = tsimL_field_numarray(L, 1, fn, "time", TSIML_REQUIRED, 1, &n);
@@ -1097,6 +1097,7 @@ static int l_oscillatory(lua_State *L)
     o.period = tsimL_get_num(L, 1, fn, "period", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
     o.skip = tsimL_get_num(L, 1, fn, "skip", 1, 0, HUGE_VAL, 0);
     o.start = tsimL_get_num(L, 1, fn, "start", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    o.detrend = tsimL_get_bool(L, 1, fn, "detrend", 0);
     size_t K = tsim_oscillatory_count(t, n, &o);
     tsim_osc_cycle *cyc = lua_newuserdatauv(L, (K ? K : 1) * sizeof *cyc, 0);
     tsim_osc r;

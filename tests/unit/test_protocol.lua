@@ -291,6 +291,26 @@ do
   T.ok(s.xx > 0 and s.yy == 0 and r2.N1[1] == -s.xx and r2.N1[1] < 0 and r2.N2[1] == 0 and r2.units.N1 == "Pa",
        "N1 = sigma_xx - sigma_yy < 0 for a compression along x (tension positive), N2 = 0", r2.N1[1])
 end
+-- stress-controlled oscillation: -sigma_xy follows 0.3 sin(2 pi t / T); G', G'' from the
+-- strain response agree with a strain-controlled oscillation at the strain amplitude
+-- reached (measured: 40.0 vs 41.4 Pa and 9.6 vs 8.8 Pa at N = 150; the stress-controlled
+-- tissue also creeps, 8e-4 strain per cycle, a slightly different state)
+do
+  local Tp = 2000
+  local ts = base:clone()
+  local rs = ts:run(P.oscillate{ stress_amplitude = 0.3, period = Tp, cycles = 4 }, { noise = false, dt = 10 })
+  local sg = rs.segments[1]
+  local amp = 0
+  for i = 1, #sg.stress do if sg.time[i] > Tp then amp = math.max(amp, math.abs(sg.stress[i])) end end
+  T.ok(math.abs(amp - 0.3) < 0.03 and sg.control.saturated == 0, "stress oscillation: the stress amplitude reached is 0.3 Pa (10 %)", amp)
+  local m = sg.moduli
+  local tg = base:clone()
+  local m2 = tg:run(P.oscillate{ amplitude = m.amplitude, period = Tp, cycles = 4 }, { noise = false, dt = 10 }).segments[1].moduli
+  T.ok(math.abs(m.storage / m2.storage - 1) < 0.1 and math.abs(m.loss / m2.loss - 1) < 0.2,
+       ("stress oscillation: G' %.3g, G'' %.3g Pa against strain control %.3g, %.3g"):format(m.storage, m.loss, m2.storage, m2.loss))
+  local g2 = m.storage ^ 2 + m.loss ^ 2
+  T.ok(sg.compliance.storage == m.storage / g2 and sg.compliance.loss == m.loss / g2, "stress oscillation: J' = G'/|G*|^2, J'' = G''/|G*|^2")
+end
 -- the strain per step of a steady run: above 1e-3 (the accuracy report's range) it warns
 T.ok(P.check_strain_step(0.01, 10) == true and P.check_strain_step(1e-5, 10) == false and P.max_strain_step == 1e-3,
      "steady: rate*dt = 0.1 is beyond the measured accuracy (warns), 1e-4 is within")

@@ -147,4 +147,21 @@ do
   T.ok(r0.G0_se ~= r0.G0_se, "relaxation: without pre no error is claimed (NaN)")
 end
 
+-- detrend: a strain drifting linearly (creep under stress control) leaks into the first
+-- harmonic's phase; the linear term removes it exactly
+do
+  local tt4, gg4, ss4 = {}, {}, {}
+  for i = 0, 4 * 64 do
+    local tm = 10 * i / 64
+    local th = 2 * pi * tm / 10
+    tt4[#tt4 + 1], gg4[#gg4 + 1] = tm, 0.01 * math.sin(th) + 0.002 * tm
+    ss4[#ss4 + 1] = 0.01 * (40 * math.sin(th) + 9 * math.cos(th)) + 0.3 * tm
+  end
+  local plain = tsim.analysis.oscillatory{ time = tt4, strain = gg4, stress = ss4, period = 10 }
+  local dt4 = tsim.analysis.oscillatory{ time = tt4, strain = gg4, stress = ss4, period = 10, detrend = true }
+  T.close(dt4.storage, 40, 1e-9, "oscillatory detrend: G' of a drifting signal exact")
+  T.close(dt4.loss, 9, 1e-9, "oscillatory detrend: G'' of a drifting signal exact")
+  T.ok(math.abs(plain.loss - 9) > 0.5, "oscillatory without detrend: the drift biases G''", plain.loss)
+end
+
 T.done()
