@@ -533,4 +533,8 @@ return function(M)
     if not ok then raise(("%s: cannot write '%s': %s"):format(fn, opts.path, tostring(err))) end
     return opts.path
   end
+
+  -- ------------------------------------------------------------ thixotropy
+  require "tsim.rheometer_thixo"(M, R, { spec_with = spec_with, check_list = check_list, preflight = preflight, sweep = sweep,
+                                        prepared = prepared, run_opts = run_opts, write_all = write_all })
 end

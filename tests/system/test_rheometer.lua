@@ -186,6 +186,35 @@ do -- save: units on every dataset, _se with the value's unit
   T.ok(out:find("Pa Pa s Pa", 1, true), "save: units Pa for G, G_se, G0_se and s for t", out)
 end
 
+-- three_interval and loop on N = 40 (quick)
+do
+  local a3 = tsim.rheometer.three_interval{ build = build, rest_rate = 1e-4, high_rate = 1e-2, times = { 2000, 200, 2000 },
+                                            replicas = 2, workers = 2, quiet = true, noise = false, dt = 2,
+                                            output = dir .. "/tit.h5", tables_csv = dir .. "/tit.csv" }
+  local reps = a3.sweep.points[1].replicas
+  T.close(a3.recovery[3], 100 * (reps[1].at[3] + reps[2].at[3]) / (reps[1].ref + reps[2].ref), 1e-12,
+          "three_interval: recovery = 100 mean(eta_3(t)) / mean(eta_1), a ratio of the replica means")
+  T.ok(#a3.time == 3 and a3.time[3] == 2000 and a3.recovery_se[3] > 0 and a3.mode == "rotational",
+       "three_interval: recovery at 1/4, 1/2 and all of interval 3 by default, with errors")
+  -- a replica's level by hand: the mean stress of interval 3 over [1900, 2100] ∩ interval
+  local t3 = build(a3.sweep.points[1].seeds[1])
+  local r3 = t3:run(P.sequence{ P.steady{ rate = 1e-4, time = 2000 }, P.steady{ rate = 1e-2, time = 200 },
+                                P.steady{ rate = 1e-4, time = 2000 } }, { noise = false, dt = 2 })
+  local sg, m, c = r3.segments[3], 0, 0
+  for i = 1, #sg.time do if sg.time[i] >= 1900 then m, c = m + sg.stress[i], c + 1 end end
+  T.ok(reps[1].at[3] == m / c, "three_interval: the level at t is the mean stress over the window around t (direct run)")
+  T.raises(function() tsim.rheometer.three_interval{ build = build, high_rate = 1, times = { 1, 1, 1 } } end,
+           { "three_interval", "rest_rate", "amplitude" }, "three_interval: rest_rate or amplitude required")
+  local lp = tsim.rheometer.loop{ build = build, rate_max = 1e-3, time = 2000, loops = 2, steps = 5, replicas = 2, workers = 2,
+                                  quiet = true, noise = false, dt = 2, output = dir .. "/loop.h5" }
+  local rp = lp.sweep.points[1].replicas[2]
+  local area = 0
+  for j = 2, 5 do area = area + 0.5 * ((rp.up[j] + rp.up[j - 1]) - (rp.down[j] + rp.down[j - 1])) * (lp.rate[j] - lp.rate[j - 1]) end
+  T.close(rp.area[2], area, 1e-12, "loop: hysteresis area = trapezoid of up minus down over the rates")
+  T.ok(#lp.up == 5 and #lp.down == 5 and #lp.area == 2 and lp.area_se[1] > 0 and lp.rate[5] == 1e-3,
+       "loop: up and down curves, an area per loop with errors")
+end
+
 T.raises(function() tsim.rheometer.amplitude_sweep{ period = 1, amplitudes = { 0.1 } } end, { "amplitude_sweep", "build" },
          "amplitude_sweep: build required")
 T.raises(function() tsim.rheometer.amplitude_sweep{ build = build, period = 1, amplitudes = {} } end, { "amplitudes" },
