@@ -82,8 +82,12 @@ return function(M)
   -- the time step of an oscillatory point: dt, or less so that a cycle has at least
   -- steps_per_cycle steps (the table's dt column says which was used)
   local function osc_dt(o, period) return math.min(o.dt, period / o.steps_per_cycle) end
+  local osc_run
   local function osc_task(fn, o, amplitude, period, seed)
-    local t = prepared(fn, o.build, seed)
+    return osc_run(fn, o, prepared(fn, o.build, seed), amplitude, period)
+  end
+  -- one oscillatory point on the tissue t (fresh, or the ramp's tissue after the points before)
+  function osc_run(fn, o, t, amplitude, period)
     local ro = run_opts(o)
     ro.dt = osc_dt(o, period)
     local r = t:run(M.protocol.oscillate{ amplitude = amplitude, period = period, cycles = o.cycles }, ro)
@@ -272,13 +276,38 @@ return function(M)
   }
   -- the oscillatory programmes: one sweep over `axis` (the list o[list]) of
   -- oscillate steps; task(o, value, seed) runs one replica
+  -- ramp = true: one task per replica runs every point in order on one tissue, as a
+  -- rheometer does; the points' statistics are then taken over the replicas' steps
+  local function ramp_sweep(fn, o, axis, list)
+    local S = require "tsim.sweep_stats"
+    local s = sweep(o, { ramp = { 1 } }, function(_, seed)
+      local t, steps = prepared(fn, o.build, seed), {}
+      for k, v in ipairs(o[list]) do
+        steps[k] = osc_run(fn, o, t, axis == "amplitude" and v or o.amplitude, axis == "period" and v or o.period)
+      end
+      return { steps = steps }
+    end, {})
+    local points = {}
+    for k, v in ipairs(o[list]) do
+      local reps = {}
+      for i, rep in ipairs(s.points[1].replicas) do reps[i] = rep.steps[k] end
+      local st = S.point_stats(reps)
+      points[k] = { params = { [axis] = v }, n = #reps, mean = st.mean, se = st.se, replicas = reps }
+    end
+    return s, { points = points }
+  end
   local function osc_sweep(kind, fn, opts, spec, axis, list, task)
     local o = check(fn, opts, spec)
     check_list(fn, list, o[list], true)
     preflight(fn, o)
     if o.skip >= o.cycles then raise(("%s: field 'skip' (%g) must be below 'cycles' (%d)"):format(fn, o.skip, o.cycles)) end
-    local s = sweep(o, { [axis] = o[list] }, function(p, seed) return task(o, p[axis], seed) end, osc_units)
-    local tab = columns(s, axis, osc_order, function(tab, k, pt)
+    local s, pts
+    if o.ramp then
+      s, pts = ramp_sweep(fn, o, axis, list)
+    else
+      s = sweep(o, { [axis] = o[list] }, function(p, seed) return task(o, p[axis], seed) end, osc_units)
+    end
+    local tab = columns(pts or s, axis, osc_order, function(tab, k, pt)
       tab.floor = tab.floor or {}
       tab.drifting = tab.drifting or {}
       tab.dt = tab.dt or {}
@@ -289,7 +318,7 @@ return function(M)
       osc_ratios(tab, k, pt)
       osc_flags(tab, k, pt, fn)
     end)
-    tab.quiet = nil
+    tab.quiet, tab.sweep, tab.ramp = nil, s, o.ramp or false
     tab.cycles, tab.replicas, tab.kind = o.cycles, o.replicas, kind
     return o, tab
   end
@@ -303,8 +332,9 @@ return function(M)
   local amp_spec = spec_with({
     period = { kind = "number", required = true, min = 0, min_open = true, unit = "s" },
     amplitudes = { kind = "table", required = true },
+    ramp = { kind = "boolean", default = false },
   }, cycles_fields)
-  --- tsim.rheometer.amplitude_sweep{ build, period, amplitudes, cycles = 4, replicas = 4, skip = 1, ... }
+  --- tsim.rheometer.amplitude_sweep{ build, period, amplitudes, cycles = 4, replicas = 4, skip = 1, ramp = false, ... }
   function R.amplitude_sweep(opts)
     local fn = "tsim.rheometer.amplitude_sweep"
     local o, tab = osc_sweep("amplitude_sweep", fn, opts, amp_spec, "amplitude", "amplitudes",

@@ -186,6 +186,21 @@ do -- save: units on every dataset, _se with the value's unit
   T.ok(out:find("Pa Pa s Pa", 1, true), "save: units Pa for G, G_se, G0_se and s for t", out)
 end
 
+-- amplitude_sweep{ ramp = true }: the amplitudes in order on one tissue per replica
+do
+  local ar = tsim.rheometer.amplitude_sweep{ build = build, period = per, amplitudes = { 0.02, 0.1 }, cycles = 3, replicas = 2,
+                                             workers = 2, noise = false, quiet = true, ramp = true, output = dir .. "/ramp.h5" }
+  local rep = ar.sweep.points[1].replicas[2]
+  local tr = build(ar.sweep.points[1].seeds[2])
+  local ro = { noise = false, dt = per / 64 }
+  tr:run(P.oscillate{ amplitude = 0.02, period = per, cycles = 3 }, ro)
+  local r2 = tr:run(P.oscillate{ amplitude = 0.1, period = per, cycles = 3 }, ro)
+  local m2 = A.oscillatory{ time = r2.time, strain = r2.strain, stress = r2.stress, period = per, skip = 1 }
+  T.ok(ar.ramp and rep.steps[2].storage == m2.storage and #ar.amplitude == 2 and ar.n[2] == 2,
+       "amplitude_sweep ramp: point 2 of a replica = a direct run of 0.1 after 0.02 on the same tissue (bitwise)")
+  local s1, s2 = ar.sweep.points[1].replicas[1].steps[2].storage, rep.steps[2].storage
+  T.close(ar.storage[2], (s1 + s2) / 2, 1e-14, "amplitude_sweep ramp: storage = mean over the replicas' point 2")
+end
 -- three_interval and loop on N = 40 (quick)
 do
   local a3 = tsim.rheometer.three_interval{ build = build, rest_rate = 1e-4, high_rate = 1e-2, times = { 2000, 200, 2000 },
