@@ -55,6 +55,13 @@ def moduli(ax, x, tab, xlabel):
     ax.errorbar(x, tab["storage"], yerr=tab.get("storage_se"), fmt="o-", capsize=3, label="G'")
     ax.errorbar(x, tab["loss"], yerr=tab.get("loss_se"), fmt="s--", capsize=3, label="G''")
     ax.set_xscale("log")
+    # log-log, as a rheologist plots moduli; a non-positive modulus (noise at small
+    # strain) cannot be shown on a log axis: then linear, and the title says so
+    vals = np.concatenate([np.asarray(tab["storage"], float), np.asarray(tab["loss"], float)])
+    if np.all(vals[np.isfinite(vals)] > 0):
+        ax.set_yscale("log")
+    else:
+        ax.text(0.02, 0.02, "linear axis: a modulus <= 0", transform=ax.transAxes, fontsize=7)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("modulus (Pa)")
     ax.legend(fontsize=8)
@@ -79,7 +86,7 @@ def main():
     if amp is not None:
         panels.append(("G', G'' vs amplitude", lambda ax: moduli(ax, amp["amplitude"], amp, "strain amplitude γ0")))
     if frq is not None:
-        panels.append(("G', G'' vs frequency", lambda ax: moduli(ax, frq["omega"], frq, "ω (1/s)")))
+        panels.append(("G', G'' vs frequency", lambda ax: moduli(ax, frq["omega"], frq, "ω (rad/s)")))
     src = amp if amp is not None else frq
     if src is not None and lissajous(src):
         cyc = lissajous(src)
