@@ -231,6 +231,14 @@ static void cycle_trend(const tsim_osc_cycle *cyc, size_t K, size_t q, double *s
     *se = sqrt(ssr / (double)(K - 2) / sxx);
 }
 
+/* two-sided 5 % quantile of Student's t with dof degrees of freedom (table to 10, then
+ * 1.96 + 2.5/dof, within 0.3 % of the exact value) */
+static double t95(size_t dof)
+{
+    static const double t[11] = {NAN, 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
+    return dof <= 10 ? t[dof] : 1.96 + 2.5 / (double)dof;
+}
+
 /* member-wise means and se over the cycles, then ratios, floor and trend */
 static void reduce(const tsim_osc_cycle *cyc, size_t K, tsim_osc *out)
 {
@@ -247,7 +255,7 @@ static void reduce(const tsim_osc_cycle *cyc, size_t K, tsim_osc *out)
     out->drifting = 0;
     for (int j = 0; j < 2; j++) {
         cycle_trend(cyc, K, j ? OFF(loss) : OFF(storage), &out->trend[j], &out->trend_se[j]);
-        if (fabs(out->trend[j]) > 2 * out->trend_se[j]) out->drifting = 1;
+        if (K >= 3 && fabs(out->trend[j]) > t95(K - 2) * out->trend_se[j]) out->drifting = 1;
     }
 }
 

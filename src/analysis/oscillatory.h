@@ -33,7 +33,8 @@
  *
  * Per-cycle trend: the least-squares slope of the cycles' G′_1 and G″_1 against the
  * cycle index, with its standard error from the residuals (K ≥ 3); `drifting` when
- * either |slope| > 2 se (a t-test at ≈ 5 %), i.e. the cycles are not stationary. */
+ * either |slope| > t·se, t the two-sided 5 % quantile of Student's t with K − 2 degrees
+ * of freedom (12.7 for 3 cycles, 2.31 for 10): the cycles are not stationary. */
 #ifndef TSIM_OSCILLATORY_H
 #define TSIM_OSCILLATORY_H
 #include <stddef.h>
