@@ -66,3 +66,9 @@ int tsim_relaxation_baseline(const double *pre, size_t n, double *mean, double *
     }
     return TSIM_OK;
 }
+
+void tsim_relaxation_se(const double *strain, double strain0, size_t n, double sd, double se, double *G_se)
+{
+    double q = sqrt(sd * sd + se * se);
+    for (size_t i = 0; i < n; i++) G_se[i] = q / fabs(strain ? strain[i] : strain0);
+}

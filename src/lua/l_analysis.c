@@ -1166,7 +1166,7 @@ static int l_relaxation(lua_State *L)
     double *G = lua_newuserdatauv(L, 2 * n * sizeof(double), 0), *Gse = G + n, tau;
     tsim_err e;
     if (tsim_relaxation(t, s, g, g0, n, pm, G, &tau, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
-    for (size_t i = 0; i < n; i++) Gse[i] = sqrt(psd * psd + pse * pse) / fabs(g ? g[i] : g0);
+    tsim_relaxation_se(g, g0, n, psd, pse, Gse);
     lua_createtable(L, 0, 9);
     tsimL_push_numarray(L, t, n);
     lua_setfield(L, -2, "t");
