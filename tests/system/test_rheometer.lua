@@ -54,6 +54,14 @@ local ls = h:read("a")
 h:close()
 T.ok(ls:find("/tsim/rheometer/amplitude_sweep/storage_se", 1, true) and ls:find("lissajous/2/stress", 1, true),
      "amplitude_sweep: the tables in HDF5")
+do
+  local hu = io.popen(("/usr/bin/python3 -c \"import h5py; g = h5py.File('%s')['/tsim/rheometer/amplitude_sweep']; "
+                       .. "u = lambda k: (lambda x: x.decode() if isinstance(x, bytes) else x)(g[k].attrs['unit']); "
+                       .. "print(u('storage_se'), u('etaM_se'), u('tan_delta_se'), u('dt'))\""):format(dir .. "/amp_tables.h5"))
+  local us = hu:read("a")
+  hu:close()
+  T.ok(us:find("Pa Pa s 1 s", 1, true), "amplitude_sweep: every _se dataset carries its value's unit (Pa, Pa s, 1; dt in s)", us)
+end
 
 local f = tsim.rheometer.frequency_sweep{ build = build, amplitude = 0.05, periods = { 200, 800 }, cycles = 3, replicas = 1,
                                           workers = 2, noise = false, quiet = true }
