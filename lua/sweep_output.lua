@@ -68,6 +68,14 @@ end
 
 local function pad(ctx, k) return ("%0" .. ctx.width .. "d"):format(k) end
 
+-- true when every number in v (a number or nested arrays) is finite: the file's
+-- datasets hold finite numbers, so an se of NaN (one replica) is left out of it
+local function finite(v)
+  if type(v) == "number" then return v == v and v ~= math.huge and v ~= -math.huge end
+  for _, x in ipairs(v) do if not finite(x) then return false end end
+  return true
+end
+
 local function param_column(f, base, name, values, units)
   -- numbers as they are; strings and booleans as 1-based indices into
   -- /parameters/<base>/values/<name>/<j>
@@ -94,7 +102,7 @@ local function write_phase(f, ph)
   f:dataset(base .. "/x", ph.xunit, ph.x)
   f:dataset(base .. "/y", ph.yunit, ph.y)
   f:dataset(base .. "/mean", ph.unit, ph.mean)
-  f:dataset(base .. "/se", ph.unit, ph.se)
+  if finite(ph.se) then f:dataset(base .. "/se", ph.unit, ph.se) end
   f:dataset(base .. "/n", "1", ph.n)
 end
 
@@ -176,12 +184,12 @@ local function write_output(fn, path, ctx, s, units, phases)
       local u = unit_of(units, fpath)
       if st.kind == "scalar" then
         f:dataset(base .. "mean/" .. fpath, u, { st.mean })
-        f:dataset(base .. "se/" .. fpath, u, { st.se })
+        if finite(st.se) then f:dataset(base .. "se/" .. fpath, u, { st.se }) end -- NaN (one replica): left out
         if tables[fpath] == nil then tables[fpath] = {} end
         if tables[fpath] then tables[fpath][p] = st end
       else
         f:dataset(base .. "mean/" .. fpath, u, st.mean)
-        f:dataset(base .. "se/" .. fpath, u, st.se)
+        if finite(st.se) then f:dataset(base .. "se/" .. fpath, u, st.se) end
         if st.length ~= st.longest then f:dataset(base .. "length/" .. fpath, "1", { st.length, st.longest }) end
         tables[fpath] = false
       end
@@ -199,7 +207,7 @@ local function write_output(fn, path, ctx, s, units, phases)
       end
       local u = unit_of(units, fpath)
       f:dataset("/tsim/sweep/points/mean/" .. fpath, u, m)
-      f:dataset("/tsim/sweep/points/se/" .. fpath, u, se)
+      if finite(se) then f:dataset("/tsim/sweep/points/se/" .. fpath, u, se) end
       f:dataset("/tsim/sweep/points/count/" .. fpath, "1", n)
     end
   end

@@ -104,14 +104,16 @@ local function set_nested(t, keys, v)
   t[keys[#keys]] = v
 end
 
--- Mean and standard error (std with n - 1, over sqrt(n); 0 when n < 2), summing in
--- replica order.
+-- Mean and standard error (std with n - 1, over sqrt(n)), summing in replica order.
+-- One replica says nothing of the spread: se = NaN, never 0 by construction (the
+-- sweep's file leaves such an se out; a programme with the run's own errors, e.g.
+-- tsim.rheometer, puts those in its place).
 local function mean_se(xs)
   local n = #xs
   local s = 0
   for i = 1, n do s = s + xs[i] end
   local m = s / n
-  if n < 2 then return m, 0.0 end
+  if n < 2 then return m, 0 / 0 end
   local q = 0
   for i = 1, n do local d = xs[i] - m; q = q + d * d end
   return m, math.sqrt(q / (n - 1) / n)

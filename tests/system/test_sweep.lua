@@ -79,7 +79,7 @@ do
   T.ok(e2.mean.x == e.mean.x and e2.se.x == e.se.x and e2.mean.c[2] == e.mean.c[2] and e2.seeds[4] == e.seeds[4],
        "forked workers give bitwise the same statistics as in-process runs")
   local one = tsim.ensemble{ replicas = 1, workers = 0, run = function() return { x = 5 } end }
-  T.ok(one.mean.x == 5 and one.se.x == 0, "one replica: se = 0")
+  T.ok(one.mean.x == 5 and one.se.x ~= one.se.x, "one replica: se NaN, not 0")
 end
 
 -- ------------------------------------------------------------------ sweep shape and errors

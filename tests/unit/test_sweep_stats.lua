@@ -16,7 +16,7 @@ local m, se = S.mean_se{ 1, 2, 3, 4 }
 T.ok(m == 2.5, "mean of 1..4 is 2.5", m)
 T.close(se, math.sqrt(5 / 12), 1e-15, "se of 1..4 is sqrt(5/12)")
 m, se = S.mean_se{ 7 }
-T.ok(m == 7 and se == 0.0, "one value: mean 7, se 0")
+T.ok(m == 7 and se ~= se, "one value: mean 7, se NaN (one replica says nothing of the spread)")
 m, se = S.mean_se{ 1e16, 1, -1e16 }
 T.ok(m == 1 / 3 * (1e16 + 1 - 1e16), "summed in replica order", m)
 
