@@ -493,6 +493,7 @@ return function(M)
                                                       nonnegative = o.nonnegative, n = o.n })
     if ok then
       tab.fit = fit
+      if fit.warning and not o.quiet then warn(fn, "Herschel-Bulkley fit: " .. fit.warning) end
       local fr, fs = {}, {}
       local lo, hi = math.log(math.min(table.unpack(tab.rate))), math.log(math.max(table.unpack(tab.rate)))
       for i = 0, 60 do fr[i + 1] = math.exp(lo + (hi - lo) * i / 60); fs[i + 1] = fit.eval(fr[i + 1]) end
