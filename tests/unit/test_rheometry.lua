@@ -104,7 +104,8 @@ T.raises(function() tsim.fit.line{ x = rates, y = sig, nonnegative = true } end,
 -- creep rate_se by batch means: coverage of the 1-sigma interval over 400 synthetic
 -- creep series (strain = integral of a rate with AR(1) fluctuations, lag-1 0.95 per
 -- sample, plus white noise), the true rate known.  An error that assumed independent
--- samples (the window's least-squares error) covers ~20 %; batch means with B = 10
+-- samples (the window's least-squares error, tsim.fit.line) covers 1.3 % of these series
+-- (measured); batch means with B = 10
 -- (a t with 9 degrees of freedom) ~66 %.
 do
   local seed = 12345
