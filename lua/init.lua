@@ -348,5 +348,6 @@ for _, name in ipairs{ "tsim.protocol", "tsim.sweep", "tsim.observe", "tsim.obse
   local mod = require(name)
   if type(mod) == "table" then mod.install(M) else mod(M) end
 end
+M.help = require "tsim.help" -- tsim.help(name) in scripts and -e (the prompt's global help too)
 
 return M

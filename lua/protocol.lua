@@ -69,9 +69,18 @@ return function(M)
     cycles = { kind = "number", required = true, min = 0, min_open = true, max = 1e9, unit = "cycles" },
     phase = { kind = "number", default = 0, min = -1e3, max = 1e3, unit = "rad" },
   })
+  local sosc_spec -- stress control: the creep controller's fields and stress_amplitude
   --- tsim.protocol.oscillate{ amplitude, period, cycles, phase = 0 }:
-  -- γ(t) = γ0 sin(2πt/T + phase) about the strain at its start.
-  function P.oscillate(opts) return make("oscillate", ucheck("tsim.protocol.oscillate", opts, osc_spec)) end
+  -- γ(t) = γ0 sin(2πt/T + phase) about the strain at its start; with stress_amplitude
+  -- instead, −σxy follows σ0 sin(2πt/T + phase) by the creep controller (docs/protocols.md).
+  function P.oscillate(opts)
+    if type(opts) == "table" and opts.stress_amplitude ~= nil then
+      local o = ucheck("tsim.protocol.oscillate", opts, sosc_spec)
+      o.stress, o.time, o.oscillate = 0, o.cycles * o.period, true
+      return make("creep", o)
+    end
+    return make("oscillate", ucheck("tsim.protocol.oscillate", opts, osc_spec))
+  end
 
   local step_spec = with_sampling({
     strain = { kind = "number", required = true, min = -1e3, max = 1e3, unit = "1" },
@@ -97,6 +106,12 @@ return function(M)
     integral_time = { kind = "number", min = 0, min_open = true, unit = "s" },
     rate_max = { kind = "number", min = 0, min_open = true, max = 1e3, unit = "1/s" },
   }, true)
+  sosc_spec = with_sampling({
+    stress_amplitude = { kind = "number", required = true, min = 0, min_open = true, max = 1e9, unit = "Pa" },
+    period = osc_spec.period, cycles = osc_spec.cycles, phase = osc_spec.phase,
+    control_every = creep_spec.control_every, gain = creep_spec.gain, integral_time = creep_spec.integral_time,
+    rate_max = creep_spec.rate_max,
+  })
   --- tsim.protocol.creep{ stress, time }: −σxy held at `stress` (Pa; 0 = recovery)
   -- by a PI controller on the rate (docs/protocols.md).
   function P.creep(opts) return make("creep", ucheck("tsim.protocol.creep", opts, creep_spec)) end
@@ -296,6 +311,23 @@ return function(M)
   end
 
   -- compile(leaf, run options, tissue) -> segment
+  -- the largest strain per step the accuracy report measured (docs/accuracy.md (i):
+  -- 1e-5 1/s × 100 s, error <= 1.5e-3 of the stress); above it a steady run warns once
+  -- per (rate, dt) with the dt to use (docs/rheometer.md measures the error above it)
+  P.max_strain_step = 1e-3
+  local warned_step = {}
+  function P.check_strain_step(rate, dt)
+    local g = math.abs(rate) * dt
+    local key = rate .. "@" .. dt
+    if g > P.max_strain_step and not warned_step[key] then
+      warned_step[key] = true
+      io.stderr:write(("tsim.protocol.steady: warning: strain per step rate·dt = %.3g exceeds %g, beyond what "
+                       .. "docs/accuracy.md measured; use dt <= %.3g s for rate %g 1/s\n"):format(
+                       g, P.max_strain_step, P.max_strain_step / math.abs(rate), rate))
+    end
+    return g > P.max_strain_step
+  end
+
   local function compile(p, ro, t)
     local o, dt = p.o, ro.dt
     local seg = { kind = p.kind, o = o, dt = dt, phases = {} }
@@ -305,6 +337,7 @@ return function(M)
       if n < 1 then raise(("tsim.protocol.steady: strain %g at rate %g 1/s and dt %g s is less than one step"):format(o.strain or 0, o.rate, dt)) end
       phase{ mode = "rate", rate = o.rate, steps = n, dt = dt }
       seg.plan = sample_plan(o, ro, n, dt, o.rate ~= 0 and round(0.005 / (math.abs(o.rate) * dt)) or round(n / 100))
+      P.check_strain_step(o.rate, dt)
     elseif p.kind == "rest" then
       local n = nsteps_of(o.time, dt)
       phase{ mode = "rate", rate = 0, steps = n, dt = dt }
@@ -358,7 +391,7 @@ return function(M)
     elseif p.kind == "creep" then
       local n = nsteps_of(o.time, dt)
       phase{ mode = "control", steps = n, dt = dt }
-      seg.plan = sample_plan(o, ro, n, dt, round(n / 100), true)
+      seg.plan = sample_plan(o, ro, n, dt, o.oscillate and round(o.period / 64 / dt) or round(n / 100), not o.oscillate)
     elseif p.kind == "aqs" then
       -- increments: monotonic to `strain`, or cycles of 0 → A → −A → 0
       local incs = {}
@@ -463,8 +496,8 @@ return function(M)
     -- on an error (or an interruption) the output is closed, marked incomplete; on
     -- success the caller adds its parameters and closes it complete
     local guard <close> = setmetatable({}, { __close = function(_, err) if err ~= nil and f then f:close() end end })
-    local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, dt = o.dt,
-                units = { strain = "1", stress = "Pa", time = "s" } }
+    local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, dt = o.dt, N1 = {}, N2 = {},
+                units = { strain = "1", stress = "Pa", time = "s", N1 = "Pa", N2 = "Pa" } }
     if ctx.segment_series then r.segment = {} end
     for k, v in pairs(ctx.r_extra or {}) do r[k] = v end
     local st = { stats = new_stats(), seg = 1, phase = 1, k = 0, kseg = 0, offset = 0, nsample = 0, nframes = 0,
@@ -489,6 +522,9 @@ return function(M)
       st.tabs[k] = t:time()
       r.stress[k] = -s.xy
       r.sigma[k] = s
+      -- normal stress differences in the continuum sign (tension positive): σ = −(the
+      -- virial-sign tensor of t:stress()), N1 = σxx − σyy, N2 = σyy − σzz
+      r.N1[k], r.N2[k] = s.yy - s.xx, s.zz - s.yy
       if r.segment then r.segment[k] = st.seg end
       st.nsample = st.nsample + 1
       local smp = { index = st.nsample, strain = st.gnow, time = r.time[k], stress = -s.xy, sigma = s, segment = st.seg, step = t:step() }
@@ -547,9 +583,18 @@ return function(M)
         ph.last_g = gs[n + 1]
       elseif ph.mode == "control" then
         a.control = st.ctl
+        local so = segs[st.seg].o
+        if so.oscillate then -- the target at the middle of this advance (a staircase, 64 levels per cycle or finer)
+          st.ctl.target = so.stress_amplitude * math.sin(2 * math.pi * (k0 + 0.5 * n) * ph.dt / so.period + so.phase)
+        end
       end
       local s = call(t.advance_path, a)
-      if s.control then st.ctl = s.control end
+      if s.control then
+        st.ctl = s.control
+        -- saturation: the controller's rate at ±rate_max when this advance ends
+        local sat = math.abs(st.ctl.rate) >= st.ctl.rate_max * (1 - 1e-9)
+        st.sat_n, st.sat_m = (st.sat_n or 0) + (sat and 1 or 0), (st.sat_m or 0) + 1
+      end
       return s
     end
     -- the nominal strain after k steps of phase ph (relative to the segment start)
@@ -661,7 +706,14 @@ return function(M)
         -- e = target − (−σxy); the result reports −σxy − target
         ex.control.mean, ex.control.sd, ex.control.samples = -m, math.sqrt(math.max(v, 0)), n
         ex.control.settle_time = (ex.settle or 0) * o.dt
-        st.ctl = nil
+        ex.control.saturated = (st.sat_m or 0) > 0 and st.sat_n / st.sat_m or 0
+        if ex.control.saturated > 0 then
+          io.stderr:write(("tsim.protocol.creep: warning: the controller's rate sat at ±rate_max = %g 1/s at %.0f %% of "
+                           .. "the control checks: the stress %g Pa was not held (mean −σxy − target %.3g Pa); raise "
+                           .. "rate_max or lower the stress\n"):format(c.rate_max, 100 * ex.control.saturated, c.target,
+                           ex.control.mean))
+        end
+        st.ctl, st.sat_n, st.sat_m = nil, 0, 0
       end
       st.seg, st.phase, st.k, st.kseg, st.started = st.seg + 1, 1, 0, 0, false
     end
@@ -701,9 +753,14 @@ return function(M)
           end
         end
       end
-      if seg.kind == "oscillate" and M.analysis and M.analysis.oscillatory then
-        local ok, res = pcall(M.analysis.oscillatory, { time = s.time, strain = s.strain, stress = s.stress, period = seg.o.period })
+      if (seg.kind == "oscillate" or seg.o.oscillate) and M.analysis and M.analysis.oscillatory then
+        local ok, res = pcall(M.analysis.oscillatory, { time = s.time, strain = s.strain, stress = s.stress, period = seg.o.period,
+                                                        detrend = seg.o.oscillate })
         if ok then s.moduli = res else s.moduli_error = tostring(res) end
+        if ok and seg.o.oscillate then -- stress control: the compliance J* = 1/G*
+          local g2 = res.storage ^ 2 + res.loss ^ 2
+          s.period, s.compliance = seg.o.period, { storage = res.storage / g2, loss = res.loss / g2 }
+        end
       end
       r.segments[k] = s
     end

@@ -18,6 +18,7 @@ static const luaL_Reg analysis_funcs[] = {
     {"tau_alpha", l_tau_alpha},       /* { t, fs, level } or (isf result[, level]) */
     {"diffusion", l_diffusion},       /* { t, msd, dim, from, to } or (msd result) */
     {"rdf", l_rdf},                   /* { pos, box, range, bins, ... } -> {r, g, ...} */
+    {"bond_order", l_bond_order},     /* (t) or { pos, box, offset, k = 12 } -> {q6, Q6, q4, Q4} */
     {"yield", l_yield},               /* { strain, stress, smooth } -> {sigma_p, ...} */
     {"steady_state", l_steady_state}, /* { strain, stress, from, to, blocks } */
     {"viscosity", l_viscosity},       /* { stress, rate } -> eta */

@@ -10,6 +10,7 @@
 #include "analysis/analysis.h"
 #include "analysis/fit.h"
 #include "analysis/avalanches.h"
+#include "analysis/bond_order.h"
 #include "analysis/creep.h"
 #include "analysis/oscillatory.h"
 #include "analysis/relaxation.h"
@@ -28,6 +29,7 @@ void push_bools(lua_State *L, const int *v, size_t n);
 
 /* the bindings, tsim.analysis.* and tsim.fit.* (registered in l_analysis.c) */
 int l_avalanches(lua_State *L);
+int l_bond_order(lua_State *L);
 int l_chi4(lua_State *L);
 int l_creep_analysis(lua_State *L);
 int l_d2min(lua_State *L);

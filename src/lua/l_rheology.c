@@ -100,6 +100,17 @@ static void push_odd(lua_State *L, const double *v)
         }
 }
 
+/* t[n] for n = 2, 4 (even harmonics); NaN entries left out */
+static void push_even(lua_State *L, const double *v)
+{
+    lua_createtable(L, 0, 2);
+    for (int q = 0; q < 2; q++)
+        if (!isnan(v[q])) {
+            lua_pushnumber(L, v[q]);
+            lua_rawseti(L, -2, 2 * q + 2);
+        }
+}
+
 static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
 {
     lua_createtable(L, 0, 20);
@@ -120,6 +131,10 @@ static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
     lua_setfield(L, -2, "storage_n");
     push_odd(L, c->Gpp);
     lua_setfield(L, -2, "loss_n");
+    push_even(L, c->Gp_even);
+    lua_setfield(L, -2, "storage_even");
+    push_even(L, c->Gpp_even);
+    lua_setfield(L, -2, "loss_even");
     tsimL_set_num(L, "GM", c->GM);
     tsimL_set_num(L, "GL", c->GL);
     tsimL_set_num(L, "etaM", c->etaM);
@@ -131,10 +146,37 @@ static void push_osc_cycle(lua_State *L, const tsim_osc_cycle *c, int per_cycle)
     }
 }
 
+/* the noise floor, resolved[n] and the per-cycle trend */
+static void push_osc_quality(lua_State *L, const tsim_osc *r)
+{
+    lua_createtable(L, 0, 2);
+    for (int q = 0; q < 2; q++)
+        if (!isnan(r->even[q])) {
+            lua_pushnumber(L, r->even[q]);
+            lua_rawseti(L, -2, 2 * q + 2);
+        }
+    lua_setfield(L, -2, "even");
+    tsimL_set_num(L, "floor", r->floor);
+    lua_createtable(L, 0, 3);
+    for (int q = 1; q < TSIM_OSC_NODD; q++)
+        if (!isnan(r->mean.harmonics[q])) {
+            lua_pushboolean(L, r->resolved[q]);
+            lua_rawseti(L, -2, 2 * q + 1);
+        }
+    lua_setfield(L, -2, "resolved");
+    lua_createtable(L, 0, 5);
+    tsimL_set_num(L, "storage", r->trend[0]);
+    tsimL_set_num(L, "storage_se", r->trend_se[0]);
+    tsimL_set_num(L, "loss", r->trend[1]);
+    tsimL_set_num(L, "loss_se", r->trend_se[1]);
+    tsimL_set_bool(L, "drifting", r->drifting);
+    lua_setfield(L, -2, "trend");
+}
+
 int l_oscillatory(lua_State *L)
 {
     const char *fn = "tsim.analysis.oscillatory";
-    static const char *const keys[] = {"time", "strain", "stress", "period", "skip", "start", NULL};
+    static const char *const keys[] = {"time", "strain", "stress", "period", "skip", "start", "detrend", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n, n2, n3;
     double *t = tsimL_field_numarray(L, 1, fn, "time", TSIML_REQUIRED, 1, &n);
@@ -147,6 +189,7 @@ int l_oscillatory(lua_State *L)
     o.period = tsimL_get_num(L, 1, fn, "period", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
     o.skip = tsimL_get_num(L, 1, fn, "skip", 1, 0, HUGE_VAL, 0);
     o.start = tsimL_get_num(L, 1, fn, "start", NAN, -HUGE_VAL, HUGE_VAL, 0);
+    o.detrend = tsimL_get_bool(L, 1, fn, "detrend", 0);
     size_t K = tsim_oscillatory_count(t, n, &o);
     tsim_osc_cycle *cyc = lua_newuserdatauv(L, (K ? K : 1) * sizeof *cyc, 0);
     tsim_osc r;
@@ -161,6 +204,7 @@ int l_oscillatory(lua_State *L)
         lua_rawseti(L, -2, (lua_Integer)k + 1);
     }
     lua_setfield(L, -2, "per_cycle");
+    push_osc_quality(L, &r);
     tsimL_set_int(L, "cycles", (long long)r.ncycles);
     tsimL_set_int(L, "nharm", r.nharm);
     tsimL_set_num(L, "omega", r.omega);
@@ -185,26 +229,47 @@ static double *num_or_array(lua_State *L, const char *fn, const char *field, siz
     return v;
 }
 
+/* the pre-step stress: field `pre` (a series before the step) or `stress_pre` (a number) */
+static void relaxation_pre(lua_State *L, const char *fn, double *m, double *se, double *sd)
+{
+    *m = 0, *se = *sd = NAN;
+    size_t np;
+    double *pre = tsimL_field_numarray(L, 1, fn, "pre", 0, 1, &np);
+    tsim_err e;
+    if (pre) {
+        if (tsim_relaxation_baseline(pre, np, m, se, sd, &e)) tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    } else {
+        *m = tsimL_get_num(L, 1, fn, "stress_pre", 0, -HUGE_VAL, HUGE_VAL, 0);
+    }
+}
+
 int l_relaxation(lua_State *L)
 {
     const char *fn = "tsim.analysis.relaxation";
-    static const char *const keys[] = {"time", "stress", "strain", NULL};
+    static const char *const keys[] = {"time", "stress", "strain", "pre", "stress_pre", NULL};
     tsimL_check_fields(L, 1, fn, keys);
     size_t n, n2;
     double *t = tsimL_field_numarray(L, 1, fn, "time", TSIML_REQUIRED, 1, &n);
     double *s = tsimL_field_numarray(L, 1, fn, "stress", TSIML_REQUIRED, 1, &n2);
     same_len(L, fn, "stress", n2, "time", n);
-    double g0 = NAN;
+    double g0 = NAN, pm, pse, psd;
     double *g = num_or_array(L, fn, "strain", n, &g0);
-    double *G = lua_newuserdatauv(L, n * sizeof(double), 0), tau;
+    relaxation_pre(L, fn, &pm, &pse, &psd);
+    double *G = lua_newuserdatauv(L, 2 * n * sizeof(double), 0), *Gse = G + n, tau;
     tsim_err e;
-    if (tsim_relaxation(t, s, g, g0, n, G, &tau, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
-    lua_createtable(L, 0, 5);
+    if (tsim_relaxation(t, s, g, g0, n, pm, G, &tau, &e)) return tsimL_core_error(L, fn, TSIM_EINVAL, e.msg);
+    tsim_relaxation_se(g, g0, n, psd, pse, Gse);
+    lua_createtable(L, 0, 9);
     tsimL_push_numarray(L, t, n);
     lua_setfield(L, -2, "t");
     tsimL_push_numarray(L, G, n);
     lua_setfield(L, -2, "G");
+    tsimL_push_numarray(L, Gse, n);
+    lua_setfield(L, -2, "G_se");
     tsimL_set_num(L, "G0", G[0]);
+    tsimL_set_num(L, "G0_se", Gse[0]);
+    tsimL_set_num(L, "stress_pre", pm);
+    tsimL_set_num(L, "stress_pre_se", pse);
     if (!isnan(tau)) tsimL_set_num(L, "tau_e", tau);
     tsimL_set_str(L, "kind", "relaxation");
     return 1;
@@ -239,6 +304,7 @@ int l_creep_analysis(lua_State *L)
     tsimL_set_num(L, "from", c.from);
     tsimL_set_num(L, "to", c.to);
     tsimL_set_int(L, "npoints", (long long)c.nfit);
+    tsimL_set_int(L, "blocks", (long long)c.blocks);
     tsimL_set_str(L, "kind", "creep");
     return 1;
 }

@@ -148,6 +148,13 @@ do
   T.ok(math.abs(c.mean) < 0.02 * target and c.samples > 100,
        ("creep (noise off): mean(−σxy − target) = %.3g Pa for target %.3g Pa, sd %.3g (%d samples)"):format(c.mean, target, c.sd, c.samples))
   T.ok(math.abs(r.stress[#r.stress] - target) < 0.02 * target, ("creep (noise off): final stress %.4g Pa vs target %.4g"):format(r.stress[#r.stress], target))
+  T.ok(c.saturated == 0, "creep (noise off): a held stress: control.saturated = 0", c.saturated)
+  -- a rate_max far below the rate the stress needs: the controller saturates and says so
+  local ts = base:clone()
+  local rsat = ts:run(P.creep{ stress = target, time = 2e4, rate_max = 1e-9 }, { noise = false })
+  local cs = rsat.segments[1].control
+  T.ok(cs.saturated > 0.9 and math.abs(cs.mean) > 0.1 * target,
+       ("creep with rate_max 1e-9: control.saturated = %.2g, the stress missed by %.3g Pa"):format(cs.saturated, cs.mean))
   local tn = base:clone()
   local rn = tn:run(P.creep{ stress = 2 * target, time = 2e4 }, {})
   local cn = rn.segments[1].control
@@ -274,10 +281,45 @@ raises_here(function() t:run(P.oscillate{ amplitude = 0.01, period = 100, cycles
             { "strain-keyed observers need a constant-rate run" }, "strain-keyed observer refused on an oscillation, at the caller's line")
 raises_here(function() dilute():run(P.path{ strain = function(s) return s > 50 and "x" or 0 end, time = 100 }, { noise = false }) end,
             { "tsim.protocol.path: field 'strain' must return a finite number, got x at t = 60 s" }, "path: a function returning a non-number")
+-- N1, N2 in the continuum sign on a known tensor: two cells overlapping along x push
+-- apart, a compression along x: virial s.xx > 0, continuum σxx = −s.xx < 0, σyy = σzz = 0,
+-- so N1 = σxx − σyy < 0 and N2 = 0
+do
+  local t2 = tsim.tissue{ box = 88.0, cells = { { x = 10, y = 20, z = 30, R = 5 }, { x = 18, y = 20, z = 30, R = 5 } }, seed = 1 }
+  local s = t2:stress()
+  local r2 = t2:run(P.rest{ time = 1 }, { dt = 1, noise = false, progress = false })
+  T.ok(s.xx > 0 and s.yy == 0 and r2.N1[1] == -s.xx and r2.N1[1] < 0 and r2.N2[1] == 0 and r2.units.N1 == "Pa",
+       "N1 = sigma_xx - sigma_yy < 0 for a compression along x (tension positive), N2 = 0", r2.N1[1])
+end
+-- stress-controlled oscillation: -sigma_xy follows 0.3 sin(2 pi t / T); G', G'' from the
+-- strain response agree with a strain-controlled oscillation at the strain amplitude
+-- reached (measured: 40.0 vs 41.4 Pa and 9.6 vs 8.8 Pa at N = 150; the stress-controlled
+-- tissue also creeps, 8e-4 strain per cycle, a slightly different state)
+do
+  local Tp = 2000
+  local ts = base:clone()
+  local rs = ts:run(P.oscillate{ stress_amplitude = 0.3, period = Tp, cycles = 4 }, { noise = false, dt = 10 })
+  local sg = rs.segments[1]
+  local amp = 0
+  for i = 1, #sg.stress do if sg.time[i] > Tp then amp = math.max(amp, math.abs(sg.stress[i])) end end
+  T.ok(math.abs(amp - 0.3) < 0.03 and sg.control.saturated == 0, "stress oscillation: the stress amplitude reached is 0.3 Pa (10 %)", amp)
+  local m = sg.moduli
+  local tg = base:clone()
+  local m2 = tg:run(P.oscillate{ amplitude = m.amplitude, period = Tp, cycles = 4 }, { noise = false, dt = 10 }).segments[1].moduli
+  T.ok(math.abs(m.storage / m2.storage - 1) < 0.1 and math.abs(m.loss / m2.loss - 1) < 0.2,
+       ("stress oscillation: G' %.3g, G'' %.3g Pa against strain control %.3g, %.3g"):format(m.storage, m.loss, m2.storage, m2.loss))
+  local g2 = m.storage ^ 2 + m.loss ^ 2
+  T.ok(sg.compliance.storage == m.storage / g2 and sg.compliance.loss == m.loss / g2, "stress oscillation: J' = G'/|G*|^2, J'' = G''/|G*|^2")
+end
+-- the strain per step of a steady run: above 1e-3 (the accuracy report's range) it warns
+T.ok(P.check_strain_step(0.01, 10) == true and P.check_strain_step(1e-5, 10) == false and P.max_strain_step == 1e-3,
+     "steady: rate*dt = 0.1 is beyond the measured accuracy (warns), 1e-4 is within")
 do -- creep without contacts: no stress to hold, the rate goes to its bound (0.01/dt)
   local tt = dilute()
   local r = tt:run(P.creep{ stress = 1, time = 1000 }, { noise = false })
   T.near(r.strain[#r.strain], 1e-3 * 1000, 1e-12, "creep without contacts: strain at rate_max = 0.01/dt")
+  T.ok(r.segments[1].control.saturated == 1, "creep without contacts: control.saturated = 1 (the rate at rate_max throughout)",
+       r.segments[1].control.saturated)
 end
 do -- time-keyed observers work on any protocol
   local fr = tsim.observe.frames{ times = { 0, 50, 100 } }
