@@ -4,6 +4,13 @@
  * int status (TSIM_OK = 0, or one of the codes below) and, when given a non-NULL
  * tsim_err*, fills it with a message that names the function, the field and the
  * allowed range, e.g. "tsim_tissue_new: phi must be in (0, 1), got 1.3".
+ *
+ * The rule is errno's.  A tsim_err is written only when a call fails; a call that
+ * succeeds leaves it as it was (it may still hold the message of an earlier failure).
+ * So test the return value (status != TSIM_OK, NULL, or a negative count) and read
+ * e->code and e->msg only then; to reuse one tsim_err across calls and test it
+ * instead, clear it first (tsim_err_clear).  A message always names the function
+ * that failed, and for files the path and the operating system's reason.
  */
 #ifndef TSIM_ERR_H
 #define TSIM_ERR_H

@@ -2,6 +2,7 @@
  * sphere, a shell, a slab, everything, and their combinations (and, or, not).
  * Nodes are reference counted so that a Lua object can hold a combination whose
  * parts are also held elsewhere. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,44 +26,76 @@ struct tsim_geometry {
     tsim_geometry *a, *b;
 };
 
-static tsim_geometry *node(gkind k)
+static tsim_geometry *node(gkind k, const char *fn, tsim_err *e)
 {
     tsim_geometry *g = calloc(1, sizeof *g);
     if (g) { g->refs = 1; g->kind = k; }
+    else tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
     return g;
 }
 
-tsim_geometry *tsim_geometry_all(void) { return node(G_ALL); }
+/* The constructors' argument checks: NULL (with e set) when a value is out of range. */
+#define BAD(cond, ...) \
+    do { if (!(cond)) { tsim_err_set(e, TSIM_EINVAL, __VA_ARGS__); return NULL; } } while (0)
 
-tsim_geometry *tsim_geometry_random(long count, double fraction, uint64_t seed, int has_seed)
+tsim_geometry *tsim_geometry_all(tsim_err *e) { return node(G_ALL, "tsim_geometry_all", e); }
+
+tsim_geometry *tsim_geometry_random(long count, double fraction, uint64_t seed, int has_seed, tsim_err *e)
 {
-    tsim_geometry *g = node(G_RANDOM);
-    if (g) { g->count = count; g->fraction = fraction; g->seed = seed; g->has_seed = has_seed; }
+    const char *fn = "tsim_geometry_random";
+    BAD(count >= -1, "%s: count must be >= 0 (cells), or -1 to use fraction, got %ld", fn, count);
+    if (count < 0)
+        BAD(fraction >= 0 && fraction <= 1, "%s: fraction must be in [0, 1], got %g", fn, fraction);
+    tsim_geometry *g = node(G_RANDOM, fn, e);
+    if (g) { g->count = count; g->fraction = fraction; g->seed = seed; g->has_seed = has_seed != 0; }
     return g;
 }
 
-static void set_centre(tsim_geometry *g, const double *c)
+static int set_centre(tsim_geometry *g, const double *c, const char *fn, tsim_err *e)
 {
-    if (c) { memcpy(g->centre, c, sizeof g->centre); g->has_centre = 1; }
+    if (!c) return TSIM_OK;
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(c[k]))
+            return tsim_err_set(e, TSIM_EINVAL, "%s: centre[%d] must be finite (µm), got %g", fn, k, c[k]);
+    memcpy(g->centre, c, sizeof g->centre);
+    g->has_centre = 1;
+    return TSIM_OK;
 }
 
-tsim_geometry *tsim_geometry_sphere(double radius, const double *centre)
+static tsim_geometry *round_node(gkind k, double r_in, double r_out, const double *centre,
+                                 const char *fn, tsim_err *e)
 {
-    tsim_geometry *g = node(G_SPHERE);
-    if (g) { g->r_in = -1; g->r_out = radius; set_centre(g, centre); }
+    tsim_geometry *g = node(k, fn, e);
+    if (!g) return NULL;
+    g->r_in = r_in;
+    g->r_out = r_out;
+    if (set_centre(g, centre, fn, e)) { free(g); return NULL; }
     return g;
 }
 
-tsim_geometry *tsim_geometry_shell(double r_in, double r_out, const double *centre)
+tsim_geometry *tsim_geometry_sphere(double radius, const double *centre, tsim_err *e)
 {
-    tsim_geometry *g = node(G_SHELL);
-    if (g) { g->r_in = r_in; g->r_out = r_out; set_centre(g, centre); }
-    return g;
+    const char *fn = "tsim_geometry_sphere";
+    BAD(isfinite(radius) && radius >= 0, "%s: radius must be finite and >= 0 (µm), got %g", fn, radius);
+    return round_node(G_SPHERE, -1, radius, centre, fn, e);
 }
 
-tsim_geometry *tsim_geometry_slab(int axis, double lo, double hi)
+tsim_geometry *tsim_geometry_shell(double r_in, double r_out, const double *centre, tsim_err *e)
 {
-    tsim_geometry *g = node(G_SLAB);
+    const char *fn = "tsim_geometry_shell";
+    BAD(isfinite(r_in) && r_in >= 0, "%s: r_in must be finite and >= 0 (µm), got %g", fn, r_in);
+    BAD(isfinite(r_out) && r_out > r_in, "%s: r_out must be finite and > r_in = %g (µm), got %g", fn, r_in,
+        r_out);
+    return round_node(G_SHELL, r_in, r_out, centre, fn, e);
+}
+
+tsim_geometry *tsim_geometry_slab(int axis, double lo, double hi, tsim_err *e)
+{
+    const char *fn = "tsim_geometry_slab";
+    BAD(axis >= 0 && axis <= 2, "%s: axis must be 0, 1 or 2 (x, y, z), got %d", fn, axis);
+    BAD(!isnan(lo), "%s: lo must be a number (µm), got %g", fn, lo);
+    BAD(!isnan(hi) && hi > lo, "%s: hi must be > lo = %g (µm), got %g", fn, lo, hi);
+    tsim_geometry *g = node(G_SLAB, fn, e);
     if (g) { g->axis = axis; g->lo = lo; g->hi = hi; }
     return g;
 }
@@ -73,16 +106,25 @@ tsim_geometry *tsim_geometry_ref(tsim_geometry *g)
     return g;
 }
 
-static tsim_geometry *combine(gkind k, tsim_geometry *a, tsim_geometry *b)
+static tsim_geometry *combine(gkind k, tsim_geometry *a, tsim_geometry *b, const char *fn, tsim_err *e)
 {
-    tsim_geometry *g = node(k);
+    BAD(a, "%s: first geometry is NULL", fn);
+    BAD(b || k == G_NOT, "%s: second geometry is NULL", fn);
+    tsim_geometry *g = node(k, fn, e);
     if (g) { g->a = tsim_geometry_ref(a); g->b = tsim_geometry_ref(b); }
     return g;
 }
+#undef BAD
 
-tsim_geometry *tsim_geometry_and(tsim_geometry *a, tsim_geometry *b) { return combine(G_AND, a, b); }
-tsim_geometry *tsim_geometry_or(tsim_geometry *a, tsim_geometry *b) { return combine(G_OR, a, b); }
-tsim_geometry *tsim_geometry_not(tsim_geometry *a) { return combine(G_NOT, a, NULL); }
+tsim_geometry *tsim_geometry_and(tsim_geometry *a, tsim_geometry *b, tsim_err *e)
+{
+    return combine(G_AND, a, b, "tsim_geometry_and", e);
+}
+tsim_geometry *tsim_geometry_or(tsim_geometry *a, tsim_geometry *b, tsim_err *e)
+{
+    return combine(G_OR, a, b, "tsim_geometry_or", e);
+}
+tsim_geometry *tsim_geometry_not(tsim_geometry *a, tsim_err *e) { return combine(G_NOT, a, NULL, "tsim_geometry_not", e); }
 
 void tsim_geometry_free(tsim_geometry *g)
 {
@@ -185,6 +227,8 @@ static long select_rec(const tsim_geometry *g, const tsim_tissue *t, unsigned ch
 
 long tsim_geometry_select(const tsim_geometry *g, const tsim_tissue *t, unsigned char *mask, tsim_err *e)
 {
-    if (!g) return -tsim_err_set(e, TSIM_EINVAL, "geometry: NULL selector");
+    if (!g || !t || !mask)
+        return -tsim_err_set(e, TSIM_EINVAL, "tsim_geometry_select: %s is NULL",
+                             !g ? "the geometry" : !t ? "the tissue" : "mask");
     return select_rec(g, t, mask, e);
 }

@@ -4,8 +4,10 @@
  * Lees–Edwards boundaries (flow x, gradient y).  Units everywhere: length µm,
  * time s, force µN, modulus MPa (= µN/µm²), viscosity µN·s/µm².  Stress is
  * returned in Pa (1 µN/µm² = 1e6 Pa).  Conventions are written down in
- * docs/model.md; every function that can fail returns a TSIM_* status (err.h) and
- * fills an optional tsim_err with a message naming the function and the field.
+ * docs/model.md; every function that can fail returns a TSIM_* status (err.h), or
+ * NULL for a constructor, and fills an optional tsim_err with a message naming the
+ * function and the field.  The rule is errno's: e is written only on failure, so read
+ * it only after a call has reported one (err.h).
  *
  * The core knows nothing of Lua; the binding (src/lua/) sits on top of this file.
  */
@@ -21,6 +23,10 @@
 #ifndef TSIM_VERSION
 #define TSIM_VERSION "unknown"
 #endif
+
+/* The C API's version: 2 since the geometry constructors take a tsim_err * (1 before;
+ * docs/embedding.md lists the changes).  Hosts can test it with #if. */
+#define TSIM_API_VERSION 2
 
 #define TSIM_MAX_TYPES 64
 #define TSIM_NAME_LEN 32
@@ -106,21 +112,29 @@ int tsim_tissue_assign(tsim_tissue *t, const tsim_celltype *ct, const unsigned c
                        tsim_err *e);
 
 /* ---- geometries (cell selectors) ------------------------------------------ */
+/* Every constructor checks its arguments and returns NULL with e set (TSIM_EINVAL
+ * naming the function and the argument, TSIM_ENOMEM) on failure; e may be NULL.
+ * (API 2: the tsim_err * argument is new; docs/embedding.md.) */
 typedef struct tsim_geometry tsim_geometry;
-/* count >= 0 selects exactly count cells; else fraction in [0,1] of n (rounded). */
-tsim_geometry *tsim_geometry_random(long count, double fraction, uint64_t seed, int has_seed);
-/* centre NULL: the box centre at selection time.  Cells whose centre lies within
- * radius (minimum image) are selected. */
-tsim_geometry *tsim_geometry_sphere(double radius, const double *centre);
-/* Cells with lo <= coordinate[axis] < hi (wrapped coordinates). */
-tsim_geometry *tsim_geometry_slab(int axis, double lo, double hi);
-/* Cells with r_in <= distance from centre < r_out. */
-tsim_geometry *tsim_geometry_shell(double r_in, double r_out, const double *centre);
-tsim_geometry *tsim_geometry_all(void);
-/* Combinations take references (reference counted; free each handle you own). */
-tsim_geometry *tsim_geometry_and(tsim_geometry *a, tsim_geometry *b);
-tsim_geometry *tsim_geometry_or(tsim_geometry *a, tsim_geometry *b);
-tsim_geometry *tsim_geometry_not(tsim_geometry *a);
+/* count >= 0 selects exactly count cells (checked against n at selection time);
+ * count = -1: fraction in [0,1] of n (rounded). */
+tsim_geometry *tsim_geometry_random(long count, double fraction, uint64_t seed, int has_seed,
+                                    tsim_err *e);
+/* radius finite, >= 0 (µm); centre NULL: the box centre at selection time, else three
+ * finite coordinates (µm).  Cells whose centre lies within radius (minimum image) are
+ * selected. */
+tsim_geometry *tsim_geometry_sphere(double radius, const double *centre, tsim_err *e);
+/* Cells with lo <= coordinate[axis] < hi (wrapped coordinates); axis 0, 1, 2 (x, y, z);
+ * lo and hi not NaN (±inf allowed), hi > lo. */
+tsim_geometry *tsim_geometry_slab(int axis, double lo, double hi, tsim_err *e);
+/* Cells with r_in <= distance from centre < r_out; 0 <= r_in < r_out, finite. */
+tsim_geometry *tsim_geometry_shell(double r_in, double r_out, const double *centre, tsim_err *e);
+tsim_geometry *tsim_geometry_all(tsim_err *e);
+/* Combinations take references (reference counted; free each handle you own); NULL
+ * operands are refused. */
+tsim_geometry *tsim_geometry_and(tsim_geometry *a, tsim_geometry *b, tsim_err *e);
+tsim_geometry *tsim_geometry_or(tsim_geometry *a, tsim_geometry *b, tsim_err *e);
+tsim_geometry *tsim_geometry_not(tsim_geometry *a, tsim_err *e);
 tsim_geometry *tsim_geometry_ref(tsim_geometry *g);
 void tsim_geometry_free(tsim_geometry *g); /* drops one reference; NULL-safe */
 /* Evaluate on t: mask[i] = 1 if selected.  Returns selected count or -status. */

@@ -146,17 +146,19 @@ static geom_ud *geom_slot(lua_State *L)
     return u;
 }
 
-static int geom_done(lua_State *L, geom_ud *u)
+static int geom_done(lua_State *L, geom_ud *u, const tsim_err *e)
 {
-    if (!u->g) return luaL_error(L, "geometry: out of memory");
+    if (!u->g) return luaL_error(L, "%s", e->msg[0] ? e->msg : "geometry: out of memory");
     return 1;
 }
 
-#define PUSH_GEOM(L, expr)             \
-    do {                               \
-        geom_ud *slot_ = geom_slot(L); \
-        slot_->g = (expr);             \
-        return geom_done(L, slot_);    \
+/* expr may use &gerr (the constructor's tsim_err) */
+#define PUSH_GEOM(L, expr)                   \
+    do {                                     \
+        tsim_err gerr = {0, ""};             \
+        geom_ud *slot_ = geom_slot(L);       \
+        slot_->g = (expr);                   \
+        return geom_done(L, slot_, &gerr);   \
     } while (0)
 
 /* __gc and __close */
@@ -201,7 +203,7 @@ static int g_random(lua_State *L)
     int has_seed = !lua_isnil(L, -1);
     lua_pop(L, 1);
     long long seed = tsimL_get_int(L, 1, fn, "seed", 0, 0, 9007199254740991LL, 0);
-    PUSH_GEOM(L, tsim_geometry_random(count, frac, (uint64_t)seed, has_seed));
+    PUSH_GEOM(L, tsim_geometry_random(count, frac, (uint64_t)seed, has_seed, &gerr));
 }
 
 /* tsim.geometry.sphere{ radius =, centre = {x,y,z} } */
@@ -214,7 +216,7 @@ static int g_sphere(lua_State *L)
     double c[3];
     int has;
     read_centre(L, fn, c, &has);
-    PUSH_GEOM(L, tsim_geometry_sphere(r, has ? c : NULL));
+    PUSH_GEOM(L, tsim_geometry_sphere(r, has ? c : NULL, &gerr));
 }
 
 /* tsim.geometry.shell{ inner =, outer =, centre = } */
@@ -228,7 +230,7 @@ static int g_shell(lua_State *L)
     double c[3];
     int has;
     read_centre(L, fn, c, &has);
-    PUSH_GEOM(L, tsim_geometry_shell(ri, ro, has ? c : NULL));
+    PUSH_GEOM(L, tsim_geometry_shell(ri, ro, has ? c : NULL, &gerr));
 }
 
 /* tsim.geometry.slab{ axis = "x"|"y"|"z", from =, to = } */
@@ -241,22 +243,22 @@ static int g_slab(lua_State *L)
     int axis = tsimL_get_choice(L, 1, fn, "axis", "x", axes);
     double lo = tsimL_get_num(L, 1, fn, "from", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
     double hi = tsimL_get_num(L, 1, fn, "to", 0, lo, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
-    PUSH_GEOM(L, tsim_geometry_slab(axis, lo, hi));
+    PUSH_GEOM(L, tsim_geometry_slab(axis, lo, hi, &gerr));
 }
 
-static int g_all(lua_State *L) { PUSH_GEOM(L, tsim_geometry_all()); }
+static int g_all(lua_State *L) { PUSH_GEOM(L, tsim_geometry_all(&gerr)); }
 
 static int g_combine(lua_State *L, int kind, const char *fn)
 {
     int n = lua_gettop(L);
     if (n < (kind == 2 ? 1 : 2)) tsimL_error(L, fn, "needs %s geometries", kind == 2 ? "one" : "two or more");
-    if (kind == 2) PUSH_GEOM(L, tsim_geometry_not(check_geom(L, 1, fn)));
+    if (kind == 2) PUSH_GEOM(L, tsim_geometry_not(check_geom(L, 1, fn), &gerr));
     for (int i = 1; i <= n; i++) check_geom(L, i, fn); /* raise before owning anything */
     geom_ud *u = geom_slot(L);
     u->g = tsim_geometry_ref(check_geom(L, 1, fn));
     for (int i = 2; i <= n; i++) {
         tsim_geometry *b = check_geom(L, i, fn);
-        tsim_geometry *c = kind == 0 ? tsim_geometry_and(u->g, b) : tsim_geometry_or(u->g, b);
+        tsim_geometry *c = kind == 0 ? tsim_geometry_and(u->g, b, NULL) : tsim_geometry_or(u->g, b, NULL);
         tsim_geometry_free(u->g);
         u->g = c;
         if (!c) return luaL_error(L, "geometry: out of memory");

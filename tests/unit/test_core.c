@@ -23,7 +23,7 @@ static tsim_tissue *make_tissue(int n, double phi, double poly, uint64_t seed, i
         strcpy(B.name, "B");
         B.E = 5e-3;
         B.nu = 0.4;
-        tsim_geometry *g = tsim_geometry_random(-1, 0.4, 7, 1);
+        tsim_geometry *g = tsim_geometry_random(-1, 0.4, 7, 1, NULL);
         unsigned char *mask = malloc((size_t)n);
         tsim_geometry_select(g, t, mask, &e);
         tsim_tissue_assign(t, &B, mask, &e);

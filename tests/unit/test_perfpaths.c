@@ -146,7 +146,7 @@ static tsim_tissue *make(int n, double phi, uint64_t seed, int kinds, double ski
         B.nu = 0.4;
         B.mu = 0.07;
         B.eta_spread = 0.3;
-        tsim_geometry *g = tsim_geometry_random(-1, 0.35, 7, 1);
+        tsim_geometry *g = tsim_geometry_random(-1, 0.35, 7, 1, NULL);
         unsigned char *mask = malloc((size_t)n);
         tsim_geometry_select(g, t, mask, &e);
         tsim_tissue_assign(t, &B, mask, &e);
