@@ -12,7 +12,9 @@
 #        lua       core, analysis, io, lua   (never app)
 #        app       everything
 #      and src/core, src/analysis, src/io include no Lua header (<lua.h>,
-#      <lauxlib.h>, <lualib.h>).
+#      <lauxlib.h>, <lualib.h>); no file outside src/core includes a private
+#      header of the core (src/core/*_impl.h: the tissue's layout, the list's):
+#      the other layers reach a tissue through core functions only.
 #   2. no include circle between the files of src/ (a file that reaches itself
 #      through its includes).
 #   3. with BUILD_DIR (its obj/ folder built): no circle of calls between the .c
@@ -72,6 +74,15 @@ if [ -s "$tmp/luahdr" ]; then
     echo "not ok - layers: a Lua header in src/core, src/analysis or src/io:"; sed 's/^/  /' "$tmp/luahdr"; fail=1
 else
     echo "ok - layers: no Lua header in src/core, src/analysis, src/io"
+fi
+
+# ---- 1b. the core's private headers stay in the core
+awk '$1 !~ /^src\/core\// && $2 ~ /^src\/core\/[^\/]*_impl\.h$/ { print "  " $1 " includes " $2 }' \
+    "$tmp/inc" >"$tmp/impl"
+if [ -s "$tmp/impl" ]; then
+    echo "not ok - layers: a private core header (src/core/*_impl.h) included outside src/core:"; cat "$tmp/impl"; fail=1
+else
+    echo "ok - layers: src/core/*_impl.h included only inside src/core"
 fi
 
 # ---- cycle search over "FROM TO" edges on stdin: prints one cycle, if any

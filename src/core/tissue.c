@@ -74,6 +74,9 @@ oom:
     return NULL;
 }
 
+/* The one constructor of a tissue's storage (tissue_state.h): also for checkpoint restore. */
+tsim_tissue *tsim_tissue_alloc_(int n, tsim_err *e) { return alloc_tissue(n, e); }
+
 void tsim_tissue_free(tsim_tissue *t)
 {
     if (!t) return;

@@ -1,5 +1,6 @@
 /* tissue_impl.h — the tissue's internal layout, shared by the core's own files
- * (tissue.c, neighbour.c, force.c, integrate.c, relax.c, checkpoint.c).  Not part
+ * (tissue.c, tissue_state.c, neighbour.c, force.c, integrate.c, relax.c; src/io/checkpoint.c
+ * goes through tissue_state.h).  Not part
  * of the public interface.
  *
  * Memory layout (bytes per cell, always present): pos 32 (x, y, z, R), img 12,
@@ -16,6 +17,7 @@
 
 #include "minimage.h"
 #include "tsim.h"
+#include "tissue_state.h"
 
 typedef struct tsim_nlist {
     int mode;          /* 0: cell list + Verlet list; 1: all pairs; 2: multi-image  */

@@ -7,7 +7,10 @@
  * preparation cache) do not write into each other's temporary file.
  * Layout: magic "TSIMCKP1", version (2), then fields in order (host byte order),
  * an optional opaque blob (the Lua layer stores its protocol state there), then a
- * 64-bit FNV-1a checksum of everything before it.
+ * 64-bit FNV-1a checksum of everything before it, and nothing after it: a file whose
+ * length differs from the one its header implies (truncated, or with bytes appended)
+ * is refused.  The tissue is seen only through core/tissue_state.h (the core's own
+ * constructor and state view), never through its internal layout.
  */
 #include <errno.h>
 #include <stdio.h>
@@ -15,8 +18,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "core/neighbour.h"
-#include "core/tissue_impl.h"
+#include "core/tissue_state.h"
 
 static const char MAGIC[8] = {'T', 'S', 'I', 'M', 'C', 'K', 'P', '1'};
 
@@ -48,48 +50,54 @@ int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e)
     return tsim_checkpoint_write_ex(t, path, NULL, 0, e);
 }
 
+/* The fields in file order, after the magic (the layout of version 2). */
+static void put_state(wr *w, const tsim_state_ *s, const char *blob, size_t blob_len)
+{
+    size_t n = (size_t)s->n;
+    int32_t ver = 2;
+    put(w, &ver, sizeof ver);
+    put(w, &s->n, sizeof s->n);
+    put(w, &s->L, sizeof s->L);
+    put(w, &s->strain, sizeof s->strain);
+    put(w, &s->time, sizeof s->time);
+    put(w, &s->step, sizeof s->step);
+    put(w, &s->seed, sizeof s->seed);
+    put(w, &s->skin, sizeof s->skin);
+    put(w, &s->ntypes, sizeof s->ntypes);
+    put(w, s->types, (size_t)s->ntypes * sizeof *s->types);
+    put(w, s->pos, 4 * n * sizeof(double));
+    put(w, s->img, 3 * n * sizeof(int32_t));
+    put(w, s->species, n * sizeof(uint16_t));
+    put(w, s->disp, 3 * n * sizeof(double));
+    put(w, &s->strain_at_build, sizeof(double));
+    put(w, &s->nl_valid, sizeof s->nl_valid);
+    put(w, &s->sub_m, sizeof s->sub_m);
+    put(w, &s->sub_dt, sizeof(double));
+    put(w, &s->sub_limit, sizeof(double));
+    put(w, &s->sub_policy, sizeof s->sub_policy);
+    put(w, &s->sub_valid, sizeof s->sub_valid);
+    put(w, &s->rebuilds, sizeof s->rebuilds);
+    put(w, &s->has_orient, sizeof s->has_orient);
+    if (s->has_orient) put(w, s->orient, 3 * n * sizeof(double));
+    uint64_t blen = blob ? (uint64_t)blob_len : 0;
+    put(w, &blen, sizeof blen);
+    if (blen) put(w, blob, (size_t)blen);
+}
+
 int tsim_checkpoint_write_ex(const tsim_tissue *t, const char *path, const char *blob, size_t blob_len,
                              tsim_err *e)
 {
     char tmp[4096];
+    if (!t || !path) return tsim_err_set(e, TSIM_EINVAL, "checkpoint: %s is NULL", !t ? "the tissue" : "path");
     if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
         return tsim_err_set(e, TSIM_EINVAL, "checkpoint: path too long");
     FILE *f = fopen(tmp, "wb");
     if (!f) return tsim_err_set(e, TSIM_EIO, "checkpoint: cannot create '%s': %s", tmp, strerror(errno));
     wr w = {f, 14695981039346656037ULL, 0};
-    size_t n = (size_t)t->n;
-    int32_t ver = 2, nn = t->n, nt = t->ntypes, has_orient = t->orient != NULL, valid = t->nl.valid;
+    tsim_state_ s;
+    tsim_state_get_(t, &s);
     put(&w, MAGIC, 8);
-    put(&w, &ver, sizeof ver);
-    put(&w, &nn, sizeof nn);
-    put(&w, &t->L, sizeof t->L);
-    put(&w, &t->strain, sizeof t->strain);
-    put(&w, &t->time, sizeof t->time);
-    int64_t step = t->step;
-    put(&w, &step, sizeof step);
-    put(&w, &t->seed, sizeof t->seed);
-    put(&w, &t->nl.skin, sizeof t->nl.skin);
-    put(&w, &nt, sizeof nt);
-    put(&w, t->types, (size_t)nt * sizeof *t->types);
-    put(&w, t->pos, 4 * n * sizeof(double));
-    put(&w, t->img, 3 * n * sizeof(int32_t));
-    put(&w, t->species, n * sizeof(uint16_t));
-    put(&w, t->disp, 3 * n * sizeof(double));
-    put(&w, &t->nl.strain_at_build, sizeof(double));
-    put(&w, &valid, sizeof valid);
-    int32_t subm = t->sub_m, subp = t->sub_policy, subv = t->sub_valid;
-    put(&w, &subm, sizeof subm);
-    put(&w, &t->sub_dt, sizeof(double));
-    put(&w, &t->sub_limit, sizeof(double));
-    put(&w, &subp, sizeof subp);
-    put(&w, &subv, sizeof subv);
-    int64_t rebuilds = t->nl.rebuilds;
-    put(&w, &rebuilds, sizeof rebuilds);
-    put(&w, &has_orient, sizeof has_orient);
-    if (has_orient) put(&w, t->orient, 3 * n * sizeof(double));
-    uint64_t blen = blob ? (uint64_t)blob_len : 0;
-    put(&w, &blen, sizeof blen);
-    if (blen) put(&w, blob, (size_t)blen);
+    put_state(&w, &s, blob, blob_len);
     uint64_t h = w.h;
     if (!w.bad && fwrite(&h, sizeof h, 1, f) != 1) w.bad = 1;
     if (fflush(f) != 0) w.bad = 1;
@@ -113,114 +121,130 @@ tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e)
     return tsim_checkpoint_read_ex(path, NULL, NULL, e);
 }
 
-tsim_tissue *tsim_checkpoint_read_ex(const char *path, char **blob, size_t *blob_len, tsim_err *e)
+/* A restore in progress: the file, its length, the checksum, the tissue, the blob. */
+typedef struct {
+    const char *path;
+    wr r;
+    long size;          /* bytes in the file */
+    int32_t ver;
+    tsim_tissue *t;
+    tsim_state_ s;
+    char *blob;
+    uint64_t blen;
+} rd;
+
+static int corrupt(rd *c, tsim_err *e)
 {
-    char *b = NULL;
-    if (blob) *blob = NULL;
-    if (blob_len) *blob_len = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f) { tsim_err_set(e, TSIM_EIO, "restore: cannot open '%s': %s", path, strerror(errno)); return NULL; }
-    wr r = {f, 14695981039346656037ULL, 0};
+    return tsim_err_set(e, TSIM_EIO, "restore: '%s' is truncated or corrupt", c->path);
+}
+
+/* magic, version, cell count; then the tissue of that many cells */
+static int get_head(rd *c, tsim_err *e)
+{
     char magic[8];
-    int32_t ver = 0, nn = 0, nt = 0;
-    tsim_tissue *t = NULL;
-    if (!get(&r, magic, 8) || memcmp(magic, MAGIC, 8) != 0) {
-        tsim_err_set(e, TSIM_EIO, "restore: '%s' is not a tsim checkpoint", path);
-        goto fail;
+    int32_t nn = 0;
+    if (!get(&c->r, magic, 8) || memcmp(magic, MAGIC, 8) != 0)
+        return tsim_err_set(e, TSIM_EIO, "restore: '%s' is not a tsim checkpoint", c->path);
+    get(&c->r, &c->ver, sizeof c->ver);
+    get(&c->r, &nn, sizeof nn);
+    if (c->r.bad || (c->ver != 1 && c->ver != 2) || nn < 1 || nn > 100000000)
+        return tsim_err_set(e, TSIM_EIO, "restore: '%s': unsupported version %d or bad cell count %d", c->path,
+                            c->ver, nn);
+    /* the smallest file of nn cells: header, one type, the per-cell arrays, the checksum */
+    if ((double)nn * (32 + 12 + 2 + 24) > (double)c->size) return corrupt(c, e);
+    c->t = tsim_tissue_alloc_(nn, e);
+    if (!c->t) return tsim_err_set(e, TSIM_ENOMEM, "restore: out of memory for %d cells", nn);
+    tsim_state_get_(c->t, &c->s);
+    c->s.n = nn;
+    return TSIM_OK;
+}
+
+/* every field after the cell count, in the order put_state writes them */
+static int get_body(rd *c, tsim_err *e)
+{
+    wr *r = &c->r;
+    tsim_state_ *s = &c->s;
+    size_t n = (size_t)s->n;
+    get(r, &s->L, sizeof s->L);
+    get(r, &s->strain, sizeof s->strain);
+    get(r, &s->time, sizeof s->time);
+    get(r, &s->step, sizeof s->step);
+    get(r, &s->seed, sizeof s->seed);
+    get(r, &s->skin, sizeof s->skin);
+    get(r, &s->ntypes, sizeof s->ntypes);
+    if (r->bad || s->ntypes < 1 || s->ntypes > TSIM_MAX_TYPES) return corrupt(c, e);
+    get(r, s->types, (size_t)s->ntypes * sizeof *s->types);
+    get(r, s->pos, 4 * n * sizeof(double));
+    get(r, s->img, 3 * n * sizeof(int32_t));
+    get(r, s->species, n * sizeof(uint16_t));
+    get(r, s->disp, 3 * n * sizeof(double));
+    get(r, &s->strain_at_build, sizeof(double));
+    s->sub_m = 1;
+    get(r, &s->nl_valid, sizeof s->nl_valid);
+    get(r, &s->sub_m, sizeof s->sub_m);
+    get(r, &s->sub_dt, sizeof(double));
+    get(r, &s->sub_limit, sizeof(double));
+    get(r, &s->sub_policy, sizeof s->sub_policy);
+    get(r, &s->sub_valid, sizeof s->sub_valid);
+    get(r, &s->rebuilds, sizeof s->rebuilds);
+    get(r, &s->has_orient, sizeof s->has_orient);
+    if (r->bad) return corrupt(c, e);
+    if (s->has_orient) {
+        if (tsim_state_orient_(c->t, s, e)) return tsim_err_set(e, TSIM_ENOMEM, "restore: out of memory");
+        get(r, s->orient, 3 * n * sizeof(double));
     }
-    get(&r, &ver, sizeof ver);
-    get(&r, &nn, sizeof nn);
-    if (r.bad || (ver != 1 && ver != 2) || nn < 1 || nn > 100000000) {
-        tsim_err_set(e, TSIM_EIO, "restore: '%s': unsupported version %d or bad cell count %d", path, ver, nn);
-        goto fail;
-    }
-    t = calloc(1, sizeof *t);
-    if (!t) goto oom;
-    size_t n = (size_t)nn;
-    t->n = nn;
-    t->pos = aligned_alloc(64, ((4 * n * sizeof(double) + 63) / 64) * 64);
-    t->img = malloc(3 * n * sizeof(int32_t));
-    t->species = malloc(n * sizeof(uint16_t));
-    t->inv_alpha = malloc(n * sizeof(double));
-    t->force = calloc(3 * n, sizeof(double));
-    t->disp = malloc(3 * n * sizeof(double));
-    if (!t->pos || !t->img || !t->species || !t->inv_alpha || !t->force || !t->disp) goto oom;
-    get(&r, &t->L, sizeof t->L);
-    get(&r, &t->strain, sizeof t->strain);
-    get(&r, &t->time, sizeof t->time);
-    int64_t step = 0;
-    get(&r, &step, sizeof step);
-    t->step = (long)step;
-    get(&r, &t->seed, sizeof t->seed);
-    get(&r, &t->nl.skin, sizeof t->nl.skin);
-    get(&r, &nt, sizeof nt);
-    if (r.bad || nt < 1 || nt > TSIM_MAX_TYPES) { tsim_err_set(e, TSIM_EIO, "restore: '%s' is truncated or corrupt", path); goto fail; }
-    t->ntypes = nt;
-    get(&r, t->types, (size_t)nt * sizeof *t->types);
-    get(&r, t->pos, 4 * n * sizeof(double));
-    get(&r, t->img, 3 * n * sizeof(int32_t));
-    get(&r, t->species, n * sizeof(uint16_t));
-    get(&r, t->disp, 3 * n * sizeof(double));
-    get(&r, &t->nl.strain_at_build, sizeof(double));
-    int32_t valid = 0, subm = 1, subp = 0, subv = 0, has_orient = 0;
-    get(&r, &valid, sizeof valid);
-    get(&r, &subm, sizeof subm);
-    get(&r, &t->sub_dt, sizeof(double));
-    get(&r, &t->sub_limit, sizeof(double));
-    get(&r, &subp, sizeof subp);
-    get(&r, &subv, sizeof subv);
-    int64_t rebuilds = 0;
-    get(&r, &rebuilds, sizeof rebuilds);
-    get(&r, &has_orient, sizeof has_orient);
-    if (has_orient) {
-        t->orient = malloc(3 * n * sizeof(double));
-        if (!t->orient) goto oom;
-        get(&r, t->orient, 3 * n * sizeof(double));
-    }
-    uint64_t blen = 0;
-    if (ver >= 2) {
-        get(&r, &blen, sizeof blen);
-        if (r.bad || blen > ((uint64_t)1 << 34)) { tsim_err_set(e, TSIM_EIO, "restore: '%s' is truncated or corrupt", path); goto fail; }
-        if (blen) {
-            b = malloc((size_t)blen + 1);
-            if (!b) goto oom;
-            get(&r, b, (size_t)blen);
-            b[blen] = '\0';
+    return r->bad ? corrupt(c, e) : TSIM_OK;
+}
+
+/* the blob (version 2), the checksum, and the end of the file right after it */
+static int get_tail(rd *c, tsim_err *e)
+{
+    if (c->ver >= 2) {
+        get(&c->r, &c->blen, sizeof c->blen);
+        if (c->r.bad || c->blen > (uint64_t)c->size) return corrupt(c, e);
+        if (c->blen) {
+            c->blob = malloc((size_t)c->blen + 1);
+            if (!c->blob) return tsim_err_set(e, TSIM_ENOMEM, "restore: out of memory");
+            get(&c->r, c->blob, (size_t)c->blen);
+            c->blob[c->blen] = '\0';
         }
     }
-    uint64_t want = r.h, got = 0;
-    if (r.bad || fread(&got, sizeof got, 1, f) != 1 || got != want) {
-        tsim_err_set(e, TSIM_EIO, "restore: '%s' is truncated or corrupt (checksum mismatch)", path);
-        goto fail;
+    uint64_t want = c->r.h, got = 0;
+    if (c->r.bad || fread(&got, sizeof got, 1, c->r.f) != 1 || got != want)
+        return tsim_err_set(e, TSIM_EIO, "restore: '%s' is truncated or corrupt (checksum mismatch)", c->path);
+    long end = ftell(c->r.f);
+    if (end != c->size)
+        return tsim_err_set(e, TSIM_EIO,
+                            "restore: '%s' is corrupt (length mismatch: %ld bytes, the checkpoint ends at %ld: "
+                            "%ld trailing bytes)",
+                            c->path, c->size, end, c->size - end);
+    return TSIM_OK;
+}
+
+tsim_tissue *tsim_checkpoint_read_ex(const char *path, char **blob, size_t *blob_len, tsim_err *e)
+{
+    if (blob) *blob = NULL;
+    if (blob_len) *blob_len = 0;
+    if (!path) { tsim_err_set(e, TSIM_EINVAL, "restore: path is NULL"); return NULL; }
+    rd c = {.path = path, .r = {NULL, 14695981039346656037ULL, 0}};
+    c.r.f = fopen(path, "rb");
+    if (!c.r.f) { tsim_err_set(e, TSIM_EIO, "restore: cannot open '%s': %s", path, strerror(errno)); return NULL; }
+    if (fseek(c.r.f, 0, SEEK_END) != 0 || (c.size = ftell(c.r.f)) < 0 || fseek(c.r.f, 0, SEEK_SET) != 0) {
+        tsim_err_set(e, TSIM_EIO, "restore: cannot read '%s': %s", path, strerror(errno));
+        fclose(c.r.f);
+        return NULL;
     }
-    for (int i = 0; i < nn; i++)
-        if (t->species[i] >= nt) { tsim_err_set(e, TSIM_EIO, "restore: '%s': bad species", path); goto fail; }
-    fclose(f);
-    f = NULL;
-    t->invL = 1.0 / t->L;
-    t->sub_m = subm;
-    t->sub_policy = subp;
-    t->sub_valid = subv;
-    t->nl.rebuilds = (long)rebuilds;
-    tsim_refresh_pair_table_(t);
-    {
-        double rmax = 0, rsum = 0;
-        for (int i = 0; i < nn; i++) { double R = t->pos[4 * i + 3]; if (R > rmax) rmax = R; rsum += R; }
-        t->Rmax = rmax;
-        t->Rmean = rsum / nn;
+    int rc = get_head(&c, e);
+    if (!rc) rc = get_body(&c, e);
+    if (!rc) rc = get_tail(&c, e);
+    fclose(c.r.f);
+    if (!rc) rc = tsim_state_put_(c.t, &c.s, "restore", e);
+    if (rc) {
+        free(c.blob);
+        tsim_tissue_free(c.t);
+        return NULL;
     }
-    tsim_refresh_friction_(t);
-    if (valid) {
-        if (tsim_nlist_resume_(t, e)) goto fail;
-    }
-    if (blob) { *blob = b; if (blob_len) *blob_len = (size_t)blen; }
-    else free(b);
-    return t;
-oom:
-    tsim_err_set(e, TSIM_ENOMEM, "restore: out of memory");
-fail:
-    free(b);
-    if (f) fclose(f);
-    tsim_tissue_free(t);
-    return NULL;
+    if (blob) { *blob = c.blob; if (blob_len) *blob_len = (size_t)c.blen; }
+    else free(c.blob);
+    return c.t;
 }

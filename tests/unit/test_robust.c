@@ -95,6 +95,23 @@ static void test_full_disk(void)
     r = tsim_checkpoint_read(path, &e);
     CHECK(r == NULL && strstr(e.msg, "checksum"), "a corrupted checkpoint is refused by its checksum");
     tsim_tissue_free(r);
+    /* bytes appended after the checksum (1 and 4096): refused, naming the length */
+    for (int extra = 1; extra <= 4096; extra *= 4096) {
+        tsim_checkpoint_write(t, path, &e);
+        r = tsim_checkpoint_read(path, &e);
+        CHECK(r != NULL, "a fresh checkpoint restores (before appending)");
+        tsim_tissue_free(r);
+        f = fopen(path, "ab");
+        for (int k = 0; k < extra; k++) fputc(k & 0xff, f);
+        fclose(f);
+        r = tsim_checkpoint_read(path, &e);
+        char want[64];
+        snprintf(want, sizeof want, "%d trailing bytes", extra);
+        printf("# %s\n", e.msg);
+        CHECK(r == NULL && strstr(e.msg, "length mismatch") && strstr(e.msg, want) && strstr(e.msg, path),
+              extra == 1 ? "a checkpoint with 1 junk byte appended is refused" : "a checkpoint with 4096 junk bytes appended is refused");
+        tsim_tissue_free(r);
+    }
     remove(path);
     tsim_tissue_free(t);
 }
