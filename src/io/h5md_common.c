@@ -1,12 +1,16 @@
 /* h5md_common — helpers shared by the H5MD writer (h5md_write.c) and reader
- * (h5md_read.c): HDF5 error capture, the one file-open routine, links, names, strings.
+ * (h5md_read.c): HDF5 error capture, the one file-open routine, disk space reservation,
+ * links, names, strings.
  * Declarations in h5md_impl.h. */
+#define _GNU_SOURCE /* fallocate, FALLOC_FL_KEEP_SIZE (Linux) */
 #include "h5md_impl.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 /* ------------------------------------------------------------------------------ */
 /* HDF5 error helpers                                                               */
@@ -274,4 +278,27 @@ int h5i_unit_canon(const char *in, char *out, size_t len)
     if (o >= len) return -1;
     if (!o) snprintf(out, len, "1");
     return 0;
+}
+
+/* ------------------------------------------------------------------------------ */
+/* disk space                                                                       */
+
+int h5i_reserve(int fd, long long from, long long to)
+{
+    if (fd < 0 || to <= from) return 0;
+#if defined(__linux__) && defined(FALLOC_FL_KEEP_SIZE)
+    if (fallocate(fd, FALLOC_FL_KEEP_SIZE, (off_t)from, (off_t)(to - from)) == 0) return 0;
+    return errno ? errno : EIO;
+#else
+    return EOPNOTSUPP;
+#endif
+}
+
+void h5i_release(int fd, long long to)
+{
+    struct stat st;
+    if (fd < 0 || fstat(fd, &st) != 0 || to <= (long long)st.st_size) return;
+#if defined(__linux__) && defined(FALLOC_FL_PUNCH_HOLE)
+    (void)!fallocate(fd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, st.st_size, (off_t)(to - st.st_size));
+#endif
 }

@@ -28,6 +28,14 @@ void h5i_take_reason(char *buf);
 enum { H5I_READ = 0, H5I_CREATE_EXCL = 1, H5I_CREATE_TRUNC = 2 };
 hid_t h5i_open_file(const char *path, int mode, char *why, int *err_no);
 
+/* Reserve the disk blocks of bytes [from, to) of the open file fd without changing its
+ * size (Linux fallocate, FALLOC_FL_KEEP_SIZE): HDF5's later writes into that range
+ * cannot fail for want of space.  0, or the errno (ENOSPC, EDQUOT, ...; EOPNOTSUPP
+ * where the file system or the system cannot). */
+int h5i_reserve(int fd, long long from, long long to);
+/* Give back the reserved blocks past the file's end, up to byte to (before closing fd). */
+void h5i_release(int fd, long long to);
+
 /* A variable-length string type (UTF-8 cset; for string datasets). */
 hid_t h5i_vlen_str_type(void);
 /* A string attribute (is_attr) or scalar string dataset, variable or fixed length, in

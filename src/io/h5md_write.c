@@ -25,6 +25,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <time.h>
 
@@ -50,6 +51,8 @@ typedef struct tseries {
     hsize_t tdims[2];       /* its dims                                       */
     hid_t mtype;            /* memory type of the value                       */
     int linked;             /* step and time are hard links to another series's */
+    hsize_t vrows, srows;   /* rows per chunk of value, of step and time          */
+    size_t vbytes, sbytes;  /* bytes a new chunk row of value (of step, time) takes */
     char name[96];          /* observables: the name                          */
     char unit[UNIT_MAX];
 } tseries;
@@ -60,6 +63,10 @@ struct tsim_h5 {
     tsim_err err;
     char first_fail[512];   /* the first failed write (for close(complete=1)) */
     int failed;
+    int dead;               /* out of space (or a flush failed): no more writes   */
+    int fd;                 /* the file, for reserving disk space (-1: cannot)    */
+    long long reserved;     /* bytes of the file whose blocks are reserved         */
+    long long pending;      /* chunk bytes appended since the last flush           */
     int n;                  /* cells; 0 until particles() or the first frame  */
     int have_particles;
     int have_box;
@@ -212,7 +219,7 @@ static hsize_t chunk_rows(size_t row_bytes)
 
 /* An empty dataset extensible along axis 0; sample shape tdims[trank]. */
 static hid_t ext_dataset(hid_t loc, const char *name, hid_t ftype, int trank, const hsize_t *tdims,
-                         size_t elem)
+                         size_t elem, hsize_t *crows, size_t *cbytes)
 {
     hsize_t dims[3] = {0, 0, 0}, maxd[3] = {H5S_UNLIMITED, 0, 0}, chunk[3] = {1, 1, 1};
     size_t row = elem;
@@ -227,6 +234,10 @@ static hid_t ext_dataset(hid_t loc, const char *name, hid_t ftype, int trank, co
         chunk[1] = 65536;
     }
     chunk[0] = chunk_rows(row);
+    /* the bytes one new row of chunks takes in the file (a row may span several) */
+    size_t across = trank >= 1 ? (size_t)((tdims[0] + chunk[1] - 1) / chunk[1]) : 1;
+    *crows = chunk[0];
+    *cbytes = (size_t)chunk[0] * row * across;
     hid_t s = H5Screate_simple(trank + 1, dims, maxd);
     if (s < 0) return -1;
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
@@ -293,12 +304,12 @@ static int ts_create_at(tsim_h5 *h, tseries *t, const char *fn, const char *gpat
             H5Lcreate_hard(h->file, tm, g, "time", H5P_DEFAULT, H5P_DEFAULT) < 0)
             goto fail;
     } else {
-        t->step = ext_dataset(g, "step", H5T_STD_I64LE, 0, NULL, 8);
+        t->step = ext_dataset(g, "step", H5T_STD_I64LE, 0, NULL, 8, &t->srows, &t->sbytes);
         if (t->step < 0) goto fail;
-        t->time = ext_dataset(g, "time", H5T_IEEE_F64LE, 0, NULL, 8);
+        t->time = ext_dataset(g, "time", H5T_IEEE_F64LE, 0, NULL, 8, &t->srows, &t->sbytes);
         if (t->time < 0 || attr_str(t->time, "unit", "s") < 0) goto fail;
     }
-    t->value = ext_dataset(g, "value", ftype, trank, tdims, elem);
+    t->value = ext_dataset(g, "value", ftype, trank, tdims, elem, &t->vrows, &t->vbytes);
     if (t->value < 0) goto fail;
     if (unit && put_unit(t->value, unit) < 0) goto fail;
     H5Gclose(g);
@@ -317,10 +328,17 @@ static int ts_create(tsim_h5 *h, tseries *t, const char *fn, const char *gpath, 
     return ts_create_at(h, t, fn, gpath, NULL, ftype, mtype, elem, trank, tdims, unit);
 }
 
+static int space(tsim_h5 *h, const char *fn, const char *what, long long need);
+
 static int ts_append(tsim_h5 *h, tseries *t, const char *fn, const char *what, long step,
                      double time, const void *val)
 {
     int64_t st = (int64_t)step;
+    long long need = t->count % t->vrows == 0 ? (long long)t->vbytes : 0;
+    if (!t->linked && t->count % t->srows == 0) need += 2 * (long long)t->sbytes;
+    int rc = space(h, fn, what, need);
+    if (rc) return rc;
+    h->pending += need;
     if (t->linked) {
         if (ext_append(t->value, t->count, t->trank, t->tdims, t->mtype, val) < 0)
             return h5fail(h, fn, "appending to %s", what);
@@ -408,8 +426,57 @@ fail:;
     return rc;
 }
 
+/* ------------------------------------------------------------------------------ */
+/* disk space: a full disk (or quota) is met at the write that needs the space      */
+
+/* Metadata HDF5 may add at one write (B-tree nodes, heaps, object headers), bytes. */
+#define SPACE_MARGIN (64 * 1024)
+
+/* Out of space before writing `what`: flush what was appended before (its blocks are
+ * reserved), and refuse every later write.  The file stays valid, complete = 0. */
+static int out_of_space(tsim_h5 *h, const char *fn, const char *what, int en)
+{
+    if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) >= 0) h->pending = 0;
+    tsim_err_set(&h->err, TSIM_EIO,
+                 "%s: '%s': writing %s failed: %s (the file keeps the %ld frame%s and the samples "
+                 "written before, marked incomplete)", fn, h->path, what, strerror(en), h->nframes,
+                 h->nframes == 1 ? "" : "s");
+    if (!h->failed) snprintf(h->first_fail, sizeof h->first_fail, "%s", h->err.msg);
+    h->failed = h->dead = 1;
+    return TSIM_EIO;
+}
+
+/* Before a write of `need` new bytes: make sure the disk blocks of everything HDF5 may
+ * write until the next flush are reserved (h5i_reserve), so that HDF5 itself never meets
+ * a full disk (its failed flushes leave files it can neither close nor free). */
+static int space(tsim_h5 *h, const char *fn, const char *what, long long need)
+{
+    if (h->dead) return tsim_err_set(&h->err, TSIM_EIO, "%s", h->first_fail);
+    hsize_t size = 0;
+    if (h->fd < 0 || H5Fget_filesize(h->file, &size) < 0) return TSIM_OK;
+    long long want = (long long)size + h->pending + need + SPACE_MARGIN;
+    if (want <= h->reserved) return TSIM_OK;
+    long long ahead = want + want / 8 + (1 << 20); /* fewer calls; fall back to want */
+    int en = h5i_reserve(h->fd, h->reserved, ahead);
+    if (en == ENOSPC || en == EDQUOT) en = h5i_reserve(h->fd, h->reserved, ahead = want);
+    if (!en) {
+        h->reserved = ahead;
+        return TSIM_OK;
+    }
+    if (en == EOPNOTSUPP || en == ENOSYS || en == EINVAL || en == ENODEV) { /* not here */
+        close(h->fd);
+        h->fd = -1;
+        return TSIM_OK;
+    }
+    return out_of_space(h, fn, what, en);
+}
+
 static void h_free(tsim_h5 *h)
 {
+    if (h->fd >= 0) {
+        h5i_release(h->fd, h->reserved);
+        close(h->fd);
+    }
     free(h->ftime);
     free(h->obs);
     free(h->path);
@@ -438,6 +505,7 @@ tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_versio
         }
     }
     tsim_h5 *h = calloc(1, sizeof *h);
+    if (h) h->fd = -1;
     if (!h || !(h->path = malloc(strlen(path) + 1))) {
         free(h);
         tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory", fn);
@@ -462,8 +530,10 @@ tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_versio
         h_free(h);
         return NULL;
     }
+    h->fd = open(path, O_WRONLY | O_CLOEXEC);
     const char *ver = tsim_version && *tsim_version ? tsim_version : TSIM_VERSION;
-    if (write_header(h, ver) != TSIM_OK || H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) {
+    if (space(h, fn, "the header", 0) || write_header(h, ver) != TSIM_OK ||
+        H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) {
         if (!h->failed) h5fail(h, fn, "flushing the header");
         if (e) *e = h->err;
         H5Fclose(h->file);
@@ -618,18 +688,21 @@ int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e)
     tsim_err_clear(e);
     if (!h) return TSIM_OK;
     h5i_quiet();
-    int rc = TSIM_OK;
-    if (write_xdmf(h, fn) != TSIM_OK) {
+    /* a file out of space is not written again: it keeps what was flushed, complete = 0 */
+    int rc = h->dead ? TSIM_OK : space(h, fn, "the frame views", 4096LL * h->nframes);
+    if (!h->dead && write_xdmf(h, fn) != TSIM_OK) {
         if (!h->failed) snprintf(h->first_fail, sizeof h->first_fail, "%s", h->err.msg);
         h->failed = 1;
         rc = h->err.code;
     }
     /* everything else is on disk before the marker is set */
-    if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) rc = h5fail(h, fn, "flushing");
+    if (!h->dead && H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) rc = h5fail(h, fn, "flushing");
     int mark = complete && !h->failed;
-    hid_t t = H5Gopen2(h->file, "/tsim", H5P_DEFAULT);
-    if (t < 0 || attr_int(t, "complete", mark) < 0) rc = h5fail(h, fn, "setting /tsim complete");
-    if (t >= 0) H5Gclose(t);
+    if (!h->dead) {
+        hid_t t = H5Gopen2(h->file, "/tsim", H5P_DEFAULT);
+        if (t < 0 || attr_int(t, "complete", mark) < 0) rc = h5fail(h, fn, "setting /tsim complete");
+        if (t >= 0) H5Gclose(t);
+    }
     ts_close(&h->pos); ts_close(&h->img); ts_close(&h->edges); ts_close(&h->le_off);
     ts_close(&h->le_dir); ts_close(&h->le_norm); ts_close(&h->strain);
     for (int i = 0; i < h->nobs; i++) ts_close(&h->obs[i]);
@@ -652,7 +725,14 @@ int tsim_h5_flush(tsim_h5 *h)
     if (!h) return TSIM_EINVAL;
     h5i_quiet();
     tsim_err_clear(&h->err);
-    if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) return h5fail(h, "tsim_h5_flush", "H5Fflush");
+    int rc = space(h, "tsim_h5_flush", "the flush", 0);
+    if (rc) return rc;
+    if (H5Fflush(h->file, H5F_SCOPE_GLOBAL) < 0) {
+        rc = h5fail(h, "tsim_h5_flush", "H5Fflush");
+        h->dead = 1; /* HDF5 cannot be trusted with this file any more */
+        return rc;
+    }
+    h->pending = 0;
     return TSIM_OK;
 }
 
