@@ -149,6 +149,10 @@ local function write_sample(f, r, k, time)
   f:series("stress", "Pa", r.step[k], time, { s.xx, s.yy, s.zz, s.xy, s.xz, s.yz })
   f:series("shear_stress", "Pa", r.step[k], time, r.stress[k])
   f:series("strain", "1", r.step[k], time, r.strain[k])
+  if r.energy and r.energy[k] then
+    f:series("energy", "pJ", r.step[k], time, r.energy[k])
+    f:series("contacts", "1", r.step[k], time, r.contacts[k])
+  end
 end
 
 -- On resume, the output is written anew: the series of every sample up to the
@@ -212,6 +216,8 @@ local age_spec = {
   frames = { kind = "integer", min = 1 },
   progress = { kind = "boolean" },
   noise = { kind = "boolean", default = true },
+  thermo = { kind = "number", min = 0, min_open = true, unit = "s" },
+  log = { kind = "string" },
 }
 
 --- t:age{ time = s | steps = n, dt = 10, every = s, observe = fn(t, sample), output = path }
@@ -224,10 +230,11 @@ function T:age(opts)
     raise("tissue:age: give exactly one of 'time' (s) or 'steps'")
   end
   local nsteps = o.steps or math.floor(o.time / o.dt + 0.5)
-  local chunk = o.every and math.max(1, math.floor(o.every / o.dt + 0.5)) or math.max(1, nsteps // 100)
+  local every = o.every or o.thermo -- a run log samples at its own interval
+  local chunk = every and math.max(1, math.floor(every / o.dt + 0.5)) or math.max(1, nsteps // 100)
   local seg = { kind = "rest", o = {}, dt = o.dt, steps = nsteps, plan = { per = chunk },
                 phases = { { mode = "rate", rate = 0, steps = nsteps, dt = o.dt } } }
-  local ctx = { fn = "tissue:age", protocol = "age", abs_time = true, sampling = o.every ~= nil,
+  local ctx = { fn = "tissue:age", protocol = "age", abs_time = true, sampling = every ~= nil,
                 info = { dt = o.dt, steps = nsteps, box = self:box(), n = self:n() },
                 progress_text = function(st) return ("step %d/%d"):format(st.offset, nsteps) end }
   local r, f = layer.drive(self, { seg }, o, ctx)
@@ -258,6 +265,7 @@ local run_fields = {
   noise = { kind = "boolean", default = true },
   checkpoint = { kind = "string" },
   checkpoint_every = { kind = "integer", min = 1 },
+  log = { kind = "string" },
 }
 -- a spec of the run fields and the given ones
 local function run_spec_with(extra)
@@ -271,6 +279,7 @@ local shear_spec = run_spec_with{
   rate = { kind = "number", required = true, min = 0, min_open = true, max = 1e3, unit = "1/s" },
   strain = { kind = "number", required = true, min = 0, min_open = true, unit = "1" },
   every = { kind = "number", default = 0.005, min = 0, min_open = true, unit = "strain" },
+  thermo = { kind = "number", min = 0, min_open = true, unit = "strain" },
 }
 
 --- r = t:shear{ rate = 1/s, strain = γ, dt = 10, every = 0.005, output = "run.h5", ... }

@@ -19,6 +19,7 @@ return function(M)
   local L = M._layer          -- helpers shared with lua/init.lua
   local options, serialize = M.options, M.serialize
   local raise, ucheck = L.raise, L.check
+  local thermo = require "tsim.thermo"
   local T = M._Tissue
   local P = {}
   M.protocol = P
@@ -382,6 +383,7 @@ return function(M)
   local run_spec = L.run_spec_with{
     every = { kind = "number", min = 0, min_open = true, unit = "s" },
     log_samples = { kind = "integer", min = 2, max = 1e6 },
+    thermo = { kind = "number", min = 0, min_open = true, unit = "s" },
   }
   P.run_spec = run_spec
 
@@ -455,15 +457,26 @@ return function(M)
       if o.xyz then L.check_output(o.xyz, true, fn) end
       if o.dump then L.check_output(o.dump, true, fn) end
     end
-    local show, done = L.progress_line(L.want_progress(o.progress, total * t:n()))
-    local f = (resume and o.output) and L.resume_output(t, o, ctx.protocol, ctx.extra, resume.r, resume.nframes, resume.st.tabs)
-              or L.open_output(t, o, ctx.protocol, ctx.extra)
+    local progress = o.progress
+    if progress == nil and o.thermo then progress = false end -- the table instead of the bar
+    local show, done = L.progress_line(L.want_progress(progress, total * t:n()))
+    local th = thermo.open{ fn = fn, thermo = o.thermo, log = o.log, overwrite = o.overwrite, append = resume ~= nil,
+                            n = t:n(), clock = M.clock }
+    local ok_out, f = pcall(function()
+      return (resume and o.output) and L.resume_output(t, o, ctx.protocol, ctx.extra, resume.r, resume.nframes, resume.st.tabs)
+             or L.open_output(t, o, ctx.protocol, ctx.extra)
+    end)
+    if not ok_out then thermo.close(th, nil, true); error(f, 0) end
     -- on an error (or an interruption) the output is closed, marked incomplete; on
     -- success the caller adds its parameters and closes it complete
-    local guard <close> = setmetatable({}, { __close = function(_, err) if err ~= nil and f then f:close() end end })
+    local guard <close> = setmetatable({}, { __close = function(_, err)
+      if err ~= nil then thermo.close(th, nil, true) end
+      if err ~= nil and f then f:close() end
+    end })
     local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, dt = o.dt,
                 units = { strain = "1", stress = "Pa", time = "s" } }
     if ctx.segment_series then r.segment = {} end
+    if o.output then r.energy, r.contacts = {}, {} end -- H5MD observables energy, contacts
     for k, v in pairs(ctx.r_extra or {}) do r[k] = v end
     local st = { stats = new_stats(), seg = 1, phase = 1, k = 0, kseg = 0, offset = 0, nsample = 0, nframes = 0,
                  time0 = t:time(), gseg0 = 0, gnow = 0, tstrain0 = t:strain(), started = false, extras = {}, tabs = {},
@@ -491,6 +504,10 @@ return function(M)
       st.nsample = st.nsample + 1
       local smp = { index = st.nsample, strain = st.gnow, time = r.time[k], stress = -s.xy, sigma = s, segment = st.seg, step = t:step() }
       if ctx.sample_hook then ctx.sample_hook(r, k, s) end
+      if r.energy then r.energy[k], r.contacts[k] = t:energy(), t:contacts() end
+      thermo.sample(th, t, { coord = ctx.protocol == "shear" and st.gnow or t:time() - st.time0, strain = st.gnow,
+                             time = t:time(), sigma = s, stats = st.stats,
+                             energy = r.energy and r.energy[k], contacts = r.contacts and r.contacts[k] })
       for _, obs in ipairs(observers) do obs(t, smp) end
       if o.frames and (st.nsample - 1) % o.frames == 0 then
         if f then L.write_frame(f, t) end
@@ -647,6 +664,7 @@ return function(M)
       st.seg, st.phase, st.k, st.kseg, st.started = st.seg + 1, 1, 0, 0, false
     end
     done()
+    thermo.close(th, st.stats)
     r.stats = st.stats
     r.wall = M.clock() - wall0
     return r, f, st
