@@ -36,6 +36,7 @@ end
 
 --- raise(msg): error(msg) at the line of the script that called into tsim.
 local function raise(msg)
+  if type(msg) == "string" then msg = msg:gsub("%-nan", "nan") end -- a NaN has no sign
   error(msg, user_level())
 end
 

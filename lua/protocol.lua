@@ -415,6 +415,10 @@ return function(M)
     local fn = ctx.fn
     local total = 0
     for _, s in ipairs(segs) do total = total + s.steps end
+    if total > 1e12 then -- the engine's bound on a call's steps, said in the user's terms
+      raise(("%s: dt = %s s is below the smallest step this run allows (%.3g s: at most 1e12 steps, got %.3g)")
+            :format(fn, thermo.num(o.dt), o.dt * total / 1e12, total))
+    end
     -- observers: functions at every sample; objects plan the steps they need
     local observers, ev_obs, events = {}, {}, {}
     for i, ob in ipairs(o.observers or {}) do

@@ -37,8 +37,8 @@ local function is_stress(t, n)
 end
 
 local function number_text(x, nested)
+  if x ~= x then return "nan" end -- not tostring's "-nan": a NaN has no sign
   if math.type(x) == "integer" or not nested then return tostring(x) end
-  if x ~= x then return "nan" end
   if x == math.huge then return "inf" end
   if x == -math.huge then return "-inf" end
   return ("%.6g"):format(x)

@@ -2,6 +2,13 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
+
+/* printf writes a NaN with its sign bit set as "-nan"; a NaN has no sign: "nan". */
+static void unsign_nan(char *s)
+{
+    for (char *p = s; (p = strstr(p, "-nan")) != NULL;) memmove(p, p + 1, strlen(p + 1) + 1);
+}
 
 int tsim_err_set(tsim_err *e, int code, const char *fmt, ...)
 {
@@ -10,6 +17,7 @@ int tsim_err_set(tsim_err *e, int code, const char *fmt, ...)
         va_start(ap, fmt);
         vsnprintf(e->msg, sizeof e->msg, fmt, ap);
         va_end(ap);
+        unsign_nan(e->msg);
         e->code = code;
     }
     return code;

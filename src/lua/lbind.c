@@ -11,6 +11,8 @@
 
 /* ---- classes ------------------------------------------------------------------ */
 
+static int missing_method(lua_State *L);
+
 void tsimL_class(lua_State *L, const char *name, const luaL_Reg *methods, const luaL_Reg *meta,
                  lua_CFunction release)
 {
@@ -25,6 +27,12 @@ void tsimL_class(lua_State *L, const char *name, const luaL_Reg *methods, const 
     if (methods) {
         lua_newtable(L);
         luaL_setfuncs(L, methods, 0);
+        /* an unknown method is an error naming the class and the nearest method */
+        lua_createtable(L, 0, 1);
+        lua_pushstring(L, name);
+        lua_pushcclosure(L, missing_method, 1);
+        lua_setfield(L, -2, "__index");
+        lua_setmetatable(L, -2);
         lua_setfield(L, -2, "__index");
     }
     lua_pop(L, 1);
@@ -79,11 +87,18 @@ static void user_where(lua_State *L, int lvl)
     luaL_where(L, lvl);
 }
 
+/* printf writes a NaN with its sign bit set as "-nan"; a NaN has no sign: "nan". */
+static void unsign_nan(char *s)
+{
+    for (char *p = s; (p = strstr(p, "-nan")) != NULL;) memmove(p, p + 1, strlen(p + 1) + 1);
+}
+
 /* Raise "<position of the user's code from level lvl><fn>: <message>". */
 static int verror_at(lua_State *L, int lvl, const char *fn, const char *fmt, va_list ap)
 {
     char msg[768];
     vsnprintf(msg, sizeof msg, fmt, ap);
+    unsign_nan(msg);
     user_where(L, lvl);
     lua_pushfstring(L, "%s: %s", fn, msg);
     lua_concat(L, 2);
@@ -306,6 +321,43 @@ static int edit_distance(const char *a, const char *b)
 static int cmp_names(const void *a, const void *b)
 {
     return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* __index of a class's method table (upvalue: the class name), reached only for a
+ * name the class lacks: raise "<class> has no method 'sheer' (did you mean 'shear'?)"
+ * at the user's line (Lua's own "attempt to call a nil value" named no alternative).
+ * Keys other than strings give nil. */
+static int missing_method(lua_State *L)
+{
+    if (lua_type(L, 2) != LUA_TSTRING) return 0;
+    char key[128];
+    snprintf(key, sizeof key, "%s", lua_tostring(L, 2));
+    const char *cls = lua_tostring(L, lua_upvalueindex(1));
+    const char *names[256];
+    int n = 0;
+    lua_pushnil(L);
+    while (lua_next(L, 1)) {
+        lua_pop(L, 1);
+        if (lua_type(L, -1) == LUA_TSTRING && n < 256) {
+            lua_pushvalue(L, -1); /* the names stay alive in the table */
+            names[n++] = lua_tostring(L, -1);
+            lua_pop(L, 1);
+        }
+    }
+    qsort(names, (size_t)n, sizeof *names, cmp_names);
+    int best = 99;
+    const char *near = NULL;
+    char list[512] = "";
+    for (int i = 0; i < n; i++) {
+        int d = edit_distance(key, names[i]);
+        if (d < best) { best = d; near = names[i]; }
+        if (names[i][0] == '_' || strlen(list) + strlen(names[i]) + 3 >= sizeof list) continue;
+        if (list[0]) strcat(list, ", ");
+        strcat(list, names[i]);
+    }
+    if (near && best <= 2 + (int)strlen(key) / 4)
+        return error_at(L, 1, cls, "no method '%s' (did you mean '%s'?)", key, near);
+    return error_at(L, 1, cls, "no method '%s'; methods: %s", key, list);
 }
 
 #define MAX_KEYS 128
