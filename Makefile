@@ -196,7 +196,7 @@ LIB_SO     := $(BUILD)/lib/libtsim.so.$(VERSION)
 # `#include "core/tsim.h"` is spelled the same in the tree (-Isrc) and installed
 # (-I$(INCLUDEDIR)/tsim, from tsim.pc).
 # (every analysis header: analysis.h is the umbrella that includes them)
-PUB_HDR    := core/tsim.h core/err.h core/interrupt.h \
+PUB_HDR    := tsim.h core/tsim.h core/err.h core/interrupt.h \
               $(patsubst src/%,%,$(wildcard src/analysis/*.h)) io/h5md.h lua/tsim_lua.h
 DOC_FILES  := README.md $(wildcard docs/*.md docs/*.png)
 DOC_RESULTS := $(wildcard docs/results/*.md)

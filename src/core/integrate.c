@@ -101,6 +101,8 @@ static int check_params(const tsim_run_params *p, tsim_err *e)
     }
     if (p->integrator != TSIM_EULER && p->integrator != TSIM_HEUN)
         return tsim_err_set(e, TSIM_EINVAL, "%s: unknown integrator %d", fn, (int)p->integrator);
+    if (p->stability != TSIM_STAB_SUBSTEP && p->stability != TSIM_STAB_ERROR && p->stability != TSIM_STAB_IGNORE)
+        return tsim_err_set(e, TSIM_EINVAL, "%s: unknown stability policy %d", fn, (int)p->stability);
     if (!(p->noise_grid >= 0 && isfinite(p->noise_grid)))
         return tsim_err_set(e, TSIM_EINVAL, "%s: field 'noise_grid' must be >= 0 (s), got %g", fn, p->noise_grid);
     if (p->noise_grid > 0) {

@@ -191,8 +191,8 @@ tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e)
         tsim_err_set(e, TSIM_EINVAL, "%s: field 'phi' must be in (0, 1), got %g", fn, p->phi);
         return NULL;
     }
-    if (!(p->radius > 0 && isfinite(p->radius))) {
-        tsim_err_set(e, TSIM_EINVAL, "%s: field 'radius' must be > 0 (µm), got %g", fn, p->radius);
+    if (!(p->radius >= 1e-100 && p->radius <= 1e100)) { /* so that n·R³ and the box stay finite, non-zero */
+        tsim_err_set(e, TSIM_EINVAL, "%s: field 'radius' must be in [1e-100, 1e100] (µm), got %g", fn, p->radius);
         return NULL;
     }
     if (!(p->polydispersity >= 0 && p->polydispersity <= 0.3)) {
