@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
 /* ------------------------------------------------------------------------------ */
@@ -285,6 +286,9 @@ int h5i_unit_canon(const char *in, char *out, size_t len)
 
 int h5i_reserve(int fd, long long from, long long to)
 {
+    struct rlimit rl; /* a file size limit (ulimit -f) is met like a full disk */
+    if (getrlimit(RLIMIT_FSIZE, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY && (unsigned long long)to > rl.rlim_cur)
+        return EFBIG;
     if (fd < 0 || to <= from) return 0;
 #if defined(__linux__) && defined(FALLOC_FL_KEEP_SIZE)
     if (fallocate(fd, FALLOC_FL_KEEP_SIZE, (off_t)from, (off_t)(to - from)) == 0) return 0;

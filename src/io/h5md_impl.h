@@ -30,8 +30,9 @@ hid_t h5i_open_file(const char *path, int mode, char *why, int *err_no);
 
 /* Reserve the disk blocks of bytes [from, to) of the open file fd without changing its
  * size (Linux fallocate, FALLOC_FL_KEEP_SIZE): HDF5's later writes into that range
- * cannot fail for want of space.  0, or the errno (ENOSPC, EDQUOT, ...; EOPNOTSUPP
- * where the file system or the system cannot). */
+ * cannot fail for want of space.  0, or the errno (ENOSPC, EDQUOT, EFBIG beyond the
+ * process's file size limit, ...; EOPNOTSUPP where the file system or the system
+ * cannot). */
 int h5i_reserve(int fd, long long from, long long to);
 /* Give back the reserved blocks past the file's end, up to byte to (before closing fd). */
 void h5i_release(int fd, long long to);

@@ -455,10 +455,13 @@ static int space(tsim_h5 *h, const char *fn, const char *what, long long need)
     hsize_t size = 0;
     if (h->fd < 0 || H5Fget_filesize(h->file, &size) < 0) return TSIM_OK;
     long long want = (long long)size + h->pending + need + SPACE_MARGIN;
-    if (want <= h->reserved) return TSIM_OK;
+    if (want <= h->reserved) { /* reserved already; a file size limit may have come since */
+        int en = h5i_reserve(h->fd, want, want);
+        return en ? out_of_space(h, fn, what, en) : TSIM_OK;
+    }
     long long ahead = want + want / 8 + (1 << 20); /* fewer calls; fall back to want */
     int en = h5i_reserve(h->fd, h->reserved, ahead);
-    if (en == ENOSPC || en == EDQUOT) en = h5i_reserve(h->fd, h->reserved, ahead = want);
+    if (en == ENOSPC || en == EDQUOT || en == EFBIG) en = h5i_reserve(h->fd, h->reserved, ahead = want);
     if (!en) {
         h->reserved = ahead;
         return TSIM_OK;

@@ -10,6 +10,7 @@
 
 #include <signal.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -338,8 +339,11 @@ static void test_killed_writer(void)
     }
 }
 
-/* A write that fails (file size limit, like a full disk): TSIM_EIO naming the file,
- * and close(complete=1) refuses to mark the file complete. */
+/* A write that fails (file size limit, like a full disk): met at the write that needs
+ * the space, TSIM_EIO with the OS reason naming the file; later writes refused;
+ * close(complete=1) refuses to mark the file complete; the process then exits
+ * normally (HDF5's own exit handler once crashed on the file a failed close left
+ * open); the file opens with every frame written before the failure. */
 static void test_write_failure(void)
 {
     const char *path = tmp("full.h5");
@@ -350,38 +354,45 @@ static void test_write_failure(void)
         tsim_err e;
         tsim_h5 *h = tsim_h5_create(path, 0, NULL, &e);
         if (!h) _exit(10);
-        struct rlimit rl = {200000, 200000};
+        struct rlimit rl = {600000, 600000};
         setrlimit(RLIMIT_FSIZE, &rl);
         enum { M = 4000 };
         static double big[M * 3];
-        int rc = TSIM_OK;
-        for (int k = 0; k < 100 && rc == TSIM_OK; k++) {
+        int rc = TSIM_OK, k = 0;
+        for (; k < 100 && rc == TSIM_OK; k++) {
             rc = tsim_h5_frame(h, k, k, M, big, NULL, 79, 0, 0);
             if (rc == TSIM_OK) rc = tsim_h5_flush(h);
         }
         if (rc != TSIM_EIO) _exit(11);
         const char *msg = tsim_h5_error(h)->msg;
-        if (!strstr(msg, path)) _exit(12);
-        printf("# %s\n", msg);
+        if (!strstr(msg, path) || !strstr(msg, strerror(EFBIG)) || !strstr(msg, "tsim_h5_frame")) _exit(12);
+        printf("# failed at frame %d: %s\n", k - 1, msg);
         fflush(stdout);
+        if (tsim_h5_frame(h, k, k, M, big, NULL, 79, 0, 0) != TSIM_EIO) _exit(14);
         rc = tsim_h5_close_e(h, 1, &e);
         if (rc != TSIM_EIO) _exit(13);
-        _exit(0);
+        exit(0); /* through the exit handlers, HDF5's among them */
     }
     int status = 0;
     waitpid(pid, &status, 0);
-    int code = WIFEXITED(status) ? WEXITSTATUS(status) : 100;
-    CHECK(code == 0, "write beyond the file size limit -> TSIM_EIO with the path; close(1) -> TSIM_EIO");
+    int code = WIFEXITED(status) ? WEXITSTATUS(status) : 100 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    CHECK(code == 0, "write beyond the file size limit -> TSIM_EIO at that frame naming the file and the OS reason; "
+                     "later writes refused; close(1) -> TSIM_EIO; a normal exit");
     if (code) printf("# child exit code %d\n", code);
     tsim_err e;
     tsim_h5r *r = tsim_h5_open_read(path, &e);
+    CHECK(r != NULL, "the file of a failed write opens");
     if (r) {
         tsim_h5r_info in;
         tsim_h5r_info_get(r, &in);
         CHECK(in.complete == 0, "failed file is not marked complete");
+        static double p[4000 * 3];
+        long step = -1;
+        int ok = in.nframes >= 2 && in.n == 4000 &&
+                 tsim_h5r_frame(r, in.nframes - 1, p, NULL, &step, NULL, NULL, NULL, NULL, &e) == TSIM_OK;
+        printf("# %ld frames kept (frames of 96 kB beside the series' 64 kB chunks under a 600 kB limit)\n", in.nframes);
+        CHECK(ok && step == in.nframes - 1, "the frames written before the failure are kept and readable");
         tsim_h5r_close(r);
-    } else {
-        CHECK(1, "failed file is not marked complete (it does not even open)");
     }
 }
 
