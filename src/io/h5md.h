@@ -20,11 +20,22 @@
  *   /parameters/...                scene parameters, one scalar dataset each (with unit)
  *   /tsim                          attributes complete (0/1), version, created; results
  *
- * Errors.  Writer functions return TSIM_OK or a code; the message (naming the function,
- * the file and the operation) is kept in the handle: tsim_h5_error(h).  HDF5's own error
- * printing is switched off; HDF5 failures become TSIM_EIO.  After any failed write the
- * file can no longer be closed as complete: tsim_h5_close(h, 1) then writes complete = 0
- * and returns TSIM_EIO.
+ * Errors.  The rule of the rest of libtsim (err.h): writer functions return TSIM_OK or
+ * a code and, on failure, fill their last argument, a tsim_err * (may be NULL), with the
+ * message naming the function, the file and the operation (API 2; before, the message
+ * was only kept in the handle).  The handle keeps it too: tsim_h5_error(h), a thin
+ * accessor.  HDF5's own error printing is switched off; HDF5 failures become TSIM_EIO.
+ * After any failed write the file can no longer be closed as complete:
+ * tsim_h5_close(h, 1) then returns TSIM_EIO and the file keeps complete = 0.
+ *
+ * A full disk, a quota or a file size limit is met at the write that needs the space:
+ * before each append the writer reserves the disk blocks HDF5 may write up to the next
+ * flush (fallocate with FALLOC_FL_KEEP_SIZE, Linux; where a file system cannot, HDF5
+ * meets the failure itself, as before).  The call then returns TSIM_EIO with the
+ * operating system's reason ("No space left on device") naming the file, flushes what
+ * was appended before it (within the reservation), and every later write returns the
+ * same error: the file stays a valid H5MD file of the frames and samples written before,
+ * complete = 0, and closes cleanly (no HDF5 file left open for its exit handler).
  *
  * Durability.  `complete` is 0 from creation on and becomes 1 only in
  * tsim_h5_close(h, 1).  tsim_h5_flush makes every sample appended so far durable: a writer
@@ -53,19 +64,19 @@ tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_versio
 const char *tsim_h5_git_commit(void);
 void tsim_h5_hostname(char *buf, size_t len);
 /* /h5md/author: name (non-empty) and, if email is not NULL or "", email. */
-int tsim_h5_author(tsim_h5 *h, const char *name, const char *email);
+int tsim_h5_author(tsim_h5 *h, const char *name, const char *email, tsim_err *e);
 
 /* Scene parameters under /parameters.  key: names separated by '/', each of
  * [A-Za-z0-9_.+-] (e.g. "types/A/E"); subgroups are created as needed; writing a key
  * again replaces it.  unit NULL means dimensionless ("1"). */
-int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit);
-int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit);
-int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v);
+int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e);
+int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e);
+int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e);
 
 /* The same under /tsim/<key> (tsim's own metadata: /tsim/provenance/...); key as above. */
-int tsim_h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit);
-int tsim_h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit);
-int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v);
+int tsim_h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e);
+int tsim_h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e);
+int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e);
 
 /* Static per-cell data: /particles/cells/species (an HDF5 enumeration over int32 whose
  * member k is the name of type k: names[k], k < ntypes; names NULL -> "type<k>") and
@@ -73,7 +84,7 @@ int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v);
  * /tsim/box_edge.  At most once per file; fixes n (later frames must have the same n).
  * radius may be NULL. */
 int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L,
-                      int ntypes, const char *const *names);
+                      int ntypes, const char *const *names, tsim_err *e);
 
 /* One frame: positions n×3 row-major (µm, wrapped into the box), image counts n×3
  * (may be NULL; then never stored, and it must be NULL in every frame), box edge L (µm),
@@ -81,19 +92,19 @@ int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radiu
  * to position, image, box/edges and the lees_edwards series with the same step and time.
  * Steps need not be increasing, but readers assume they are. */
 int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, const int *image,
-                  double L, double le_offset, double strain);
+                  double L, double le_offset, double strain, tsim_err *e);
 
 /* Time series /observables/<name> (name: [A-Za-z0-9_.+-], no '/'): appends one sample of
  * ncomp doubles.  The first call fixes ncomp and unit (NULL -> "1"); later calls must
  * match.  value shape: [samples] for ncomp = 1, [samples][ncomp] otherwise. */
 int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, double time,
-                   const double *value, int ncomp);
+                   const double *value, int ncomp, tsim_err *e);
 
 /* A whole dataset at path, which must begin with "/tsim/" (analysis results, fits).
  * rank 1 or 2, dims[rank]; writing the same path again replaces it (the old space is not
  * reclaimed).  unit NULL -> "1". */
 int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data, int rank,
-                    const long *dims);
+                    const long *dims, tsim_err *e);
 
 /* The XDMF sidecar (docs/output.md), written by close when the file has frames, beside
  * the file ("run.h5" -> "run.xdmf"), for ParaView: its HDF5 path relative (the file's
@@ -102,7 +113,7 @@ enum { TSIM_XDMF_NONE = 0, TSIM_XDMF_RELATIVE = 1, TSIM_XDMF_ABSOLUTE = 2 };
 void tsim_h5_xdmf(tsim_h5 *h, int mode);
 
 /* H5Fflush: every sample appended so far is on disk. */
-int tsim_h5_flush(tsim_h5 *h);
+int tsim_h5_flush(tsim_h5 *h, tsim_err *e);
 
 /* Set the complete attribute (1 only if complete != 0 and no write failed), close and
  * free.  NULL-safe (returns TSIM_OK).  The handle is gone afterwards whatever the result;

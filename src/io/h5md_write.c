@@ -723,7 +723,7 @@ int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e)
 
 int tsim_h5_close(tsim_h5 *h, int complete) { return tsim_h5_close_e(h, complete, NULL); }
 
-int tsim_h5_flush(tsim_h5 *h)
+static int h5_flush(tsim_h5 *h)
 {
     if (!h) return TSIM_EINVAL;
     h5i_quiet();
@@ -756,7 +756,7 @@ void tsim_h5_hostname(char *buf, size_t len)
     buf[len - 1] = '\0';
 }
 
-int tsim_h5_author(tsim_h5 *h, const char *name, const char *email)
+static int h5_author(tsim_h5 *h, const char *name, const char *email)
 {
     static const char *fn = "tsim_h5_author";
     if (!h) return TSIM_EINVAL;
@@ -874,37 +874,37 @@ static int put_str(tsim_h5 *h, const char *fn, const char *root, const char *key
     return rc;
 }
 
-int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit)
+static int h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit)
 {
     return put_num(h, "tsim_h5_param_num", "/parameters", key, v, unit);
 }
 
-int tsim_h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit)
+static int h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit)
 {
     return put_num(h, "tsim_h5_meta_num", "/tsim", key, v, unit);
 }
 
-int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit)
+static int h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit)
 {
     return put_int(h, "tsim_h5_param_int", "/parameters", key, v, unit);
 }
 
-int tsim_h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit)
+static int h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit)
 {
     return put_int(h, "tsim_h5_meta_int", "/tsim", key, v, unit);
 }
 
-int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v)
+static int h5_param_str(tsim_h5 *h, const char *key, const char *v)
 {
     return put_str(h, "tsim_h5_param_str", "/parameters", key, v);
 }
 
-int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v)
+static int h5_meta_str(tsim_h5 *h, const char *key, const char *v)
 {
     return put_str(h, "tsim_h5_meta_str", "/tsim", key, v);
 }
 
-int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data, int rank,
+static int h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data, int rank,
                     const long *dims)
 {
     static const char *fn = "tsim_h5_dataset";
@@ -1000,7 +1000,7 @@ static hid_t species_enum(int ntypes, const char *const *names)
     return t;
 }
 
-int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L,
+static int h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L,
                       int ntypes, const char *const *names)
 {
     static const char *fn = "tsim_h5_particles";
@@ -1070,7 +1070,7 @@ static int ensure_frames(tsim_h5 *h, const char *fn, int with_image)
     return TSIM_OK;
 }
 
-int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, const int *image,
+static int h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, const int *image,
                   double L, double le_offset, double strain)
 {
     static const char *fn = "tsim_h5_frame";
@@ -1141,7 +1141,7 @@ int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, 
 /* ------------------------------------------------------------------------------ */
 /* observables                                                                      */
 
-int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, double time,
+static int h5_series(tsim_h5 *h, const char *name, const char *unit, long step, double time,
                    const double *value, int ncomp)
 {
     static const char *fn = "tsim_h5_series";
@@ -1188,3 +1188,81 @@ int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, do
     return ts_append(h, t, fn, what, step, time, value);
 }
 
+/* ------------------------------------------------------------------------------ */
+/* the public entry points: a status, and on failure the message in e as well as in   */
+/* the handle (tsim_h5_error); e may be NULL.  The errno rule of err.h: e is written  */
+/* only when the call fails.                                                          */
+
+static int reported(const tsim_h5 *h, int rc, tsim_err *e)
+{
+    if (rc && e) {
+        if (h) *e = h->err;
+        else tsim_err_set(e, TSIM_EINVAL, "tsim_h5: NULL handle");
+        if (!e->msg[0]) tsim_err_set(e, rc, "tsim_h5: %s", tsim_strerror(rc));
+    }
+    return rc;
+}
+
+int tsim_h5_flush(tsim_h5 *h, tsim_err *e)
+{
+    return reported(h, h5_flush(h), e);
+}
+
+int tsim_h5_author(tsim_h5 *h, const char *name, const char *email, tsim_err *e)
+{
+    return reported(h, h5_author(h, name, email), e);
+}
+
+int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e)
+{
+    return reported(h, h5_param_num(h, key, v, unit), e);
+}
+
+int tsim_h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e)
+{
+    return reported(h, h5_meta_num(h, key, v, unit), e);
+}
+
+int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e)
+{
+    return reported(h, h5_param_int(h, key, v, unit), e);
+}
+
+int tsim_h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e)
+{
+    return reported(h, h5_meta_int(h, key, v, unit), e);
+}
+
+int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e)
+{
+    return reported(h, h5_param_str(h, key, v), e);
+}
+
+int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e)
+{
+    return reported(h, h5_meta_str(h, key, v), e);
+}
+
+int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data,
+                    int rank, const long *dims, tsim_err *e)
+{
+    return reported(h, h5_dataset(h, path, unit, data, rank, dims), e);
+}
+
+int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L,
+                      int ntypes, const char *const *names, tsim_err *e)
+{
+    return reported(h, h5_particles(h, n, species, radius, box_L, ntypes, names), e);
+}
+
+int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos,
+                  const int *image, double L, double le_offset, double strain, tsim_err *e)
+{
+    return reported(h, h5_frame(h, step, time, n, pos, image, L, le_offset, strain), e);
+}
+
+int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, double time,
+                   const double *value, int ncomp, tsim_err *e)
+{
+    return reported(h, h5_series(h, name, unit, step, time, value, ncomp), e);
+}

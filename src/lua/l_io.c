@@ -170,7 +170,7 @@ static int l_create(lua_State *L)
     tsim_err e;
     u->h = tsim_h5_create(path, overwrite, NULL, &e);
     if (!u->h) return raise_core(L, fn, e.msg);
-    if (author && tsim_h5_author(u->h, author, email)) return fail_h5(L, fn, u->h);
+    if (author && tsim_h5_author(u->h, author, email, NULL)) return fail_h5(L, fn, u->h);
     tsim_h5_xdmf(u->h, strcmp(xdmf, "none") == 0 ? TSIM_XDMF_NONE
                        : strcmp(xdmf, "absolute") == 0 ? TSIM_XDMF_ABSOLUTE : TSIM_XDMF_RELATIVE);
     return 1;
@@ -178,9 +178,9 @@ static int l_create(lua_State *L)
 
 /* f:param(key, value [, unit]) */
 typedef struct {
-    int (*num)(tsim_h5 *, const char *, double, const char *);
-    int (*i)(tsim_h5 *, const char *, long long, const char *);
-    int (*str)(tsim_h5 *, const char *, const char *);
+    int (*num)(tsim_h5 *, const char *, double, const char *, tsim_err *);
+    int (*i)(tsim_h5 *, const char *, long long, const char *, tsim_err *);
+    int (*str)(tsim_h5 *, const char *, const char *, tsim_err *);
 } put_fns;
 
 /* f:param / f:meta: one scalar dataset (number, integer, string or boolean) */
@@ -192,20 +192,20 @@ static int put_scalar(lua_State *L, const char *fn, const put_fns *p)
     int rc;
     switch (lua_type(L, 3)) {
     case LUA_TNUMBER:
-        if (lua_isinteger(L, 3)) rc = p->i(h, key, (long long)lua_tointeger(L, 3), unit);
+        if (lua_isinteger(L, 3)) rc = p->i(h, key, (long long)lua_tointeger(L, 3), unit, NULL);
         else {
             double v = lua_tonumber(L, 3);
             if (!isfinite(v)) return tsimL_error(L, fn, "value of \"%s\" must be finite, got %g", key, v);
-            rc = p->num(h, key, v, unit);
+            rc = p->num(h, key, v, unit, NULL);
         }
         break;
     case LUA_TSTRING:
         if (unit) return tsimL_error(L, fn, "a string parameter (\"%s\") takes no unit", key);
-        rc = p->str(h, key, lua_tostring(L, 3));
+        rc = p->str(h, key, lua_tostring(L, 3), NULL);
         break;
     case LUA_TBOOLEAN:
         if (unit) return tsimL_error(L, fn, "a boolean parameter (\"%s\") takes no unit", key);
-        rc = p->str(h, key, lua_toboolean(L, 3) ? "true" : "false");
+        rc = p->str(h, key, lua_toboolean(L, 3) ? "true" : "false", NULL);
         break;
     default:
         return tsimL_error(L, fn, "value of \"%s\" must be a number, string or boolean, got %s", key,
@@ -246,7 +246,7 @@ static int f_particles(lua_State *L)
     if (ns > 2147483647u) return tsimL_error(L, fn, "too many cells (%zu)", ns);
     int nn = 0;
     const char **names = field_names(L, 2, fn, "names", &nn);
-    if (tsim_h5_particles(h, (int)ns, sp, rad, box, nn, names)) return fail_h5(L, fn, h);
+    if (tsim_h5_particles(h, (int)ns, sp, rad, box, nn, names, NULL)) return fail_h5(L, fn, h);
     lua_settop(L, 1);
     return 1;
 }
@@ -278,7 +278,7 @@ static int f_frame(lua_State *L)
         }
     }
     if (n > 2147483647u) return tsimL_error(L, fn, "too many cells (%zu)", n);
-    if (tsim_h5_frame(h, (long)step, time, (int)n, pos, img, box, off, strain)) return fail_h5(L, fn, h);
+    if (tsim_h5_frame(h, (long)step, time, (int)n, pos, img, box, off, strain, NULL)) return fail_h5(L, fn, h);
     lua_settop(L, 1);
     return 1;
 }
@@ -304,7 +304,7 @@ static int f_series(lua_State *L)
                            luaL_typename(L, 6));
     }
     if (n > 1000000) return tsimL_error(L, fn, "value has %zu components (at most 1e6)", n);
-    if (tsim_h5_series(h, name, unit, (long)step, time, v, (int)n)) return fail_h5(L, fn, h);
+    if (tsim_h5_series(h, name, unit, (long)step, time, v, (int)n, NULL)) return fail_h5(L, fn, h);
     lua_settop(L, 1);
     return 1;
 }
@@ -350,7 +350,7 @@ static int f_dataset(lua_State *L)
         data = tsimL_check_numarray(L, 4, fn, "argument 3 (data)", 0, &m);
         dims[0] = (long)m;
     }
-    if (tsim_h5_dataset(h, path, unit, data, rank, dims)) return fail_h5(L, fn, h);
+    if (tsim_h5_dataset(h, path, unit, data, rank, dims, NULL)) return fail_h5(L, fn, h);
     lua_settop(L, 1);
     return 1;
 }
@@ -359,7 +359,7 @@ static int f_flush(lua_State *L)
 {
     static const char *fn = "tsim.H5File:flush";
     tsim_h5 *h = check_file(L, fn);
-    if (tsim_h5_flush(h)) return fail_h5(L, fn, h);
+    if (tsim_h5_flush(h, NULL)) return fail_h5(L, fn, h);
     lua_settop(L, 1);
     return 1;
 }

@@ -367,30 +367,32 @@ static int c_h5(double v, int k)
     tsim_h5 *h = tsim_h5_create(k == 0 ? NULL : h5path, 1, NULL, &e);
     if (k == 0) return verdict(h ? TSIM_OK : TSIM_EINVAL, &e);
     if (!h) return 3;
+    e = (tsim_err){0, ""};
     double pos[6] = {1, 2, 3, 4, 5, 6}, val = 1, R[2] = {1, 1};
     int sp[2] = {0, 0}, st = TSIM_OK;
     long dims[2] = {2, 3};
     switch (k) {
-    case 1: st = tsim_h5_frame(h, 0, v, 2, pos, NULL, 10, 0, 0); break;
-    case 2: st = tsim_h5_frame(h, 0, 0, 2, pos, NULL, v, 0, 0); break;
-    case 3: pos[4] = v; st = tsim_h5_frame(h, 0, 0, (int)(v == v ? v : 0), pos, NULL, 10, 0, 0); break;
-    case 4: st = tsim_h5_frame(h, 0, 0, 2, pos, NULL, 10, v, v); break;
-    case 5: st = tsim_h5_series(h, "x", "Pa", 0, v, &val, 1); break;
-    case 6: st = tsim_h5_series(h, "x", "Pa", 0, 0, &val, (int)v); break;
-    case 7: st = tsim_h5_series(h, "a/b", "Pa", 0, 0, &val, 1); break;
-    case 8: R[1] = v; st = tsim_h5_particles(h, 2, sp, R, 10, 1, NULL); break;
-    case 9: st = tsim_h5_particles(h, 2, sp, R, v, 1, NULL); break;
-    case 10: sp[1] = (int)v; st = tsim_h5_particles(h, 2, sp, R, 10, 1, NULL); break;
-    case 11: st = tsim_h5_dataset(h, "/tsim/x", NULL, pos, (int)v, dims); break;
-    case 12: dims[1] = (long)v; st = tsim_h5_dataset(h, "/tsim/x", NULL, pos, 2, dims); break;
-    case 13: st = tsim_h5_dataset(h, "/elsewhere", NULL, pos, 1, dims); break;
-    case 14: st = tsim_h5_param_num(h, "../x", v, NULL); break;
-    case 15: st = tsim_h5_series(h, "x", "um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1", 0, 0, &val, 1); break;
+    case 1: st = tsim_h5_frame(h, 0, v, 2, pos, NULL, 10, 0, 0, &e); break;
+    case 2: st = tsim_h5_frame(h, 0, 0, 2, pos, NULL, v, 0, 0, &e); break;
+    case 3: pos[4] = v; st = tsim_h5_frame(h, 0, 0, (int)(v == v ? v : 0), pos, NULL, 10, 0, 0, &e); break;
+    case 4: st = tsim_h5_frame(h, 0, 0, 2, pos, NULL, 10, v, v, &e); break;
+    case 5: st = tsim_h5_series(h, "x", "Pa", 0, v, &val, 1, &e); break;
+    case 6: st = tsim_h5_series(h, "x", "Pa", 0, 0, &val, (int)v, &e); break;
+    case 7: st = tsim_h5_series(h, "a/b", "Pa", 0, 0, &val, 1, &e); break;
+    case 8: R[1] = v; st = tsim_h5_particles(h, 2, sp, R, 10, 1, NULL, &e); break;
+    case 9: st = tsim_h5_particles(h, 2, sp, R, v, 1, NULL, &e); break;
+    case 10: sp[1] = (int)v; st = tsim_h5_particles(h, 2, sp, R, 10, 1, NULL, &e); break;
+    case 11: st = tsim_h5_dataset(h, "/tsim/x", NULL, pos, (int)v, dims, &e); break;
+    case 12: dims[1] = (long)v; st = tsim_h5_dataset(h, "/tsim/x", NULL, pos, 2, dims, &e); break;
+    case 13: st = tsim_h5_dataset(h, "/elsewhere", NULL, pos, 1, dims, &e); break;
+    case 14: st = tsim_h5_param_num(h, "../x", v, NULL, &e); break;
+    case 15: st = tsim_h5_series(h, "x", "um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1 um s-1", 0, 0, &val, 1, &e); break;
     }
-    tsim_err copy = *tsim_h5_error(h);
+    /* the message is in e (the errno rule) and in the handle (tsim_h5_error) */
+    int same = st == TSIM_OK || strcmp(e.msg, tsim_h5_error(h)->msg) == 0;
     tsim_h5_close(h, 0);
     remove(h5path);
-    return verdict(st, &copy);
+    return same ? verdict(st, &e) : 4;
 }
 
 static void fuzz_h5(void)

@@ -93,42 +93,42 @@ static void test_roundtrip(void)
         printf("# %s\n", e.msg);
         return;
     }
-    CHECK(tsim_h5_param_num(h, "phi", 0.77, NULL) == TSIM_OK, "param_num phi");
-    CHECK(tsim_h5_param_num(h, "types/A/E", 1e-3 / 3, "MPa") == TSIM_OK, "param_num nested key");
-    CHECK(tsim_h5_param_int(h, "seed", 1234567890123LL, NULL) == TSIM_OK, "param_int seed");
-    CHECK(tsim_h5_param_str(h, "integrator", "euler") == TSIM_OK, "param_str");
-    CHECK(tsim_h5_param_num(h, "phi", 0.78, NULL) == TSIM_OK, "param_num replaces a key");
-    CHECK(tsim_h5_param_num(h, "types/A", 1.0, NULL) == TSIM_EINVAL, "a parameter group cannot become a value");
-    CHECK(tsim_h5_param_num(h, "types/A/E/x", 1.0, NULL) == TSIM_EINVAL, "a value cannot become a group");
-    CHECK(tsim_h5_param_num(h, "bad key", 1.0, NULL) == TSIM_EINVAL, "key with a space rejected");
-    CHECK(tsim_h5_param_num(h, "../x", 1.0, NULL) == TSIM_EINVAL, "key with .. rejected");
-    CHECK(tsim_h5_param_num(h, "x", 1.0, "µm") == TSIM_EINVAL, "non-ASCII unit rejected");
+    CHECK(tsim_h5_param_num(h, "phi", 0.77, NULL, NULL) == TSIM_OK, "param_num phi");
+    CHECK(tsim_h5_param_num(h, "types/A/E", 1e-3 / 3, "MPa", NULL) == TSIM_OK, "param_num nested key");
+    CHECK(tsim_h5_param_int(h, "seed", 1234567890123LL, NULL, NULL) == TSIM_OK, "param_int seed");
+    CHECK(tsim_h5_param_str(h, "integrator", "euler", NULL) == TSIM_OK, "param_str");
+    CHECK(tsim_h5_param_num(h, "phi", 0.78, NULL, NULL) == TSIM_OK, "param_num replaces a key");
+    CHECK(tsim_h5_param_num(h, "types/A", 1.0, NULL, NULL) == TSIM_EINVAL, "a parameter group cannot become a value");
+    CHECK(tsim_h5_param_num(h, "types/A/E/x", 1.0, NULL, NULL) == TSIM_EINVAL, "a value cannot become a group");
+    CHECK(tsim_h5_param_num(h, "bad key", 1.0, NULL, NULL) == TSIM_EINVAL, "key with a space rejected");
+    CHECK(tsim_h5_param_num(h, "../x", 1.0, NULL, NULL) == TSIM_EINVAL, "key with .. rejected");
+    CHECK(tsim_h5_param_num(h, "x", 1.0, "µm", NULL) == TSIM_EINVAL, "non-ASCII unit rejected");
     CHECK(strstr(tsim_h5_error(h)->msg, "\"um\"") != NULL, "unit message says how to write µm");
 
-    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2) == TSIM_OK, "particles");
-    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2) == TSIM_EINVAL, "particles only once");
-    CHECK(tsim_h5_frame(h, 0, 0.0, N, pos0, img0, 79.0, 0.0, 0.0) == TSIM_OK, "frame 0");
-    CHECK(tsim_h5_frame(h, 10, 100.0, N, pos1, img1, 79.0, 79.0 * 1e-3 / 3, 1e-3 / 3) == TSIM_OK, "frame 1");
-    CHECK(tsim_h5_frame(h, 20, 200.0, N - 1, pos1, img1, 79.0, 0, 0) == TSIM_EINVAL, "frame with another n rejected");
-    CHECK(tsim_h5_frame(h, 20, 200.0, N, pos1, NULL, 79.0, 0, 0) == TSIM_EINVAL, "frame without image after frames with image rejected");
-    CHECK(tsim_h5_frame(h, 20, 200.0, N, pos1, img1, -1.0, 0, 0) == TSIM_EINVAL, "negative box rejected");
-    CHECK(tsim_h5_frame(h, 20, NAN, N, pos1, img1, 79.0, 0, 0) == TSIM_EINVAL, "NaN time rejected");
+    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2, NULL) == TSIM_OK, "particles");
+    CHECK(tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2, NULL) == TSIM_EINVAL, "particles only once");
+    CHECK(tsim_h5_frame(h, 0, 0.0, N, pos0, img0, 79.0, 0.0, 0.0, NULL) == TSIM_OK, "frame 0");
+    CHECK(tsim_h5_frame(h, 10, 100.0, N, pos1, img1, 79.0, 79.0 * 1e-3 / 3, 1e-3 / 3, NULL) == TSIM_OK, "frame 1");
+    CHECK(tsim_h5_frame(h, 20, 200.0, N - 1, pos1, img1, 79.0, 0, 0, NULL) == TSIM_EINVAL, "frame with another n rejected");
+    CHECK(tsim_h5_frame(h, 20, 200.0, N, pos1, NULL, 79.0, 0, 0, NULL) == TSIM_EINVAL, "frame without image after frames with image rejected");
+    CHECK(tsim_h5_frame(h, 20, 200.0, N, pos1, img1, -1.0, 0, 0, NULL) == TSIM_EINVAL, "negative box rejected");
+    CHECK(tsim_h5_frame(h, 20, NAN, N, pos1, img1, 79.0, 0, 0, NULL) == TSIM_EINVAL, "NaN time rejected");
     CHECK(tsim_h5_nframes(h) == 2, "two frames counted");
 
     double s0 = -1.0 / 7, s1 = 2.0 / 7, v3[3] = {1.0 / 3, -2e5 / 3, 3e-7 / 7};
-    CHECK(tsim_h5_series(h, "shear_stress", "Pa", 0, 0.0, &s0, 1) == TSIM_OK, "series sample 1");
-    CHECK(tsim_h5_series(h, "shear_stress", "Pa", 10, 100.0, &s1, 1) == TSIM_OK, "series sample 2");
-    CHECK(tsim_h5_series(h, "stress", "Pa", 10, 100.0, v3, 3) == TSIM_OK, "vector series");
-    CHECK(tsim_h5_series(h, "stress", "Pa", 20, 200.0, v3, 2) == TSIM_EINVAL, "series ncomp mismatch rejected");
-    CHECK(tsim_h5_series(h, "stress", "MPa", 20, 200.0, v3, 3) == TSIM_EINVAL, "series unit mismatch rejected");
-    CHECK(tsim_h5_series(h, "a/b", "Pa", 20, 200.0, v3, 1) == TSIM_EINVAL, "series name with '/' rejected");
+    CHECK(tsim_h5_series(h, "shear_stress", "Pa", 0, 0.0, &s0, 1, NULL) == TSIM_OK, "series sample 1");
+    CHECK(tsim_h5_series(h, "shear_stress", "Pa", 10, 100.0, &s1, 1, NULL) == TSIM_OK, "series sample 2");
+    CHECK(tsim_h5_series(h, "stress", "Pa", 10, 100.0, v3, 3, NULL) == TSIM_OK, "vector series");
+    CHECK(tsim_h5_series(h, "stress", "Pa", 20, 200.0, v3, 2, NULL) == TSIM_EINVAL, "series ncomp mismatch rejected");
+    CHECK(tsim_h5_series(h, "stress", "MPa", 20, 200.0, v3, 3, NULL) == TSIM_EINVAL, "series unit mismatch rejected");
+    CHECK(tsim_h5_series(h, "a/b", "Pa", 20, 200.0, v3, 1, NULL) == TSIM_EINVAL, "series name with '/' rejected");
 
     double d2[6] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
     long dims2[2] = {2, 3}, dims1[1] = {6};
-    CHECK(tsim_h5_dataset(h, "/tsim/analysis/d2min", "um^2", d2, 2, dims2) == TSIM_OK, "dataset rank 2");
-    CHECK(tsim_h5_dataset(h, "/tsim/analysis/d2min", "um^2", d2, 1, dims1) == TSIM_OK, "dataset replaced");
-    CHECK(tsim_h5_dataset(h, "/particles/x", "um", d2, 1, dims1) == TSIM_EINVAL, "dataset outside /tsim rejected");
-    CHECK(tsim_h5_flush(h) == TSIM_OK, "flush");
+    CHECK(tsim_h5_dataset(h, "/tsim/analysis/d2min", "um^2", d2, 2, dims2, NULL) == TSIM_OK, "dataset rank 2");
+    CHECK(tsim_h5_dataset(h, "/tsim/analysis/d2min", "um^2", d2, 1, dims1, NULL) == TSIM_OK, "dataset replaced");
+    CHECK(tsim_h5_dataset(h, "/particles/x", "um", d2, 1, dims1, NULL) == TSIM_EINVAL, "dataset outside /tsim rejected");
+    CHECK(tsim_h5_flush(h, NULL) == TSIM_OK, "flush");
 
     /* the bytes on disk while the writer is open say incomplete */
     const char *snap = tmp("snapshot.h5");
@@ -295,13 +295,13 @@ static void test_killed_writer(void)
         tsim_err e;
         tsim_h5 *h = tsim_h5_create(path, 0, NULL, &e);
         if (!h) _exit(2);
-        if (tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2) || tsim_h5_frame(h, 0, 0, N, pos0, NULL, 79, 0, 0) ||
-            tsim_h5_frame(h, 10, 100, N, pos1, NULL, 79, 0.5, 0.25))
+        if (tsim_h5_particles(h, N, spe, rad, 79.0, 2, names2, NULL) || tsim_h5_frame(h, 0, 0, N, pos0, NULL, 79, 0, 0, NULL) ||
+            tsim_h5_frame(h, 10, 100, N, pos1, NULL, 79, 0.5, 0.25, NULL))
             _exit(3);
         double s = 1.5;
-        if (tsim_h5_series(h, "shear_stress", "Pa", 10, 100, &s, 1) || tsim_h5_flush(h)) _exit(4);
+        if (tsim_h5_series(h, "shear_stress", "Pa", 10, 100, &s, 1, NULL) || tsim_h5_flush(h, NULL)) _exit(4);
         /* more work after the flush, then die without closing */
-        tsim_h5_frame(h, 20, 200, N, pos0, NULL, 79, 1.0, 0.5);
+        tsim_h5_frame(h, 20, 200, N, pos0, NULL, 79, 1.0, 0.5, NULL);
         _exit(0);
     }
     int status = 0;
@@ -360,15 +360,15 @@ static void test_write_failure(void)
         static double big[M * 3];
         int rc = TSIM_OK, k = 0;
         for (; k < 100 && rc == TSIM_OK; k++) {
-            rc = tsim_h5_frame(h, k, k, M, big, NULL, 79, 0, 0);
-            if (rc == TSIM_OK) rc = tsim_h5_flush(h);
+            rc = tsim_h5_frame(h, k, k, M, big, NULL, 79, 0, 0, NULL);
+            if (rc == TSIM_OK) rc = tsim_h5_flush(h, NULL);
         }
         if (rc != TSIM_EIO) _exit(11);
         const char *msg = tsim_h5_error(h)->msg;
         if (!strstr(msg, path) || !strstr(msg, strerror(EFBIG)) || !strstr(msg, "tsim_h5_frame")) _exit(12);
         printf("# failed at frame %d: %s\n", k - 1, msg);
         fflush(stdout);
-        if (tsim_h5_frame(h, k, k, M, big, NULL, 79, 0, 0) != TSIM_EIO) _exit(14);
+        if (tsim_h5_frame(h, k, k, M, big, NULL, 79, 0, 0, NULL) != TSIM_EIO) _exit(14);
         rc = tsim_h5_close_e(h, 1, &e);
         if (rc != TSIM_EIO) _exit(13);
         exit(0); /* through the exit handlers, HDF5's among them */
@@ -437,12 +437,12 @@ static void test_layout2(void)
     tsim_h5 *h = tsim_h5_create(path, 0, "9.9.9-test", &e);
     CHECK(h != NULL, "layout 2: create");
     if (!h) return;
-    CHECK(tsim_h5_author(h, "A. Author", "a@example.org") == TSIM_OK, "author set");
+    CHECK(tsim_h5_author(h, "A. Author", "a@example.org", NULL) == TSIM_OK, "author set");
     const double L = 79.0, g = 1.7; /* offset = 0.7 L, tilt = -0.3 L, m = 2 */
     double off = fmod(g * L, L);
-    CHECK(tsim_h5_particles(h, N, spe, rad, L, 2, names2) == TSIM_OK, "particles with names");
-    CHECK(tsim_h5_frame(h, 7, 70.0, N, pos1, img1, L, off, g) == TSIM_OK, "frame at strain 1.7");
-    CHECK(tsim_h5_param_num(h, "rate", 1e-4, "1/s") == TSIM_OK && tsim_h5_param_num(h, "mu", 0.045, "um/s^0.5") == TSIM_OK,
+    CHECK(tsim_h5_particles(h, N, spe, rad, L, 2, names2, NULL) == TSIM_OK, "particles with names");
+    CHECK(tsim_h5_frame(h, 7, 70.0, N, pos1, img1, L, off, g, NULL) == TSIM_OK, "frame at strain 1.7");
+    CHECK(tsim_h5_param_num(h, "rate", 1e-4, "1/s", NULL) == TSIM_OK && tsim_h5_param_num(h, "mu", 0.045, "um/s^0.5", NULL) == TSIM_OK,
           "params with units to translate");
     CHECK(tsim_h5_close_e(h, 1, &e) == TSIM_OK, "close");
 
