@@ -431,7 +431,7 @@ void tsim_wrap_cell_(tsim_tissue *t, int i)
 int tsim_tissue_set_position(tsim_tissue *t, int i, const double x[3], tsim_err *e)
 {
     if (i < 0 || i >= t->n)
-        return tsim_err_set(e, TSIM_EINVAL, "tsim_tissue_set_position: cell %d outside [1, %d]", i + 1, t->n);
+        return tsim_err_set(e, TSIM_EINVAL, "tsim_tissue_set_position: cell %ld outside [1, %d]", (long)i + 1, t->n);
     for (int c = 0; c < 3; c++) {
         if (!isfinite(x[c]))
             return tsim_err_set(e, TSIM_EINVAL, "tsim_tissue_set_position: non-finite coordinate");

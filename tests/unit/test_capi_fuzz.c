@@ -18,7 +18,8 @@
 static const double NONFINITE[] = {NAN, INFINITY, -INFINITY};
 #define NNF 3
 
-/* Child outcome: 0 refused with a message, 1 accepted, 2 refused without a message. */
+/* Child outcome: 0 refused with a message, 1 accepted, 2 refused without a message
+ * (the child exits with 20 + that, apart from a sanitizer's exit code 1). */
 static int verdict(int st, const tsim_err *e) { return st == TSIM_OK ? 1 : (e->msg[0] ? 0 : 2); }
 
 typedef int (*case_fn)(double v, int k);
@@ -32,7 +33,7 @@ static void expect_refused(const char *name, case_fn g, double v, int k)
     pid_t pid = fork();
     if (pid == 0) {
         alarm(10);
-        _exit(g_case(v, k));
+        _exit(20 + g_case(v, k));
     }
     int status = 0;
     waitpid(pid, &status, 0);
@@ -42,7 +43,9 @@ static void expect_refused(const char *name, case_fn g, double v, int k)
         check_report_(0, label, "the child died of signal %d", WTERMSIG(status));
     } else {
         int code = WEXITSTATUS(status);
-        check_report_(code == 0, label, code == 1 ? "accepted" : code == 2 ? "refused without a message" : "exit %d",
+        check_report_(code == 20, label,
+                      code == 21 ? "accepted" : code == 22 ? "refused without a message"
+                                                           : "the child exited with %d (a sanitizer's report?)",
                       code);
     }
 }
