@@ -9,7 +9,7 @@
  * The per-layer headers stay installed and may be included one by one.  The Lua host
  * API (lua/tsim_lua.h: luaopen_tsim, tsim_lua_*) needs Lua's headers and is included
  * on its own.  The error rule of every function here is err.h's (errno-like: a
- * tsim_err is written only on failure); docs/embedding.md.
+ * tsim_err is filled on failure, not cleared on success); docs/embedding.md.
  */
 #ifndef TSIM_UMBRELLA_H
 #define TSIM_UMBRELLA_H

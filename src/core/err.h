@@ -5,8 +5,9 @@
  * tsim_err*, fills it with a message that names the function, the field and the
  * allowed range, e.g. "tsim_tissue_new: phi must be in (0, 1), got 1.3".
  *
- * The rule is errno's.  A tsim_err is written only when a call fails; a call that
- * succeeds leaves it as it was (it may still hold the message of an earlier failure).
+ * The rule is errno's.  A tsim_err is filled when a call fails; a call that succeeds
+ * need not touch it (most leave it as it was, so it may still hold the message of an
+ * earlier failure; a few clear it on entry).
  * So test the return value (status != TSIM_OK, NULL, or a negative count) and read
  * e->code and e->msg only then; to reuse one tsim_err across calls and test it
  * instead, clear it first (tsim_err_clear).  A message always names the function

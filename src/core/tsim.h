@@ -6,8 +6,8 @@
  * returned in Pa (1 µN/µm² = 1e6 Pa).  Conventions are written down in
  * docs/model.md; every function that can fail returns a TSIM_* status (err.h), or
  * NULL for a constructor, and fills an optional tsim_err with a message naming the
- * function and the field.  The rule is errno's: e is written only on failure, so read
- * it only after a call has reported one (err.h).
+ * function and the field.  The rule is errno's: e is filled on failure and need not be
+ * touched on success, so read it only after a call has reported one (err.h).
  *
  * The core knows nothing of Lua; the binding (src/lua/) sits on top of this file.
  */

@@ -1190,8 +1190,7 @@ static int h5_series(tsim_h5 *h, const char *name, const char *unit, long step, 
 
 /* ------------------------------------------------------------------------------ */
 /* the public entry points: a status, and on failure the message in e as well as in   */
-/* the handle (tsim_h5_error); e may be NULL.  The errno rule of err.h: e is written  */
-/* only when the call fails.                                                          */
+/* the handle (tsim_h5_error); e may be NULL and is left alone on success (err.h).    */
 
 static int reported(const tsim_h5 *h, int rc, tsim_err *e)
 {
