@@ -465,7 +465,7 @@ return function(M)
     if progress == nil and o.thermo then progress = false end -- the table instead of the bar
     local show, done = L.progress_line(L.want_progress(progress, total * t:n()))
     local th = thermo.open{ fn = fn, thermo = o.thermo, log = o.log, overwrite = o.overwrite, append = resume ~= nil,
-                            n = t:n(), clock = M.clock }
+                            n = t:n(), clock = M.clock, raise = raise }
     local ok_out, f = pcall(function()
       return (resume and o.output) and L.resume_output(t, o, ctx.protocol, ctx.extra, resume.r, resume.nframes, resume.st.tabs)
              or L.open_output(t, o, ctx.protocol, ctx.extra)

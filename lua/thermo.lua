@@ -3,8 +3,8 @@
 -- (`log = path`).  The protocol driver (lua/protocol.lua) opens it, offers it every
 -- sample and closes it; docs/api.md ("The run log") describes the columns.
 --
---   local th = thermo.open{ fn = "tissue:shear", thermo = 0.01, log = "run.log",
---                           overwrite = false, append = false, n = t:n(), clock = tsim.clock }
+--   local th = thermo.open{ fn = "tissue:shear", thermo = 0.01, log = "run.log", overwrite = false,
+--                           append = false, n = t:n(), clock = tsim.clock, raise = raise }
 --   thermo.sample(th, t, { strain = γ, time = s, coord = γ, sigma = σ, stats = stats })
 --   thermo.close(th, stats)
 local TH = {}
@@ -26,7 +26,7 @@ end
 TH.num = num
 
 local function fail(th, what, err)
-  error(("%s: log '%s': %s failed: %s"):format(th.fn, th.path, what, tostring(err)), 0)
+  th.raise(("%s: log '%s': %s failed: %s"):format(th.fn, th.path, what, tostring(err)))
 end
 
 -- Write one line to the table's sinks; a failed write of the log file is an error here.
@@ -46,20 +46,21 @@ local function open_log(th, o)
     local f = io.open(path, "r")
     if f then
       f:close()
-      error(("%s: log '%s' exists (give overwrite = true to replace it)"):format(o.fn, path), 0)
+      th.raise(("%s: log '%s' exists (give overwrite = true to replace it)"):format(o.fn, path))
     end
   end
   local f, err = io.open(path, o.append and "a" or "w")
-  if not f then error(("%s: log '%s': cannot open: %s"):format(o.fn, path, tostring(err)), 0) end
+  if not f then th.raise(("%s: log '%s': cannot open: %s"):format(o.fn, path, tostring(err))) end
   th.file = f
 end
 
 --- th = thermo.open(o): nil unless o.thermo or o.log.  o: fn, thermo (interval in the
--- unit of the call's `every`), log, overwrite, append, n (cells), clock.
+-- unit of the call's `every`), log, overwrite, append, n (cells), clock, raise (raises a
+-- message at the user's line; default error).
 function TH.open(o)
   if not o.thermo and not o.log then return nil end
   local th = { fn = o.fn, every = o.thermo, next = 0, n = o.n, clock = o.clock, stdout = o.thermo ~= nil,
-               path = o.log, rows = 0, headed = false }
+               path = o.log, rows = 0, headed = false, raise = o.raise or function(m) error(m, 0) end }
   if o.log then open_log(th, o) end
   return th
 end

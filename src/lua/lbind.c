@@ -27,12 +27,13 @@ void tsimL_class(lua_State *L, const char *name, const luaL_Reg *methods, const 
     if (methods) {
         lua_newtable(L);
         luaL_setfuncs(L, methods, 0);
-        /* an unknown method is an error naming the class and the nearest method */
-        lua_createtable(L, 0, 1);
-        lua_pushstring(L, name);
-        lua_pushcclosure(L, missing_method, 1);
-        lua_setfield(L, -2, "__index");
-        lua_setmetatable(L, -2);
+        if (release) { /* a C object: an unknown method is an error naming the nearest one */
+            lua_createtable(L, 0, 1);
+            lua_pushstring(L, name);
+            lua_pushcclosure(L, missing_method, 1);
+            lua_setfield(L, -2, "__index");
+            lua_setmetatable(L, -2);
+        }
         lua_setfield(L, -2, "__index");
     }
     lua_pop(L, 1);

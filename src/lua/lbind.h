@@ -5,7 +5,10 @@
  * createmeta: the metatable registry["tsim.Name"] holds the metamethods of `meta`,
  * __index = a table of `methods` (one line per method), and __gc = __close =
  * `release` for a class that owns a resource (release must be idempotent: a closed
- * object is released again by the collector).
+ * object is released again by the collector).  For such a class (a userdata: a C
+ * object) a name it lacks is an error at the user's line, "tsim.Tissue: no method
+ * 'sheer' (did you mean 'shear'?)"; a class without `release` is a record (a table
+ * with methods, such as tsim.Tracks) whose missing fields read as nil.
  *
  * Errors raised here all have the form
  *     <function>: field '<field>' <what is wrong> (allowed: <range>), got <value>

@@ -93,7 +93,7 @@ T.ok(res[1] and res[1][6] == nc, "the first sample's contacts are the brute-forc
 
 -- the log is never overwritten
 T.raises(function() t:shear{ rate = 1e-4, strain = 0.001, log = dir .. "/run.log" } end,
-         { "tissue:shear", "run.log", "exists", "overwrite = true" }, "an existing log is refused")
+         { "test_thermo.lua:", "tissue:shear", "run.log", "exists", "overwrite = true" }, "an existing log is refused, at the user's line")
 T.ok((T.readfile(dir .. "/run.log") or "") == log, "... and left as it was")
 local r = t:age{ time = 100, thermo = 50, log = dir .. "/run.log", overwrite = true }
 local _, arows = table_of(T.readfile(dir .. "/run.log") or "")
