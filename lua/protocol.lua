@@ -492,8 +492,9 @@ return function(M)
       if o.dump then L.truncate_dump(o.dump, st.nframes * (t:n() + 9)) end
     end
     local function save_checkpoint()
-      t:checkpoint(o.checkpoint, serialize.dump{ protocol = ctx.protocol, signature = ctx.signature, r = r, st = st,
-                                                 nframes = st.nframes })
+      local ok, err = pcall(t.checkpoint, t, o.checkpoint, serialize.dump{ protocol = ctx.protocol, signature = ctx.signature,
+                                                                          r = r, st = st, nframes = st.nframes })
+      if not ok then raise(fn .. ": " .. (tostring(err):gsub("^[^\n]-:%d+: ", ""))) end
     end
     local function sample()
       local s = t:stress()
@@ -513,17 +514,21 @@ return function(M)
                              time = t:time(), sigma = s, stats = st.stats,
                              energy = r.energy and r.energy[k], contacts = r.contacts and r.contacts[k] })
       for _, obs in ipairs(observers) do obs(t, smp) end
-      if o.frames and (st.nsample - 1) % o.frames == 0 then
-        if f then L.write_frame(f, t) end
-        if o.xyz then L.write_xyz_frame(o.xyz, t, st.nframes > 0) end
-        if o.dump then L.write_dump_frame(o.dump, t, st.nframes > 0) end
-        st.nframes = st.nframes + 1
-      end
-      if f then
-        L.write_sample(f, r, k, t:time())
-        if r.segment then f:series("segment", "1", r.step[k], t:time(), st.seg) end
-        f:flush()
-      end
+      -- a failed write (a full disk) is raised naming the user's call first
+      local ok, err = pcall(function()
+        if o.frames and (st.nsample - 1) % o.frames == 0 then
+          if f then L.write_frame(f, t) end
+          if o.xyz then L.write_xyz_frame(o.xyz, t, st.nframes > 0) end
+          if o.dump then L.write_dump_frame(o.dump, t, st.nframes > 0) end
+          st.nframes = st.nframes + 1
+        end
+        if f then
+          L.write_sample(f, r, k, t:time())
+          if r.segment then f:series("segment", "1", r.step[k], t:time(), st.seg) end
+          f:flush()
+        end
+      end)
+      if not ok then raise(fn .. ": " .. (tostring(err):gsub("^[^\n]-:%d+: ", ""))) end
     end
     local function fire(offset)
       for _, ob in ipairs(events[offset] or {}) do

@@ -32,6 +32,7 @@ local function check_kind(label, prefix, kind, dir, reason)
   local msg = out:match("ERR ([^\n]*)") or ""
   T.ok(ok and how == "exit", ("%s %s: the process exits normally"):format(label, kind), ("%s %s: %s"):format(how, code, out:sub(1, 300)))
   T.ok(msg:find(reason, 1, true) and msg:find(dir, 1, true), ("%s %s: the run stops with '%s' naming the file"):format(label, kind, reason), out:sub(1, 300))
+  T.ok(msg:find("full_disk_scene.lua:%d+: tissue:shear: "), ("%s %s: ... at the user's line, naming the user's call first"):format(label, kind), msg)
   if kind == "h5md" then
     local okr, f = pcall(tsim.h5.open, dir .. "/run.h5")
     local info = okr and f:info() or {}
