@@ -19,6 +19,7 @@ return function(M)
   local L = M._layer          -- helpers shared with lua/init.lua
   local options, serialize = M.options, M.serialize
   local raise, ucheck = L.raise, L.check
+  local thermo = require "tsim.thermo"
   local T = M._Tissue
   local P = {}
   M.protocol = P
@@ -420,6 +421,7 @@ return function(M)
   local run_spec = L.run_spec_with{
     every = { kind = "number", min = 0, min_open = true, unit = "s" },
     log_samples = { kind = "integer", min = 2, max = 1e6 },
+    thermo = { kind = "number", min = 0, min_open = true, unit = "s" },
   }
   P.run_spec = run_spec
 
@@ -451,6 +453,10 @@ return function(M)
     local fn = ctx.fn
     local total = 0
     for _, s in ipairs(segs) do total = total + s.steps end
+    if total > 1e12 then -- the engine's bound on a call's steps, said in the user's terms
+      raise(("%s: dt = %s s is below the smallest step this run allows (%.3g s: at most 1e12 steps, got %.3g)")
+            :format(fn, thermo.num(o.dt), o.dt * total / 1e12, total))
+    end
     -- observers: functions at every sample; objects plan the steps they need
     local observers, ev_obs, events = {}, {}, {}
     for i, ob in ipairs(o.observers or {}) do
@@ -490,15 +496,26 @@ return function(M)
     end
     -- every output, before any work (lua/output.lua: the one rule)
     L.check_run_outputs(o, fn, resume ~= nil)
-    local show, done = L.progress_line(L.want_progress(o.progress, total * t:n()))
-    local f = (resume and o.output) and L.resume_output(t, o, ctx.protocol, ctx.extra, resume.r, resume.nframes, resume.st.tabs)
-              or L.open_output(t, o, ctx.protocol, ctx.extra)
+    local progress = o.progress
+    if progress == nil and o.thermo then progress = false end -- the table instead of the bar
+    local show, done = L.progress_line(L.want_progress(progress, total * t:n()))
+    local th = thermo.open{ fn = fn, thermo = o.thermo, log = o.log, overwrite = o.overwrite, append = resume ~= nil,
+                            n = t:n(), clock = M.clock, raise = raise }
+    local ok_out, f = pcall(function()
+      return (resume and o.output) and L.resume_output(t, o, ctx.protocol, ctx.extra, resume.r, resume.nframes, resume.st.tabs)
+             or L.open_output(t, o, ctx.protocol, ctx.extra)
+    end)
+    if not ok_out then thermo.close(th, nil, true); error(f, 0) end
     -- on an error (or an interruption) the output is closed, marked incomplete; on
     -- success the caller adds its parameters and closes it complete
-    local guard <close> = setmetatable({}, { __close = function(_, err) if err ~= nil and f then f:close() end end })
+    local guard <close> = setmetatable({}, { __close = function(_, err)
+      if err ~= nil then thermo.close(th, nil, true) end
+      if err ~= nil and f then f:close() end
+    end })
     local r = { strain = {}, stress = {}, sigma = {}, time = {}, step = {}, dt = o.dt, N1 = {}, N2 = {},
                 units = { strain = "1", stress = "Pa", time = "s", N1 = "Pa", N2 = "Pa" } }
     if ctx.segment_series then r.segment = {} end
+    if o.output then r.energy, r.contacts = {}, {} end -- H5MD observables energy, contacts
     for k, v in pairs(ctx.r_extra or {}) do r[k] = v end
     local st = { stats = new_stats(), seg = 1, phase = 1, k = 0, kseg = 0, offset = 0, nsample = 0, nframes = 0,
                  time0 = t:time(), gseg0 = 0, gnow = 0, tstrain0 = t:strain(), started = false, extras = {}, tabs = {},
@@ -510,8 +527,9 @@ return function(M)
       if o.dump then L.truncate_dump(o.dump, L.dump_lines(st.nframes, t:n(), o.dump_time)) end
     end
     local function save_checkpoint()
-      t:checkpoint(o.checkpoint, serialize.dump{ protocol = ctx.protocol, signature = ctx.signature, r = r, st = st,
-                                                 nframes = st.nframes })
+      local ok, err = pcall(t.checkpoint, t, o.checkpoint, serialize.dump{ protocol = ctx.protocol, signature = ctx.signature,
+                                                                          r = r, st = st, nframes = st.nframes })
+      if not ok then raise(fn .. ": " .. (tostring(err):gsub("^[^\n]-:%d+: ", ""))) end
     end
     local function sample()
       local s = t:stress()
@@ -529,18 +547,26 @@ return function(M)
       st.nsample = st.nsample + 1
       local smp = { index = st.nsample, strain = st.gnow, time = r.time[k], stress = -s.xy, sigma = s, segment = st.seg, step = t:step() }
       if ctx.sample_hook then ctx.sample_hook(r, k, s) end
+      if r.energy then r.energy[k], r.contacts[k] = t:energy(), t:contacts() end
+      thermo.sample(th, t, { coord = ctx.protocol == "shear" and st.gnow or t:time() - st.time0, strain = st.gnow,
+                             time = t:time(), sigma = s, stats = st.stats,
+                             energy = r.energy and r.energy[k], contacts = r.contacts and r.contacts[k] })
       for _, obs in ipairs(observers) do obs(t, smp) end
-      if o.frames and (st.nsample - 1) % o.frames == 0 then
-        if f then L.write_frame(f, t) end
-        if o.xyz then L.write_xyz_frame(o.xyz, t, st.nframes > 0, o) end
-        if o.dump then L.write_dump_frame(o.dump, t, st.nframes > 0, o) end
-        st.nframes = st.nframes + 1
-      end
-      if f then
-        L.write_sample(f, r, k, t:time())
-        if r.segment then f:series("segment", "1", r.step[k], t:time(), st.seg) end
-        f:flush()
-      end
+      -- a failed write (a full disk) is raised naming the user's call first
+      local ok, err = pcall(function()
+        if o.frames and (st.nsample - 1) % o.frames == 0 then
+          if f then L.write_frame(f, t) end
+          if o.xyz then L.write_xyz_frame(o.xyz, t, st.nframes > 0, o) end
+          if o.dump then L.write_dump_frame(o.dump, t, st.nframes > 0, o) end
+          st.nframes = st.nframes + 1
+        end
+        if f then
+          L.write_sample(f, r, k, t:time())
+          if r.segment then f:series("segment", "1", r.step[k], t:time(), st.seg) end
+          f:flush()
+        end
+      end)
+      if not ok then raise(fn .. ": " .. (tostring(err):gsub("^[^\n]-:%d+: ", ""))) end
     end
     local function fire(offset)
       for _, ob in ipairs(events[offset] or {}) do
@@ -718,6 +744,7 @@ return function(M)
       st.seg, st.phase, st.k, st.kseg, st.started = st.seg + 1, 1, 0, 0, false
     end
     done()
+    thermo.close(th, st.stats)
     r.stats = st.stats
     r.wall = M.clock() - wall0
     return r, f, st

@@ -4,6 +4,7 @@
 -- area).  Installed by lua/rheometer.lua with its shared helpers.
 local T = {}
 local M, R, H, raise, check, P -- set by T.install
+local tit_spec, loop_spec -- the option specs, made by T.install (with rheometer.lua's shared fields)
 
 -- mean of a segment's stress over the times in [a, b] (s from the segment's start)
 local function seg_mean(seg, a, b)
@@ -39,7 +40,7 @@ local function level(o, seg, t, w)
   return m.per_cycle[k].storage
 end
 
-local tit_spec = H.spec_with{
+local tit_fields = {
   rest_rate = { kind = "number", min = 0, min_open = true, unit = "1/s" },
   amplitude = { kind = "number", min = 0, min_open = true, unit = "1" },
   period = { kind = "number", min = 0, min_open = true, unit = "s" },
@@ -99,7 +100,7 @@ local function three_interval(opts)
   return tab
 end
 
-local loop_spec = H.spec_with{
+local loop_fields = {
   rate_max = { kind = "number", required = true, min = 0, min_open = true, unit = "1/s" },
   time = { kind = "number", required = true, min = 0, min_open = true, unit = "s" },
   loops = { kind = "integer", default = 1, min = 1, max = 1e4 },
@@ -161,6 +162,7 @@ end
 function T.install(M_, R_, H_)
   M, R, H = M_, R_, H_
   raise, check, P = M._layer.raise, M._layer.check, M.protocol
+  tit_spec, loop_spec = H.spec_with(tit_fields), H.spec_with(loop_fields)
   R.three_interval = three_interval
   R.loop = loop
 end

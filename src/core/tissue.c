@@ -74,6 +74,9 @@ oom:
     return NULL;
 }
 
+/* The one constructor of a tissue's storage (tissue_state.h): also for checkpoint restore. */
+tsim_tissue *tsim_tissue_alloc_(int n, tsim_err *e) { return alloc_tissue(n, e); }
+
 void tsim_tissue_free(tsim_tissue *t)
 {
     if (!t) return;
@@ -190,8 +193,8 @@ tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e)
         tsim_err_set(e, TSIM_EINVAL, "%s: field 'phi' must be in (0, 1), got %g", fn, p->phi);
         return NULL;
     }
-    if (!(p->radius > 0 && isfinite(p->radius))) {
-        tsim_err_set(e, TSIM_EINVAL, "%s: field 'radius' must be > 0 (µm), got %g", fn, p->radius);
+    if (!(p->radius >= 1e-100 && p->radius <= 1e100)) { /* so that n·R³ and the box stay finite, non-zero */
+        tsim_err_set(e, TSIM_EINVAL, "%s: field 'radius' must be in [1e-100, 1e100] (µm), got %g", fn, p->radius);
         return NULL;
     }
     if (!(p->polydispersity >= 0 && p->polydispersity <= 0.3)) {
@@ -430,7 +433,7 @@ void tsim_wrap_cell_(tsim_tissue *t, int i)
 int tsim_tissue_set_position(tsim_tissue *t, int i, const double x[3], tsim_err *e)
 {
     if (i < 0 || i >= t->n)
-        return tsim_err_set(e, TSIM_EINVAL, "tsim_tissue_set_position: cell %d outside [1, %d]", i + 1, t->n);
+        return tsim_err_set(e, TSIM_EINVAL, "tsim_tissue_set_position: cell %ld outside [1, %d]", (long)i + 1, t->n);
     for (int c = 0; c < 3; c++) {
         if (!isfinite(x[c]))
             return tsim_err_set(e, TSIM_EINVAL, "tsim_tissue_set_position: non-finite coordinate");
