@@ -51,7 +51,9 @@ PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 # The version is set here once, from the VERSION file, for every object and test
 # (the only fallback, for a compile without this Makefile, is in src/core/tsim.h).
 VERSION := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
-ALL_CFLAGS = $(WARN) $(CFLAGS) $(EXTRA_CFLAGS) -fPIC -D_POSIX_C_SOURCE=200809L \
+# -fvisibility=hidden: libtsim.so and tsim.so export only the functions marked TSIM_API
+# (src/core/api.h): the public C API and luaopen_tsim, no internal `*_` name.
+ALL_CFLAGS = $(WARN) $(CFLAGS) $(EXTRA_CFLAGS) -fPIC -fvisibility=hidden -D_POSIX_C_SOURCE=200809L \
              -DTSIM_VERSION='"$(VERSION)"' -Isrc -I$(BUILD) $(PKG_CFLAGS) -MMD -MP
 LDLIBS  = $(PKG_LIBS) $(EXTRA_LDLIBS) -lreadline -lm -lpthread
 LDFLAGS ?=
@@ -241,7 +243,7 @@ LIB_SO     := $(BUILD)/lib/libtsim.so.$(VERSION)
 # `#include "core/tsim.h"` is spelled the same in the tree (-Isrc) and installed
 # (-I$(INCLUDEDIR)/tsim, from tsim.pc).
 # (every analysis header: analysis.h is the umbrella that includes them)
-PUB_HDR    := tsim.h core/tsim.h core/err.h core/interrupt.h \
+PUB_HDR    := tsim.h core/api.h core/tsim.h core/err.h core/interrupt.h \
               $(patsubst src/%,%,$(wildcard src/analysis/*.h)) io/h5md.h lua/tsim_lua.h
 DOC_FILES  := README.md $(wildcard docs/*.md docs/*.png)
 DOC_RESULTS := $(wildcard docs/results/*.md)

@@ -10,6 +10,7 @@
  * AQS: on the reverse branch the stress falls elastically and only rises in a drop. */
 #ifndef TSIM_AVALANCHES_H
 #define TSIM_AVALANCHES_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -22,6 +23,6 @@ typedef struct tsim_drop {
 
 /* energy: [n] or NULL (then drop energies are NaN); drops: capacity n − 1 (at most
  * that many); *ndrops set. */
-int tsim_avalanches(const double *strain, const double *stress, const double *energy, size_t n, double min_size,
+TSIM_API int tsim_avalanches(const double *strain, const double *stress, const double *energy, size_t n, double min_size,
                     tsim_drop *drops, size_t *ndrops, tsim_err *e);
 #endif

@@ -14,6 +14,7 @@
  * independent and uniform) and Q_l → 0 as 1/√N. */
 #ifndef TSIM_BOND_ORDER_H
 #define TSIM_BOND_ORDER_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -30,6 +31,6 @@ typedef struct tsim_bond_order_result {
 
 /* pos: [3n] (x, y, z per cell, µm); box: edges [3] (> 0); offset: Lees–Edwards δ (µm);
  * k: neighbours per cell, 1 … min(TSIM_BOND_KMAX, n − 1) */
-int tsim_bond_order(const double *pos, size_t n, const double box[3], double offset, int k, tsim_bond_order_result *out,
+TSIM_API int tsim_bond_order(const double *pos, size_t n, const double box[3], double offset, int k, tsim_bond_order_result *out,
                     tsim_err *e);
 #endif

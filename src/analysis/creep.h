@@ -10,6 +10,7 @@
  * small.  η = σ0 / rate. */
 #ifndef TSIM_CREEP_H
 #define TSIM_CREEP_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -25,6 +26,6 @@ typedef struct tsim_creep {
 #define TSIM_CREEP_BLOCKS 10
 
 /* stress: [n] or NULL with stress0 (≠ 0); J: [n] output; from/to NaN for the defaults */
-int tsim_creep_analysis(const double *time, const double *strain, const double *stress, double stress0, size_t n,
+TSIM_API int tsim_creep_analysis(const double *time, const double *strain, const double *stress, double stress0, size_t n,
                         double from, double to, double *J, tsim_creep *out, tsim_err *e);
 #endif

@@ -4,6 +4,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_D2MIN_H
 #define TSIM_ANALYSIS_D2MIN_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -28,7 +29,7 @@ typedef struct tsim_d2min_opts {
     int min_neighbours;  /* fewer -> invalid; default (0) dim + 1; must be >= dim */
     double max_cond;     /* condition number of X above which the cell is invalid; 0 -> 1e8 */
 } tsim_d2min_opts;
-void tsim_d2min_opts_init(tsim_d2min_opts *o, int dim);
+TSIM_API void tsim_d2min_opts_init(tsim_d2min_opts *o, int dim);
 
 typedef struct tsim_d2min_out {
     double *d2min;      /* [n] µm²; NaN where invalid (required)           */
@@ -40,7 +41,7 @@ typedef struct tsim_d2min_out {
     int cutoff_from_rdf;/* set on return: 1 if cutoff came from g(r)        */
     size_t n_valid;     /* set on return                                    */
 } tsim_d2min_out;
-int tsim_d2min(const double *ref, const double *cur, size_t n, const tsim_d2min_opts *o,
+TSIM_API int tsim_d2min(const double *ref, const double *cur, size_t n, const tsim_d2min_opts *o,
                tsim_d2min_out *out, tsim_err *e);
 
 #endif

@@ -3,6 +3,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_DYNAMICS_H
 #define TSIM_ANALYSIS_DYNAMICS_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -28,21 +29,21 @@ typedef struct tsim_traj {
     size_t origin_stride; /* see above */
 } tsim_traj;
 /* lag_t, msd: [nframes]; msd_comp: [nframes*dim] or NULL; count: [nframes] samples or NULL */
-int tsim_msd(const tsim_traj *tr, double *lag_t, double *msd, double *msd_comp,
+TSIM_API int tsim_msd(const tsim_traj *tr, double *lag_t, double *msd, double *msd_comp,
              double *count, tsim_err *e);
 /* F_s(k, lag) = mean over cells and origins of the direction average of exp(−i k·Δr):
  * mode 0 ("sphere"): the exact isotropic average, sin(k|Δr|)/(k|Δr|) in 3D, J0(k|Δr|) in 2D;
  * mode 1 ("axes"): mean over the dim coordinate axes of cos(k Δr_c).  k in 1/µm. */
 enum { TSIM_ISF_SPHERE = 0, TSIM_ISF_AXES = 1 };
-int tsim_isf(const tsim_traj *tr, double k, int mode, double *lag_t, double *fs,
+TSIM_API int tsim_isf(const tsim_traj *tr, double k, int mode, double *lag_t, double *fs,
              tsim_err *e);
 /* D from the long-time slope: least-squares line msd = a + s t over t in [t_lo, t_hi]
  * (NaN: t_lo = half the last time, t_hi = the last time); D = s / (2 dim).  µm²/s. */
-int tsim_diffusion(const double *t, const double *msd, size_t n, int dim, double t_lo,
+TSIM_API int tsim_diffusion(const double *t, const double *msd, size_t n, int dim, double t_lo,
                    double t_hi, double *D, double *D_se, double *intercept, tsim_err *e);
 /* τ_α: the first time at which fs drops to `level` (NaN -> 1/e), by linear interpolation
  * between the bracketing samples.  TSIM_ENOCONV (τ = NaN) if it never does. */
-int tsim_tau_alpha(const double *t, const double *fs, size_t n, double level, double *tau,
+TSIM_API int tsim_tau_alpha(const double *t, const double *fs, size_t n, double level, double *tau,
                    tsim_err *e);
 
 #endif

@@ -29,6 +29,7 @@
  */
 #ifndef TSIM_FIT_H
 #define TSIM_FIT_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -54,7 +55,7 @@ typedef struct tsim_fit_opts {
     int max_iter;         /* 0 -> 500                                                  */
     int nonnegative;      /* 1: Herschel–Bulkley sigma0 >= 0 (other models: error)     */
 } tsim_fit_opts;
-void tsim_fit_opts_init(tsim_fit_opts *o);
+TSIM_API void tsim_fit_opts_init(tsim_fit_opts *o);
 
 typedef struct tsim_fit {
     int model;
@@ -73,23 +74,23 @@ typedef struct tsim_fit {
     const char *tau_c_note;          /* static text when tau_c is NaN (HB), or NULL */
 } tsim_fit;
 
-int tsim_fit_line(const double *x, const double *y, size_t n, const tsim_fit_opts *o,
+TSIM_API int tsim_fit_line(const double *x, const double *y, size_t n, const tsim_fit_opts *o,
                   tsim_fit *r, tsim_err *e);
-int tsim_fit_power_law(const double *x, const double *y, size_t n, const tsim_fit_opts *o,
+TSIM_API int tsim_fit_power_law(const double *x, const double *y, size_t n, const tsim_fit_opts *o,
                        tsim_fit *r, tsim_err *e);
-int tsim_fit_herschel_bulkley(const double *rate, const double *stress, size_t n,
+TSIM_API int tsim_fit_herschel_bulkley(const double *rate, const double *stress, size_t n,
                               const tsim_fit_opts *o, tsim_fit *r, tsim_err *e);
-int tsim_fit_gaussian(const double *x, const double *y, size_t n, const tsim_fit_opts *o,
+TSIM_API int tsim_fit_gaussian(const double *x, const double *y, size_t n, const tsim_fit_opts *o,
                       tsim_fit *r, tsim_err *e);
-int tsim_fit_stretched_exp(const double *x, const double *y, size_t n,
+TSIM_API int tsim_fit_stretched_exp(const double *x, const double *y, size_t n,
                            const tsim_fit_opts *o, tsim_fit *r, tsim_err *e);
-int tsim_fit_d2min_small(const double *x, const double *p, size_t n, const tsim_fit_opts *o,
+TSIM_API int tsim_fit_d2min_small(const double *x, const double *p, size_t n, const tsim_fit_opts *o,
                          tsim_fit *r, tsim_err *e);
-int tsim_fit_d2min_large(const double *x, const double *p, size_t n, const tsim_fit_opts *o,
+TSIM_API int tsim_fit_d2min_large(const double *x, const double *p, size_t n, const tsim_fit_opts *o,
                          tsim_fit *r, tsim_err *e);
 
 /* The fitted model at x (NaN if r is NULL). */
-double tsim_fit_eval(const tsim_fit *r, double x);
+TSIM_API double tsim_fit_eval(const tsim_fit *r, double x);
 /* The name of a model ("herschel_bulkley", ...). */
-const char *tsim_fit_model_name(int model);
+TSIM_API const char *tsim_fit_model_name(int model);
 #endif

@@ -3,6 +3,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_GMM_H
 #define TSIM_ANALYSIS_GMM_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -25,7 +26,7 @@ typedef struct tsim_gmm_opts {
     int max_iter;        /* 0 -> 2000 */
     double tol;          /* stop when |Δ loglik| per value < tol; 0 -> 1e-8 */
 } tsim_gmm_opts;
-void tsim_gmm_opts_init(tsim_gmm_opts *o);
+TSIM_API void tsim_gmm_opts_init(tsim_gmm_opts *o);
 typedef struct tsim_gmm {
     int k, log;
     double weights[TSIM_GMM_MAXK], means[TSIM_GMM_MAXK], sds[TSIM_GMM_MAXK];
@@ -33,9 +34,9 @@ typedef struct tsim_gmm {
     size_t n;
     int iterations, converged;
 } tsim_gmm;
-int tsim_gmm_fit(const double *x, size_t n, const tsim_gmm_opts *o, tsim_gmm *g,
+TSIM_API int tsim_gmm_fit(const double *x, size_t n, const tsim_gmm_opts *o, tsim_gmm *g,
                  tsim_err *e);
 /* Density at x in the original space (0 for x <= 0 when log). */
-double tsim_gmm_density(const tsim_gmm *g, double x);
+TSIM_API double tsim_gmm_density(const tsim_gmm *g, double x);
 
 #endif

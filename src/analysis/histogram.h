@@ -3,6 +3,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_HISTOGRAM_H
 #define TSIM_ANALYSIS_HISTOGRAM_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -26,7 +27,7 @@ typedef struct tsim_hist {
     double peak, peak_at; /* max density and the centre of its bin */
     size_t outside;
 } tsim_hist;
-int tsim_histogram(const double *x, size_t n, const tsim_hist_opts *o, tsim_hist *h,
+TSIM_API int tsim_histogram(const double *x, size_t n, const tsim_hist_opts *o, tsim_hist *h,
                    tsim_err *e);
 
 #endif

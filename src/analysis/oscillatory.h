@@ -37,6 +37,7 @@
  * of freedom (12.7 for 3 cycles, 2.31 for 10): the cycles are not stationary. */
 #ifndef TSIM_OSCILLATORY_H
 #define TSIM_OSCILLATORY_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -63,7 +64,7 @@ typedef struct tsim_osc_opts {
     double start;  /* time of the start of the oscillation (s); NaN: time[0] */
     int detrend;   /* 1: a linear term per cycle in both fits (a drifting strain, e.g. under stress control) */
 } tsim_osc_opts;
-void tsim_osc_opts_init(tsim_osc_opts *o);
+TSIM_API void tsim_osc_opts_init(tsim_osc_opts *o);
 
 typedef struct tsim_osc {
     tsim_osc_cycle mean, se; /* over the cycles */
@@ -78,10 +79,10 @@ typedef struct tsim_osc {
 } tsim_osc;
 
 /* The number of whole cycles the series holds after skip (for sizing cycles[]). */
-size_t tsim_oscillatory_count(const double *time, size_t n, const tsim_osc_opts *o);
+TSIM_API size_t tsim_oscillatory_count(const double *time, size_t n, const tsim_osc_opts *o);
 
 /* cycles: [tsim_oscillatory_count(...)] per-cycle results, or NULL.  stress in any
  * unit (tsim: −σxy, Pa); strain dimensionless; time s, increasing. */
-int tsim_oscillatory(const double *time, const double *strain, const double *stress, size_t n,
+TSIM_API int tsim_oscillatory(const double *time, const double *strain, const double *stress, size_t n,
                      const tsim_osc_opts *o, tsim_osc *out, tsim_osc_cycle *cycles, tsim_err *e);
 #endif

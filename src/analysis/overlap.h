@@ -3,6 +3,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_OVERLAP_H
 #define TSIM_ANALYSIS_OVERLAP_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -13,11 +14,11 @@
  * For an ensemble of M fields: <Q> = mean of the M values, χ4 = N̄ (<Q²> − <Q>²) with the
  * population variance (1/M) and N̄ the mean number of finite entries per field.
  * ---------------------------------------------------------------------------------- */
-int tsim_overlap(const double *d2min, size_t n, double dc2, double *q, size_t *n_used,
+TSIM_API int tsim_overlap(const double *d2min, size_t n, double dc2, double *q, size_t *n_used,
                  tsim_err *e);
 /* fields: m fields, field f has len[f] entries starting at data + off[f].
  * q_each: [m] or NULL. */
-int tsim_chi4(const double *data, const size_t *off, const size_t *len, size_t m,
+TSIM_API int tsim_chi4(const double *data, const size_t *off, const size_t *len, size_t m,
               double dc2, double *q_mean, double *chi4, double *q_each, tsim_err *e);
 
 #endif

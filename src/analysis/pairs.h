@@ -4,6 +4,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_PAIRS_H
 #define TSIM_ANALYSIS_PAIRS_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -34,18 +35,18 @@ typedef struct tsim_geom {
  * non-zero to stop (that value is returned). */
 typedef int (*tsim_pair_fn)(size_t j, size_t i, const double *d, const double *shift,
                             void *ctx);
-int tsim_neighbours_foreach(const double *pos, size_t n, const tsim_geom *g, double rc,
+TSIM_API int tsim_neighbours_foreach(const double *pos, size_t n, const tsim_geom *g, double rc,
                             tsim_pair_fn fn, void *ctx, tsim_err *e);
 
 /* Smallest perpendicular width of the (possibly sheared) periodic cell (µm): the
  * x-width Lx Ly / sqrt(Ly² + o²) (o the offset reduced into [−Lx/2, Lx/2]), Ly and,
  * in 3D, Lz.  Searches need rc < width / 2 for a unique minimum image. */
-double tsim_geom_min_width(const tsim_geom *g);
+TSIM_API double tsim_geom_min_width(const tsim_geom *g);
 /* Checks of the arguments shared by the analyses, with fn naming the caller in the
  * message: the geometry (dim, periodic, box, offset); finite coordinates of the n
  * points v[n*dim] ("<fn>: <what>[i] component c must be finite, got x"). */
-int tsim_geom_check(const char *fn, const tsim_geom *g, tsim_err *e);
-int tsim_points_check_finite(const char *fn, const char *what, const double *v, size_t n, int dim,
+TSIM_API int tsim_geom_check(const char *fn, const tsim_geom *g, tsim_err *e);
+TSIM_API int tsim_points_check_finite(const char *fn, const char *what, const double *v, size_t n, int dim,
                              tsim_err *e);
 
 /* The cell list behind tsim_neighbours_foreach, for analyses that visit the
@@ -64,9 +65,9 @@ typedef struct tsim_pair_grid {
     size_t *item;        /* [n]       */
     size_t *cellof;      /* [n]       */
 } tsim_pair_grid;
-int tsim_pair_grid_build(tsim_pair_grid *g, const double *pos, size_t n, const tsim_geom *geo, double rc,
+TSIM_API int tsim_pair_grid_build(tsim_pair_grid *g, const double *pos, size_t n, const tsim_geom *geo, double rc,
                          const char *fn, tsim_err *e);
-int tsim_pair_grid_visit(const tsim_pair_grid *g, size_t j, tsim_pair_fn fn, void *ctx);
-void tsim_pair_grid_free(tsim_pair_grid *g);
+TSIM_API int tsim_pair_grid_visit(const tsim_pair_grid *g, size_t j, tsim_pair_fn fn, void *ctx);
+TSIM_API void tsim_pair_grid_free(tsim_pair_grid *g);
 
 #endif

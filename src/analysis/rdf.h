@@ -3,6 +3,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_RDF_H
 #define TSIM_ANALYSIS_RDF_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -21,9 +22,9 @@ typedef struct tsim_rdf_opts {
     size_t nbins;    /* 0 -> 60 */
     double volume;   /* µm³ (µm² in 2D) for open systems; <= 0: bounding box */
 } tsim_rdf_opts;
-void tsim_rdf_opts_init(tsim_rdf_opts *o, int dim);
+TSIM_API void tsim_rdf_opts_init(tsim_rdf_opts *o, int dim);
 /* r, g: [nbins] (bin centres, g); *rmax_used may be NULL. */
-int tsim_rdf(const double *pos, size_t n, const tsim_rdf_opts *o, double *r, double *g,
+TSIM_API int tsim_rdf(const double *pos, size_t n, const tsim_rdf_opts *o, double *r, double *g,
              double *rmax_used, tsim_err *e);
 /* Landmarks of g(r): g is smoothed `smooth` times with the (1/4,1/2,1/4) kernel;
  * r_peak = position of the maximum of the smoothed g (parabolic refinement);
@@ -31,7 +32,7 @@ int tsim_rdf(const double *pos, size_t n, const tsim_rdf_opts *o, double *r, dou
  * and the first point where it climbs back above 1 after having dropped below 1 (or,
  * if it never drops below 1, the first local minimum after the peak).  Returns
  * TSIM_ENOCONV (outputs NaN) when there is no peak or no minimum. */
-int tsim_rdf_landmarks(const double *r, const double *g, size_t nbins, int smooth,
+TSIM_API int tsim_rdf_landmarks(const double *r, const double *g, size_t nbins, int smooth,
                        double *r_peak, double *g_peak, double *r_min, tsim_err *e);
 
 #endif

@@ -14,14 +14,15 @@
  * that before it. */
 #ifndef TSIM_RELAXATION_H
 #define TSIM_RELAXATION_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
 
 /* strain: [n], or NULL with strain0 the single step (≠ 0); G: [n] output */
-int tsim_relaxation(const double *time, const double *stress, const double *strain, double strain0, size_t n,
+TSIM_API int tsim_relaxation(const double *time, const double *stress, const double *strain, double strain0, size_t n,
                     double stress_pre, double *G, double *tau_e, tsim_err *e);
 /* G_se[i] = √(sd² + se²)/|strain_i| (the error of one sample of G, see above) */
-void tsim_relaxation_se(const double *strain, double strain0, size_t n, double sd, double se, double *G_se);
-int tsim_relaxation_baseline(const double *pre, size_t n, double *mean, double *se, double *sd, tsim_err *e);
+TSIM_API void tsim_relaxation_se(const double *strain, double strain0, size_t n, double sd, double se, double *G_se);
+TSIM_API int tsim_relaxation_baseline(const double *pre, size_t n, double *mean, double *se, double *sd, tsim_err *e);
 #endif

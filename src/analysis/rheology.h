@@ -3,6 +3,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_RHEOLOGY_H
 #define TSIM_ANALYSIS_RHEOLOGY_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -13,7 +14,7 @@
 /* Yield (overshoot) point: the maximum of the stress after a centred moving average of
  * `window` samples (odd, >= 1; 1 = no smoothing; truncated at the ends).  Outputs the
  * smoothed peak value, the strain at that sample and its index; smoothed: [n] or NULL. */
-int tsim_yield(const double *strain, const double *stress, size_t n, size_t window,
+TSIM_API int tsim_yield(const double *strain, const double *stress, size_t n, size_t window,
                double *sigma_p, double *strain_p, size_t *index, double *smoothed,
                tsim_err *e);
 /* Steady state: mean, sd and standard error of the stress over samples with x in
@@ -24,9 +25,9 @@ typedef struct tsim_steady {
     size_t n;
     double x_lo, x_hi;
 } tsim_steady;
-int tsim_steady_state(const double *x, const double *stress, size_t n, double x_lo,
+TSIM_API int tsim_steady_state(const double *x, const double *stress, size_t n, double x_lo,
                       double x_hi, size_t nblocks, tsim_steady *out, tsim_err *e);
 /* η = σ / γ̇ elementwise (γ̇ > 0); eta: [n]. Pa and 1/s give Pa·s. */
-int tsim_viscosity(const double *stress, size_t n, double rate, double *eta, tsim_err *e);
+TSIM_API int tsim_viscosity(const double *stress, size_t n, double rate, double *eta, tsim_err *e);
 
 #endif

@@ -3,6 +3,7 @@
  * reference is docs/analysis.md. */
 #ifndef TSIM_ANALYSIS_TRACKS_H
 #define TSIM_ANALYSIS_TRACKS_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -38,13 +39,13 @@ typedef struct tsim_tracks {
     int coord[3];           /* the source coordinate (0 x, 1 y, 2 z) of each stored one */
     char dropped;           /* 'x', 'y' or 'z': a constant coordinate dropped; else 0 */
 } tsim_tracks;
-int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e);
-void tsim_tracks_free(tsim_tracks *t);
+TSIM_API int tsim_tracks_read(const char *path, tsim_tracks *t, tsim_err *e);
+TSIM_API void tsim_tracks_free(tsim_tracks *t);
 /* Cells present in both frame numbers f0 and f1: fills ref/cur [m*dim] and ids [m]
  * (each may be NULL to only count) and *m.  Capacity: the smaller frame's count. */
-int tsim_tracks_pair(const tsim_tracks *t, long long f0, long long f1, double *ref,
+TSIM_API int tsim_tracks_pair(const tsim_tracks *t, long long f0, long long f1, double *ref,
                      double *cur, long long *ids, size_t *m, tsim_err *e);
 /* Number of records in frame number f (0 if absent). */
-size_t tsim_tracks_count(const tsim_tracks *t, long long f);
+TSIM_API size_t tsim_tracks_count(const tsim_tracks *t, long long f);
 
 #endif

@@ -12,6 +12,7 @@
  * then be uniform in the frame number, relative 1e-6), else 1 (frames). */
 #ifndef TSIM_TRACKS_DYNAMICS_H
 #define TSIM_TRACKS_DYNAMICS_H
+#include "core/api.h"
 #include <stddef.h>
 
 #include "core/err.h"
@@ -25,13 +26,13 @@ typedef struct tsim_tracks_dyn_opts {
     double k;        /* F_s wave number (1/µm); needed when fs is asked for */
     int mode;        /* TSIM_ISF_SPHERE or TSIM_ISF_AXES */
 } tsim_tracks_dyn_opts;
-void tsim_tracks_dyn_opts_init(tsim_tracks_dyn_opts *o);
+TSIM_API void tsim_tracks_dyn_opts_init(tsim_tracks_dyn_opts *o);
 
 /* Number of lags: last − first frame number + 1. */
-size_t tsim_tracks_nlags(const tsim_tracks *t);
+TSIM_API size_t tsim_tracks_nlags(const tsim_tracks *t);
 
 /* Outputs of [nlags] (comp: [nlags*dim]; drift: [nframes*dim]); msd, comp, fs, drift may
  * be NULL; *dt_used set. */
-int tsim_tracks_dynamics(const tsim_tracks *t, const tsim_tracks_dyn_opts *o, double *lag_t, double *msd,
+TSIM_API int tsim_tracks_dynamics(const tsim_tracks *t, const tsim_tracks_dyn_opts *o, double *lag_t, double *msd,
                          double *comp, double *fs, double *count, double *drift, double *dt_used, tsim_err *e);
 #endif

@@ -15,6 +15,7 @@
  */
 #ifndef TSIM_ERR_H
 #define TSIM_ERR_H
+#include "api.h"
 
 enum {
     TSIM_OK = 0,
@@ -34,13 +35,13 @@ typedef struct tsim_err {
 } tsim_err;
 
 /* Set e (if non-NULL) and return code. printf-style. */
-int tsim_err_set(tsim_err *e, int code, const char *fmt, ...)
+TSIM_API int tsim_err_set(tsim_err *e, int code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
 /* Clear e (if non-NULL). */
-void tsim_err_clear(tsim_err *e);
+TSIM_API void tsim_err_clear(tsim_err *e);
 /* A short name for a code ("invalid argument", ...). */
-const char *tsim_strerror(int code);
+TSIM_API const char *tsim_strerror(int code);
 #endif

@@ -12,11 +12,12 @@
  */
 #ifndef TSIM_INTERRUPT_H
 #define TSIM_INTERRUPT_H
+#include "api.h"
 
 /* Set the flag.  Async-signal-safe. */
-void tsim_interrupt_request(void);
+TSIM_API void tsim_interrupt_request(void);
 /* Non-zero while an interruption is pending.  Cheap: poll it every step. */
-int tsim_interrupt_pending(void);
+TSIM_API int tsim_interrupt_pending(void);
 /* Clear the flag (done by whoever reports the interruption). */
-void tsim_interrupt_clear(void);
+TSIM_API void tsim_interrupt_clear(void);
 #endif

@@ -13,6 +13,7 @@
  */
 #ifndef TSIM_H
 #define TSIM_H
+#include "api.h"
 #include <stddef.h>
 #include <stdint.h>
 
@@ -45,11 +46,11 @@ typedef struct tsim_celltype {
 
 /* Defaults: E = 1e-3, nu = 0.5, mu = 0.045, eta = 0.005, eta_spread = 0.1 (±10 %),
  * v0 = Dr = 0 (docs/model.md gives the sources). */
-void tsim_celltype_default(tsim_celltype *ct);
+TSIM_API void tsim_celltype_default(tsim_celltype *ct);
 /* Same name and parameters (bytes after the name's NUL are ignored). */
-int tsim_celltype_equal(const tsim_celltype *a, const tsim_celltype *b);
+TSIM_API int tsim_celltype_equal(const tsim_celltype *a, const tsim_celltype *b);
 /* Check every field; returns TSIM_EINVAL with a message naming the field. */
-int tsim_celltype_check(const tsim_celltype *ct, const char *fn, tsim_err *e);
+TSIM_API int tsim_celltype_check(const tsim_celltype *ct, const char *fn, tsim_err *e);
 
 /* ---- tissue --------------------------------------------------------------- */
 typedef struct tsim_tissue tsim_tissue;
@@ -64,51 +65,51 @@ typedef struct tsim_tissue_params {
     tsim_celltype type;    /* initial type of every cell                              */
 } tsim_tissue_params;
 
-void tsim_tissue_params_default(tsim_tissue_params *p);
+TSIM_API void tsim_tissue_params_default(tsim_tissue_params *p);
 /* Random polydisperse radii and uniform random placement at φ (overlaps remain:
  * call tsim_relax). */
-tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e);
+TSIM_API tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e);
 /* Explicit cells: n positions (xyz, µm), radii (µm), per-cell type index into
  * types[0..ntypes-1].  Positions are wrapped into [0, L). */
-tsim_tissue *tsim_tissue_from_cells(int n, double L, const double *xyz, const double *R,
+TSIM_API tsim_tissue *tsim_tissue_from_cells(int n, double L, const double *xyz, const double *R,
                                     const int *type_index, const tsim_celltype *types,
                                     int ntypes, uint64_t seed, double skin, tsim_err *e);
-void tsim_tissue_free(tsim_tissue *t); /* NULL-safe */
+TSIM_API void tsim_tissue_free(tsim_tissue *t); /* NULL-safe */
 /* Deep copy (same state, same future trajectory). */
-tsim_tissue *tsim_tissue_clone(const tsim_tissue *t, tsim_err *e);
+TSIM_API tsim_tissue *tsim_tissue_clone(const tsim_tissue *t, tsim_err *e);
 
-int tsim_tissue_n(const tsim_tissue *t);
-double tsim_tissue_box(const tsim_tissue *t);
-double tsim_tissue_strain(const tsim_tissue *t);      /* accumulated γ, unbounded  */
-double tsim_tissue_le_offset(const tsim_tissue *t);   /* γ·L mod L, in [0, L), µm  */
-double tsim_tissue_time(const tsim_tissue *t);
-long tsim_tissue_step(const tsim_tissue *t);
-uint64_t tsim_tissue_seed(const tsim_tissue *t);
-double tsim_tissue_phi(const tsim_tissue *t);
+TSIM_API int tsim_tissue_n(const tsim_tissue *t);
+TSIM_API double tsim_tissue_box(const tsim_tissue *t);
+TSIM_API double tsim_tissue_strain(const tsim_tissue *t);      /* accumulated γ, unbounded  */
+TSIM_API double tsim_tissue_le_offset(const tsim_tissue *t);   /* γ·L mod L, in [0, L), µm  */
+TSIM_API double tsim_tissue_time(const tsim_tissue *t);
+TSIM_API long tsim_tissue_step(const tsim_tissue *t);
+TSIM_API uint64_t tsim_tissue_seed(const tsim_tissue *t);
+TSIM_API double tsim_tissue_phi(const tsim_tissue *t);
 
 /* Copy out per-cell data in cell order.  pos: 3n, wrapped into [0,L).
  * unwrapped: 3n, continuous trajectories in the sheared infinite lattice
  * (x_u = x + n_x L + n_y·γL, y_u = y + n_y L, z_u = z + n_z L). */
-void tsim_tissue_positions(const tsim_tissue *t, double *pos);
-void tsim_tissue_unwrapped(const tsim_tissue *t, double *pos);
-void tsim_tissue_images(const tsim_tissue *t, int *img);
-void tsim_tissue_radii(const tsim_tissue *t, double *R);
-void tsim_tissue_species(const tsim_tissue *t, int *species);
-int tsim_tissue_ntypes(const tsim_tissue *t);
-const tsim_celltype *tsim_tissue_type(const tsim_tissue *t, int k);
+TSIM_API void tsim_tissue_positions(const tsim_tissue *t, double *pos);
+TSIM_API void tsim_tissue_unwrapped(const tsim_tissue *t, double *pos);
+TSIM_API void tsim_tissue_images(const tsim_tissue *t, int *img);
+TSIM_API void tsim_tissue_radii(const tsim_tissue *t, double *R);
+TSIM_API void tsim_tissue_species(const tsim_tissue *t, int *species);
+TSIM_API int tsim_tissue_ntypes(const tsim_tissue *t);
+TSIM_API const tsim_celltype *tsim_tissue_type(const tsim_tissue *t, int k);
 /* Per-cell friction α_i = 6π η_i R_i (µN·s/µm). */
-void tsim_tissue_friction(const tsim_tissue *t, double *alpha);
+TSIM_API void tsim_tissue_friction(const tsim_tissue *t, double *alpha);
 
 /* Move cell i to (x,y,z) (wrapped).  Invalidates the neighbour list. */
-int tsim_tissue_set_position(tsim_tissue *t, int i, const double x[3], tsim_err *e);
+TSIM_API int tsim_tissue_set_position(tsim_tissue *t, int i, const double x[3], tsim_err *e);
 /* Set the accumulated strain (the Lees–Edwards offset becomes γL mod L) without
  * moving any cell. */
-int tsim_tissue_set_strain(tsim_tissue *t, double strain, tsim_err *e);
+TSIM_API int tsim_tissue_set_strain(tsim_tissue *t, double strain, tsim_err *e);
 /* Register (or find) a cell type; returns its species index >= 0 or -status. */
-int tsim_tissue_add_type(tsim_tissue *t, const tsim_celltype *ct, tsim_err *e);
+TSIM_API int tsim_tissue_add_type(tsim_tissue *t, const tsim_celltype *ct, tsim_err *e);
 /* Give type ct to every cell with mask[i] != 0.  Returns the number of cells
  * changed (>= 0) or -status. */
-int tsim_tissue_assign(tsim_tissue *t, const tsim_celltype *ct, const unsigned char *mask,
+TSIM_API int tsim_tissue_assign(tsim_tissue *t, const tsim_celltype *ct, const unsigned char *mask,
                        tsim_err *e);
 
 /* ---- geometries (cell selectors) ------------------------------------------ */
@@ -118,45 +119,45 @@ int tsim_tissue_assign(tsim_tissue *t, const tsim_celltype *ct, const unsigned c
 typedef struct tsim_geometry tsim_geometry;
 /* count >= 0 selects exactly count cells (checked against n at selection time);
  * count = -1: fraction in [0,1] of n (rounded). */
-tsim_geometry *tsim_geometry_random(long count, double fraction, uint64_t seed, int has_seed,
+TSIM_API tsim_geometry *tsim_geometry_random(long count, double fraction, uint64_t seed, int has_seed,
                                     tsim_err *e);
 /* radius finite, >= 0 (µm); centre NULL: the box centre at selection time, else three
  * finite coordinates (µm).  Cells whose centre lies within radius (minimum image) are
  * selected. */
-tsim_geometry *tsim_geometry_sphere(double radius, const double *centre, tsim_err *e);
+TSIM_API tsim_geometry *tsim_geometry_sphere(double radius, const double *centre, tsim_err *e);
 /* Cells with lo <= coordinate[axis] < hi (wrapped coordinates); axis 0, 1, 2 (x, y, z);
  * lo and hi not NaN (±inf allowed), hi > lo. */
-tsim_geometry *tsim_geometry_slab(int axis, double lo, double hi, tsim_err *e);
+TSIM_API tsim_geometry *tsim_geometry_slab(int axis, double lo, double hi, tsim_err *e);
 /* Cells with r_in <= distance from centre < r_out; 0 <= r_in < r_out, finite. */
-tsim_geometry *tsim_geometry_shell(double r_in, double r_out, const double *centre, tsim_err *e);
-tsim_geometry *tsim_geometry_all(tsim_err *e);
+TSIM_API tsim_geometry *tsim_geometry_shell(double r_in, double r_out, const double *centre, tsim_err *e);
+TSIM_API tsim_geometry *tsim_geometry_all(tsim_err *e);
 /* Combinations take references (reference counted; free each handle you own); NULL
  * operands are refused. */
-tsim_geometry *tsim_geometry_and(tsim_geometry *a, tsim_geometry *b, tsim_err *e);
-tsim_geometry *tsim_geometry_or(tsim_geometry *a, tsim_geometry *b, tsim_err *e);
-tsim_geometry *tsim_geometry_not(tsim_geometry *a, tsim_err *e);
-tsim_geometry *tsim_geometry_ref(tsim_geometry *g);
-void tsim_geometry_free(tsim_geometry *g); /* drops one reference; NULL-safe */
+TSIM_API tsim_geometry *tsim_geometry_and(tsim_geometry *a, tsim_geometry *b, tsim_err *e);
+TSIM_API tsim_geometry *tsim_geometry_or(tsim_geometry *a, tsim_geometry *b, tsim_err *e);
+TSIM_API tsim_geometry *tsim_geometry_not(tsim_geometry *a, tsim_err *e);
+TSIM_API tsim_geometry *tsim_geometry_ref(tsim_geometry *g);
+TSIM_API void tsim_geometry_free(tsim_geometry *g); /* drops one reference; NULL-safe */
 /* Evaluate on t: mask[i] = 1 if selected.  Returns selected count or -status. */
-long tsim_geometry_select(const tsim_geometry *g, const tsim_tissue *t, unsigned char *mask,
+TSIM_API long tsim_geometry_select(const tsim_geometry *g, const tsim_tissue *t, unsigned char *mask,
                           tsim_err *e);
 
 /* ---- forces and stress ------------------------------------------------------ */
 /* Hertz contact forces (µN) on every cell, 3n, in cell order, at the current
  * positions and Lees–Edwards offset, via the neighbour list. */
-int tsim_forces(tsim_tissue *t, double *f, tsim_err *e);
+TSIM_API int tsim_forces(tsim_tissue *t, double *f, tsim_err *e);
 /* The paper's virial stress σ_ab = (1/L³) Σ_{i<j} r_ij^a F_ij^b in Pa, as
  * {xx, yy, zz, xy, xz, yz}.  Repulsion: diagonal > 0; forward shear: σ_xy < 0. */
-int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e);
+TSIM_API int tsim_stress(tsim_tissue *t, double s[6], tsim_err *e);
 /* O(N²·images) reference implementations (tests). */
-int tsim_forces_brute(const tsim_tissue *t, double *f, double s[6]);
+TSIM_API int tsim_forces_brute(const tsim_tissue *t, double *f, double s[6]);
 /* Hertz elastic energy Σ (2/5)·c_ij·h^{5/2} (µN·µm = pJ) and the number of contacts
  * (pairs with h > 0), each if its pointer is not NULL; TSIM_ENOMEM with a message when
  * the list cannot be built. */
-int tsim_energy_ex(tsim_tissue *t, double *energy, long *contacts, tsim_err *e);
+TSIM_API int tsim_energy_ex(tsim_tissue *t, double *energy, long *contacts, tsim_err *e);
 /* The same without the message: NaN (energy) or −1 (contacts) on that failure. */
-double tsim_energy(tsim_tissue *t);
-long tsim_contacts(tsim_tissue *t);
+TSIM_API double tsim_energy(tsim_tissue *t);
+TSIM_API long tsim_contacts(tsim_tissue *t);
 
 /* ---- dynamics --------------------------------------------------------------- */
 typedef enum { TSIM_EULER = 0, TSIM_HEUN = 1 } tsim_integrator;
@@ -184,9 +185,9 @@ typedef struct tsim_strain_path {
     void *ctx;
 } tsim_strain_path;
 /* γ(τ) of the path (NaN for a malformed descriptor). */
-double tsim_path_strain(const tsim_strain_path *path, double tau);
+TSIM_API double tsim_path_strain(const tsim_strain_path *path, double tau);
 /* Check a descriptor: TSIM_EINVAL naming the field (fn: the caller's name). */
-int tsim_path_check(const tsim_strain_path *path, const char *fn, tsim_err *e);
+TSIM_API int tsim_path_check(const tsim_strain_path *path, const char *fn, tsim_err *e);
 
 /* Stress control (creep): a PI controller sets the shear rate so that the shear
  * stress −σxy holds `target` (docs/protocols.md).  Every `every` steps, before
@@ -228,7 +229,7 @@ typedef struct tsim_run_params {
     double noise_grid;        /* > 0: coupled noise on this time grid (s; dt a multiple of it):
                                  runs with different dt share one Brownian path (for convergence studies) */
 } tsim_run_params;
-void tsim_run_params_default(tsim_run_params *p);
+TSIM_API void tsim_run_params_default(tsim_run_params *p);
 
 typedef struct tsim_run_stats {
     long steps;           /* steps taken                                              */
@@ -241,13 +242,13 @@ typedef struct tsim_run_stats {
 /* Advance the tissue.  Polls tsim_interrupt_pending() every step (TSIM_EINTR);
  * a NaN/inf stops with TSIM_EUNSTABLE naming step, cell and cause; stats may be
  * NULL and accumulate (not reset) otherwise. */
-int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats, tsim_err *e);
+TSIM_API int tsim_advance(tsim_tissue *t, const tsim_run_params *p, tsim_run_stats *stats, tsim_err *e);
 /* Affine simple shear of the whole tissue by dgamma: x += dgamma·y for every cell
  * (wrapped coordinates; unwrapped ones move by dgamma·y_u), the strain (and so the
  * Lees–Edwards offset) by dgamma; the time does not advance.  A step strain. */
-int tsim_affine_shear(tsim_tissue *t, double dgamma, tsim_err *e);
+TSIM_API int tsim_affine_shear(tsim_tissue *t, double dgamma, tsim_err *e);
 /* Largest stability number of the current contacts for step dt. */
-double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj);
+TSIM_API double tsim_stability_number(tsim_tissue *t, double dt, int *ci, int *cj);
 
 /* Energy minimisation of the Hertz energy (no noise, no shear), by a minimiser
  * chosen as a descriptor (GSL style, like gsl_multimin_fdfminimizer_type):
@@ -267,8 +268,8 @@ extern const tsim_minimiser_type *const tsim_minimiser_fire;
 extern const tsim_minimiser_type *const tsim_minimiser_cg;
 extern const tsim_minimiser_type *const tsim_minimiser_fire1;
 /* NULL for an unknown name ("fire", "cg", "fire1"). */
-const tsim_minimiser_type *tsim_minimiser_by_name(const char *name);
-const char *tsim_minimiser_name(const tsim_minimiser_type *m);
+TSIM_API const tsim_minimiser_type *tsim_minimiser_by_name(const char *name);
+TSIM_API const char *tsim_minimiser_name(const tsim_minimiser_type *m);
 
 typedef struct tsim_relax_params {
     long max_iter;      /* default 20000                                               */
@@ -287,22 +288,22 @@ typedef struct tsim_relax_result {
     double dt;          /* the adaptive step at the end (for a warm start)             */
     int converged;      /* max_force <= ftol                                           */
 } tsim_relax_result;
-void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p);
-int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r, tsim_err *e);
+TSIM_API void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p);
+TSIM_API int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r, tsim_err *e);
 
 /* ---- neighbour list ---------------------------------------------------------- */
 typedef struct tsim_nlist_info { long pairs; long rebuilds; double skin; double cutoff; int mode; } tsim_nlist_info;
 /* mode: 0 cell list, 1 all pairs (small box), 2 all pairs with several images. */
-void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info);
-int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e);
+TSIM_API void tsim_nlist_info_get(const tsim_tissue *t, tsim_nlist_info *info);
+TSIM_API int tsim_tissue_set_skin(tsim_tissue *t, double skin, tsim_err *e);
 
 /* ---- threads ------------------------------------------------------------- */
 /* Threads for the O(n) loops of large tissues (forces, list build, update; only
  * tissues of >= 8192 cells use more than one).  k <= 0: the default, which is the
  * environment variable TSIM_THREADS or else the number of online processors.
  * Results are bitwise the same for every thread count. */
-void tsim_set_threads(int k);
-int tsim_get_threads(void);
+TSIM_API void tsim_set_threads(int k);
+TSIM_API int tsim_get_threads(void);
 
 /* ---- vector kernels ------------------------------------------------------ */
 /* The hot kernels (forces, list build, noise, update) exist for several
@@ -311,24 +312,24 @@ int tsim_get_threads(void);
  * or "scalar" on aarch64.  All give the same bits; only speed differs.  The first
  * use picks the best this CPU runs, or the environment variable TSIM_SIMD = auto |
  * avx512 | avx2 | neon | scalar. */
-const char *tsim_simd_path(void);      /* the kernel in use, e.g. "avx2"             */
-const char *tsim_simd_available(void); /* those this CPU can run, e.g. "avx2, scalar" */
-const char *tsim_cpu_features(void);   /* the CPU features seen, e.g. "sse4.2, avx2"  */
+TSIM_API const char *tsim_simd_path(void);      /* the kernel in use, e.g. "avx2"             */
+TSIM_API const char *tsim_simd_available(void); /* those this CPU can run, e.g. "avx2, scalar" */
+TSIM_API const char *tsim_cpu_features(void);   /* the CPU features seen, e.g. "sse4.2, avx2"  */
 /* NULL, or why TSIM_SIMD could not be honoured (then the best usable one runs). */
-const char *tsim_simd_error(void);
+TSIM_API const char *tsim_simd_error(void);
 /* Use kernel name from now on ("auto": the best); TSIM_EINVAL if this CPU or
  * build cannot run it (nothing changes then).  Not thread-safe against a running step. */
-int tsim_simd_set(const char *name, tsim_err *e);
+TSIM_API int tsim_simd_set(const char *name, tsim_err *e);
 
 /* ---- checkpoint ---------------------------------------------------------- */
 /* Binary checkpoint of the whole state (atomic: written to path.tmp, renamed). */
-int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e);
-tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e);
+TSIM_API int tsim_checkpoint_write(const tsim_tissue *t, const char *path, tsim_err *e);
+TSIM_API tsim_tissue *tsim_checkpoint_read(const char *path, tsim_err *e);
 /* The same with an opaque blob (e.g. a protocol's progress) saved atomically with
  * the state; read_ex returns it malloc'd and NUL-terminated (free it), or NULL. */
-int tsim_checkpoint_write_ex(const tsim_tissue *t, const char *path, const char *blob, size_t blob_len,
+TSIM_API int tsim_checkpoint_write_ex(const tsim_tissue *t, const char *path, const char *blob, size_t blob_len,
                              tsim_err *e);
-tsim_tissue *tsim_checkpoint_read_ex(const char *path, char **blob, size_t *blob_len, tsim_err *e);
+TSIM_API tsim_tissue *tsim_checkpoint_read_ex(const char *path, char **blob, size_t *blob_len, tsim_err *e);
 
 /* ---- interrupt ----------------------------------------------------------- */
 #include "interrupt.h"

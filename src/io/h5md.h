@@ -43,6 +43,7 @@
  */
 #ifndef TSIM_H5MD_H
 #define TSIM_H5MD_H
+#include "core/api.h"
 #include "core/err.h"
 
 #include <stddef.h>
@@ -58,32 +59,32 @@ typedef struct tsim_h5 tsim_h5;
  * tsim_version may be NULL (then TSIM_VERSION or "unknown").  The H5MD author name is
  * taken from the environment variable TSIM_AUTHOR, else USER, else "unknown"
  * (tsim_h5_author replaces it). */
-tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_version, tsim_err *e);
+TSIM_API tsim_h5 *tsim_h5_create(const char *path, int overwrite, const char *tsim_version, tsim_err *e);
 /* The commit this library was built from (git rev-parse --short HEAD, or "unknown") and
  * the host name (or "unknown"): what /tsim git_commit and host record. */
-const char *tsim_h5_git_commit(void);
-void tsim_h5_hostname(char *buf, size_t len);
+TSIM_API const char *tsim_h5_git_commit(void);
+TSIM_API void tsim_h5_hostname(char *buf, size_t len);
 /* /h5md/author: name (non-empty) and, if email is not NULL or "", email. */
-int tsim_h5_author(tsim_h5 *h, const char *name, const char *email, tsim_err *e);
+TSIM_API int tsim_h5_author(tsim_h5 *h, const char *name, const char *email, tsim_err *e);
 
 /* Scene parameters under /parameters.  key: names separated by '/', each of
  * [A-Za-z0-9_.+-] (e.g. "types/A/E"); subgroups are created as needed; writing a key
  * again replaces it.  unit NULL means dimensionless ("1"). */
-int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e);
-int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e);
-int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e);
+TSIM_API int tsim_h5_param_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e);
+TSIM_API int tsim_h5_param_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e);
+TSIM_API int tsim_h5_param_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e);
 
 /* The same under /tsim/<key> (tsim's own metadata: /tsim/provenance/...); key as above. */
-int tsim_h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e);
-int tsim_h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e);
-int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e);
+TSIM_API int tsim_h5_meta_num(tsim_h5 *h, const char *key, double v, const char *unit, tsim_err *e);
+TSIM_API int tsim_h5_meta_int(tsim_h5 *h, const char *key, long long v, const char *unit, tsim_err *e);
+TSIM_API int tsim_h5_meta_str(tsim_h5 *h, const char *key, const char *v, tsim_err *e);
 
 /* Static per-cell data: /particles/cells/species (an HDF5 enumeration over int32 whose
  * member k is the name of type k: names[k], k < ntypes; names NULL -> "type<k>") and
  * /particles/cells/radius (µm); box_L (µm) is the box edge at that moment, kept as
  * /tsim/box_edge.  At most once per file; fixes n (later frames must have the same n).
  * radius may be NULL. */
-int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L,
+TSIM_API int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radius, double box_L,
                       int ntypes, const char *const *names, tsim_err *e);
 
 /* One frame: positions n×3 row-major (µm, wrapped into the box), image counts n×3
@@ -91,40 +92,40 @@ int tsim_h5_particles(tsim_h5 *h, int n, const int *species, const double *radiu
  * Lees–Edwards offset (µm, along x for images in y), strain γ (dimensionless).  Appends
  * to position, image, box/edges and the lees_edwards series with the same step and time.
  * Steps need not be increasing, but readers assume they are. */
-int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, const int *image,
+TSIM_API int tsim_h5_frame(tsim_h5 *h, long step, double time, int n, const double *pos, const int *image,
                   double L, double le_offset, double strain, tsim_err *e);
 
 /* Time series /observables/<name> (name: [A-Za-z0-9_.+-], no '/'): appends one sample of
  * ncomp doubles.  The first call fixes ncomp and unit (NULL -> "1"); later calls must
  * match.  value shape: [samples] for ncomp = 1, [samples][ncomp] otherwise. */
-int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, double time,
+TSIM_API int tsim_h5_series(tsim_h5 *h, const char *name, const char *unit, long step, double time,
                    const double *value, int ncomp, tsim_err *e);
 
 /* A whole dataset at path, which must begin with "/tsim/" (analysis results, fits).
  * rank 1 or 2, dims[rank]; writing the same path again replaces it (the old space is not
  * reclaimed).  unit NULL -> "1". */
-int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data, int rank,
+TSIM_API int tsim_h5_dataset(tsim_h5 *h, const char *path, const char *unit, const double *data, int rank,
                     const long *dims, tsim_err *e);
 
 /* The XDMF sidecar (docs/output.md), written by close when the file has frames, beside
  * the file ("run.h5" -> "run.xdmf"), for ParaView: its HDF5 path relative (the file's
  * name; default), absolute, or no sidecar. */
 enum { TSIM_XDMF_NONE = 0, TSIM_XDMF_RELATIVE = 1, TSIM_XDMF_ABSOLUTE = 2 };
-void tsim_h5_xdmf(tsim_h5 *h, int mode);
+TSIM_API void tsim_h5_xdmf(tsim_h5 *h, int mode);
 
 /* H5Fflush: every sample appended so far is on disk. */
-int tsim_h5_flush(tsim_h5 *h, tsim_err *e);
+TSIM_API int tsim_h5_flush(tsim_h5 *h, tsim_err *e);
 
 /* Set the complete attribute (1 only if complete != 0 and no write failed), close and
  * free.  NULL-safe (returns TSIM_OK).  The handle is gone afterwards whatever the result;
  * tsim_h5_close_e also reports the message. */
-int tsim_h5_close(tsim_h5 *h, int complete);
-int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e);
+TSIM_API int tsim_h5_close(tsim_h5 *h, int complete);
+TSIM_API int tsim_h5_close_e(tsim_h5 *h, int complete, tsim_err *e);
 
 /* The last error of h (code TSIM_OK and empty message if none). */
-const tsim_err *tsim_h5_error(const tsim_h5 *h);
+TSIM_API const tsim_err *tsim_h5_error(const tsim_h5 *h);
 /* Number of frames written so far. */
-long tsim_h5_nframes(const tsim_h5 *h);
+TSIM_API long tsim_h5_nframes(const tsim_h5 *h);
 
 /* ---- reader ---------------------------------------------------------------------- */
 typedef struct tsim_h5r tsim_h5r;
@@ -144,30 +145,30 @@ typedef struct tsim_h5r_info {
 
 /* Open a tsim H5MD file for reading.  Files written by a killed writer open fine (up to
  * the last flush) and have info.complete = 0.  Not a tsim file -> TSIM_EIO. */
-tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e);
-void tsim_h5r_info_get(const tsim_h5r *r, tsim_h5r_info *info);
+TSIM_API tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e);
+TSIM_API void tsim_h5r_info_get(const tsim_h5r *r, tsim_h5r_info *info);
 /* Frame k (0-based, < nframes).  pos: n×3 doubles.  Every output may be NULL; image
  * needs has_image (else it is filled with zeros).  image are the engine's counts (x
  * counted against the unbounded strain, as t:images()) in every layout; L the box edge. */
-int tsim_h5r_frame(tsim_h5r *r, long k, double *pos, int *image, long *step, double *time,
+TSIM_API int tsim_h5r_frame(tsim_h5r *r, long k, double *pos, int *image, long *step, double *time,
                    double *L, double *le_offset, double *strain, tsim_err *e);
 /* species (n ints) and radius (n doubles); either may be NULL. */
-int tsim_h5r_particles(tsim_h5r *r, int *species, double *radius, tsim_err *e);
+TSIM_API int tsim_h5r_particles(tsim_h5r *r, int *species, double *radius, tsim_err *e);
 /* /observables/<name>: number of samples and components, unit (may be NULL). */
-int tsim_h5r_series_info(tsim_h5r *r, const char *name, long *nsamples, int *ncomp, char *unit,
+TSIM_API int tsim_h5r_series_info(tsim_h5r *r, const char *name, long *nsamples, int *ncomp, char *unit,
                          int unit_len, tsim_err *e);
 /* Read the whole series: step[ns], time[ns], value[ns*ncomp]; any may be NULL. */
-int tsim_h5r_series(tsim_h5r *r, const char *name, long *step, double *time, double *value,
+TSIM_API int tsim_h5r_series(tsim_h5r *r, const char *name, long *step, double *time, double *value,
                     tsim_err *e);
 /* /parameters/<key>: a number (integer parameters are converted) and its unit. */
-int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int unit_len,
+TSIM_API int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int unit_len,
                        tsim_err *e);
 /* /parameters/<key>: a string parameter. */
-int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_err *e);
+TSIM_API int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_err *e);
 /* The name of species k (0-based): a member of the species enumeration (layout 2), else
  * /parameters/types/<k+1>/name (layout 1, as t:shear wrote it).  TSIM_EINVAL if none. */
-int tsim_h5r_type_name(tsim_h5r *r, int k, char *buf, int len, tsim_err *e);
+TSIM_API int tsim_h5r_type_name(tsim_h5r *r, int k, char *buf, int len, tsim_err *e);
 /* Close and free; NULL-safe. */
-void tsim_h5r_close(tsim_h5r *r);
+TSIM_API void tsim_h5r_close(tsim_h5r *r);
 
 #endif

@@ -13,9 +13,11 @@
 #define TSIM_LTSIM_H
 #include <stddef.h>
 
+#include "core/api.h"
+
 struct lua_State;
 
-int luaopen_tsim(struct lua_State *L);
+TSIM_API int luaopen_tsim(struct lua_State *L);
 
 /* One embedded Lua source file. */
 struct tsim_embedded {

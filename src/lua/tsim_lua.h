@@ -39,6 +39,8 @@
 #define TSIM_LUA_H
 #include <stdio.h>
 
+#include "core/api.h"
+
 #include <lua.h>
 
 #ifdef __cplusplus
@@ -48,12 +50,12 @@ extern "C" {
 /* The Lua module: pushes the `tsim` table (C bindings plus the embedded Lua layer
  * of lua/ (*.lua), which needs no file at run time).  For luaL_requiref or a stock
  * lua5.4's require "tsim" (build/tsim.so). */
-int luaopen_tsim(lua_State *L);
+TSIM_API int luaopen_tsim(lua_State *L);
 
 /* Open Lua's standard libraries and tsim: package.loaded.tsim and the global
  * `tsim`.  Runs protected (the Lua layer runs when tsim opens); returns LUA_OK, or
  * a status with the message on the stack. */
-int tsim_lua_openlibs(lua_State *L);
+TSIM_API int tsim_lua_openlibs(lua_State *L);
 
 /* lua_pcall(L, narg, nres, ...) for the function below its narg arguments, with
  * the interrupt signals in place (see above).  msgh: 0 for tsim's message handler
@@ -61,7 +63,7 @@ int tsim_lua_openlibs(lua_State *L);
  * lua_pcall; it must lie below the function).  On success the function and its
  * arguments are replaced by its nres results (LUA_MULTRET: all); on an error by
  * the message. */
-int tsim_lua_pcall(lua_State *L, int narg, int nres, int msgh);
+TSIM_API int tsim_lua_pcall(lua_State *L, int narg, int nres, int msgh);
 
 /* Run the scenario file `path` (NULL: standard input) as a script.  The script
  * gets its arguments as `...` and in the global table `arg`:
@@ -70,12 +72,12 @@ int tsim_lua_pcall(lua_State *L, int narg, int nres, int msgh);
  *   - argv == NULL: the arguments are arg[1..#arg] of the current global `arg`,
  *     as set by the caller (the tsim program sets it from its command line).
  * Results of the chunk are discarded.  Returns a status (message on the stack). */
-int tsim_lua_dofile(lua_State *L, const char *path, int argc, char **argv);
+TSIM_API int tsim_lua_dofile(lua_State *L, const char *path, int argc, char **argv);
 
 /* Run the string `chunk` (Lua source, not binary).  name: the chunk name used in
  * messages, as for luaL_loadbuffer ("=scenario" gives "scenario:3: ...", "@a.lua"
  * gives "a.lua:3: ..."); NULL: the chunk itself.  Results are discarded. */
-int tsim_lua_dostring(lua_State *L, const char *chunk, const char *name);
+TSIM_API int tsim_lua_dostring(lua_State *L, const char *chunk, const char *name);
 
 /* Let tsim's Lua layer take the options it handles out of the script's arguments
  * arg[1..#arg] of the global table `arg`, which it compacts: today the sweep's
@@ -83,26 +85,26 @@ int tsim_lua_dostring(lua_State *L, const char *chunk, const char *name);
  * tsim.slice = {task = I, tasks = N} (docs/sweeps.md).  Returns LUA_OK, or
  * LUA_ERRRUN with a message such as "--task needs a whole number >= 1, got 'x'"
  * (no position, no traceback) on the stack. */
-int tsim_lua_takeargs(lua_State *L);
+TSIM_API int tsim_lua_takeargs(lua_State *L);
 
 /* If status is not LUA_OK: print the message on top of the stack to stderr as
  * "tsim: <message>" (a non-string error object: its __tostring, or its type) and
  * pop it.  Returns status. */
-int tsim_lua_report(lua_State *L, int status);
+TSIM_API int tsim_lua_report(lua_State *L, int status);
 
 /* The last signal (SIGINT, SIGTERM or SIGHUP) that arrived while a chunk ran
  * under these calls, 0 if none since the start or tsim_lua_signal_clear().
  * The tsim program exits with 128 + that number (130 for SIGINT). */
-int tsim_lua_signal(void);
-void tsim_lua_signal_clear(void);
+TSIM_API int tsim_lua_signal(void);
+TSIM_API void tsim_lua_signal_clear(void);
 
 /* Two lines on out: the vector kernel in use with those this CPU can run, and the
  * CPU features seen (tsim --version).  Returns 0, or 1 when TSIM_SIMD names a
  * kernel this build or CPU cannot run (the third line says why). */
-int tsim_lua_describe_build(FILE *out);
+TSIM_API int tsim_lua_describe_build(FILE *out);
 /* NULL, or why the environment variable TSIM_SIMD cannot be honoured (a kernel this
  * build or CPU cannot run; luaopen_tsim then raises this error). */
-const char *tsim_lua_simd_error(void);
+TSIM_API const char *tsim_lua_simd_error(void);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,1 @@
+#define TSIM_GIT "5daaeef"

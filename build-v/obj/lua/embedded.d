@@ -1,0 +1,4 @@
+build-v/obj/lua/embedded.o: build-v/obj/lua/embedded.c src/lua/ltsim.h \
+ src/core/api.h
+src/lua/ltsim.h:
+src/core/api.h:
