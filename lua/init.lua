@@ -200,29 +200,16 @@ local function find_peak(r)
 end
 
 -- ---------------------------------------------------------------- age
-local age_spec = {
-  time = { kind = "number", min = 0, unit = "s" },
-  steps = { kind = "integer", min = 0 },
-  dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
-  integrator = { kind = "string", default = "euler", choices = integrators },
-  stability = { kind = "string", default = "substep", choices = policies },
-  stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
-  tolerance = { kind = "number", min = 0, unit = "um" },
-  every = { kind = "number", min = 0, min_open = true, unit = "s" },
-  observe = { kind = "function" },
-  output = { kind = "string" },
-  overwrite = { kind = "boolean", default = false },
-  author = { kind = "string" },
-  frames = { kind = "integer", min = 1 },
-  xyz = { kind = "string" },
-  dump = { kind = "string" },
-  wrap = { kind = "string", choices = { "cell", "box" } },
-  dump_time = { kind = "boolean" },
-  progress = { kind = "boolean" },
-  noise = { kind = "boolean", default = true },
-  thermo = { kind = "number", min = 0, min_open = true, unit = "s" },
-  log = { kind = "string" },
-}
+local age_spec = specs.with(
+  specs.pick(specs.run_fields, { "dt", "integrator", "stability", "stability_limit", "tolerance", "observe", "output",
+                                 "overwrite", "author", "frames", "xyz", "dump", "wrap", "dump_time", "progress",
+                                 "noise", "log" }),
+  {
+    time = { kind = "number", min = 0, unit = "s" },
+    steps = { kind = "integer", min = 0 },
+    every = { kind = "number", min = 0, min_open = true, unit = "s" },
+    thermo = { kind = "number", min = 0, min_open = true, unit = "s" },
+  })
 
 --- t:age{ time = s | steps = n, dt = 10, every = s, observe = fn(t, sample), output = path,
 --          frames = k, xyz = path, dump = path }
@@ -251,37 +238,8 @@ end
 
 
 -- ---------------------------------------------------------------- shear
--- the run options shared by t:shear and t:run (lua/protocol.lua adds its own)
-local run_fields = {
-  dt = { kind = "number", default = 10, min = 0, min_open = true, unit = "s" },
-  integrator = { kind = "string", default = "euler", choices = integrators },
-  stability = { kind = "string", default = "substep", choices = policies },
-  stability_limit = { kind = "number", default = 1.8, min = 0, min_open = true },
-  tolerance = { kind = "number", min = 0, unit = "um" },
-  noise_grid = { kind = "number", min = 0, unit = "s" },
-  observe = { kind = "function" },
-  observers = { kind = "table" },
-  output = { kind = "string" },
-  overwrite = { kind = "boolean", default = false },
-  frames = { kind = "integer", min = 1 },
-  xyz = { kind = "string" },
-  dump = { kind = "string" },
-  wrap = { kind = "string", choices = { "cell", "box" } },  -- xyz/dump positions: into the sheared cell | the box
-  dump_time = { kind = "boolean" },                         -- dump: ITEM: UNITS / ITEM: TIME (default true)
-  author = { kind = "string" },
-  progress = { kind = "boolean" },
-  noise = { kind = "boolean", default = true },
-  checkpoint = { kind = "string" },
-  checkpoint_every = { kind = "integer", min = 1 },
-  log = { kind = "string" },
-}
--- a spec of the run fields and the given ones
-local function run_spec_with(extra)
-  local spec = {}
-  for k, v in pairs(run_fields) do spec[k] = v end
-  for k, v in pairs(extra) do spec[k] = v end
-  return spec
-end
+-- the run options shared by t:shear and t:run (lua/specs.lua; lua/protocol.lua adds its own)
+local run_spec_with = specs.run_spec_with
 
 local shear_spec = run_spec_with{
   rate = { kind = "number", required = true, min = 0, min_open = true, max = 1e3, unit = "1/s" },

@@ -51,7 +51,10 @@ M.run_fields = {
   frames = { kind = "integer", min = 1 },
   xyz = { kind = "string" },
   dump = { kind = "string" },
+  wrap = { kind = "string", choices = { "cell", "box" } },  -- xyz/dump positions: into the sheared cell | the box
+  dump_time = { kind = "boolean" },                         -- dump: ITEM: UNITS / ITEM: TIME (default true)
   author = { kind = "string" },
+  log = { kind = "string" },                                -- the run log's file (lua/thermo.lua)
   progress = { kind = "boolean" },
   noise = M.noise,
   checkpoint = { kind = "string" },

@@ -104,9 +104,10 @@ T.ok(message(function() t:age{ time = 10, integrator = "rk4" } end) ==
 T.ok(message(function() t:run(tsim.protocol.steady{ rate = 1e-3, strain = 0.01 }, { integrator = "rk4" }) end) ==
   'tissue:run: field \'integrator\' must be one of "euler", "heun", "adaptive", got "rk4"',
   "t:run: a bad integrator is refused at the call, with the allowed names")
-T.ok(message(function() t:age{ time = 10, xyz = "a.xyz" } end) ==
-  "tissue:age: unknown field 'xyz'; valid fields: author, dt, every, frames, integrator, noise, observe, output, " ..
-  "overwrite, progress, stability, stability_limit, steps, time, tolerance",
+T.ok(message(function() t:age{ time = 10, noise_grid = 10 } end) ==
+  "tissue:age: unknown field 'noise_grid'; valid fields: author, dt, dump, dump_time, every, frames, integrator, " ..
+  "log, noise, observe, output, overwrite, progress, stability, stability_limit, steps, thermo, time, tolerance, " ..
+  "wrap, xyz",
   "t:age takes its part of the run fields only")
 T.ok(message(function() t:age{ time = 10, dt = 0 } end) == "tissue:age: field 'dt' must be > 0 (s), got 0",
   "t:age: the shared dt spec")
