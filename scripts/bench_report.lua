@@ -455,6 +455,62 @@ function S.protocols(c)
   end
 end
 
+-- README's "bench" block: the headline numbers of this run, in brief (make bench fills
+-- it: BENCH_README; scripts/fill_block.lua), so the README quotes what the report says.
+local function readme_block(c)
+  local rows, info, _, select, best = locals(c)
+  local o = {}
+  local function w(...) o[#o + 1] = table.concat({ ... }) end
+  w(("* `make bench` → docs/performance.md (%s; %s, %s cores, CPU features %s; the default build's"):format(
+    info.date or "?", info.cpu or "?", info.cores or "?", info.flags or "?"))
+  w(("  kernels this CPU runs: %s):"):format(info.paths or "?"))
+  local ns, seen = {}, {}
+  for _, r in ipairs(rows) do
+    if r.tool == "lammps" and not seen[r.n] then seen[r.n] = true; ns[#ns + 1] = r.n end
+  end
+  table.sort(ns)
+  local parts = {}
+  for _, n in ipairs(ns) do
+    local bl = best(select(function(r) return r.tool == "lammps" and r.n == n end))
+    local bt = best(select(function(r) return r.tool == "tsim" and r.tag == "cmp" and r.n == n end))
+    if bl and bt then parts[#parts + 1] = ("**%.1f×** at N = %d"):format(bl.ns_min / bt.ns_min, n) end
+  end
+  if #parts > 0 then
+    w("  * one thread, against LAMMPS (Debian's, `granular hertz/material`, the same configuration, forces")
+    w("    to 1e-14), each at its best skin: " .. table.concat(parts, ", ") .. " faster;")
+  end
+  for _, n in ipairs(ns) do
+    local items = {}
+    for p in (info.paths or ""):gmatch("%S+") do
+      local bt = best(select(function(r) return r.tool == "tsim" and r.tag == "path_" .. p and r.n == n end))
+      local bl = best(select(function(r) return r.tool == "limit" and r.tag == "path_" .. p and r.n == n end))
+      if bt then
+        items[#items + 1] = ("%s %.1f%s"):format(p, bt.ns_min, bl and (" (%.2f× the limit kernel)"):format(bt.ns_min / bl.ns_min) or "")
+      end
+    end
+    if #items > 0 then
+      w(("  * ns per cell-step at N = %d, skin 5 µm, per kernel: %s;"):format(n, table.concat(items, ", ")))
+    end
+  end
+  local byN = scan_rows(rows)
+  local lo, hi, n0, n1, sp = math.huge, 0, nil, nil, {}
+  for n, t in pairs(byN) do
+    if t["1"] then
+      lo, hi = math.min(lo, t["1"].ns_min), math.max(hi, t["1"].ns_min)
+      n0, n1 = math.min(n0 or n, n), math.max(n1 or n, n)
+      if t["2"] then sp[#sp + 1] = t["1"].ns_min / t["2"].ns_min end
+    end
+  end
+  if hi > 0 then
+    table.sort(sp)
+    w(("  * %.0f–%.0f ns per cell-step from N = %d to %d%s, bitwise identical results on every kernel"):format(lo, hi, n0, n1,
+      #sp > 0 and ("; two threads %.2f–%.2f× from N = 10⁴ on"):format(sp[1], sp[#sp]) or ""))
+    w("    and thread count.")
+  end
+  w("  The AQS and protocol tables, the fast paths and the profile per kernel are in the report.")
+  return table.concat(o, "\n")
+end
+
 local function report(out, doc, cases)
   local rows = read_results(out)
   local c = { rows = rows, cases = cases, info = {}, out = out }
@@ -479,6 +535,12 @@ local function report(out, doc, cases)
   f:write(table.concat(o, "\n"), "\n")
   f:close()
   print("wrote " .. doc)
+  local readme = os.getenv("BENCH_README")
+  if readme and readme ~= "" then
+    local dir = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "scripts"
+    dofile(dir .. "/fill_block.lua")(readme, "bench", readme_block(c))
+    print("wrote the bench block of " .. readme)
+  end
 end
 
 return { report = report, read_results = read_results, read_text = read_text }
