@@ -10,6 +10,7 @@
 #   make paper      every figure family of the paper (full; hours); paper-quick: CI-sized
 #   make valgrind   memcheck on a short scenario (build-vg/, no AVX-512)
 #   make asan       build with AddressSanitizer + UBSan into build-asan/ and run the tests
+#                   (test_perfpaths runs every kernel path this CPU has under them)
 #   make tsan       ThreadSanitizer over the threaded paths (tests/unit/test_perfpaths.c, build-tsan/)
 #   make deps       install missing Debian packages (scripts/install-deps.sh)
 #   make test-arm64 cross-build the engine and its unit tests for aarch64, run them under

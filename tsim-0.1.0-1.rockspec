@@ -30,8 +30,9 @@ dependencies = {
 }
 build = {
    type = "command",
-   -- the Makefile's own flags (-O3 -march=native -ffp-contract=off ...): results are
-   -- bitwise those of the tsim program built from the same tree
+   -- the Makefile's own flags (-O3 -ffp-contract=off, the portable baseline with the
+   -- kernels chosen at run time: docs/architecture.md "Kernels"): results are bitwise
+   -- those of the tsim program built from the same tree, on every CPU
    build_command = "$(MAKE) build/tsim.so",
    install = {
       lib = { tsim = "build/tsim.so" },

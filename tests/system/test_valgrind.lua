@@ -3,8 +3,9 @@
 -- restore, a histogram).  Skipped when valgrind is missing or under the ASan build.
 local T = require "check"
 local build = os.getenv("TSIM_TEST_BUILD") or "build"
--- It runs build-vg/tsim (make valgrind-build: -march=x86-64-v2, since valgrind 3.19
--- cannot execute AVX-512), which `make test` builds.
+-- It runs build-vg/tsim (make valgrind-build: -O1, the portable build; valgrind 3.19
+-- hides AVX-512 from the program, so the dispatcher runs the avx2 kernels under it),
+-- which `make test` builds.
 local has = os.execute("command -v valgrind >/dev/null 2>&1")
 local exe = io.open("build-vg/tsim", "rb")
 if exe then exe:close() end
