@@ -57,10 +57,14 @@ static int find(const char *name)
     return -1;
 }
 
+#if defined(__x86_64__)
+static pthread_once_t avx2_once = PTHREAD_ONCE_INIT;
+#endif
+
 static void set(const tsim_kernels *k)
 {
 #if defined(__x86_64__)
-    if (k == &tsim_kernels_avx2_) tsim_kern_avx2_init_();
+    if (k == &tsim_kernels_avx2_) pthread_once(&avx2_once, tsim_kern_avx2_init_); /* its table, once */
 #endif
     __atomic_store_n(&current, k, __ATOMIC_RELEASE);
 }
