@@ -273,9 +273,9 @@ end
 
 -- ---------------------------------------------------------------- report
 -- The report (docs/performance.md) is scripts/bench_report.lua, beside this file.
-local function report(out, doc)
+local function report(out, doc, only)
   local dir = (arg[0] or ""):match("^(.*)/[^/]*$") or "."
-  dofile(dir .. "/bench_report.lua").report(out, doc, cases)
+  dofile(dir .. "/bench_report.lua").report(out, doc, cases, only)
 end
 
 -- ---------------------------------------------------------------- main
@@ -290,7 +290,7 @@ elseif cmd == "memory" then
 elseif cmd == "forcecheck" then
   forcecheck(arg[2], math.tointeger(tonumber(arg[3])), arg[4])
 elseif cmd == "report" then
-  report(arg[2] or fail("report OUT DOC"), arg[3] or fail("report OUT DOC"))
+  report(arg[2] or fail("report OUT DOC [paths]"), arg[3] or fail("report OUT DOC [paths]"), arg[4])
 else
   fail("usage: tsim scripts/bench.lua prepare|time|memory|forcecheck|report ...")
 end

@@ -1,6 +1,7 @@
 #!/bin/sh
-# bench.sh [--quick] — `make bench`: time tsim, and LAMMPS on the same configuration
-# in the same run, and regenerate docs/performance.md.
+# bench.sh [--quick | --paths] — `make bench`: time tsim, and LAMMPS on the same
+# configuration in the same run, and regenerate docs/performance.md (and README.md's
+# "bench" block).
 #
 #   sh scripts/bench.sh           full: N = 500 … 1e5, LAMMPS at N = 1000 and 5000
 #                                 (installed with scripts/install-deps.sh --bench if
@@ -8,15 +9,20 @@
 #   sh scripts/bench.sh --quick   tiny sizes, one repetition, no installation; the
 #                                 report goes to $BENCH_OUT/performance.md (default
 #                                 out/bench-quick), docs/ is not touched; ~15 s
+#   sh scripts/bench.sh --paths   only every kernel path beside the limit kernel and
+#                                 LAMMPS at N = 1000 and 5000, with the profile, into
+#                                 docs/performance-paths.md (BENCH_DOC); ~4 min
 # Environment: TSIM (default build/tsim), BENCH_OUT (work folder: configurations,
 # results.tsv, LAMMPS logs), BENCH_DOC (report path of the full run), BENCH_REUSE=1
 # (keep the configurations already prepared in BENCH_OUT).
 set -e
 cd "$(dirname "$0")/.."
 QUICK=0
+PATHS_ONLY=0
 for a in "$@"; do
     case $a in
         --quick) QUICK=1 ;;
+        --paths) PATHS_ONLY=1 ;;
         -h | --help) sed -n '2,13s/^# \{0,1\}//p' "$0"; exit 0 ;;
         *) echo "bench.sh: unknown option '$a' (try --help)" >&2; exit 2 ;;
     esac
@@ -28,9 +34,14 @@ if [ $QUICK = 1 ]; then
     DOC=$OUT/performance.md
     NCMP="500"; NSCAN="500"; NFP=500; NMEM=500; REPS=1; TSKINS="5"; LSKINS="3"; SCANSKIN=5
     export BENCH_QUICK=1
+elif [ $PATHS_ONLY = 1 ]; then
+    OUT=${BENCH_OUT:-out/bench-paths}
+    DOC=${BENCH_DOC:-docs/performance-paths.md}
+    NCMP="1000 5000"; NSCAN=""; NFP=""; NMEM=""; REPS=5; TSKINS="5"; LSKINS="5"; SCANSKIN=5
 else
     OUT=${BENCH_OUT:-out/bench}
     DOC=${BENCH_DOC:-docs/performance.md}
+    export BENCH_README=${BENCH_README:-README.md}
     NCMP="1000 5000"; NSCAN="500 1000 2000 5000 10000 20000 50000 100000"; NFP=5000; NMEM=100000
     REPS=5; TSKINS="3 4 5 6 7"; LSKINS="2 3 4 5 6 8"; SCANSKIN=5
 fi
@@ -64,10 +75,12 @@ fi
     echo "mem=$(awk '/MemTotal/ { printf "%.0f GiB RAM", $2 / 1048576 }' /proc/meminfo 2>/dev/null)"
     echo "tsim_version=$(cat VERSION 2>/dev/null)"
     echo "git=$(git rev-parse --short HEAD 2>/dev/null || echo ?)$(git diff --quiet HEAD -- src 2>/dev/null || echo '+local changes')"
-    echo "cflags=$(make -s -n -B build/obj/core/force.o 2>/dev/null | grep -o -- '-O[0-3s] .*-fno-math-errno' | head -1)"
+    echo "cflags=$(make -s -n -B build/obj/core/force.o 2>/dev/null | grep -o -- '-O[0-3s] .*-fopenmp-simd' | head -1)"
+    echo "kflags=$(make -s -n -B build/obj/core/kernels_avx2.o build/obj/core/kernels_avx512.o build/obj/core/kernels_neon.o 2>/dev/null | grep -o -- '-march=[^ ]* -DTSIM_KT_[A-Z0-9]*' | tr '\n' ';' | sed 's/;$//; s/;/; /g')"
     echo "lammps=${LMPVER:-not available}"
     echo "lmp=$LMP"
     echo "quick=$QUICK"
+    echo "paths_only=$PATHS_ONLY"
     echo "cmd_time=TSIM_THREADS=1 $TSIM scripts/bench.lua time OUT workload N SKIN REPS cmp"
     echo "load0=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null)"
 } > "$OUT/machine.txt"
@@ -158,6 +171,12 @@ if perf stat -e task-clock true >/dev/null 2>&1; then
             awk -v p="$p" -v n="$n" '/^ +[0-9.]+%/ { pct = $1; sub("%", "", pct); sym = $3; if (pct + 0 >= 0.5)
                 printf "tool=profile\tpath=%s\tn=%d\tsym=%s\tpct=%s\n", p, n, sym, pct }' >> "$OUT/results.tsv"
     done
+fi
+
+if [ $PATHS_ONLY = 1 ]; then
+    echo "load1=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null)" >> "$OUT/machine.txt"
+    "$TSIM" scripts/bench.lua report "$OUT" "$DOC" paths
+    exit 0
 fi
 
 # The sections below interleave their repetitions (one repetition of every case,

@@ -1,0 +1,1 @@
+#define TSIM_GIT "df4e04a"

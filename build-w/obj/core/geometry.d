@@ -1,0 +1,14 @@
+build-w/obj/core/geometry.o: src/core/geometry.c src/core/rng.h \
+ src/core/tissue_impl.h src/core/minimage.h src/core/neighbour.h \
+ src/core/grid.h src/core/tsim.h src/core/api.h src/core/err.h \
+ src/core/interrupt.h src/core/tissue_state.h
+src/core/rng.h:
+src/core/tissue_impl.h:
+src/core/minimage.h:
+src/core/neighbour.h:
+src/core/grid.h:
+src/core/tsim.h:
+src/core/api.h:
+src/core/err.h:
+src/core/interrupt.h:
+src/core/tissue_state.h:

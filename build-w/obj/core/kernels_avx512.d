@@ -1,0 +1,16 @@
+build-w/obj/core/kernels_avx512.o: src/core/kernels.c src/core/kernels.h \
+ src/core/nlist_impl.h src/core/grid.h src/core/neighbour.h \
+ src/core/tsim.h src/core/api.h src/core/err.h src/core/interrupt.h \
+ src/core/parallel.h src/core/rng.h src/core/simd.h src/core/kern_loops.h
+src/core/kernels.h:
+src/core/nlist_impl.h:
+src/core/grid.h:
+src/core/neighbour.h:
+src/core/tsim.h:
+src/core/api.h:
+src/core/err.h:
+src/core/interrupt.h:
+src/core/parallel.h:
+src/core/rng.h:
+src/core/simd.h:
+src/core/kern_loops.h:

@@ -1,0 +1,17 @@
+build-w/obj/core/minimise.o: src/core/minimise.c src/core/minimise.h \
+ src/core/tissue_impl.h src/core/minimage.h src/core/neighbour.h \
+ src/core/grid.h src/core/tsim.h src/core/api.h src/core/err.h \
+ src/core/interrupt.h src/core/tissue_state.h src/core/nlist_impl.h \
+ src/core/parallel.h
+src/core/minimise.h:
+src/core/tissue_impl.h:
+src/core/minimage.h:
+src/core/neighbour.h:
+src/core/grid.h:
+src/core/tsim.h:
+src/core/api.h:
+src/core/err.h:
+src/core/interrupt.h:
+src/core/tissue_state.h:
+src/core/nlist_impl.h:
+src/core/parallel.h:

@@ -1,0 +1,13 @@
+build-w/obj/core/tissue_state.o: src/core/tissue_state.c \
+ src/core/neighbour.h src/core/grid.h src/core/tsim.h src/core/api.h \
+ src/core/err.h src/core/interrupt.h src/core/tissue_impl.h \
+ src/core/minimage.h src/core/tissue_state.h
+src/core/neighbour.h:
+src/core/grid.h:
+src/core/tsim.h:
+src/core/api.h:
+src/core/err.h:
+src/core/interrupt.h:
+src/core/tissue_impl.h:
+src/core/minimage.h:
+src/core/tissue_state.h:

@@ -1,0 +1,13 @@
+build-w/obj/lua/lbind.o: src/lua/lbind.c src/lua/lbind.h \
+ /usr/include/lua5.4/lua.h /usr/include/lua5.4/luaconf.h \
+ /usr/include/lua5.4/lauxlib.h /usr/include/lua5.4/lua.h \
+ src/lua/interrupt.h src/core/interrupt.h src/core/api.h src/core/err.h
+src/lua/lbind.h:
+/usr/include/lua5.4/lua.h:
+/usr/include/lua5.4/luaconf.h:
+/usr/include/lua5.4/lauxlib.h:
+/usr/include/lua5.4/lua.h:
+src/lua/interrupt.h:
+src/core/interrupt.h:
+src/core/api.h:
+src/core/err.h:
