@@ -1,1 +1,1 @@
-#define TSIM_GIT "df4e04a"
+#define TSIM_GIT "0c5b32a"

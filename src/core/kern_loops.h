@@ -36,4 +36,24 @@ static inline double tsim_euler_block_(double *restrict pos, double *restrict di
     }
     return bm;
 }
+
+/* The ranks of k distinct keys (rank[a] = how many keys are below key[a]): the
+ * branch-free O(k²) count the list build sorts its short rows with (kernels.h,
+ * rank_keys; integer work, so every target gives the same ranks). */
+static inline void tsim_rank_keys_(const int *restrict key, int k, int *restrict rank)
+{
+    for (int a = 0; a < k; a++) { /* vectorised over b */
+        const int ka = key[a];
+        int r = 0;
+        for (int b = 0; b < k; b++) r += key[b] < ka;
+        rank[a] = r;
+    }
+}
+
+/* The Hertz prefactors p[k] = c[k] / sqrt(invRi + invR[k]) of a row (hertz.h,
+ * tsim_hertz_pref_inv), in place of invR (kernels.h, prefactors). */
+static inline void tsim_prefactors_(const double *restrict c, double invRi, double *restrict invR, int n)
+{
+    for (int k = 0; k < n; k++) invR[k] = c[k] / sqrt(invRi + invR[k]);
+}
 #endif

@@ -65,6 +65,10 @@ typedef struct tsim_kernels {
     double (*euler_block)(double *pos, double *disp, const double *f, const double *ia, const double *nx,
                           const double *ny, const double *nz, int cnt, double h, double ga, double gb, double L,
                           unsigned char *flag);
+    /* neighbour.c: the ranks of k distinct keys (the row sort of the list build) */
+    void (*rank_keys)(const int *key, int k, int *rank);
+    /* neighbour.c: a row's Hertz prefactors c[k] / sqrt(invRi + invR[k]), into invR */
+    void (*prefactors)(const double *c, double invRi, double *invR, int n);
 } tsim_kernels;
 
 extern const tsim_kernels tsim_kernels_scalar_;

@@ -286,11 +286,7 @@ static void sort_row(const tsim_nldata *d, int *q, int k, int *tmp)
         int key[128];
         for (int a = 0; a < k; a++) key[a] = d->sid[q[a]];
         int rank[128];
-        for (int a = 0; a < k; a++) { /* vectorised over a */
-            int ka = key[a], r = 0;
-            for (int b = 0; b < k; b++) r += key[b] < ka;
-            rank[a] = r;
-        }
+        tsim_kern_()->rank_keys(key, k, rank); /* vectorised for the target */
         for (int a = 0; a < k; a++) tmp[rank[a]] = q[a];
         memcpy(q, tmp, (size_t)k * sizeof(int));
         return;
@@ -328,7 +324,7 @@ static void fill_lane(const tsim_nl_input *in, const tsim_nldata *d, tsim_nlchun
             rc[k] = crow[ssp[q[k]]];
             rp[k] = sinvR[q[k]];
         }
-        for (int k = 0; k < n1; k++) rp[k] = tsim_hertz_pref_inv(rc[k], invRi, rp[k]);
+        tsim_kern_()->prefactors(rc, invRi, rp, n1); /* tsim_hertz_pref_inv, vectorised for the target */
         for (int k = 0; k < n1; k++) {
             E[TSIM_SLICE * k + l] = q[k];
             P[TSIM_SLICE * k + l] = rp[k];
