@@ -466,7 +466,9 @@ local function readme_block(c)
   local function w(...) o[#o + 1] = table.concat({ ... }) end
   w(("* `make bench` → docs/performance.md (%s; %s, %s cores, CPU features %s; the default build's"):format(
     info.date or "?", info.cpu or "?", info.cores or "?", info.flags or "?"))
-  w(("  kernels this CPU runs: %s):"):format(info.paths or "?"))
+  w(("  kernels this CPU runs: %s; load average %s before the run: other jobs shared the cores, so"):format(
+    info.paths or "?", info.load0 or "?"))
+  w("  compare the ratios of runs made side by side, not absolute times):")
   local ns, seen = {}, {}
   for _, r in ipairs(rows) do
     if r.tool == "lammps" and not seen[r.n] then seen[r.n] = true; ns[#ns + 1] = r.n end
