@@ -18,12 +18,14 @@ static double sinc(double x)
     return sin(x) / x;
 }
 
-static int traj_loop(const tsim_traj *tr, const char *fn, int what, double k, int mode,
-                     double *lag_t, double *acc, double *comp, double *count, tsim_err *e)
+/* the time of frame f (the frame index when the trajectory has no times) */
+static double traj_time(const tsim_traj *tr, size_t f) { return tr->t ? tr->t[f] : (double)f; }
+
+/* the trajectory's fields checked: dimension, sizes, finite positions, y and times,
+ * times increasing (and equally spaced when origins other than the first are used) */
+static int traj_check(const tsim_traj *tr, const char *fn, tsim_err *e)
 {
-    gsl_set_error_handler_off();
     if (!tr || !tr->pos) return tsim_err_set(e, TSIM_EINVAL, "%s: trajectory and its positions must not be NULL", fn);
-    if (!lag_t || !acc) return tsim_err_set(e, TSIM_EINVAL, "%s: output arrays must not be NULL", fn);
     int dim = tr->dim;
     if (dim != 2 && dim != 3) return tsim_err_set(e, TSIM_EINVAL, "%s: dim must be 2 or 3, got %d", fn, dim);
     size_t nf = tr->nframes, n = tr->n;
@@ -49,63 +51,94 @@ static int traj_loop(const tsim_traj *tr, const char *fn, int what, double k, in
                                     fn, f + 1, tr->t[f], tr->t[f - 1]);
         }
     }
-#define TIME(f) (tr->t ? tr->t[f] : (double)(f))
-    size_t stride = tr->origin_stride;
-    if (stride && nf > 2) {
-        double dt0 = TIME(1) - TIME(0);
-        for (size_t f = 2; f < nf; f++)
-            if (fabs((TIME(f) - TIME(f - 1)) - dt0) > 1e-6 * fabs(dt0))
+    if (tr->origin_stride && nf > 2) {
+        double dt0 = traj_time(tr, 1) - traj_time(tr, 0);
+        for (size_t f = 2; f < nf; f++) {
+            double df = traj_time(tr, f) - traj_time(tr, f - 1);
+            if (fabs(df - dt0) > 1e-6 * fabs(dt0))
                 return tsim_err_set(e, TSIM_EINVAL,
                                     "%s: origins other than the first frame need equally spaced times (times[%zu] - times[%zu] = %g, first spacing %g)",
-                                    fn, f + 1, f, TIME(f) - TIME(f - 1), dt0);
-    }
-    double *I = NULL;
-    if (tr->shear_rate != 0) {
-        I = malloc(nf * n * sizeof(double));
-        if (!I) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory (%zu frames x %zu cells)", fn, nf, n);
-        for (size_t i = 0; i < n; i++) I[i] = 0;
-        for (size_t f = 1; f < nf; f++) {
-            double dt = TIME(f) - TIME(f - 1);
-            for (size_t i = 0; i < n; i++) {
-                double y0 = tr->y ? tr->y[(f - 1) * n + i] : tr->pos[((f - 1) * n + i) * (size_t)dim + 1];
-                double y1 = tr->y ? tr->y[f * n + i] : tr->pos[(f * n + i) * (size_t)dim + 1];
-                I[f * n + i] = I[(f - 1) * n + i] + 0.5 * dt * (y0 + y1);
-            }
+                                    fn, f + 1, f, df, dt0);
         }
     }
+    return TSIM_OK;
+}
+
+/* the affine advection's integral I[f n + i] = ∫0^t(f) y_i dt (trapezoids), so that
+ * the shear's part of x_i(b) - x_i(a) is shear_rate (I(b) - I(a)); *out NULL when the
+ * trajectory has no shear */
+static int traj_affine_integral(const tsim_traj *tr, const char *fn, double **out, tsim_err *e)
+{
+    size_t nf = tr->nframes, n = tr->n, dim = (size_t)tr->dim;
+    *out = NULL;
+    if (tr->shear_rate == 0) return TSIM_OK;
+    double *I = malloc(nf * n * sizeof(double));
+    if (!I) return tsim_err_set(e, TSIM_ENOMEM, "%s: out of memory (%zu frames x %zu cells)", fn, nf, n);
+    for (size_t i = 0; i < n; i++) I[i] = 0;
+    for (size_t f = 1; f < nf; f++) {
+        double dt = traj_time(tr, f) - traj_time(tr, f - 1);
+        for (size_t i = 0; i < n; i++) {
+            double y0 = tr->y ? tr->y[(f - 1) * n + i] : tr->pos[((f - 1) * n + i) * dim + 1];
+            double y1 = tr->y ? tr->y[f * n + i] : tr->pos[(f * n + i) * dim + 1];
+            I[f * n + i] = I[(f - 1) * n + i] + 0.5 * dt * (y0 + y1);
+        }
+    }
+    *out = I;
+    return TSIM_OK;
+}
+
+/* one cell's term between origin frame a and frame b: its squared displacement
+ * (with the components into cs) or its self-intermediate scattering term */
+static double traj_term(const tsim_traj *tr, const double *I, int what, double k, int mode, size_t a, size_t b,
+                        size_t i, double cs[3])
+{
+    int dim = tr->dim;
+    size_t n = tr->n;
+    const double *ra = tr->pos + (a * n + i) * (size_t)dim;
+    const double *rb = tr->pos + (b * n + i) * (size_t)dim;
+    double d[3] = {0, 0, 0};
+    for (int c = 0; c < dim; c++) d[c] = rb[c] - ra[c];
+    if (I) d[0] -= tr->shear_rate * (I[b * n + i] - I[a * n + i]);
+    if (what == ACC_MSD) {
+        double r2 = 0;
+        for (int c = 0; c < dim; c++) { r2 += d[c] * d[c]; cs[c] += d[c] * d[c]; }
+        return r2;
+    }
+    if (mode == TSIM_ISF_AXES) {
+        double v = 0;
+        for (int c = 0; c < dim; c++) v += cos(k * d[c]);
+        return v / dim;
+    }
+    double rr = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    return dim == 3 ? sinc(k * rr) : gsl_sf_bessel_J0(k * rr);
+}
+
+static int traj_loop(const tsim_traj *tr, const char *fn, int what, double k, int mode,
+                     double *lag_t, double *acc, double *comp, double *count, tsim_err *e)
+{
+    gsl_set_error_handler_off();
+    if (!tr || !tr->pos) return tsim_err_set(e, TSIM_EINVAL, "%s: trajectory and its positions must not be NULL", fn);
+    if (!lag_t || !acc) return tsim_err_set(e, TSIM_EINVAL, "%s: output arrays must not be NULL", fn);
+    int rc = traj_check(tr, fn, e);
+    if (rc) return rc;
+    double *I;
+    rc = traj_affine_integral(tr, fn, &I, e);
+    if (rc) return rc;
+    size_t nf = tr->nframes, n = tr->n, dim = (size_t)tr->dim;
+    size_t step = tr->origin_stride ? tr->origin_stride : nf; /* stride 0: origin 0 only */
     for (size_t lag = 0; lag < nf; lag++) {
-        lag_t[lag] = TIME(lag) - TIME(0);
+        lag_t[lag] = traj_time(tr, lag) - traj_time(tr, 0);
         double sum = 0, cs[3] = {0, 0, 0}, cnt = 0;
-        size_t step = stride ? stride : nf; /* stride 0: origin 0 only */
-        for (size_t a = 0; a + lag < nf; a += step) {
-            size_t b = a + lag;
+        for (size_t a = 0; a + lag < nf; a += step)
             for (size_t i = 0; i < n; i++) {
-                const double *ra = tr->pos + (a * n + i) * (size_t)dim;
-                const double *rb = tr->pos + (b * n + i) * (size_t)dim;
-                double d[3] = {0, 0, 0};
-                for (int c = 0; c < dim; c++) d[c] = rb[c] - ra[c];
-                if (I) d[0] -= tr->shear_rate * (I[b * n + i] - I[a * n + i]);
-                if (what == ACC_MSD) {
-                    double r2 = 0;
-                    for (int c = 0; c < dim; c++) { r2 += d[c] * d[c]; cs[c] += d[c] * d[c]; }
-                    sum += r2;
-                } else if (mode == TSIM_ISF_AXES) {
-                    double v = 0;
-                    for (int c = 0; c < dim; c++) v += cos(k * d[c]);
-                    sum += v / dim;
-                } else {
-                    double rr = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                    sum += dim == 3 ? sinc(k * rr) : gsl_sf_bessel_J0(k * rr);
-                }
+                sum += traj_term(tr, I, what, k, mode, a, a + lag, i, cs);
                 cnt += 1;
             }
-        }
         acc[lag] = sum / cnt;
         if (comp)
-            for (int c = 0; c < dim; c++) comp[lag * (size_t)dim + (size_t)c] = cs[c] / cnt;
+            for (size_t c = 0; c < dim; c++) comp[lag * dim + c] = cs[c] / cnt;
         if (count) count[lag] = cnt;
     }
-#undef TIME
     free(I);
     return TSIM_OK;
 }

@@ -96,15 +96,74 @@ static int read_attr_str(hid_t file, const char *obj, const char *name, char *bu
     return rc;
 }
 
-tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
+/* the /tsim group's attributes (complete, layout_version, version) and box_edge;
+ * -1 when the file is not a tsim file */
+static int r_info_tsim(tsim_h5r *r, tsim_h5r_info *in)
 {
-    static const char *fn = "tsim_h5_open_read";
-    h5i_quiet();
-    tsim_err_clear(e);
-    if (!path || !*path) {
-        tsim_err_set(e, TSIM_EINVAL, "%s: path must be a non-empty string", fn);
-        return NULL;
+    int c = 0;
+    if (!h5i_path_exists(r->file, "/tsim") || read_attr_int(r->file, "/tsim", "complete", &c) < 0) return -1;
+    in->complete = c ? 1 : 0;
+    in->layout = 1;
+    int lv = 0;
+    if (read_attr_int(r->file, "/tsim", "layout_version", &lv) == 0 && lv >= 1) in->layout = lv;
+    read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version);
+    in->box_edge = NAN;
+    if (h5i_path_exists(r->file, "/tsim/box_edge")) {
+        hid_t d = H5Dopen2(r->file, "/tsim/box_edge", H5P_DEFAULT);
+        if (d >= 0) {
+            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &in->box_edge);
+            H5Dclose(d);
+        }
+        H5Eclear2(H5E_DEFAULT);
     }
+    return 0;
+}
+
+/* the frames: n from the positions' shape, nframes the shortest of the frame series
+ * (0 without a box), the image flags and the box edges' layout; -1 on a bad shape */
+static int r_info_frames(tsim_h5r *r, tsim_h5r_info *in)
+{
+    int rank = 0;
+    hsize_t dims[3] = {0, 0, 0};
+    long nf = r_series_len(r->file, PARTICLES "/position", &rank, dims);
+    if (nf < 0) return 0;
+    if (rank != 3 || dims[2] != 3) return -1;
+    in->n = (int)dims[1];
+    static const char *const others[] = {PARTICLES "/box/edges", PARTICLES "/lees_edwards/offset",
+                                         PARTICLES "/lees_edwards/strain", PARTICLES "/image", NULL};
+    for (int i = 0; others[i]; i++) {
+        long m = r_series_len(r->file, others[i], NULL, NULL);
+        if (i == 3) in->has_image = m >= 0;
+        if (m >= 0 && m < nf) nf = m;
+        if (m < 0 && i < 3) nf = 0; /* a frame needs its box */
+    }
+    in->nframes = nf;
+    int erank = 0;
+    hsize_t edims[3] = {0, 0, 0};
+    if (r_len(r->file, PARTICLES "/box/edges/value", &erank, edims) >= 0)
+        r->edges_matrix = erank == 3 && edims[1] == 3 && edims[2] == 3;
+    return 0;
+}
+
+/* the particles' static data: species (and its enum's types), radius */
+static void r_info_particles(tsim_h5r *r, tsim_h5r_info *in)
+{
+    long ns = r_len(r->file, PARTICLES "/species", NULL, NULL);
+    if (ns <= 0) return;
+    hid_t d = H5Dopen2(r->file, PARTICLES "/species", H5P_DEFAULT);
+    hid_t t = d >= 0 ? H5Dget_type(d) : -1;
+    if (t >= 0 && H5Tget_class(t) == H5T_ENUM) in->ntypes = H5Tget_nmembers(t);
+    if (t >= 0) H5Tclose(t);
+    if (d >= 0) H5Dclose(d);
+    H5Eclear2(H5E_DEFAULT);
+    in->has_particles = 1;
+    if (!in->n) in->n = (int)ns;
+    in->has_radius = r_len(r->file, PARTICLES "/radius", NULL, NULL) == ns;
+}
+
+/* the reader of path: its copy of the path and the file open for reading */
+static tsim_h5r *r_open_file(const char *fn, const char *path, tsim_err *e)
+{
     struct stat st;
     if (stat(path, &st) != 0) {
         tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s': %s", fn, path, strerror(errno));
@@ -125,65 +184,34 @@ tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
         free(r);
         return NULL;
     }
+    return r;
+}
+
+tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
+{
+    static const char *fn = "tsim_h5_open_read";
+    h5i_quiet();
+    tsim_err_clear(e);
+    if (!path || !*path) {
+        tsim_err_set(e, TSIM_EINVAL, "%s: path must be a non-empty string", fn);
+        return NULL;
+    }
+    tsim_h5r *r = r_open_file(fn, path, e);
+    if (!r) return NULL;
     tsim_h5r_info *in = &r->info;
-    int c = 0;
-    if (!h5i_path_exists(r->file, "/tsim") || read_attr_int(r->file, "/tsim", "complete", &c) < 0) {
+    if (r_info_tsim(r, in) < 0) {
         tsim_err_set(e, TSIM_EIO, "%s: '%s' is not a tsim file (no /tsim group with a 'complete' attribute)",
                      fn, path);
         tsim_h5r_close(r);
         return NULL;
     }
-    in->complete = c ? 1 : 0;
-    in->layout = 1;
-    int lv = 0;
-    if (read_attr_int(r->file, "/tsim", "layout_version", &lv) == 0 && lv >= 1) in->layout = lv;
-    read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version);
-    in->box_edge = NAN;
-    if (h5i_path_exists(r->file, "/tsim/box_edge")) {
-        hid_t d = H5Dopen2(r->file, "/tsim/box_edge", H5P_DEFAULT);
-        if (d >= 0) {
-            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &in->box_edge);
-            H5Dclose(d);
-        }
-        H5Eclear2(H5E_DEFAULT);
+    if (r_info_frames(r, in) < 0) {
+        tsim_err_set(e, TSIM_EIO, "%s: '%s': " PARTICLES "/position/value must have shape (frames, n, 3)",
+                     fn, path);
+        tsim_h5r_close(r);
+        return NULL;
     }
-    int rank = 0;
-    hsize_t dims[3] = {0, 0, 0};
-    long nf = r_series_len(r->file, PARTICLES "/position", &rank, dims);
-    if (nf >= 0) {
-        if (rank != 3 || dims[2] != 3) {
-            tsim_err_set(e, TSIM_EIO, "%s: '%s': " PARTICLES "/position/value must have shape (frames, n, 3)",
-                         fn, path);
-            tsim_h5r_close(r);
-            return NULL;
-        }
-        in->n = (int)dims[1];
-        static const char *const others[] = {PARTICLES "/box/edges", PARTICLES "/lees_edwards/offset",
-                                             PARTICLES "/lees_edwards/strain", PARTICLES "/image", NULL};
-        for (int i = 0; others[i]; i++) {
-            long m = r_series_len(r->file, others[i], NULL, NULL);
-            if (i == 3) in->has_image = m >= 0;
-            if (m >= 0 && m < nf) nf = m;
-            if (m < 0 && i < 3) nf = 0; /* a frame needs its box */
-        }
-        in->nframes = nf;
-        int erank = 0;
-        hsize_t edims[3] = {0, 0, 0};
-        if (r_len(r->file, PARTICLES "/box/edges/value", &erank, edims) >= 0)
-            r->edges_matrix = erank == 3 && edims[1] == 3 && edims[2] == 3;
-    }
-    long ns = r_len(r->file, PARTICLES "/species", NULL, NULL);
-    if (ns > 0) {
-        hid_t d = H5Dopen2(r->file, PARTICLES "/species", H5P_DEFAULT);
-        hid_t t = d >= 0 ? H5Dget_type(d) : -1;
-        if (t >= 0 && H5Tget_class(t) == H5T_ENUM) in->ntypes = H5Tget_nmembers(t);
-        if (t >= 0) H5Tclose(t);
-        if (d >= 0) H5Dclose(d);
-        H5Eclear2(H5E_DEFAULT);
-        in->has_particles = 1;
-        if (!in->n) in->n = (int)ns;
-        in->has_radius = r_len(r->file, PARTICLES "/radius", NULL, NULL) == ns;
-    }
+    r_info_particles(r, in);
     return r;
 }
 

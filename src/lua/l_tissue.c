@@ -270,6 +270,80 @@ static int g_or(lua_State *L) { return g_combine(L, 1, "tsim.geometry.union"); }
 static int g_not(lua_State *L) { lua_settop(L, 1); return g_combine(L, 2, "tsim.geometry.complement"); }
 
 /* ---- tissues ------------------------------------------------------------------ */
+/* cells[i] (the table at cidx) into xyz, R and ti; a new cell type joins types */
+static void read_cell(lua_State *L, int cidx, lua_Integer i, double box, double *xyz, double *R, int *ti,
+                      tsim_celltype *types, int *ntypes)
+{
+    static const char *const ckeys[] = {"x", "y", "z", "R", "type", NULL};
+    char what[64];
+    snprintf(what, sizeof what, "tsim.tissue: cells[%d]", (int)i);
+    tsimL_check_fields(L, cidx, what, ckeys);
+    xyz[3 * (i - 1)] = tsimL_get_num(L, cidx, what, "x", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+    xyz[3 * (i - 1) + 1] = tsimL_get_num(L, cidx, what, "y", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+    xyz[3 * (i - 1) + 2] = tsimL_get_num(L, cidx, what, "z", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
+    R[i - 1] = tsimL_get_num(L, cidx, what, "R", 0, 0, box / 2, TSIML_REQUIRED | TSIML_LO_OPEN | TSIML_HI_OPEN);
+    ti[i - 1] = 0;
+    if (lua_getfield(L, cidx, "type") != LUA_TNIL) {
+        tsim_celltype *ct = luaL_testudata(L, -1, CT_MT);
+        if (!ct) tsimL_field_error(L, what, "type", "must be a cell type, got %s", luaL_typename(L, -1));
+        int k;
+        for (k = 0; k < *ntypes; k++)
+            if (tsim_celltype_equal(&types[k], ct)) break;
+        if (k == *ntypes) {
+            if (*ntypes == TSIM_MAX_TYPES) tsimL_error(L, "tsim.tissue", "at most %d distinct cell types", TSIM_MAX_TYPES);
+            types[(*ntypes)++] = *ct;
+        }
+        ti[i - 1] = k;
+    }
+    lua_pop(L, 1);
+}
+
+/* tsim.tissue{ cells = {...}, box = } (the table at index 1): the explicit cells */
+static tsim_tissue *tissue_of_cells(lua_State *L, const char *fn, const tsim_tissue_params *p, tsim_err *e)
+{
+    static const char *const bad[] = {"n", "phi", "polydispersity", "radius", NULL};
+    for (int k = 0; bad[k]; k++) {
+        lua_getfield(L, 1, bad[k]);
+        int present = !lua_isnil(L, -1);
+        lua_pop(L, 1);
+        if (present) tsimL_field_error(L, fn, bad[k], "cannot be combined with 'cells' (explicit cells give n, radii and positions)");
+    }
+    double box = tsimL_get_num(L, 1, fn, "box", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
+    lua_getfield(L, 1, "cells");
+    int ci = lua_gettop(L);
+    if (!lua_istable(L, ci)) tsimL_field_error(L, fn, "cells", "must be an array of {x=, y=, z=, R=[, type=]}");
+    lua_Integer n = (lua_Integer)lua_rawlen(L, ci);
+    if (n < 1 || n > 100000000) tsimL_field_error(L, fn, "cells", "must hold between 1 and 1e8 cells, got %d", (int)n);
+    double *xyz = scratch(L, 3 * (size_t)n * sizeof(double));
+    double *R = scratch(L, (size_t)n * sizeof(double));
+    int *ti = scratch(L, (size_t)n * sizeof(int));
+    tsim_celltype *types = scratch(L, TSIM_MAX_TYPES * sizeof(tsim_celltype));
+    int ntypes = 1;
+    types[0] = p->type;
+    for (lua_Integer i = 1; i <= n; i++) {
+        lua_rawgeti(L, ci, i);
+        read_cell(L, lua_gettop(L), i, box, xyz, R, ti, types, &ntypes);
+        lua_pop(L, 1);
+    }
+    tsim_tissue *t = tsim_tissue_from_cells((int)n, box, xyz, R, ti, types, ntypes, p->seed, p->skin, e);
+    lua_pop(L, 5); /* cells, xyz, R, ti, types */
+    return t;
+}
+
+/* tsim.tissue{ n, phi, polydispersity, radius } (the table at index 1): a random tissue */
+static tsim_tissue *tissue_random(lua_State *L, const char *fn, tsim_tissue_params *p, tsim_err *e)
+{
+    lua_getfield(L, 1, "box");
+    int has_box = !lua_isnil(L, -1);
+    lua_pop(L, 1);
+    if (has_box) tsimL_field_error(L, fn, "box", "is only used with 'cells'; a random tissue's box follows from n and phi");
+    p->n = (int)tsimL_get_int(L, 1, fn, "n", 0, 1, 100000000, TSIML_REQUIRED);
+    p->phi = tsimL_get_num(L, 1, fn, "phi", 0.77, 0, 1, TSIML_LO_OPEN | TSIML_HI_OPEN);
+    p->polydispersity = tsimL_get_num(L, 1, fn, "polydispersity", p->polydispersity, 0, 0.3, 0);
+    p->radius = tsimL_get_num(L, 1, fn, "radius", p->radius, 0, HUGE_VAL, TSIML_LO_OPEN);
+    return tsim_tissue_new(p, e);
+}
+
 static int l_tissue(lua_State *L)
 {
     const char *fn = "tsim.tissue";
@@ -288,67 +362,9 @@ static int l_tissue(lua_State *L)
     p.skin = tsimL_get_num(L, 1, fn, "skin", p.skin, 0, 1000, TSIML_LO_OPEN);
     tsim_err e = {0};
     tissue_ud *u = push_tissue(L);
-    if (lua_getfield(L, 1, "cells") != LUA_TNIL) {
-        lua_pop(L, 1);
-        static const char *const bad[] = {"n", "phi", "polydispersity", "radius", NULL};
-        for (int k = 0; bad[k]; k++) {
-            lua_getfield(L, 1, bad[k]);
-            int present = !lua_isnil(L, -1);
-            lua_pop(L, 1);
-            if (present) tsimL_field_error(L, fn, bad[k], "cannot be combined with 'cells' (explicit cells give n, radii and positions)");
-        }
-        double box = tsimL_get_num(L, 1, fn, "box", 0, 0, HUGE_VAL, TSIML_REQUIRED | TSIML_LO_OPEN);
-        lua_getfield(L, 1, "cells");
-        int ci = lua_gettop(L);
-        if (!lua_istable(L, ci)) tsimL_field_error(L, fn, "cells", "must be an array of {x=, y=, z=, R=[, type=]}");
-        lua_Integer n = (lua_Integer)lua_rawlen(L, ci);
-        if (n < 1 || n > 100000000) tsimL_field_error(L, fn, "cells", "must hold between 1 and 1e8 cells, got %d", (int)n);
-        double *xyz = scratch(L, 3 * (size_t)n * sizeof(double));
-        double *R = scratch(L, (size_t)n * sizeof(double));
-        int *ti = scratch(L, (size_t)n * sizeof(int));
-        tsim_celltype *types = scratch(L, TSIM_MAX_TYPES * sizeof(tsim_celltype));
-        int ntypes = 1;
-        types[0] = p.type;
-        static const char *const ckeys[] = {"x", "y", "z", "R", "type", NULL};
-        for (lua_Integer i = 1; i <= n; i++) {
-            lua_rawgeti(L, ci, i);
-            int cidx = lua_gettop(L);
-            char what[64];
-            snprintf(what, sizeof what, "tsim.tissue: cells[%d]", (int)i);
-            tsimL_check_fields(L, cidx, what, ckeys);
-            xyz[3 * (i - 1)] = tsimL_get_num(L, cidx, what, "x", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
-            xyz[3 * (i - 1) + 1] = tsimL_get_num(L, cidx, what, "y", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
-            xyz[3 * (i - 1) + 2] = tsimL_get_num(L, cidx, what, "z", 0, -HUGE_VAL, HUGE_VAL, TSIML_REQUIRED);
-            R[i - 1] = tsimL_get_num(L, cidx, what, "R", 0, 0, box / 2, TSIML_REQUIRED | TSIML_LO_OPEN | TSIML_HI_OPEN);
-            ti[i - 1] = 0;
-            if (lua_getfield(L, cidx, "type") != LUA_TNIL) {
-                tsim_celltype *ct = luaL_testudata(L, -1, CT_MT);
-                if (!ct) tsimL_field_error(L, what, "type", "must be a cell type, got %s", luaL_typename(L, -1));
-                int k;
-                for (k = 0; k < ntypes; k++)
-                    if (tsim_celltype_equal(&types[k], ct)) break;
-                if (k == ntypes) {
-                    if (ntypes == TSIM_MAX_TYPES) tsimL_error(L, fn, "at most %d distinct cell types", TSIM_MAX_TYPES);
-                    types[ntypes++] = *ct;
-                }
-                ti[i - 1] = k;
-            }
-            lua_pop(L, 2);
-        }
-        u->t = tsim_tissue_from_cells((int)n, box, xyz, R, ti, types, ntypes, p.seed, p.skin, &e);
-        lua_pop(L, 5); /* cells, xyz, R, ti, types */
-    } else {
-        lua_pop(L, 1);
-        lua_getfield(L, 1, "box");
-        int has_box = !lua_isnil(L, -1);
-        lua_pop(L, 1);
-        if (has_box) tsimL_field_error(L, fn, "box", "is only used with 'cells'; a random tissue's box follows from n and phi");
-        p.n = (int)tsimL_get_int(L, 1, fn, "n", 0, 1, 100000000, TSIML_REQUIRED);
-        p.phi = tsimL_get_num(L, 1, fn, "phi", 0.77, 0, 1, TSIML_LO_OPEN | TSIML_HI_OPEN);
-        p.polydispersity = tsimL_get_num(L, 1, fn, "polydispersity", p.polydispersity, 0, 0.3, 0);
-        p.radius = tsimL_get_num(L, 1, fn, "radius", p.radius, 0, HUGE_VAL, TSIML_LO_OPEN);
-        u->t = tsim_tissue_new(&p, &e);
-    }
+    int cells = lua_getfield(L, 1, "cells") != LUA_TNIL;
+    lua_pop(L, 1);
+    u->t = cells ? tissue_of_cells(L, fn, &p, &e) : tissue_random(L, fn, &p, &e);
     if (!u->t) return tsimL_core_error(L, NULL, e.code ? e.code : TSIM_ENOMEM, e.msg);
     return 1;
 }
