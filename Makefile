@@ -125,6 +125,8 @@ $(BUILD)/tsim.so: $(BIND_OBJ) $(CORE_OBJ)
 
 $(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libtsim.a tests/unit/check.h | $(BUILD)/stamp
 	$(CC) $(ALL_CFLAGS) -Itests/unit -o $@ $< $(BUILD)/libtsim.a $(LDLIBS)
+# test_alloc_fail: libtsim's allocations go through the test's failing allocator hook
+$(BUILD)/tests/test_alloc_fail: LDLIBS += -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc
 
 $(BUILD)/stamp:
 	mkdir -p $(BUILD)/obj $(BUILD)/tests && touch $@

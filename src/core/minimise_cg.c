@@ -118,7 +118,9 @@ static int line_search(cg_state *s, tsim_tissue *t, const tsim_relax_params *p, 
     for (int k = 0; k < 10 && at > 0; k++) {
         move_along(t, s->h, at - cur.a);
         if ((*st = tsim_min_forces_(t, c, NULL, e))) return moved;
-        ls_pt tr = {at, tsim_energy(t), -dot(t->force, s->h, n3)};
+        double E;
+        if ((*st = tsim_energy_ex(t, &E, NULL, e))) return moved;
+        ls_pt tr = {at, E, -dot(t->force, s->h, n3)};
         int ok = tr.E <= cur.E || (tr.E - cur.E <= 1e-13 * fabs(cur.E) && (tr.a - cur.a) * (cur.d + tr.d) <= 0);
         if (tsim_min_trace_) tsim_min_trace_(t, c->iter, k, tr.a, tr.E, ok);
         rejected = !ok;
@@ -166,7 +168,8 @@ static int cg_iterate(void *sv, tsim_tissue *t, const tsim_relax_params *p, tsim
     cg_state *s = sv;
     const int n3 = 3 * t->n;
     if (!s->haveE) {
-        s->E = tsim_energy(t);
+        int st = tsim_energy_ex(t, &s->E, NULL, e);
+        if (st) return st;
         s->haveE = 1;
         if (!isfinite(s->E)) return tsim_err_set(e, TSIM_EUNSTABLE, "relax: non-finite energy at iteration %ld", c->iter);
     }

@@ -69,7 +69,9 @@ int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r,
         r->evaluations = c.evals;
         r->max_force = c.fmax;
         r->dt = dt;
-        r->energy = st ? NAN : tsim_energy(t);
+        double u = NAN;
+        if (!st) st = tsim_energy_ex(t, &u, NULL, e); /* an error (out of memory), not a NaN energy */
+        r->energy = st ? NAN : u;
         r->converged = (st == TSIM_OK && c.fmax <= p->ftol);
     }
     return st;

@@ -195,6 +195,7 @@ int h5i_read_str(hid_t obj, int is_attr, char *buf, size_t len)
     } else {
         size_t sz = H5Tget_size(ft);
         char *s = calloc(1, sz + 1);
+        if (!s) { rc = H5I_NOMEM; goto out; }
         hid_t mt = H5Tcopy(ft);
         if (s && mt >= 0 && H5Tset_size(mt, sz + 1) >= 0 && H5Tset_strpad(mt, H5T_STR_NULLTERM) >= 0 &&
             (is_attr ? H5Aread(obj, mt, s) : H5Dread(obj, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, s)) >= 0) {

@@ -41,6 +41,9 @@ void h5i_release(int fd, long long to);
 hid_t h5i_vlen_str_type(void);
 /* A string attribute (is_attr) or scalar string dataset, variable or fixed length, in
  * any character set, into buf.  0 or -1. */
+/* A string attribute (is_attr) or dataset into buf: 0, -1 (not a string, a failed
+ * read) or H5I_NOMEM (out of memory). */
+enum { H5I_NOMEM = -2 };
 int h5i_read_str(hid_t obj, int is_attr, char *buf, size_t len);
 
 /* Does every component of the absolute path exist?  Is the object at path a group? */

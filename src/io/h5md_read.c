@@ -81,7 +81,8 @@ static int read_attr_int(hid_t file, const char *obj, const char *name, int *v)
     return r < 0 ? -1 : 0;
 }
 
-/* A string attribute (variable or fixed length) into buf; -1 if absent. */
+/* A string attribute (variable or fixed length) into buf; -1 if absent, H5I_NOMEM
+ * when out of memory. */
 static int read_attr_str(hid_t file, const char *obj, const char *name, char *buf, size_t len)
 {
     if (len) buf[0] = '\0';
@@ -97,7 +98,7 @@ static int read_attr_str(hid_t file, const char *obj, const char *name, char *bu
 }
 
 /* the /tsim group's attributes (complete, layout_version, version) and box_edge;
- * -1 when the file is not a tsim file */
+ * -1 when the file is not a tsim file, H5I_NOMEM when out of memory */
 static int r_info_tsim(tsim_h5r *r, tsim_h5r_info *in)
 {
     int c = 0;
@@ -106,7 +107,7 @@ static int r_info_tsim(tsim_h5r *r, tsim_h5r_info *in)
     in->layout = 1;
     int lv = 0;
     if (read_attr_int(r->file, "/tsim", "layout_version", &lv) == 0 && lv >= 1) in->layout = lv;
-    read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version);
+    if (read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version) == H5I_NOMEM) return H5I_NOMEM;
     in->box_edge = NAN;
     if (h5i_path_exists(r->file, "/tsim/box_edge")) {
         hid_t d = H5Dopen2(r->file, "/tsim/box_edge", H5P_DEFAULT);
@@ -187,6 +188,16 @@ static tsim_h5r *r_open_file(const char *fn, const char *path, tsim_err *e)
     return r;
 }
 
+/* the unit attribute of obj/path ("unit", else tsim's own "tsim_unit"; "" if neither)
+ * into buf; H5I_NOMEM when out of memory, else 0 */
+static int read_unit(hid_t obj, const char *path, char *buf, size_t len)
+{
+    int rc = read_attr_str(obj, path, "unit", buf, len);
+    if (rc == -1) rc = read_attr_str(obj, path, "tsim_unit", buf, len);
+    if (rc == -1) buf[0] = '\0';
+    return rc == H5I_NOMEM ? H5I_NOMEM : 0;
+}
+
 tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
 {
     static const char *fn = "tsim_h5_open_read";
@@ -199,7 +210,13 @@ tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
     tsim_h5r *r = r_open_file(fn, path, e);
     if (!r) return NULL;
     tsim_h5r_info *in = &r->info;
-    if (r_info_tsim(r, in) < 0) {
+    int rc = r_info_tsim(r, in);
+    if (rc == H5I_NOMEM) {
+        tsim_err_set(e, TSIM_ENOMEM, "%s: '%s': out of memory reading /tsim version", fn, path);
+        tsim_h5r_close(r);
+        return NULL;
+    }
+    if (rc < 0) {
         tsim_err_set(e, TSIM_EIO, "%s: '%s' is not a tsim file (no /tsim group with a 'complete' attribute)",
                      fn, path);
         tsim_h5r_close(r);
@@ -342,9 +359,8 @@ int tsim_h5r_series_info(tsim_h5r *r, const char *name, long *nsamples, int *nco
     if (ncomp) *ncomp = rank <= 1 ? 1 : (int)dims[1];
     if (unit && unit_len > 0) {
         snprintf(v, sizeof v, "%s/value", g);
-        if (read_attr_str(r->file, v, "unit", unit, (size_t)unit_len) < 0 &&
-            read_attr_str(r->file, v, "tsim_unit", unit, (size_t)unit_len) < 0)
-            unit[0] = '\0';
+        if (read_unit(r->file, v, unit, (size_t)unit_len) == H5I_NOMEM)
+            return tsim_err_set(e, TSIM_ENOMEM, "%s: '%s': out of memory reading the unit of %s", fn, r->path, g);
     }
     return TSIM_OK;
 }
@@ -418,8 +434,11 @@ int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int 
     if (v) *v = x;
     if (unit && unit_len > 0) {
         char u[UNIT_MAX];
-        if (read_attr_str(d, ".", "unit", u, sizeof u) < 0 && read_attr_str(d, ".", "tsim_unit", u, sizeof u) < 0)
-            u[0] = '\0';
+        if (read_unit(d, ".", u, sizeof u) == H5I_NOMEM) {
+            H5Dclose(d);
+            return tsim_err_set(e, TSIM_ENOMEM, "%s: parameter \"%s\" in '%s': out of memory reading its unit", fn, key,
+                                r->path);
+        }
         snprintf(unit, (size_t)unit_len, "%s", u);
     }
     H5Dclose(d);
@@ -439,7 +458,9 @@ int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_er
     rc = TSIM_OK;
     if (!is_str)
         rc = tsim_err_set(e, TSIM_EINVAL, "%s: parameter \"%s\" in '%s' is not a string", fn, key, r->path);
-    else if (h5i_read_str(d, 0, len > 0 ? buf : NULL, len > 0 ? (size_t)len : 0) < 0)
+    else if ((rc = h5i_read_str(d, 0, len > 0 ? buf : NULL, len > 0 ? (size_t)len : 0)) == H5I_NOMEM)
+        rc = tsim_err_set(e, TSIM_ENOMEM, "%s: parameter \"%s\" in '%s': out of memory", fn, key, r->path);
+    else if (rc < 0)
         rc = r_fail(r, e, fn, "reading a string parameter");
     H5Dclose(d);
     return rc;
