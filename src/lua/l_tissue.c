@@ -763,8 +763,21 @@ GETTER(t_time, tsim_tissue_time(t), lua_pushnumber)
 GETTER(t_step, tsim_tissue_step(t), lua_pushinteger)
 GETTER(t_seed, (lua_Integer)tsim_tissue_seed(t), lua_pushinteger)
 GETTER(t_phi, tsim_tissue_phi(t), lua_pushnumber)
-GETTER(t_energy, tsim_energy(t), lua_pushnumber)
-GETTER(t_contacts, tsim_contacts(t), lua_pushinteger)
+/* t:energy() and t:contacts(): a failure (out of memory) is raised, never a NaN or -1 */
+static int t_energy_or_contacts(lua_State *L, int contacts)
+{
+    tsim_tissue *t = check_tissue(L, 1);
+    double u = 0;
+    long nc = 0;
+    tsim_err e = {0};
+    int st = tsim_energy_ex(t, contacts ? NULL : &u, contacts ? &nc : NULL, &e);
+    if (st) return tsimL_core_error(L, contacts ? "tissue:contacts" : "tissue:energy", st, e.msg);
+    if (contacts) lua_pushinteger(L, nc);
+    else lua_pushnumber(L, u);
+    return 1;
+}
+static int t_energy(lua_State *L) { return t_energy_or_contacts(L, 0); }
+static int t_contacts(lua_State *L) { return t_energy_or_contacts(L, 1); }
 
 /* t:stability(dt) -> number, cell, partner */
 static int t_stability(lua_State *L)

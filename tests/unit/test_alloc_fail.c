@@ -4,7 +4,9 @@
  * each call of those from libtsim's objects goes through the wrappers below; armed
  * with k, the k-th call returns NULL (ENOMEM) and every other call is served.  For
  * each entry point the call runs with k = 1, 2, ... until it makes fewer than k
- * allocations, each in a child process (fork), which passes only when
+ * allocations, twice: only the k-th call failing, then every call from the k-th on
+ * (memory that stays short: error paths that allocate fail too).  Each run is a
+ * child process (fork), which passes only when
  *   - the call returns an error status (or NULL) with a message, and
  *   - the object it worked on is still usable: the call, repeated without a failure,
  *     succeeds (a failure leaves no half-built state), and freeing it is clean;
@@ -27,6 +29,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 /* ---- the failing allocator ---------------------------------------------------------- */
 void *__real_malloc(size_t n);
 void *__real_calloc(size_t m, size_t n);
@@ -40,11 +46,13 @@ void *__wrap_aligned_alloc(size_t a, size_t n);
 static long g_fail_at; /* 0: disarmed; else the call (counted from arming) that fails */
 static long g_calls;   /* calls since arming */
 static int g_failed;   /* the armed failure happened */
+static int g_persist;  /* 1: every call from the g_fail_at-th on fails too (memory stays short) */
 
 static int fail_now(void)
 {
     if (!g_fail_at) return 0;
-    if (++g_calls != g_fail_at) return 0;
+    ++g_calls;
+    if (g_persist ? g_calls < g_fail_at : g_calls != g_fail_at) return 0;
     g_failed = 1;
     errno = ENOMEM;
 #ifdef AF_TRACE
@@ -89,7 +97,40 @@ static int judge(int st, const tsim_err *e)
  * returns a verdict. */
 typedef int (*case_fn)(long k);
 
-/* Run case c with k = 1, 2, ... in children until it is done; one check line. */
+/* Run case c with k = 1, 2, ... in children until it is done (in mode persist);
+ * returns the allocations tried, or -1 after reporting a failure. */
+static long run_mode(const char *name, const char *label, case_fn c, int persist)
+{
+    for (long k = 1; k <= 100000; k++) {
+        fflush(stdout);
+        pid_t pid = fork();
+        if (pid == 0) {
+            alarm(20);
+            g_persist = persist;
+            exit(40 + c(k));
+        }
+        int status = 0;
+        waitpid(pid, &status, 0);
+        const char *how = persist ? "every allocation from" : "allocation";
+        if (WIFSIGNALED(status)) {
+            check_report_(0, label, "%s %ld failing: the child died of signal %d", how, k, WTERMSIG(status));
+            return -1;
+        }
+        int code = WEXITSTATUS(status) - 40;
+        if (code == V_DONE) return k - 1;
+        if (code == V_CLEAN) continue;
+        if (code >= 0 && code <= V_SETUP)
+            check_report_(0, label, "%s %ld failing: %s", how, k, V_TEXT[code]);
+        else
+            check_report_(0, label, "%s %ld failing: the child exited with %d (a sanitizer's report?)", how, k,
+                          WEXITSTATUS(status));
+        return -1;
+    }
+    check_report_(0, label, "%s: more than 100000 allocations", name);
+    return -1;
+}
+
+/* Run case c in both modes; one check line. */
 static void run_case(const char *name, case_fn c)
 {
 #ifdef AF_TRACE
@@ -101,40 +142,15 @@ static void run_case(const char *name, case_fn c)
 #endif
     char label[200];
     snprintf(label, sizeof label, "%s: each allocation failing in turn gives a clean error", name);
-    for (long k = 1; k <= 100000; k++) {
-        fflush(stdout);
-        pid_t pid = fork();
-        if (pid == 0) {
-            alarm(20);
-            exit(40 + c(k));
-        }
-        int status = 0;
-        waitpid(pid, &status, 0);
-        if (WIFSIGNALED(status)) {
-            check_report_(0, label, "allocation %ld failing: the child died of signal %d", k, WTERMSIG(status));
-            return;
-        }
-        int code = WEXITSTATUS(status) - 40;
-        if (code == V_DONE && k == 1) { /* nothing to fail: the call succeeds making none of its own */
-            snprintf(label, sizeof label, "%s: succeeds without an allocation of its own (nothing to fail)", name);
-            check_report_(1, label, "");
-            return;
-        }
-        if (code == V_DONE) {
-            check_report_(1, label, "");
-            printf("# %s: %ld allocations, each failed once\n", name, k - 1);
-            return;
-        }
-        if (code != V_CLEAN) {
-            if (code >= 0 && code <= V_SETUP)
-                check_report_(0, label, "allocation %ld failing: %s", k, V_TEXT[code]);
-            else
-                check_report_(0, label, "allocation %ld failing: the child exited with %d (a sanitizer's report?)",
-                              k, WEXITSTATUS(status));
-            return;
-        }
+    long na = run_mode(name, label, c, 0);
+    if (na < 0 || run_mode(name, label, c, 1) < 0) return;
+    if (na == 0) { /* nothing to fail: the call succeeds making none of its own */
+        snprintf(label, sizeof label, "%s: succeeds without an allocation of its own (nothing to fail)", name);
+        check_report_(1, label, "");
+        return;
     }
-    check_report_(0, label, "more than 100000 allocations");
+    check_report_(1, label, "");
+    printf("# %s: %ld allocations, each failed once and from it on\n", name, na);
 }
 
 /* ---- fixtures --------------------------------------------------------------------- */
@@ -523,6 +539,41 @@ static int c_bond_order(long k)
     return judge(st, &e);
 }
 
+static int c_gmm(long k)
+{
+    double x[200];
+    for (int i = 0; i < 200; i++) x[i] = (i % 2 ? 5.0 : 1.0) + 0.01 * ((i * 37) % 23);
+    tsim_gmm_opts o;
+    tsim_gmm_opts_init(&o);
+    o.k = 2, o.n_starts = 2, o.max_iter = 50;
+    tsim_gmm g;
+    tsim_err e = {0, ""};
+    arm(k);
+    int st = tsim_gmm_fit(x, 200, &o, &g, &e);
+    disarm();
+    return judge(st, &e);
+}
+static int c_oscillatory(long k)
+{
+    enum { NS = 400 };
+    double tm[NS], g[NS], s[NS];
+    for (int i = 0; i < NS; i++) {
+        tm[i] = 10.0 * i;
+        g[i] = 0.01 * sin(2 * M_PI * tm[i] / 1000);
+        s[i] = 50 * sin(2 * M_PI * tm[i] / 1000 + 0.3) + 2 * sin(6 * M_PI * tm[i] / 1000);
+    }
+    tsim_osc_opts o;
+    tsim_osc_opts_init(&o);
+    o.period = 1000;
+    tsim_osc out;
+    tsim_osc_cycle cyc[8];
+    tsim_err e = {0, ""};
+    arm(k);
+    int st = tsim_oscillatory(tm, g, s, NS, &o, &out, cyc, &e);
+    disarm();
+    return judge(st, &e);
+}
+
 int main(void)
 {
     tsim_set_threads(1); /* one thread: the k-th call is the same call every run */
@@ -548,5 +599,7 @@ int main(void)
     run_case("tsim_rdf", c_rdf);
     run_case("tsim_d2min", c_d2min);
     run_case("tsim_bond_order", c_bond_order);
+    run_case("tsim_gmm_fit", c_gmm);
+    run_case("tsim_oscillatory", c_oscillatory);
     return check_failures_ > 100 ? 100 : check_failures_;
 }
