@@ -14,7 +14,10 @@
  * a message fails it.  The child frees all it made and exits with exit(), so that
  * under the ASan build (`make asan`, or build-asan/tests/test_alloc_fail) a leak is
  * reported by LeakSanitizer and the child's exit code is not one of the verdicts.
- * Allocations inside libc, HDF5 or GSL are not wrapped (only libtsim's own calls). */
+ * Allocations inside libc, HDF5 or GSL are not wrapped (only libtsim's own calls).
+ * To find a failing allocation: build with -DAF_TRACE -rdynamic and run with AF_CASE
+ * (a case's name as printed) and AF_K (the k): the case runs once, in this process,
+ * and the failed call's backtrace is printed on stderr. */
 #include "tsim.h"
 #include "analysis/bond_order.h"
 #include "check.h"
