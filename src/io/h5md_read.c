@@ -81,7 +81,8 @@ static int read_attr_int(hid_t file, const char *obj, const char *name, int *v)
     return r < 0 ? -1 : 0;
 }
 
-/* A string attribute (variable or fixed length) into buf; -1 if absent. */
+/* A string attribute (variable or fixed length) into buf; -1 if absent, H5I_NOMEM
+ * when out of memory. */
 static int read_attr_str(hid_t file, const char *obj, const char *name, char *buf, size_t len)
 {
     if (len) buf[0] = '\0';
@@ -96,15 +97,74 @@ static int read_attr_str(hid_t file, const char *obj, const char *name, char *bu
     return rc;
 }
 
-tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
+/* the /tsim group's attributes (complete, layout_version, version) and box_edge;
+ * -1 when the file is not a tsim file, H5I_NOMEM when out of memory */
+static int r_info_tsim(tsim_h5r *r, tsim_h5r_info *in)
 {
-    static const char *fn = "tsim_h5_open_read";
-    h5i_quiet();
-    tsim_err_clear(e);
-    if (!path || !*path) {
-        tsim_err_set(e, TSIM_EINVAL, "%s: path must be a non-empty string", fn);
-        return NULL;
+    int c = 0;
+    if (!h5i_path_exists(r->file, "/tsim") || read_attr_int(r->file, "/tsim", "complete", &c) < 0) return -1;
+    in->complete = c ? 1 : 0;
+    in->layout = 1;
+    int lv = 0;
+    if (read_attr_int(r->file, "/tsim", "layout_version", &lv) == 0 && lv >= 1) in->layout = lv;
+    if (read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version) == H5I_NOMEM) return H5I_NOMEM;
+    in->box_edge = NAN;
+    if (h5i_path_exists(r->file, "/tsim/box_edge")) {
+        hid_t d = H5Dopen2(r->file, "/tsim/box_edge", H5P_DEFAULT);
+        if (d >= 0) {
+            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &in->box_edge);
+            H5Dclose(d);
+        }
+        H5Eclear2(H5E_DEFAULT);
     }
+    return 0;
+}
+
+/* the frames: n from the positions' shape, nframes the shortest of the frame series
+ * (0 without a box), the image flags and the box edges' layout; -1 on a bad shape */
+static int r_info_frames(tsim_h5r *r, tsim_h5r_info *in)
+{
+    int rank = 0;
+    hsize_t dims[3] = {0, 0, 0};
+    long nf = r_series_len(r->file, PARTICLES "/position", &rank, dims);
+    if (nf < 0) return 0;
+    if (rank != 3 || dims[2] != 3) return -1;
+    in->n = (int)dims[1];
+    static const char *const others[] = {PARTICLES "/box/edges", PARTICLES "/lees_edwards/offset",
+                                         PARTICLES "/lees_edwards/strain", PARTICLES "/image", NULL};
+    for (int i = 0; others[i]; i++) {
+        long m = r_series_len(r->file, others[i], NULL, NULL);
+        if (i == 3) in->has_image = m >= 0;
+        if (m >= 0 && m < nf) nf = m;
+        if (m < 0 && i < 3) nf = 0; /* a frame needs its box */
+    }
+    in->nframes = nf;
+    int erank = 0;
+    hsize_t edims[3] = {0, 0, 0};
+    if (r_len(r->file, PARTICLES "/box/edges/value", &erank, edims) >= 0)
+        r->edges_matrix = erank == 3 && edims[1] == 3 && edims[2] == 3;
+    return 0;
+}
+
+/* the particles' static data: species (and its enum's types), radius */
+static void r_info_particles(tsim_h5r *r, tsim_h5r_info *in)
+{
+    long ns = r_len(r->file, PARTICLES "/species", NULL, NULL);
+    if (ns <= 0) return;
+    hid_t d = H5Dopen2(r->file, PARTICLES "/species", H5P_DEFAULT);
+    hid_t t = d >= 0 ? H5Dget_type(d) : -1;
+    if (t >= 0 && H5Tget_class(t) == H5T_ENUM) in->ntypes = H5Tget_nmembers(t);
+    if (t >= 0) H5Tclose(t);
+    if (d >= 0) H5Dclose(d);
+    H5Eclear2(H5E_DEFAULT);
+    in->has_particles = 1;
+    if (!in->n) in->n = (int)ns;
+    in->has_radius = r_len(r->file, PARTICLES "/radius", NULL, NULL) == ns;
+}
+
+/* the reader of path: its copy of the path and the file open for reading */
+static tsim_h5r *r_open_file(const char *fn, const char *path, tsim_err *e)
+{
     struct stat st;
     if (stat(path, &st) != 0) {
         tsim_err_set(e, TSIM_EIO, "%s: cannot open '%s': %s", fn, path, strerror(errno));
@@ -125,65 +185,50 @@ tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
         free(r);
         return NULL;
     }
+    return r;
+}
+
+/* the unit attribute of obj/path ("unit", else tsim's own "tsim_unit"; "" if neither)
+ * into buf; H5I_NOMEM when out of memory, else 0 */
+static int read_unit(hid_t obj, const char *path, char *buf, size_t len)
+{
+    int rc = read_attr_str(obj, path, "unit", buf, len);
+    if (rc == -1) rc = read_attr_str(obj, path, "tsim_unit", buf, len);
+    if (rc == -1) buf[0] = '\0';
+    return rc == H5I_NOMEM ? H5I_NOMEM : 0;
+}
+
+tsim_h5r *tsim_h5_open_read(const char *path, tsim_err *e)
+{
+    static const char *fn = "tsim_h5_open_read";
+    h5i_quiet();
+    tsim_err_clear(e);
+    if (!path || !*path) {
+        tsim_err_set(e, TSIM_EINVAL, "%s: path must be a non-empty string", fn);
+        return NULL;
+    }
+    tsim_h5r *r = r_open_file(fn, path, e);
+    if (!r) return NULL;
     tsim_h5r_info *in = &r->info;
-    int c = 0;
-    if (!h5i_path_exists(r->file, "/tsim") || read_attr_int(r->file, "/tsim", "complete", &c) < 0) {
+    int rc = r_info_tsim(r, in);
+    if (rc == H5I_NOMEM) {
+        tsim_err_set(e, TSIM_ENOMEM, "%s: '%s': out of memory reading /tsim version", fn, path);
+        tsim_h5r_close(r);
+        return NULL;
+    }
+    if (rc < 0) {
         tsim_err_set(e, TSIM_EIO, "%s: '%s' is not a tsim file (no /tsim group with a 'complete' attribute)",
                      fn, path);
         tsim_h5r_close(r);
         return NULL;
     }
-    in->complete = c ? 1 : 0;
-    in->layout = 1;
-    int lv = 0;
-    if (read_attr_int(r->file, "/tsim", "layout_version", &lv) == 0 && lv >= 1) in->layout = lv;
-    read_attr_str(r->file, "/tsim", "version", in->version, sizeof in->version);
-    in->box_edge = NAN;
-    if (h5i_path_exists(r->file, "/tsim/box_edge")) {
-        hid_t d = H5Dopen2(r->file, "/tsim/box_edge", H5P_DEFAULT);
-        if (d >= 0) {
-            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &in->box_edge);
-            H5Dclose(d);
-        }
-        H5Eclear2(H5E_DEFAULT);
+    if (r_info_frames(r, in) < 0) {
+        tsim_err_set(e, TSIM_EIO, "%s: '%s': " PARTICLES "/position/value must have shape (frames, n, 3)",
+                     fn, path);
+        tsim_h5r_close(r);
+        return NULL;
     }
-    int rank = 0;
-    hsize_t dims[3] = {0, 0, 0};
-    long nf = r_series_len(r->file, PARTICLES "/position", &rank, dims);
-    if (nf >= 0) {
-        if (rank != 3 || dims[2] != 3) {
-            tsim_err_set(e, TSIM_EIO, "%s: '%s': " PARTICLES "/position/value must have shape (frames, n, 3)",
-                         fn, path);
-            tsim_h5r_close(r);
-            return NULL;
-        }
-        in->n = (int)dims[1];
-        static const char *const others[] = {PARTICLES "/box/edges", PARTICLES "/lees_edwards/offset",
-                                             PARTICLES "/lees_edwards/strain", PARTICLES "/image", NULL};
-        for (int i = 0; others[i]; i++) {
-            long m = r_series_len(r->file, others[i], NULL, NULL);
-            if (i == 3) in->has_image = m >= 0;
-            if (m >= 0 && m < nf) nf = m;
-            if (m < 0 && i < 3) nf = 0; /* a frame needs its box */
-        }
-        in->nframes = nf;
-        int erank = 0;
-        hsize_t edims[3] = {0, 0, 0};
-        if (r_len(r->file, PARTICLES "/box/edges/value", &erank, edims) >= 0)
-            r->edges_matrix = erank == 3 && edims[1] == 3 && edims[2] == 3;
-    }
-    long ns = r_len(r->file, PARTICLES "/species", NULL, NULL);
-    if (ns > 0) {
-        hid_t d = H5Dopen2(r->file, PARTICLES "/species", H5P_DEFAULT);
-        hid_t t = d >= 0 ? H5Dget_type(d) : -1;
-        if (t >= 0 && H5Tget_class(t) == H5T_ENUM) in->ntypes = H5Tget_nmembers(t);
-        if (t >= 0) H5Tclose(t);
-        if (d >= 0) H5Dclose(d);
-        H5Eclear2(H5E_DEFAULT);
-        in->has_particles = 1;
-        if (!in->n) in->n = (int)ns;
-        in->has_radius = r_len(r->file, PARTICLES "/radius", NULL, NULL) == ns;
-    }
+    r_info_particles(r, in);
     return r;
 }
 
@@ -314,9 +359,8 @@ int tsim_h5r_series_info(tsim_h5r *r, const char *name, long *nsamples, int *nco
     if (ncomp) *ncomp = rank <= 1 ? 1 : (int)dims[1];
     if (unit && unit_len > 0) {
         snprintf(v, sizeof v, "%s/value", g);
-        if (read_attr_str(r->file, v, "unit", unit, (size_t)unit_len) < 0 &&
-            read_attr_str(r->file, v, "tsim_unit", unit, (size_t)unit_len) < 0)
-            unit[0] = '\0';
+        if (read_unit(r->file, v, unit, (size_t)unit_len) == H5I_NOMEM)
+            return tsim_err_set(e, TSIM_ENOMEM, "%s: '%s': out of memory reading the unit of %s", fn, r->path, g);
     }
     return TSIM_OK;
 }
@@ -390,8 +434,11 @@ int tsim_h5r_param_num(tsim_h5r *r, const char *key, double *v, char *unit, int 
     if (v) *v = x;
     if (unit && unit_len > 0) {
         char u[UNIT_MAX];
-        if (read_attr_str(d, ".", "unit", u, sizeof u) < 0 && read_attr_str(d, ".", "tsim_unit", u, sizeof u) < 0)
-            u[0] = '\0';
+        if (read_unit(d, ".", u, sizeof u) == H5I_NOMEM) {
+            H5Dclose(d);
+            return tsim_err_set(e, TSIM_ENOMEM, "%s: parameter \"%s\" in '%s': out of memory reading its unit", fn, key,
+                                r->path);
+        }
         snprintf(unit, (size_t)unit_len, "%s", u);
     }
     H5Dclose(d);
@@ -411,7 +458,9 @@ int tsim_h5r_param_str(tsim_h5r *r, const char *key, char *buf, int len, tsim_er
     rc = TSIM_OK;
     if (!is_str)
         rc = tsim_err_set(e, TSIM_EINVAL, "%s: parameter \"%s\" in '%s' is not a string", fn, key, r->path);
-    else if (h5i_read_str(d, 0, len > 0 ? buf : NULL, len > 0 ? (size_t)len : 0) < 0)
+    else if ((rc = h5i_read_str(d, 0, len > 0 ? buf : NULL, len > 0 ? (size_t)len : 0)) == H5I_NOMEM)
+        rc = tsim_err_set(e, TSIM_ENOMEM, "%s: parameter \"%s\" in '%s': out of memory", fn, key, r->path);
+    else if (rc < 0)
         rc = r_fail(r, e, fn, "reading a string parameter");
     H5Dclose(d);
     return rc;

@@ -1,1 +1,0 @@
-#define TSIM_GIT "0c5b32a"
