@@ -30,7 +30,9 @@ typedef struct tsim_grid {
 } tsim_grid;
 
 /* The mode and grid (*m cells per edge, stencil ±*k) for a cubic box of edge L and
- * cut-off rc: cells of edge >= rc with ±1, or >= rc/2 with ±2 when that gives at
+ * cut-off rc (the new tissue's spatial numbering always uses this one; a list build
+ * may take ±1 cells of edge >= rc instead when its kernel's filter prefers long runs:
+ * kernels.h, stencil_reach): cells of edge >= rc with ±1, or >= rc/2 with ±2 when that gives at
  * least 7 per edge (2.5× less stencil volume). */
 tsim_nl_mode tsim_grid_shape_(double L, double rc, int *m, int *k);
 /* Counting sort of n cells (pos stride 4, wrapped into [0, L)) into g's m³ cells,

@@ -286,5 +286,5 @@ void tsim_kern_avx2_init_(void)
 #endif
 
 const tsim_kernels KT(tsim_kernels_) = {
-    STR(TSIM_KT_NAME), force_slice, filter_row, gauss3, tsim_euler_block_, tsim_rank_keys_, tsim_prefactors_,
+    STR(TSIM_KT_NAME), VF >= 8 ? 1 : 2, force_slice, filter_row, gauss3, tsim_euler_block_, tsim_rank_keys_, tsim_prefactors_,
 };

@@ -47,6 +47,11 @@ typedef struct {
 
 typedef struct tsim_kernels {
     const char *name;
+    /* the list build's stencil this filter is fastest with: 2 = grid cells >= rc/2 and
+     * ±2 of them (fewer candidates, short runs), 1 = cells >= rc, ±1 (long runs, for
+     * wide vectors).  The list is the same either way (the same pairs pass the same
+     * float test, then rows are sorted by id): only the build's speed differs. */
+    int stencil_reach;
     /* force.c: forces of slice g into f (3n, by cell id); if stab_c > 0 the rows'
      * stability numbers stab_c/α_i Σ_j k_ij into sa; if part, the rows' virials
      * Σ_j r_ij^a F_ij^b into part[8 i + 0..5] */

@@ -81,5 +81,5 @@ static int filter_row(const tsim_filter_in *in, int r, const tsim_run *ru, int n
 }
 
 const tsim_kernels tsim_kernels_scalar_ = {
-    "scalar", force_slice, filter_row, tsim_gauss3_batch_, tsim_euler_block_, tsim_rank_keys_, tsim_prefactors_,
+    "scalar", 2, force_slice, filter_row, tsim_gauss3_batch_, tsim_euler_block_, tsim_rank_keys_, tsim_prefactors_,
 };

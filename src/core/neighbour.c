@@ -18,7 +18,8 @@
  * strain since the build), and the pair cannot touch while
  *     2 max_i |Δu_i| + |Δγ| rc < skin,   rc = 2 R_max + skin.
  *
- * Build, O(n): cells are counting-sorted into grid cells of edge >= rc (ids
+ * Build, O(n): cells are counting-sorted into grid cells (grid.h; the stencil's
+ * reach is the kernel's choice, kernels.h stencil_reach) of edge >= rc (ids
  * ascending within a grid cell) and their coordinates copied in that order; the
  * candidates of a cell are the members of the 27 (36 next to the sheared
  * boundary) stencil cells, which are a few contiguous runs of the sorted arrays,
@@ -532,6 +533,10 @@ int tsim_nlist_build_(tsim_nlist *nl, const tsim_nl_input *in, double expand, ts
     nl->rc = 2 * in->Rmax + nl->skin;
     int m, k;
     nl->mode = tsim_grid_shape_(in->L, nl->rc + expand, &m, &k);
+    if (k > tsim_kern_()->stencil_reach) { /* the wide filters prefer long runs: cells >= rc, ±1 */
+        m = (int)floor(in->L / (nl->rc + expand));
+        k = 1;
+    }
     if (nl->mode != TSIM_NL_MULTI_IMAGE) {
         const int nth = tsim_nthreads_(n);
         if (ensure_data(nl, n, nth)) goto oom;

@@ -205,19 +205,27 @@ static int same(const double *a, const double *b, size_t n)
     return memcmp(a, b, n * sizeof(double)) == 0;
 }
 
-/* The list's entries and prefactors, flattened (slice by slice). */
+/* The list's content, independent of its layout: for each cell id in turn, its row
+ * length, then its partners' cell ids and prefactors in the row's order (the layout —
+ * slots, slices — depends on the build's grid, which each kernel chooses: kernels.h,
+ * stencil_reach). */
 static long flat_list(const tsim_nldata *d, int32_t **E, double **P)
 {
     long ent = 0, o = 0;
     for (int g = 0; g < d->ngroups; g++) ent += TSIM_SLICE * (long)d->gw[g];
-    *E = malloc(4 * (size_t)ent + 4);
-    *P = malloc(8 * (size_t)ent + 8);
-    for (int g = 0; g < d->ngroups; g++) {
-        memcpy(*E + o, d->gent[g], 4 * TSIM_SLICE * (size_t)d->gw[g]);
-        memcpy(*P + o, d->gpref[g], 8 * TSIM_SLICE * (size_t)d->gw[g]);
-        o += TSIM_SLICE * (long)d->gw[g];
+    *E = malloc(4 * ((size_t)ent + (size_t)d->n) + 4);
+    *P = malloc(8 * ((size_t)ent + (size_t)d->n) + 8);
+    for (int i = 0; i < d->n; i++) {
+        const int r = d->rowof[i], g = r / TSIM_SLICE, l = r % TSIM_SLICE;
+        (*E)[o] = d->rlen[r];
+        (*P)[o] = 0;
+        o++;
+        for (int k = 0; k < d->rlen[r]; k++, o++) {
+            (*E)[o] = d->sid[d->gent[g][TSIM_SLICE * k + l]];
+            (*P)[o] = d->gpref[g][TSIM_SLICE * k + l];
+        }
     }
-    return ent;
+    return o;
 }
 
 typedef struct {
