@@ -161,13 +161,17 @@ return function(M)
     max_iter = { kind = "integer", min = 1, max = 1e9 },
     method = { kind = "string", choices = { "fire", "cg", "fire1" } },
     warm = { kind = "boolean" },
+    predict = { kind = "boolean" },
   }
-  --- tsim.protocol.aqs{ step, strain | amplitude, cycles, ftol, max_iter, method, warm }:
+  --- tsim.protocol.aqs{ step, strain | amplitude, cycles, ftol, max_iter, method, warm, predict }:
   -- athermal quasistatic shear: minimise, then affine increments of `step`, each
   -- followed by a minimisation (t:relax{ method }) to max|F| <= ftol (µN).
   -- `amplitude` + `cycles`: cyclic AQS.  warm (default true): each minimisation
   -- starts from the adaptive step the previous one ended with (FIRE: dt; CG: the
   -- step length), not from a cold start; velocities and directions start at zero.
+  -- predict (default true): each step starts from the affine state plus the last
+  -- step's non-affine displacement (scaled by the ratio of the increments), kept
+  -- only when it lowers the energy (r.segments[k].predicted).
   function P.aqs(opts)
     local fn = "tsim.protocol.aqs"
     local o = ucheck(fn, opts, aqs_spec)
@@ -631,11 +635,13 @@ return function(M)
       return t:strain() - st.tstrain0seg
     end
     -- one AQS minimisation; the warm start's step is kept in st (checkpointed)
-    local function aqs_relax(seg, ex)
+    local function aqs_relax(seg, ex, inc)
       local so = seg.o
+      local pr = inc and so.predict ~= false -- the predictor's last displacement is kept in ex (checkpointed)
       local rr = call(t.relax, { ftol = so.ftol, max_iter = so.max_iter, method = so.method,
-                                 dt = so.warm ~= false and ex.warm_dt or nil })
-      ex.warm_dt = rr.dt
+                                 dt = so.warm ~= false and ex.warm_dt or nil, moved = pr,
+                                 guess = pr and ex.moved or nil, guess_scale = pr and ex.moved and inc / ex.inc or nil })
+      ex.warm_dt, ex.moved, ex.inc = rr.dt, rr.moved, inc
       if not rr.converged then
         ex.unconverged = (ex.unconverged or 0) + 1
         if ex.unconverged <= 3 then
@@ -660,7 +666,7 @@ return function(M)
         local e_pre = t:energy()
         local rr = aqs_relax(seg, ex)
         ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol = { rr.energy }, { e_pre }, { rr.iterations }, { rr.converged }, rr.ftol
-        ex.max_force, ex.evaluations, ex.method = { rr.max_force }, { rr.evaluations }, rr.method
+        ex.max_force, ex.evaluations, ex.method, ex.predicted = { rr.max_force }, { rr.evaluations }, rr.method, { false }
       end
     end
     local function phase_start(seg, ph)
@@ -685,8 +691,9 @@ return function(M)
             st.k = st.k + 1
             t:affine(ph.incs[st.k])
             local eb = t:energy()
-            local rr = aqs_relax(seg, ex)
+            local rr = aqs_relax(seg, ex, ph.incs[st.k])
             local j = #ex.energy + 1
+            ex.predicted[j] = rr.guess_kept or false
             ex.energy[j], ex.energy_before[j], ex.iterations[j], ex.converged[j] = rr.energy, eb, rr.iterations, rr.converged
             ex.max_force[j], ex.evaluations[j] = rr.max_force, rr.evaluations
             st.kseg = st.kseg + 1
@@ -771,6 +778,7 @@ return function(M)
       if seg.kind == "aqs" then
         s.energy, s.energy_before, s.iterations, s.converged, s.ftol = ex.energy, ex.energy_before, ex.iterations, ex.converged, ex.ftol
         s.max_force, s.evaluations, s.method, s.unconverged = ex.max_force, ex.evaluations, ex.method, ex.unconverged or 0
+        s.predicted = ex.predicted
         s.drops = {}
         for i = 2, #s.stress do
           local dir = (s.strain[i] - s.strain[i - 1]) >= 0 and 1 or -1

@@ -278,6 +278,15 @@ typedef struct tsim_relax_params {
     double dt;          /* FIRE: the first step (unit masses); CG: the first trial step
                            length (µm/µN); 0 = the method's cold start.  A warm start
                            passes the previous result's dt.                          */
+    /* Predictor (AQS): guess (3n, NULL = none) is a displacement of every cell tried
+     * before the minimisation, scaled by guess_scale; it is kept only when it lowers
+     * the Hertz energy (two energy evaluations, counted in evaluations), else the
+     * cells are put back bit for bit.  moved (3n, NULL = not wanted) receives the
+     * displacement of every cell by this call (an accepted guess included), the
+     * minimum image of end − start (valid while no cell moves L/2).               */
+    const double *guess;
+    double guess_scale;
+    double *moved;
 } tsim_relax_params;
 typedef struct tsim_relax_result {
     long iterations;    /* FIRE steps, or CG line searches                             */
@@ -286,6 +295,8 @@ typedef struct tsim_relax_result {
     double energy;      /* Hertz energy at the end                                     */
     double dt;          /* the adaptive step at the end (for a warm start)             */
     int converged;      /* max_force <= ftol                                           */
+    int guess_kept;     /* 1: the guess lowered the energy and was kept                */
+    double guess_energy[2]; /* with a guess: the energy before it and with it           */
 } tsim_relax_result;
 void tsim_relax_params_default(const tsim_tissue *t, tsim_relax_params *p);
 int tsim_relax(tsim_tissue *t, const tsim_relax_params *p, tsim_relax_result *r, tsim_err *e);

@@ -418,7 +418,60 @@ static int t_select(lua_State *L)
     return 1;
 }
 
-/* t:relax{ method =, max_iter =, ftol =, max_step =, dt = } */
+/* t:relax's predictor fields: guess (a string of 3n doubles, as r.moved gives
+ * them), guess_scale, moved (true: return r.moved).  Scratch in userdata (freed
+ * by the collector, also on an error). */
+static void read_guess(lua_State *L, const char *fn, tsim_tissue *t, tsim_relax_params *p)
+{
+    size_t want = 3 * (size_t)tsim_tissue_n(t) * sizeof(double), len = 0;
+    lua_getfield(L, 2, "guess");
+    if (!lua_isnil(L, -1)) {
+        const char *g = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &len) : NULL;
+        if (!g || len != want)
+            luaL_error(L, "%s: field 'guess' must be a string of 3n doubles (%d bytes: a result's 'moved'), got %s of %d bytes", fn,
+                       (int)want, luaL_typename(L, -1), (int)len);
+        double *buf = lua_newuserdatauv(L, want + 1, 0);
+        memcpy(buf, g, want);
+        lua_setfield(L, LUA_REGISTRYINDEX, "tsim.relax.guess");
+        p->guess = buf;
+        p->guess_scale = tsimL_get_num(L, 2, fn, "guess_scale", 1.0, -1e9, 1e9, 0);
+    }
+    lua_pop(L, 1);
+    lua_getfield(L, 2, "moved");
+    int want_moved = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    if (want_moved) {
+        p->moved = lua_newuserdatauv(L, want + 1, 0);
+        lua_setfield(L, LUA_REGISTRYINDEX, "tsim.relax.moved");
+    }
+}
+
+static void push_relax_result(lua_State *L, const tsim_tissue *t, const tsim_relax_params *p, const tsim_relax_result *r)
+{
+    lua_createtable(L, 0, 13);
+    tsimL_set_str(L, "method", tsim_minimiser_name(p->method));
+    tsimL_set_int(L, "iterations", r->iterations);
+    tsimL_set_int(L, "evaluations", r->evaluations);
+    tsimL_set_int(L, "max_iter", p->max_iter);
+    tsimL_set_num(L, "max_force", r->max_force);
+    tsimL_set_num(L, "energy", r->energy);
+    tsimL_set_num(L, "ftol", p->ftol);
+    tsimL_set_num(L, "dt", r->dt);
+    lua_pushboolean(L, r->converged);
+    lua_setfield(L, -2, "converged");
+    if (p->guess) {
+        lua_pushboolean(L, r->guess_kept);
+        lua_setfield(L, -2, "guess_kept");
+        tsimL_set_num(L, "energy_affine", r->guess_energy[0]);
+        tsimL_set_num(L, "energy_guess", r->guess_energy[1]);
+    }
+    if (p->moved) {
+        lua_pushlstring(L, (const char *)p->moved, 3 * (size_t)tsim_tissue_n(t) * sizeof(double));
+        lua_setfield(L, -2, "moved");
+    }
+}
+
+/* t:relax{ method =, max_iter =, ftol =, max_step =, dt =, guess =, guess_scale =, moved = } */
 static int t_relax(lua_State *L)
 {
     const char *fn = "tissue:relax";
@@ -426,7 +479,7 @@ static int t_relax(lua_State *L)
     tsim_relax_params p;
     tsim_relax_params_default(t, &p);
     if (!lua_isnoneornil(L, 2)) {
-        static const char *const keys[] = {"method", "max_iter", "ftol", "max_step", "dt", NULL};
+        static const char *const keys[] = {"method", "max_iter", "ftol", "max_step", "dt", "guess", "guess_scale", "moved", NULL};
         static const char *const methods[] = {"fire", "cg", "fire1", NULL};
         tsimL_check_fields(L, 2, fn, keys);
         int mk = tsimL_get_choice(L, 2, fn, "method", tsim_minimiser_name(p.method), methods);
@@ -435,22 +488,13 @@ static int t_relax(lua_State *L)
         p.ftol = tsimL_get_num(L, 2, fn, "ftol", p.ftol, 0, HUGE_VAL, 0);
         p.max_step = tsimL_get_num(L, 2, fn, "max_step", p.max_step, 0, HUGE_VAL, TSIML_LO_OPEN);
         p.dt = tsimL_get_num(L, 2, fn, "dt", 0.0, 0, HUGE_VAL, 0);
+        read_guess(L, fn, t, &p);
     }
     tsim_relax_result r;
     tsim_err e = {0};
     int st = tsim_relax(t, &p, &r, &e);
     if (st) return tsimL_core_error(L, NULL, st, e.msg);
-    lua_createtable(L, 0, 9);
-    tsimL_set_str(L, "method", tsim_minimiser_name(p.method));
-    tsimL_set_int(L, "iterations", r.iterations);
-    tsimL_set_int(L, "evaluations", r.evaluations);
-    tsimL_set_int(L, "max_iter", p.max_iter);
-    tsimL_set_num(L, "max_force", r.max_force);
-    tsimL_set_num(L, "energy", r.energy);
-    tsimL_set_num(L, "ftol", p.ftol);
-    tsimL_set_num(L, "dt", r.dt);
-    lua_pushboolean(L, r.converged);
-    lua_setfield(L, -2, "converged");
+    push_relax_result(L, t, &p, &r);
     return 1;
 }
 
