@@ -8,7 +8,10 @@
 -- state (t:clone) K = 10 affine steps of Δγ = 1e-4, each minimised to max|F_i| ≤ ftol
 -- = 1e-6 µN, by each tsim method as tsim.protocol.aqs does it (t:affine + t:relax;
 -- "fire1 cold": today's minimiser before issue 23, no warm start; "fire", "cg": warm
--- starts, the adaptive step carried from step to step); LAMMPS: change_box all xy
+-- starts, the adaptive step carried from step to step; "fire (warm + predict)": also
+-- the predictor of tsim.protocol.aqs, each step started from the affine state plus the
+-- last step's non-affine displacement when that lowers the energy, its two energy
+-- passes counted as evaluations); LAMMPS: change_box all xy
 -- delta … remap + minimize 0 ftol, min_modify norm max (the same criterion), m = 1
 -- per cell, min_style fire at timesteps 2, 8, 16 (its fastest; 0.5 is slower, 32
 -- diverges).  Not LAMMPS's min_style cg: its line searches need the energy, which
@@ -35,6 +38,7 @@ if #prep == 0 then prep = { 1000 } end
 local K, DG, FTOL = 10, 1e-4, 1e-6
 local METHODS = { { name = "fire1", warm = false, label = "fire1 cold (before)" },
                   { name = "fire", warm = true, label = "fire (FIRE 2.0, warm)" },
+                  { name = "fire", warm = true, predict = true, label = "fire (warm + predict)" },
                   { name = "cg", warm = true, label = "cg (warm)" } }
 tsim.threads(1)
 local h = io.popen("command -v lmp 2>/dev/null")
@@ -59,13 +63,14 @@ end
 -- tsim: K AQS steps of one method from a clone of the start; per step s, iterations, evaluations
 local function run_tsim(base, m)
   local t = base:clone()
-  local it, ev, dt = 0, 0, nil
+  local it, ev, dt, moved = 0, 0, nil, nil
   local c0 = tsim.clock()
   for _ = 1, K do
     t:affine(DG)
-    local r = t:relax{ method = m.name, ftol = FTOL, max_iter = 1000000, dt = m.warm and dt or nil }
+    local r = t:relax{ method = m.name, ftol = FTOL, max_iter = 1000000, dt = m.warm and dt or nil,
+                       guess = moved, moved = m.predict }
     assert(r.converged, "bench_aqs: a tsim minimisation did not converge")
-    it, ev, dt = it + r.iterations, ev + r.evaluations, r.dt
+    it, ev, dt, moved = it + r.iterations, ev + r.evaluations, r.dt, r.moved
   end
   local w = tsim.clock() - c0
   return { s = w / K, it = it / K, ev = ev / K, sxy = t:stress().xy }
