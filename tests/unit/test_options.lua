@@ -18,10 +18,13 @@ local relax_spec = {
   max_step = { kind = "number", min = 0, min_open = true },
   method = { kind = "string", choices = { "fire", "cg", "fire1" } },
   dt = { kind = "number", min = 0 },
+  guess = { kind = "string" },
+  guess_scale = { kind = "number" },
+  moved = { kind = "boolean" },
 }
 local t = tsim.tissue{ n = 20, phi = 0.5, seed = 1 }
 local cases = {
-  { { max_ite = 10 }, "tissue:relax: unknown field 'max_ite' (did you mean 'max_iter'?); valid fields: dt, ftol, max_iter, max_step, method", "a misspelt field" },
+  { { max_ite = 10 }, "tissue:relax: unknown field 'max_ite' (did you mean 'max_iter'?); valid fields: dt, ftol, guess, guess_scale, max_iter, max_step, method, moved", "a misspelt field" },
   { { ftol = "small" }, "tissue:relax: field 'ftol' must be a number >= 0, got string", "a wrong type" },
   { { max_step = 0 }, "tissue:relax: field 'max_step' must be > 0, got 0", "out of range (open bound)" },
   { { max_iter = -1 }, "tissue:relax: field 'max_iter' must be an integer in [0, 1000000000], got -1", "an integer out of range" },
