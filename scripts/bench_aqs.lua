@@ -4,7 +4,8 @@
 --   tsim scripts/bench_aqs.lua [OUT.md] [N ...] [--prep N ...] [--rounds R]
 --   (defaults: N = 1000 4000, --prep 1000, --rounds 2)
 -- scripts/bench.sh calls it (needs `lmp`; without it only tsim is timed).
--- Per N: a tissue (φ = 0.77, seed 1) minimised to ftol (classic FIRE); from that same
+-- Per N: a tissue (φ = 0.77, seed 1) minimised to ftol (classic FIRE, so that the start
+-- does not change when the default minimiser is tuned); from that same
 -- state (t:clone) K = 10 affine steps of Δγ = 1e-4, each minimised to max|F_i| ≤ ftol
 -- = 1e-6 µN, by each tsim method as tsim.protocol.aqs does it (t:affine + t:relax;
 -- "fire1 cold": today's minimiser before issue 23, no warm start; "fire", "cg": warm
@@ -128,7 +129,7 @@ end
 local rows = {}
 for _, n in ipairs(sizes) do
   local base = tsim.tissue{ n = n, phi = 0.77, seed = 1 }
-  base:relax{ ftol = FTOL, max_iter = 1000000 }
+  base:relax{ ftol = FTOL, max_iter = 1000000, method = "fire1" } -- a start that does not move with the default
   write_data(base, dir .. "/c.data")
   local best = {}
   for round = 1, rounds do
@@ -150,18 +151,19 @@ end
 -- tsim.prepare does), seeds 1..S, per method: force evaluations, iterations, wall
 local prow = {}
 for _, n in ipairs(prep) do
-  local S = n <= 1000 and 6 or 2
+  local S = n <= 1000 and 20 or 2
   local row = { n = n, seeds = S }
   for _, m in ipairs{ "fire1", "fire", "cg" } do
-    local ev, it, w, conv = 0, 0, 0, 0
+    local ev, ev2, it, w, conv = 0, 0, 0, 0, 0
     for seed = 1, S do
       local t = tsim.tissue{ n = n, phi = 0.77, seed = seed }
       local c0 = tsim.clock()
       local r = t:relax{ method = m, max_iter = 100000 }
       w = w + tsim.clock() - c0
-      ev, it, conv = ev + r.evaluations, it + r.iterations, conv + (r.converged and 1 or 0)
+      ev, ev2, it, conv = ev + r.evaluations, ev2 + r.evaluations ^ 2, it + r.iterations, conv + (r.converged and 1 or 0)
     end
-    row[m] = { ev = ev / S, it = it / S, s = w / S, conv = conv }
+    local sd = S > 1 and math.sqrt(math.max(0, (ev2 - ev * ev / S) / (S - 1))) or 0 / 0
+    row[m] = { ev = ev / S, sd = sd, it = it / S, s = w / S, conv = conv }
   end
   prow[#prow + 1] = row
   print(("prep N = %d done"):format(n))
@@ -180,13 +182,14 @@ for _, r in ipairs(rows) do
   if r.lf then line(("LAMMPS fire (timestep %g)"):format(r.lf.ts), r.lf, true) end
 end
 local md = table.concat(L, "\n") .. ("\n\nAQS step = affine Δγ = %g + minimisation to max|F_i| ≤ %g µN (LAMMPS: min_modify norm max), K = %d steps from the same minimised start (φ = 0.77, seed 1), one thread, the fastest of %d rounds (tsim and LAMMPS alternating). Iterations: FIRE steps or CG line searches; tsim's cg counts a force and an energy pass per evaluation. The stresses differ between minimisers where a step crossed an instability (each reaches a nearby minimum of its own).\n"):format(DG, FTOL, K, rounds)
-local P = { "| N | minimiser | force evaluations (mean) | iterations (mean) | s per relax (mean) | converged | evaluations / fire1's |", "|---|---|---|---|---|---|---|" }
+local P = { "| N | minimiser | force evaluations (mean ± s.e.; sd) | iterations (mean) | s per relax (mean) | converged | evaluations / fire1's |", "|---|---|---|---|---|---|---|" }
 for _, r in ipairs(prow) do
   for _, m in ipairs{ "fire1", "fire", "cg" } do
     local x = r[m]
-    P[#P + 1] = ("| %d | %s | %.0f | %.0f | %.3g | %d of %d | %.2f |"):format(r.n, m, x.ev, x.it, x.s, x.conv, r.seeds, x.ev / r.fire1.ev)
+    P[#P + 1] = ("| %d | %s | %.0f ± %.0f; %.0f | %.0f | %.3g | %d of %d | %.2f |"):format(r.n, m, x.ev, x.sd / math.sqrt(r.seeds), x.sd, x.it, x.s,
+                                                                        x.conv, r.seeds, x.ev / r.fire1.ev)
   end
 end
-md = md .. "\n" .. table.concat(P, "\n") .. ("\n\nPreparation: t:relax{ method } from uniform random placement at φ = 0.77 to the default ftol (1e-3 of the Hertz force at h = 0.1 R̄), seeds 1..S (S = 6 at N ≤ 1000, else 2), one thread; no error bar beyond the spread over seeds (it is wide: each start finds its own minimum).\n")
+md = md .. "\n" .. table.concat(P, "\n") .. ("\n\nPreparation: t:relax{ method } from uniform random placement at φ = 0.77 to the default ftol (1e-3 of the Hertz force at h = 0.1 R̄), seeds 1..S (S = 20 at N ≤ 1000, else 2), one thread; no error bar beyond the spread over seeds (it is wide: each start finds its own minimum).\n")
 if out then local fo = assert(io.open(out, "w")); fo:write(md); fo:close() end
 print(md)
