@@ -22,16 +22,7 @@
  *   (six seeds; Δt_max = 20/sqrt(λ): 5573).
  *   A warm start (p->dt > 0) begins at p->dt clamped to [Δt_min, Δt_max]; the
  *   bounds are always those of the cold start at the current contacts, so they
- *   cannot drift from call to call.  Within a call the bounds follow the contacts:
- *   every FIRE2_REBOUND = 10 iterations the force pass also gives λ
- *   (tsim_min_forces_, no extra evaluation) and Δt_min, Δt_max are set again from it
- *   (dt clamped to the new Δt_max).  From a random placement the overlaps, and so λ,
- *   fall by orders of magnitude while the cells spread, and the start's bound kept dt
- *   far below what the relaxed contacts allow: 20 seeds at N = 1000, φ = 0.77,
- *   default ftol: 1439 ± 77 (s.e.) force evaluations against 2166 ± 194 with the
- *   start's bounds (classic FIRE: 2458 ± 162); updating every iteration or every
- *   third gave 1688 ± 142 and 1784 ± 137, the same within the spread.  AQS steps
- *   (λ barely moves) came out bitwise unchanged in scripts/bench_aqs.lua.
+ *   cannot drift from call to call.
  *   LAMMPS caps the global step so that no atom moves more than dmax; tsim caps the
  *   move of each cell at max_step (its velocity scaled alike), which a random
  *   placement at high φ needs.
@@ -61,7 +52,6 @@ enum { FIRE2_DELAY = 20 };
 #define FIRE2_TMAX 2.0 /* LAMMPS: 10, relative to a user timestep far below the limit */
 #define FIRE2_TMIN 0.02
 #define FIRE2_START 1.0 /* Δt_start·sqrt(λ_bound): half the linear stability limit */
-enum { FIRE2_REBOUND = 10 }; /* iterations between updates of the step bounds */
 
 static int fire_alloc(fire_state *s, const tsim_tissue *t, tsim_err *e)
 {
@@ -139,14 +129,7 @@ static int fire2_iterate(void *sv, tsim_tissue *t, const tsim_relax_params *p, t
     }
     fire_move(t, v, s->dt, p->max_step);
     s->dt_last = s->dt;
-    if ((c->iter + 1) % FIRE2_REBOUND) return tsim_min_forces_(t, c, NULL, e);
-    /* the step bounds follow the contacts (the same force pass) */
-    double lambda;
-    int st = tsim_min_forces_(t, c, &lambda, e);
-    if (st) return st;
-    fire2_bounds(s, FIRE2_START / sqrt(lambda));
-    if (s->dt > s->dtmax) s->dt = s->dtmax;
-    return TSIM_OK;
+    return tsim_min_forces_(t, c, NULL, e);
 }
 
 /* ---------------------------------------------------------------- classic FIRE */
