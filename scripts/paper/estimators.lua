@@ -10,7 +10,8 @@
 --   E.bootstrap(n, B, seed, f)        f(pick) over B resamples (with replacement) of 1..n
 --   E.corr_length(pos, u, box, o)     C(r) = ⟨δu_i·δu_j⟩_r / ⟨δu²⟩ over pairs, and the
 --                                     length ξ where C first falls below 1/e
---   E.tail_exponent(v, xmin, o)       free fit of P(x) = C exp(−D x^k) over x ≥ xmin
+--   E.tail_exponent(v, xmin, o)       free fit of P(x) = C exp(−D x^k) over x ≥ xmin (histogram)
+--   E.tail_exponent_ml(v, xmin, o)    the same by maximum likelihood (truncated density)
 -- Errors name the function and the field.
 local E = {}
 
@@ -272,10 +273,28 @@ function E.corr_length(pos, u, box, o)
   return { r = rr, C = Cc, npairs = np, xi = xi }
 end
 
---- E.tail_exponent(values, xmin, { bins = 30, xmax }) -> { k, k_se, D, C, npoints, r2 }
--- The exponent k of P(x) = C exp(−D x^k) fitted free (tsim.fit.stretched_exp in log space,
--- empty bins dropped) to a linear histogram of the values ≥ xmin up to xmax (default the
--- largest value), normalised over all values so P is the density of the whole sample.
+-- least squares of ln p = a − D x^k at fixed k (closed form): SSE, a, D
+local function tail_sse(xs, lp, k)
+  local m, sx, sy, sxx, sxy = #xs, 0, 0, 0, 0
+  for i = 1, m do
+    local t = xs[i] ^ k
+    sx, sy, sxx, sxy = sx + t, sy + lp[i], sxx + t * t, sxy + t * lp[i]
+  end
+  local den = m * sxx - sx * sx
+  if den <= 0 then return math.huge end
+  local b = (m * sxy - sx * sy) / den
+  local a = (sy - b * sx) / m
+  local sse = 0
+  for i = 1, m do sse = sse + (lp[i] - a - b * xs[i] ^ k) ^ 2 end
+  return sse, a, -b
+end
+
+--- E.tail_exponent(values, xmin, { bins = 30, xmax }) -> { k, k_se, D, C, npoints, sse }
+-- The exponent k of P(x) = C exp(−D x^k) fitted free to a linear histogram of the values
+-- in [xmin, xmax] (xmax: default the largest value; the density is normalised over all
+-- values), by least squares on ln P over the non-empty bins: for each k the fit is linear
+-- in (ln C, D), and k minimises the residual over ln k ∈ [ln 0.05, ln 5] (grid, then golden
+-- section). k_se = sqrt(2 s² / SSE''(k)), s² = SSE/(m − 3), the usual curvature error.
 function E.tail_exponent(values, xmin, o)
   o = o or {}
   local fn = "tail_exponent"
@@ -291,11 +310,100 @@ function E.tail_exponent(values, xmin, o)
   for _, v in ipairs(values) do
     if v >= xmin and v <= xmax then local k = math.min(nb, math.floor((v - xmin) / w) + 1); c[k] = c[k] + 1 end
   end
-  local xs, ps = {}, {}
-  for k = 1, nb do xs[k], ps[k] = xmin + (k - 0.5) * w, c[k] / (#values * w) end
-  local ok, f = pcall(tsim.fit.stretched_exp, { x = xs, p = ps, log = true, drop_zeros = true })
-  if not ok then fail(fn, "the fit failed: " .. tostring(f)) end
-  return { k = f.alpha, k_se = f.se.alpha, D = f.B, C = f.A, r2 = f.r2, npoints = f.npoints or f.n }
+  local xs, lp = {}, {}
+  for k = 1, nb do
+    if c[k] > 0 then xs[#xs + 1], lp[#lp + 1] = xmin + (k - 0.5) * w, math.log(c[k] / (#values * w)) end
+  end
+  if #xs < 5 then fail(fn, ("only %d non-empty bins above xmin (need >= 5)"):format(#xs)) end
+  local f = function(lk) return (tail_sse(xs, lp, math.exp(lk))) end
+  local lo, hi, best, bl = math.log(0.05), math.log(5), math.huge, nil
+  for q = 0, 60 do
+    local lk = lo + (hi - lo) * q / 60
+    local v = f(lk)
+    if v < best then best, bl = v, lk end
+  end
+  local step = (hi - lo) / 60
+  local a, b = bl - step, bl + step
+  local g = (math.sqrt(5) - 1) / 2
+  local cc, dd = b - g * (b - a), a + g * (b - a)
+  local fc, fd = f(cc), f(dd)
+  for _ = 1, 80 do
+    if fc < fd then b, dd, fd = dd, cc, fc; cc = b - g * (b - a); fc = f(cc)
+    else a, cc, fc = cc, dd, fd; dd = a + g * (b - a); fd = f(dd) end
+  end
+  local k = math.exp((a + b) / 2)
+  local sse, la, D = tail_sse(xs, lp, k)
+  local h = 1e-3 * k
+  local d2 = ((tail_sse(xs, lp, k + h)) - 2 * sse + (tail_sse(xs, lp, k - h))) / (h * h)
+  local s2 = sse / math.max(1, #xs - 3)
+  local se = d2 > 0 and math.sqrt(2 * s2 / d2) or 0 / 0
+  local at_bound = k < 0.051 or k > 4.99
+  return { k = k, k_se = se, D = D, C = math.exp(la), sse = sse, npoints = #xs, at_bound = at_bound }
+end
+
+-- golden-section maximum of f on [a, b] (f unimodal there)
+local function golden_max(f, a, b, iters)
+  local g = (math.sqrt(5) - 1) / 2
+  local c, d = b - g * (b - a), a + g * (b - a)
+  local fc, fd = f(c), f(d)
+  for _ = 1, iters or 60 do
+    if fc > fd then b, d, fd = d, c, fc; c = b - g * (b - a); fc = f(c)
+    else a, c, fc = c, d, fd; d = a + g * (b - a); fd = f(d) end
+  end
+  return (a + b) / 2
+end
+
+-- mean log-likelihood of the truncated density exp(−D x^k)/Z on [x0, x1] (Simpson, 200 panels)
+local function tail_ll(tk, x0, x1, k, D)
+  local m, h, z = 200, (x1 - x0) / 200, 0
+  for i = 0, m do
+    local wgt = (i == 0 or i == m) and 1 or (i % 2 == 1 and 4 or 2)
+    z = z + wgt * math.exp(-D * ((x0 + i * h) ^ k - tk.ref))
+  end
+  z = z * h / 3
+  return -D * tk.s - math.log(z)
+end
+
+--- E.tail_exponent_ml(values, xmin, { xmax }) -> { k, k_se, D, n }
+-- Maximum likelihood of the tail form P(x) ∝ exp(−D x^k) for the values in [xmin, xmax]
+-- (truncated at both ends; the normalisation by Simpson's rule). For each k the best
+-- D is a one-dimensional concave maximum; k maximises that profile over ln k ∈
+-- [ln 0.05, ln 5]. k_se from the curvature of the profile log-likelihood.
+function E.tail_exponent_ml(values, xmin, o)
+  o = o or {}
+  local fn = "tail_exponent_ml"
+  if type(values) ~= "table" then fail(fn, "values must be a list of numbers") end
+  if not (type(xmin) == "number" and xmin >= 0) then fail(fn, "xmin must be >= 0") end
+  local xmax = o.xmax
+  if not xmax then xmax = -math.huge; for _, v in ipairs(values) do if v > xmax then xmax = v end end end
+  local tk = { x = {} }
+  for _, v in ipairs(values) do if v >= xmin and v <= xmax then tk.x[#tk.x + 1] = v end end
+  if #tk.x < 10 or not (xmax > xmin) then fail(fn, ("only %d values in [xmin, xmax] (need >= 10)"):format(#tk.x)) end
+  local n = #tk.x
+  local function prof(k)
+    tk.ref = xmin ^ k
+    local acc = 0
+    for _, x in ipairs(tk.x) do acc = acc + (x ^ k - tk.ref) end
+    tk.s = acc / #tk.x
+    local span = xmax ^ k - xmin ^ k
+    -- D from nearly flat to a decay of e^-200 over the range (log-spaced search)
+    local ld = golden_max(function(l) return tail_ll(tk, xmin, xmax, k, math.exp(l)) end,
+                          math.log(1e-3 / span), math.log(200 / span), 60)
+    return n * tail_ll(tk, xmin, xmax, k, math.exp(ld)), math.exp(ld)
+  end
+  local lo, hi, best, bl = math.log(0.05), math.log(5), -math.huge, nil
+  for q = 0, 30 do
+    local lk = lo + (hi - lo) * q / 30
+    local v = prof(math.exp(lk))
+    if v > best then best, bl = v, lk end
+  end
+  local step = (hi - lo) / 30
+  local k = math.exp(golden_max(function(l) return (prof(math.exp(l))) end, bl - step, bl + step, 50))
+  local ll, D = prof(k)
+  local h = 1e-2 * k
+  local d2 = ((prof(k + h)) - 2 * ll + (prof(k - h))) / (h * h)
+  return { k = k, k_se = d2 < 0 and 1 / math.sqrt(-d2) or 0 / 0, D = D, n = n, loglik = ll,
+           at_bound = k < 0.051 or k > 4.99 }
 end
 
 return E

@@ -20,13 +20,15 @@
 local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
 package.path = here .. "/?.lua;" .. package.path
 local C = require "common"
+local E = require "estimators"
 local opt = C.args(arg, "forms")
 local R = C.results("forms", opt)
 local S = R.summary
 
 local M = C.pick(opt, {
   quick = { scene = { n = 200, age_time = 5e3 }, replicas = 2, Es = { 0.5, 1, 2 }, phis = { 0.72, 0.77 },
-            mus = { 0.02, 0.045, 0.07 }, rates = { 1e-4, 1e-5 }, gstrains = { 0.05, 0.1, 0.2 }, gmax = 0.2 },
+            mus = { 0.02, 0.045, 0.07 }, rates = { 1e-4, 1e-5 }, gstrains = { 0.05, 0.1, 0.2 }, gmax = 0.2,
+            alpha_lags = { 100, 500, 1000, 2000 } },
   medium = { scene = {}, replicas = 2, Es = { 0.25, 0.5, 1, 2, 4 }, phis = { 0.70, 0.73, 0.75, 0.77 },
              mus = { 0.02, 0.03, 0.045, 0.06, 0.08 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
              gstrains = { 0.05, 0.1, 0.2, 0.3, 0.5 }, gmax = 0.5 },
@@ -34,10 +36,15 @@ local M = C.pick(opt, {
            mus = { 0.02, 0.03, 0.045, 0.06, 0.08 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 },
            gstrains = { 0.05, 0.1, 0.2, 0.3, 0.5 }, gmax = 0.5 },
 })
+-- issue 20: α of P(x_NA) at several lags (the paper's 100 s and 500 s, and 1000, 2000 s),
+-- maximum likelihood beside the histogram fit, for the scenes at γ̇ = 1e-5
+M.alpha_lags = M.alpha_lags or { 100, 500, 1000, 2000, 10000 }
 local G, LAG, LAG_RATE, BASE_RATE = 0.2, 100, 500, 1e-5
 S.settings = { replicas = M.replicas, strain = G, lag = LAG, lag_rate_series = LAG_RATE, rate = BASE_RATE,
                n = M.scene.n or C.defaults.n, Es_over_E0 = M.Es, phis = M.phis, mus = M.mus, rates = M.rates,
-               gmm_strains = M.gstrains, gmm = "K = 2 on ln D2min (tsim.fit.gmm, 10 starts)" }
+               gmm_strains = M.gstrains, gmm = "K = 2 on ln D2min (tsim.fit.gmm, 10 starts)", alpha_lags = M.alpha_lags,
+               alpha_ml = "generalized normal, maximum likelihood (estimators.gennorm_mle); error = sem over replicas",
+               tail_free = "exponent k of C exp(-D x^k) fitted free over D2min >= 2 x peak position (estimators.tail_exponent)" }
 
 local function near(a, b) return math.abs(a - b) <= 1e-9 * math.max(1, math.abs(b)) end
 
@@ -51,14 +58,22 @@ local function scene_run(scene, rate, with_gamma)
     local o100 = tsim.observe.d2min{ strains = { G }, lag = LAG, keep = false }
     local o500 = tsim.observe.d2min{ strains = { G }, lag = LAG_RATE, keep = false }
     local obs = { o100, o500 }
+    local olag = {}
+    for j, lag in ipairs(M.alpha_lags) do
+      if lag * rate <= G + 1e-12 then
+        olag[j] = tsim.observe.d2min{ strains = { G }, lag = lag, keep = false }
+        obs[#obs + 1] = olag[j]
+      end
+    end
     local og
     if with_gamma then
       og = tsim.observe.d2min{ strains = M.gstrains, keep = false }
-      obs[3] = og
+      obs[#obs + 1] = og
     end
     t:shear{ rate = rate, strain = gmax, every = 0.01, observers = obs }
     local a, b = o100.results[1], o500.results[1]
-    local out = { xna = a.na_x, d2 = a.values, xna_500 = b.na_x, d2_500 = b.values, nn = {} }
+    local out = { xna = a.na_x, d2 = a.values, xna_500 = b.na_x, d2_500 = b.values, nn = {}, lags = {} }
+    for j in pairs(olag) do out.lags[j] = olag[j].results[1].na_x end
     local s = 0
     for _, v in ipairs(a.neighbours) do s = s + v end
     out.nn = s / #a.neighbours
@@ -76,6 +91,12 @@ local function scene_run(scene, rate, with_gamma)
     if r.g then for j, l in ipairs(r.g) do pooled.g[j] = pooled.g[j] or {}; for _, v in ipairs(l) do table.insert(pooled.g[j], v) end end end
   end
   pooled.nn = C.mean(pooled.nn)
+  pooled.lags = {}
+  for j in ipairs(M.alpha_lags) do
+    local per = {}
+    for i, r in ipairs(res) do per[i] = r.lags[j] end
+    if #per == #res then pooled.lags[j] = per end
+  end
   return pooled
 end
 
@@ -128,6 +149,18 @@ local function fit_d2(d2, g, alpha, Ng)
   else
     out.small = { error = tostring(fs) }
   end
+  -- the tail exponent fitted free (issue 20), to set against α/2: maximum likelihood of
+  -- the truncated form over [2 × peak position, 99.5 % quantile], and the histogram fit
+  local okt, ft = pcall(E.tail_exponent_ml, v, 2 * xp, { xmax = top })
+  local okh, fh = pcall(E.tail_exponent, v, 2 * xp, { xmax = top, bins = 15 })
+  out.tail_free = { xmin = 2 * xp, alpha_half = alpha and alpha / 2 }
+  if okt then
+    out.tail_free.k, out.tail_free.k_se, out.tail_free.n, out.tail_free.at_bound = ft.k, ft.k_se, ft.n, ft.at_bound
+    R:put(g .. "tail_free/k", ft.k, "1"); R:put(g .. "tail_free/k_se", C.finite(ft.k_se) and ft.k_se or 0, "1")
+  else
+    out.tail_free.error = tostring(ft)
+  end
+  if okh then out.tail_free.k_hist, out.tail_free.k_hist_se = fh.k, fh.k_se end
   if alpha and C.finite(alpha) then
     local okl, fl = pcall(tsim.fit.d2min_large, { x = h.x, p = h.p, xmin = 2 * xp, alpha = alpha, log = true, drop_zeros = true })
     if okl then
@@ -141,6 +174,33 @@ local function fit_d2(d2, g, alpha, Ng)
   return out
 end
 
+-- α of P(x_NA) at every lag of M.alpha_lags: maximum likelihood (pooled, and the mean ±
+-- sem of the per-replica values: the honest error, cells of one replica being correlated)
+-- beside the log-space histogram fit of fit_xna
+local function alpha_lags(p, g)
+  local rows = {}
+  for j, lag in ipairs(M.alpha_lags) do
+    local per = p.lags and p.lags[j]
+    if per then
+      local pool = C.pool(per)
+      local ml = E.gennorm_mle(pool)
+      local reps = {}
+      for i, l in ipairs(per) do reps[i] = E.gennorm_mle(l).alpha end
+      local rm, _, rse = C.stats(reps)
+      local gl = ("%slag/%d/"):format(g, j)
+      local fh = fit_xna(pool, gl)
+      R:put(gl .. "lag", lag, "s"); R:put(gl .. "alpha_ml", ml.alpha, "1")
+      R:put(gl .. "alpha_ml_rep_mean", rm, "1")
+      if C.finite(rse) then R:put(gl .. "alpha_ml_rep_se", rse, "1") end
+      rows[#rows + 1] = { lag = lag, alpha_ml = ml.alpha, alpha_ml_iid_se = ml.alpha_se, alpha_ml_rep_mean = rm,
+                          alpha_ml_rep_se = rse, alpha_hist = fh.alpha, alpha_hist_se = fh.alpha_se, n = #pool }
+      C.log("  %s lag %g s: alpha ML %s (replicas %s ± %s), histogram fit %s ± %s", g, lag, C.fmt(ml.alpha, 3),
+            C.fmt(rm, 3), C.fmt(rse, 2), C.fmt(fh.alpha, 3), C.fmt(fh.alpha_se, 2))
+    end
+  end
+  return rows
+end
+
 -- ------------------------------------------------------------------ the scenes
 local t0 = tsim.clock()
 S.series = {}
@@ -149,7 +209,7 @@ local base = scene_run({}, BASE_RATE, true)
 local xb = fit_xna(base.xna, "base/")
 local fb = fit_d2(base.d2, "base/", xb.alpha, nil)
 local NG = fb.small and fb.small.Ng
-S.reference = { xna = xb, d2 = fb, mean_neighbours = base.nn, Ng_fixed = NG }
+S.reference = { xna = xb, d2 = fb, mean_neighbours = base.nn, Ng_fixed = NG, alpha_lags = alpha_lags(base, "base/") }
 C.log("reference: alpha = %s ± %s, Ng (free) = %s, mean neighbour count %.2f, <D2min> = %s µm²",
       C.fmt(xb.alpha), C.fmt(xb.alpha_se, 2), C.fmt(NG), base.nn, C.fmt(fb.mean))
 if not (NG and C.finite(NG) and NG > 0) then NG = nil end
@@ -178,8 +238,13 @@ local function series(name, values, make_scene, rate_of, lagkey)
     local d2 = lagkey and p.d2_500 or p.d2
     local fx = fit_xna(xna, g)
     local fd = fit_d2(d2, g, fx.alpha, NG)
-    out[j] = { value = v, alpha = fx.alpha, alpha_se = fx.alpha_se, xna_r2 = fx.r2, d2_mean = fd.mean, d2_peak = fd.peak,
+    local lags = (not lagkey) and alpha_lags(p, g) or nil
+    local ml = E.gennorm_mle(xna)
+    out[j] = { value = v, alpha_lags = lags, alpha_ml = ml.alpha, tail_free = fd.tail_free, alpha = fx.alpha, alpha_se = fx.alpha_se, xna_r2 = fx.r2, d2_mean = fd.mean, d2_peak = fd.peak,
                d2_peak_at = fd.peak_at, gmm = fd.gmm, small = fd.small, large = fd.large }
+    C.log("%s = %g: alpha ML %s; D2min tail exponent free %s ± %s (alpha/2 = %s)", name, v, C.fmt(ml.alpha, 3),
+          fd.tail_free.k and C.fmt(fd.tail_free.k, 3) or "-", fd.tail_free.k_se and C.fmt(fd.tail_free.k_se, 2) or "-",
+          C.fmt((fx.alpha or 0 / 0) / 2, 3))
     C.log("%s = %g: alpha = %s ± %s, <D2min> = %s µm², peak P = %s /µm² at %s µm², tail D = %s", name, v,
           C.fmt(fx.alpha, 3), C.fmt(fx.alpha_se, 2), C.fmt(fd.mean), C.fmt(fd.peak), C.fmt(fd.peak_at, 3),
           fd.large and C.fmt(fd.large.D) or "-")

@@ -136,5 +136,17 @@ do
   T.ok(math.abs(t2.k - 0.5) < math.max(3 * t2.k_se, 0.05), "tail_exponent: exp(-sqrt x) gives k = 1/2",
        ("%g ± %g"):format(t2.k, t2.k_se))
   T.ok(not pcall(E.tail_exponent, e1, -1), "tail_exponent: xmin < 0 is an error")
+  local m1 = E.tail_exponent_ml(e1, 1, { xmax = 8 })
+  T.ok(math.abs(m1.k - 1) < 3 * m1.k_se, "tail_exponent_ml: exp(-x) gives k = 1 within 3 se", ("%g ± %g"):format(m1.k, m1.k_se))
+  near(m1.D, 1, 0.15, "tail_exponent_ml: exp(-x) gives D = 1")
+  local m2 = E.tail_exponent_ml(e2, 4, { xmax = 60 })
+  T.ok(math.abs(m2.k - 0.5) < 3 * m2.k_se, "tail_exponent_ml: exp(-sqrt x) gives k = 1/2 within 3 se",
+       ("%g ± %g"):format(m2.k, m2.k_se))
+  -- a small sample (80 values, as in a quick run's tail): k is still within 3 se of 1
+  local small = {}
+  for i = 1, 80 do small[i] = 1 - math.log(1 - math.random()) end
+  local ms = E.tail_exponent_ml(small, 1)
+  T.ok(math.abs(ms.k - 1) < 3 * ms.k_se and ms.k_se < 1, "tail_exponent_ml: 80 values, k = 1 within 3 se",
+       ("%g ± %g"):format(ms.k, ms.k_se))
 end
 T.done()
