@@ -141,6 +141,17 @@ do
   T.ok(finite(Ng) and Ng > 0, "forms: N_g of the small-D2min form finite and positive", tostring(Ng))
   local D = dataset(fo, "E/1/large/D")[1]
   T.ok(finite(D) and D > 0, "forms: tail form C2 exp(-D x^(alpha/2)) fitted with D > 0", tostring(D))
+  -- issue 20: α at every lag by maximum likelihood and by the histogram fit, and the tail exponent free
+  local okl = true
+  for j, lag in ipairs{ 100, 500, 1000, 2000 } do
+    local l = dataset(fo, ("base/lag/%d/lag"):format(j))[1]
+    local a = dataset(fo, ("base/lag/%d/alpha_ml"):format(j))[1]
+    local h = dataset(fo, ("base/lag/%d/xna/alpha"):format(j))[1]
+    okl = okl and l == lag and finite(a) and a > 0.5 and a < 4 and finite(h)
+  end
+  T.ok(okl, "forms: alpha at lags 100, 500, 1000, 2000 s by ML and histogram, finite")
+  local k = dataset(fo, "E/1/tail_free/k")[1]
+  T.ok(finite(k) and k > 0, "forms: free tail exponent of P(D2min) finite and positive", tostring(k))
 end
 
 -- ------------------------------------------------------------------ appendix
