@@ -13,6 +13,7 @@
 local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
 package.path = here .. "/?.lua;" .. package.path
 local C = require "common"
+local E = require "estimators"
 local opt = C.args(arg, "nonaffine")
 local R = C.results("nonaffine", opt)
 local S = R.summary
@@ -26,6 +27,11 @@ local M = C.pick(opt, {
            strain = 0.5, strain_fast = { 1.0, 1.0, 0.5, 0.5, 0.5 }, dstrain = 0.01, lags = { 100, 1000, 10000 }, map_rate = 1e-5, map_strain = 0.2 },
 })
 local DC2 = 20          -- µm², the paper's D_c²
+-- issue 20: χ4 also at other cut-offs; P(D²min) over rates at γ = 0.2 with a fixed lag
+-- (the paper's Δt = 500 s) and with a fixed strain window Δγ (lag = Δγ/γ̇), beside the
+-- γ = 0 reference
+local DC2S = { 10, 20, 40 }
+local RATE_STRAIN, RATE_LAG, RATE_DGAMMA = 0.2, 500, 0.005
 local PD_STRAINS = { 0.05, 0.1, 0.2, 0.3, 0.5 }
 local PD_RATE = 1e-5
 for i = #PD_STRAINS, 1, -1 do if PD_STRAINS[i] > M.strain + 1e-9 then table.remove(PD_STRAINS, i) end end
@@ -50,6 +56,59 @@ S.settings = { replicas = M.replicas, rates = M.rates, strain = M.strain_fast, d
 local function every_for(rate) return rate >= 1e-5 and 0.005 or 0.002 end
 local function near(a, b) return math.abs(a - b) < 1e-9 end
 
+-- χ4(γ) of rate k and cut-off c over the replicas in pick (population variance, as above)
+local function chi4_curve(res, k, c, pick, nm)
+  local out = {}
+  for m = 1, nm do
+    local q1, q2, nn = 0, 0, 0
+    for _, i in ipairs(pick) do
+      local q = res[i].rates[k].Qd[c][m]
+      q1, q2, nn = q1 + q, q2 + q * q, nn + res[i].rates[k].nd[c][m]
+    end
+    q1, q2, nn = q1 / #pick, q2 / #pick, nn / #pick
+    out[m] = nn * (q2 - q1 * q1)
+  end
+  return out
+end
+
+-- the χ4 peak of rate k at every cut-off, two estimators with bootstrap errors over
+-- replicas (200 resamples): the raw maximum, and the vertex of a least-squares parabola
+-- through the maximum and two points either side (estimators.local_peak; it falls back to
+-- the raw maximum when the maximum sits at the end of the strain grid). A resample with
+-- repeated replicas has a smaller spread, so the bootstrap is read for errors, not bias.
+local function chi4_peaks(res, k, strains)
+  local rows = {}
+  local all = {}
+  for i = 1, #res do all[i] = i end
+  for c, dc in ipairs(DC2S) do
+    local function est(pick)
+      local y = chi4_curve(res, k, c, pick, #strains)
+      local lp = E.local_peak(strains, y, { half = 2 })
+      return { lp.raw_y, lp.raw_x, lp.y, lp.x, lp.fallback }
+    end
+    local e0 = est(all)
+    local bs = E.bootstrap(#res, 200, 900 + 10 * k + c, est)
+    local col = function(j) local v = {} for b, r in ipairs(bs) do v[b] = r[j] end return v end
+    rows[c] = { Dc2 = dc, raw = e0[1], raw_se = E.sd(col(1)), raw_strain = e0[2], raw_strain_se = E.sd(col(2)),
+                fit = e0[3], fit_se = E.sd(col(3)), fit_strain = e0[4], fit_strain_se = E.sd(col(4)),
+                parabola_fallback = e0[5],
+                curve = chi4_curve(res, k, c, all, #strains) }
+  end
+  return rows
+end
+
+-- P(D²min) of one rate at γ = 0.2 under one window: mean, histogram and KDE peak, p99/median
+local function pd_stats(v)
+  local w = {}
+  for _, x in ipairs(v) do if x > 0 then w[#w + 1] = x end end
+  table.sort(w)
+  local q = function(f) return w[math.max(1, math.min(#w, math.floor(f * #w + 0.5)))] end
+  local h = C.hist(w, { bins = 40, min = 0, max = q(0.995) })
+  local kd = E.kde_mode(w, { reflect0 = true, hi = q(0.995) })
+  return { n = #w, mean = C.mean(w), median = q(0.5), p99_over_median = q(0.99) / q(0.5), peak_hist = h.peak,
+           peak_kde = kd.height, mode_kde = kd.mode, values = w }
+end
+
 -- ------------------------------------------------------------------ (d–i): ensemble over rates
 local t0 = tsim.clock()
 local res = C.ensemble{ replicas = M.replicas, seed = 1, run = function(seed, i)
@@ -58,13 +117,23 @@ local res = C.ensemble{ replicas = M.replicas, seed = 1, run = function(seed, i)
   for k, rate in ipairs(M.rates) do
     local u = t:clone()
     local obs = tsim.observe.d2min{ strains = grids[k], keep = false }
-    local r = u:shear{ rate = rate, strain = M.strain_fast[k] or M.strain, every = every_for(rate), observers = { obs } }
-    local e = { strain = r.strain, stress = r.stress, mean = {}, Q = {}, nvalid = {}, cutoff = obs.results[1].cutoff }
+    local ofix = tsim.observe.d2min{ strains = { RATE_STRAIN }, lag = RATE_LAG, keep = false }
+    local ostr = tsim.observe.d2min{ strains = { RATE_STRAIN }, lag = RATE_DGAMMA / rate, keep = false }
+    local r = u:shear{ rate = rate, strain = M.strain_fast[k] or M.strain, every = every_for(rate),
+                       observers = { obs, ofix, ostr } }
+    local e = { strain = r.strain, stress = r.stress, mean = {}, Q = {}, nvalid = {}, cutoff = obs.results[1].cutoff,
+                Qd = {}, nd = {} }
     for m, d in ipairs(obs.results) do
       e.mean[m] = d.mean
       local q, nu = tsim.analysis.overlap{ d2min = d.d2min, cutoff = DC2 }
       e.Q[m], e.nvalid[m] = q, nu
+      for c, dc in ipairs(DC2S) do
+        e.Qd[c] = e.Qd[c] or {}; e.nd[c] = e.nd[c] or {}
+        e.Qd[c][m], e.nd[c][m] = tsim.analysis.overlap{ d2min = d.d2min, cutoff = dc }
+      end
+      if near(d.strain, RATE_STRAIN) then e.d2_ref = d.values end
     end
+    e.d2_fix, e.d2_str = ofix.results[1].values, ostr.results[1].values
     if near(rate, PD_RATE) then
       e.pd = {}
       for m, d in ipairs(obs.results) do
@@ -82,6 +151,7 @@ C.log("rate ensemble: %d replicas in %.1f s", #res, S.time_rates_s)
 
 R:put("nrates", #M.rates, "1")
 S.rates = {}
+local pd_scaled = {}
 local gchi, gsig, rr = {}, {}, {}
 for k, rate in ipairs(M.rates) do
   local g = ("rate/%d/"):format(k)
@@ -133,6 +203,37 @@ for k, rate in ipairs(M.rates) do
     bs[b] = chi_peak(pick)
   end
   local _, gmax_se = C.stats(bs)
+  local c4 = chi4_peaks(res, k, strains)
+  for c, row in ipairs(c4) do
+    local gc = ("%schi4_dc/%d/"):format(g, c)
+    R:put(gc .. "Dc2", row.Dc2, "um^2"); R:put(gc .. "chi4", row.curve, "1")
+    R:put(gc .. "peak_raw", row.raw, "1"); R:put(gc .. "peak_fit", row.fit, "1")
+    R:put(gc .. "strain_raw", row.raw_strain, "1"); R:put(gc .. "strain_fit", row.fit_strain, "1")
+    if C.finite(row.raw_se) then
+      R:put(gc .. "peak_raw_se", row.raw_se, "1"); R:put(gc .. "peak_fit_se", row.fit_se, "1")
+    end
+    row.curve = nil
+    C.log("rate %.0e, Dc2 = %g: chi4 peak raw %s ± %s at γ = %s ± %s; parabola %s ± %s at γ = %s ± %s%s",
+          rate, row.Dc2, C.fmt(row.raw, 3), C.fmt(row.raw_se, 2), C.fmt(row.raw_strain, 3), C.fmt(row.raw_strain_se, 2),
+          C.fmt(row.fit, 3), C.fmt(row.fit_se, 2), C.fmt(row.fit_strain, 3), C.fmt(row.fit_strain_se, 2),
+          row.parabola_fallback and " (maximum at the grid's end: no parabola)" or "")
+  end
+  -- P(D²min) at γ = 0.2: fixed lag, fixed strain window, γ = 0 reference (pooled over replicas)
+  local pdw = {}
+  for _, win in ipairs{ { "lag500", "d2_fix" }, { "dgamma", "d2_str" }, { "ref0", "d2_ref" } } do
+    local lists = {}
+    for i, rep in ipairs(res) do lists[i] = rep.rates[k][win[2]] end
+    if #lists == #res then
+      local st = pd_stats(C.pool(lists))
+      local gw = ("%spd_window/%s/"):format(g, win[1])
+      R:put(gw .. "mean", st.mean, "um^2"); R:put(gw .. "peak_hist", st.peak_hist, "um^-2")
+      R:put(gw .. "peak_kde", st.peak_kde, "um^-2"); R:put(gw .. "p99_over_median", st.p99_over_median, "1")
+      pdw[win[1]] = st
+      C.log("rate %.0e, P(D2min) at γ = %.2f, %s: <D2min> %s µm², peak hist %s, KDE %s /µm², p99/median %s",
+            rate, RATE_STRAIN, win[1], C.fmt(st.mean, 3), C.fmt(st.peak_hist, 3), C.fmt(st.peak_kde, 3),
+            C.fmt(st.p99_over_median, 3))
+    end
+  end
   C.put_curve(R, g .. "stress", pk)
   R:put(g .. "rate", rate, "1/s")
   R:put(g .. "d2min_mean", md, "um^2"); R:put(g .. "d2min_se", mse, "um^2")
@@ -147,7 +248,14 @@ for k, rate in ipairs(M.rates) do
                  strain_end = smax, chi4_max_at_end = near(gmax, smax),
                  Q_end = Qm[#Qm], chi4_max = cmax, strain_chi4_max = gmax, strain_chi4_max_se = gmax_se,
                  sigma_p = pk.sigma_p, sigma_p_se = pk.se, strain_p = pk.strain_p, strain_p_se = pk.strain_se,
-                 line_slope = lf and lf.b or nil, d2min_cutoff_um = res[1].rates[k].cutoff }
+                 line_slope = lf and lf.b or nil, d2min_cutoff_um = res[1].rates[k].cutoff, chi4_peaks = c4,
+                 pd_window = {} }
+  for key, st in pairs(pdw) do
+    S.rates[k].pd_window[key] = { n = st.n, mean = st.mean, median = st.median, p99_over_median = st.p99_over_median,
+                                  peak_hist = st.peak_hist, peak_kde = st.peak_kde, mode_kde = st.mode_kde }
+    pd_scaled[key] = pd_scaled[key] or {}
+    pd_scaled[key][k] = st
+  end
   gchi[k], gsig[k], rr[k] = gmax, pk.strain_p, rate
   C.log("rate %.0e: <D2min>(γ=%.2f) = %s ± %s µm², Q = %.3f, chi4 max %.3g at γ = %s ± %s; stress peak %s Pa at γ = %s",
         rate, smax, C.fmt(md[#md]), C.fmt(mse[#mse], 2), Qm[#Qm], cmax, C.fmt(gmax, 3), C.fmt(gmax_se, 2),
@@ -171,6 +279,39 @@ do
       S.chi4_vs_sigma_line_fast = C.fit_table(lf2, { "a", "b" })
       C.log("rates >= 1e-5: strain(chi4 max) = %s + %s strain(sigma peak), r2 = %s", C.fmt(lf2.a), C.fmt(lf2.b), C.fmt(lf2.r2, 3))
     end
+  end
+end
+
+-- the collapse of P(D²min/⟨D²min⟩) over rates (issue 20), for each window at γ = 0.2:
+-- the largest |CDF_rate − CDF_all| of the scaled values (a two-sample KS distance; for
+-- scale the 95 % critical value of a sample of n against a much larger one is ~1.36/√n)
+do
+  S.collapse_rates = {}
+  for key, per in pairs(pd_scaled) do
+    local all, sc = {}, {}
+    for k in ipairs(M.rates) do
+      local st = per[k]
+      if st then
+        sc[k] = {}
+        for i, x in ipairs(st.values) do sc[k][i] = x / st.mean; all[#all + 1] = x / st.mean end
+        table.sort(sc[k])
+      end
+    end
+    table.sort(all)
+    local ks, crit = {}, {}
+    for k in ipairs(M.rates) do
+      local v = sc[k]
+      local dmax, ia = 0, 1
+      for i, x in ipairs(v or {}) do
+        while ia <= #all and all[ia] <= x do ia = ia + 1 end
+        dmax = math.max(dmax, math.abs(i / #v - (ia - 1) / #all))
+      end
+      ks[k], crit[k] = dmax, v and 1.36 / math.sqrt(#v) or 0 / 0
+    end
+    S.collapse_rates[key] = { ks = ks, ks_crit95_iid = crit,
+                              note = "cells are correlated: the iid critical value is a lower bound" }
+    R:put("collapse_rates/" .. key .. "/ks", ks, "1")
+    C.log("collapse over rates (%s): KS %s (iid 95 %% level %s)", key, C.json(ks), C.json(crit))
   end
 end
 

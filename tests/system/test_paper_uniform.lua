@@ -122,6 +122,28 @@ do
   T.ok(#w == 2 and math.abs(w[1] + w[2] - 1) < 1e-6, "nonaffine: GMM of the scaled collapse has two weights summing to 1")
   local m = dataset(na, "map/1/d2min")
   T.ok(#m > 10, "nonaffine: D2min map has cells")
+  -- issue 20: χ4 peak (raw and parabola) with bootstrap errors at each D_c²; the χ4 curve at
+  -- D_c² = 20 µm² equals the original one; P(D²min) under three windows; the rate collapse
+  local okp = true
+  for c = 1, 3 do
+    for _, f in ipairs{ "peak_raw", "peak_fit", "peak_raw_se", "strain_fit" } do
+      local v = dataset(na, ("rate/%d/chi4_dc/%d/%s"):format(nr, c, f))[1]
+      okp = okp and finite(v) and v >= 0
+    end
+  end
+  T.ok(okp, "nonaffine: chi4 peak estimates and errors at three D_c^2 finite")
+  local c20 = dataset(na, ("rate/%d/chi4_dc/2/chi4"):format(nr))
+  local same = #c20 == #chi
+  for i = 1, #chi do same = same and math.abs(c20[i] - chi[i]) <= 1e-9 * math.max(1, chi[i]) end
+  T.ok(same, "nonaffine: chi4 at D_c^2 = 20 from the new path equals the original curve")
+  local okw = true
+  for _, w in ipairs{ "lag500", "dgamma", "ref0" } do
+    local a, b = dataset(na, ("rate/1/pd_window/%s/peak_kde"):format(w))[1], dataset(na, ("rate/1/pd_window/%s/mean"):format(w))[1]
+    okw = okw and finite(a) and a > 0 and finite(b) and b > 0
+  end
+  T.ok(okw, "nonaffine: P(D2min) at fixed lag, fixed strain window and gamma = 0 reference")
+  local ks = dataset(na, "collapse_rates/ref0/ks")
+  T.ok(#ks == nr and ks[1] >= 0 and ks[1] <= 1, "nonaffine: KS distances of the rate collapse in [0, 1]")
 end
 
 -- ------------------------------------------------------------------ forms
