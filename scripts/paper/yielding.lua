@@ -54,6 +54,19 @@ S.settings = { replicas = M.replicas, window = M.window, rates = M.rates, strain
 
 -- ------------------------------------------------------------------ (a)+(b): rates × φ
 local t_b = tsim.clock()
+-- issue 20: σ_P by a second definition, the mean (± sem) over replicas of each replica's
+-- own peak, raw (no smoothing) and after the same moving average; picking the maximum of a
+-- noisy curve is biased upward, and this bias does not fall with the rate
+local function replica_peaks(curves, window)
+  local raw, sm = {}, {}
+  for i, c in ipairs(curves) do
+    raw[i] = tsim.analysis.yield{ strain = c.strain, stress = c.stress, smooth = 1 }.sigma_p
+    sm[i] = tsim.analysis.yield{ strain = c.strain, stress = c.stress, smooth = C.smooth_samples(c.strain, window) }.sigma_p
+  end
+  local mr, _, ser = C.stats(raw)
+  local ms, _, ses = C.stats(sm)
+  return { raw = mr, raw_se = ser, smooth = ms, smooth_se = ses }
+end
 local sigmaP = {}   -- sigmaP[j] = { phi, rates, sp, se, gp, gse }
 for j, phi in ipairs(M.phis) do
   local rates, strains, every = {}, {}, {}
@@ -65,9 +78,14 @@ for j, phi in ipairs(M.phis) do
   end
   local per = C.rate_ensemble{ scene = C.merge(M.scene, { phi = phi }), rates = rates, strains = strains,
                                every = every, replicas = M.replicas, seed = 1, window = M.window }
-  local row = { phi = phi, rates = {}, sp = {}, se = {}, gp = {}, gse = {}, strain_end = {} }
+  local row = { phi = phi, rates = {}, sp = {}, se = {}, gp = {}, gse = {}, strain_end = {},
+                sp_rep = {}, se_rep = {}, sp_rep_s = {}, se_rep_s = {} }
   for k, e in ipairs(per) do
     local pk = e.peak
+    local rp = replica_peaks(e.curves, M.window)
+    row.sp_rep[k], row.se_rep[k], row.sp_rep_s[k], row.se_rep_s[k] = rp.raw, rp.raw_se, rp.smooth, rp.smooth_se
+    C.log("phi %.2f rate %.0e: mean of per-replica peaks %s ± %s Pa (raw), %s ± %s Pa (smoothed)", phi, e.rate,
+          C.fmt(rp.raw), C.fmt(rp.raw_se, 2), C.fmt(rp.smooth), C.fmt(rp.smooth_se, 2))
     row.rates[k], row.sp[k], row.se[k], row.gp[k], row.gse[k] = e.rate, pk.sigma_p, pk.se, pk.strain_p, pk.strain_se
     row.strain_end[k] = strains[k]
     C.put_curve(R, ("phi/%d/rate/%d"):format(j, k), pk)
@@ -90,10 +108,27 @@ for j, row in ipairs(sigmaP) do
   local f4, e4 = C.hb(rates, sp, se, 0.4)
   local ff, ef = C.hb(rates, sp, se, nil)
   hb04[j], hbfree[j] = f4, ff
+  -- the same fits on the mean of per-replica raw peaks (issue 20)
+  local spr, ser = {}, {}
+  for k = 1, nr do spr[k], ser[k] = row.sp_rep[k], row.se_rep[k] end
+  local r4, re4 = C.hb(rates, spr, ser, 0.4)
+  local rf, ref = C.hb(rates, spr, ser, nil)
+  local gr = ("phi/%d/replica_peaks/"):format(j)
+  R:put(gr .. "sigma_p", spr, "Pa"); R:put(gr .. "sigma_p_smoothed", row.sp_rep_s, "Pa")
+  if r4 then R:put(gr .. "hb04/sigma0", r4.sigma0, "Pa"); R:put(gr .. "hb04/sigma0_se", r4.se.sigma0, "Pa") end
+  if rf then R:put(gr .. "hbfree/n", rf.n, "1"); R:put(gr .. "hbfree/sigma0", rf.sigma0, "Pa") end
+  C.log("phi %.2f per-replica peaks: HB n=0.4 sigma0 = %s ± %s Pa; n free: n = %s ± %s, sigma0 = %s ± %s Pa", row.phi,
+        r4 and C.fmt(r4.sigma0) or tostring(re4), r4 and C.fmt(r4.se.sigma0, 2) or "-",
+        rf and C.fmt(rf.n) or tostring(ref), rf and C.fmt(rf.se.n, 2) or "-", rf and C.fmt(rf.sigma0) or "-",
+        rf and C.fmt(rf.se.sigma0, 2) or "-")
   S.sigma_p[#S.sigma_p + 1] = { phi = row.phi, rate = row.rates, sigma_p = row.sp, se = row.se,
                                 strain_p = row.gp, strain_p_se = row.gse, strain_end = row.strain_end,
                                 hb_n04 = C.fit_table(f4, { "sigma0", "K", "n" }) or e4,
-                                hb_free = C.fit_table(ff, { "sigma0", "K", "n" }) or ef }
+                                hb_free = C.fit_table(ff, { "sigma0", "K", "n" }) or ef,
+                                replica_peaks = { sigma_p_raw = row.sp_rep, se_raw = row.se_rep,
+                                                  sigma_p_smoothed = row.sp_rep_s, se_smoothed = row.se_rep_s,
+                                                  hb_n04 = C.fit_table(r4, { "sigma0", "K", "n" }) or re4,
+                                                  hb_free = C.fit_table(rf, { "sigma0", "K", "n" }) or ref } }
   local g = ("phi/%d/"):format(j)
   R:put(g .. "rates", row.rates, "1/s")
   R:put(g .. "sigma_p", row.sp, "Pa")

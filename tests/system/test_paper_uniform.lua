@@ -101,6 +101,17 @@ do
        "yielding: HB (n = 0.4) yield stress positive (> 1 se) at phi = 0.72", ("%s ± %s Pa"):format(s072, se072))
 end
 
+-- issue 20: σ_P as the mean of per-replica peaks, and HB on it; a replica's raw maximum is
+-- never below its smoothed one (a moving average cannot exceed the largest sample)
+do
+  local raw = dataset(y, "phi/1/replica_peaks/sigma_p")
+  local sm = dataset(y, "phi/1/replica_peaks/sigma_p_smoothed")
+  local ok = #raw >= 3 and #raw == #sm
+  for k = 1, #raw do ok = ok and finite(raw[k]) and raw[k] >= sm[k] - 1e-12 end
+  T.ok(ok, "yielding: mean of per-replica raw peaks finite and >= the smoothed ones", table.concat(raw, " "))
+  T.ok(finite(dataset(y, "phi/1/replica_peaks/hb04/sigma0")[1]), "yielding: HB n = 0.4 on per-replica peaks")
+end
+
 -- ------------------------------------------------------------------ nonaffine
 run("nonaffine.lua")
 local na = h5_ok("nonaffine")
