@@ -245,53 +245,55 @@ if C.want(opt, "poly") then
 end
 
 -- ======================================================================= steady
-if C.want(opt, "steady") then
-  local R = new_results("steady")
+-- one replica of the steady part: per rate, pre-shear, then the measuring window; Q6 (the
+-- global Steinhardt order, tsim.analysis.bond_order) before the pre-shear, after it and
+-- at the end of the window, so an ordered steady state is seen (issue 20)
+local function steady_replica(P, phi, seed)
+  local t = C.prepare(C.merge(P.scene, { phi = phi, seed = seed }))
+  local rdf = tsim.analysis.rdf{ pos = t:positions(), box = t:box() }
+  local q0 = tsim.analysis.bond_order(t)
+  local out = {}
+  for k, rate in ipairs(P.rates) do
+    local u = t:clone()
+    u:shear{ rate = rate, strain = P.pre, every = 0.05 }
+    local q1 = tsim.analysis.bond_order(u)
+    local fr = tsim.observe.frames{ every = P.window[k] / P.nframes }
+    local r = u:shear{ rate = rate, strain = P.window[k], every = 0.002, observers = { fr } }
+    local q2 = tsim.analysis.bond_order(u)
+    local m = tsim.analysis.msd{ frames = fr.frames, times = fr.times, rate = rate, origins = "all" }
+    local f = tsim.analysis.isf{ frames = fr.frames, times = fr.times, rate = rate, origins = "all", r_max = rdf.r_max }
+    local tau = tsim.analysis.tau_alpha(f)
+    local D = tsim.analysis.diffusion(m)
+    local ss = tsim.analysis.steady_state{ strain = r.strain, stress = r.stress, from = 0, to = P.window[k] }
+    out[k] = { t = m.t, msd = m.msd, fs = f.fs, tau = tau or -1, D = D.D, sss = ss.mean, sss_se = se0(ss.sem_block),
+               stress = r.stress, k = f.k, Q6_0 = q0.Q6, Q6_pre = q1.Q6, Q6_end = q2.Q6, q6_end = q2.q6 }
+    u:close()
+  end
+  t:close()
+  return out
+end
+
+local function steady_part(part, P)
+  local R = new_results(part)
   local S = R.summary
-  local P = C.pick(opt, {
-    quick = { scene = { n = 200, age_time = 5e3 }, phis = { 0.72, 0.77 }, rates = { 1e-4, 3e-5, 1e-5 }, replicas = 1,
-              pre = 0.3, window = { 0.4, 0.3, 0.2 }, nframes = 60 },
-    medium = { scene = {}, phis = { 0.70, 0.73, 0.75, 0.77 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, replicas = 1,
-               pre = 0.4, window = { 1.0, 1.0, 1.0, 0.6, 0.4 }, nframes = 100 },
-    full = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, replicas = 4,
-             pre = 0.4, window = { 1.0, 1.0, 1.0, 0.6, 0.5 }, nframes = 120 },
-  })
   S.settings = P
   S.settings.note = "pre-shear to strain `pre`, then measure over `window` of strain: sigma_SS = mean stress, " ..
                     "eta = sigma/rate per sample, MSD/F_s (affine part removed) from frames over the window"
   local t0 = tsim.clock()
   S.phi = {}
   for jp, phi in ipairs(P.phis) do
-    local res = C.ensemble{ replicas = P.replicas, seed = 1, run = function(seed, i)
-      local t = C.prepare(C.merge(P.scene, { phi = phi, seed = seed }))
-      local rdf = tsim.analysis.rdf{ pos = t:positions(), box = t:box() }
-      local out = {}
-      for k, rate in ipairs(P.rates) do
-        local u = t:clone()
-        u:shear{ rate = rate, strain = P.pre, every = 0.05 }
-        local fr = tsim.observe.frames{ every = P.window[k] / P.nframes }
-        local r = u:shear{ rate = rate, strain = P.window[k], every = 0.002, observers = { fr } }
-        local m = tsim.analysis.msd{ frames = fr.frames, times = fr.times, rate = rate, origins = "all" }
-        local f = tsim.analysis.isf{ frames = fr.frames, times = fr.times, rate = rate, origins = "all", r_max = rdf.r_max }
-        local tau = tsim.analysis.tau_alpha(f)
-        local D = tsim.analysis.diffusion(m)
-        local ss = tsim.analysis.steady_state{ strain = r.strain, stress = r.stress, from = 0, to = P.window[k] }
-        out[k] = { t = m.t, msd = m.msd, fs = f.fs, tau = tau or -1, D = D.D, sss = ss.mean, sss_se = se0(ss.sem_block),
-                   stress = r.stress, k = f.k }
-        u:close()
-      end
-      t:close()
-      return out
-    end }
+    local res = C.ensemble{ replicas = P.replicas, seed = 1, run = function(seed) return steady_replica(P, phi, seed) end }
     local row = { phi = phi, rates = P.rates, D = {}, Dinv = {}, tau = {}, sss = {}, sss_se = {}, eta = {}, eta_sd = {} }
     for k, rate in ipairs(P.rates) do
       local g = ("phi/%d/rate/%d/"):format(jp, k)
       -- averages over replicas; curves of replica 1 plus the mean MSD/F_s
       local Ds, taus, sss, etas = {}, {}, {}, {}
       local msd, fs = {}, {}
+      local q6p, q6e = {}, {}
       for i, r in ipairs(res) do
         local e = r[k]
         Ds[i], sss[i] = e.D, e.sss
+        q6p[i], q6e[i] = e.Q6_pre, e.Q6_end
         if e.tau > 0 then taus[#taus + 1] = e.tau end
         for q, v in ipairs(e.msd) do msd[q] = (msd[q] or 0) + v / #res end
         for q, v in ipairs(e.fs) do fs[q] = (fs[q] or 0) + v / #res end
@@ -305,6 +307,11 @@ if C.want(opt, "steady") then
       row.D[k], row.Dinv[k], row.tau[k], row.sss[k], row.sss_se[k], row.eta[k], row.eta_sd[k] = Dm, 1 / Dm, taum, sm, se0(sse), sm / rate, esd
       R:put(g .. "rate", rate, "1/s"); R:put(g .. "t", res[1][k].t, "s"); R:put(g .. "msd", msd, "um^2"); R:put(g .. "fs", fs, "1")
       R:put(g .. "eta_samples", etas, "Pa s")
+      R:put(g .. "Q6_pre", q6p, "1"); R:put(g .. "Q6_end", q6e, "1"); R:put(g .. "Q6_unsheared", res[1][k].Q6_0, "1")
+      row.Q6_pre, row.Q6_end = row.Q6_pre or {}, row.Q6_end or {}
+      row.Q6_pre[k], row.Q6_end[k] = C.mean(q6p), C.mean(q6e)
+      C.log("steady phi %.2f rate %.0e: global Q6 unsheared %.3f, after pre-shear %.3f, end of window %.3f (mean of %d)",
+            phi, rate, res[1][k].Q6_0, row.Q6_pre[k], row.Q6_end[k], #res)
       -- η distribution with a Gaussian fit
       local h = C.hist(etas, { bins = 30 })
       R:put(g .. "eta_hist/x", h.x, "Pa s"); R:put(g .. "eta_hist/p", h.p, "1/(Pa s)")
@@ -343,6 +350,28 @@ if C.want(opt, "steady") then
   R:put("nphi", #P.phis, "1")
   S.time_s = tsim.clock() - t0
   finish(R)
+end
+
+if C.want(opt, "steady") then
+  steady_part("steady", C.pick(opt, {
+    quick = { scene = { n = 200, age_time = 5e3 }, phis = { 0.72, 0.77 }, rates = { 1e-4, 3e-5, 1e-5 }, replicas = 1,
+              pre = 0.3, window = { 0.4, 0.3, 0.2 }, nframes = 60 },
+    medium = { scene = {}, phis = { 0.70, 0.73, 0.75, 0.77 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, replicas = 1,
+               pre = 0.4, window = { 1.0, 1.0, 1.0, 0.6, 0.4 }, nframes = 100 },
+    full = { scene = {}, phis = { 0.70, 0.72, 0.74, 0.76, 0.77 }, rates = { 1e-4, 3e-5, 1e-5, 3e-6, 1e-6 }, replicas = 4,
+             pre = 0.4, window = { 1.0, 1.0, 1.0, 0.6, 0.5 }, nframes = 120 },
+  }))
+end
+-- issue 20: the slowest steady rates, where the paper looks for τ_α to saturate (3e-7 and
+-- 1e-7 s⁻¹; γ̇ τ_α < 1 needs windows of several 1e6 s). Full: ~50 h of one core at N = 1000
+-- per φ (docs/results/uniform.md); quick: one tiny rate only, to keep the path tested.
+if C.want(opt, "steady_slow") then
+  steady_part("steady_slow", C.pick(opt, {
+    quick = { scene = { n = 200, age_time = 5e3 }, phis = { 0.77 }, rates = { 3e-5 }, replicas = 1,
+              pre = 0.1, window = { 0.1 }, nframes = 20 },
+    full = { scene = {}, phis = { 0.72, 0.77 }, rates = { 1e-6, 3e-7, 1e-7 }, replicas = 2,
+             pre = 0.3, window = { 0.5, 0.3, 0.2 }, nframes = 100 },
+  }))
 end
 
 -- ======================================================================= abp

@@ -286,7 +286,9 @@ def main():
         d = Data(path)
         part = (d.param("results") or os.path.basename(path)).replace("appendix_", "").replace(".h5", "")
         {"sizes": lambda: sizes(d, out), "noshear": lambda: noshear(d, out), "poly": lambda: poly(d, out),
-         "steady": lambda: steady(d, out, path), "abp": lambda: abp(d, out)}[part]()
+         "steady": lambda: steady(d, out, path), "abp": lambda: abp(d, out),
+         # the slow steady rates (issue 20) are numbers in appendix_steady_slow.h5/.json, no figure
+         "steady_slow": lambda: print("appendix_steady_slow: no figure (see its .json)")}[part]()
 
 
 if __name__ == "__main__":

@@ -189,7 +189,7 @@ end
 
 -- ------------------------------------------------------------------ appendix
 run("appendix_uniform.lua")
-for _, part in ipairs{ "sizes", "noshear", "poly", "steady", "abp" } do
+for _, part in ipairs{ "sizes", "noshear", "poly", "steady", "steady_slow", "abp" } do
   h5_ok("appendix_" .. part)
   json("appendix_" .. part)
 end
@@ -209,6 +209,11 @@ do
   T.ok(okf, "appendix: steady-state stresses finite")
   local eta = dataset(st, "phi/1/eta")
   T.ok(#eta > 0 and finite(eta[1]) and eta[1] > 0, "appendix: viscosity finite and positive")
+  -- issue 20: the global Q6 of every steady state, in [0, 1]
+  local q = dataset(st, "phi/1/rate/1/Q6_end")
+  T.ok(#q >= 1 and finite(q[1]) and q[1] >= 0 and q[1] <= 1, "appendix: Q6 at the end of the steady window in [0, 1]")
+  local qs = dataset(out .. "/appendix_steady_slow.h5", "phi/1/rate/1/Q6_end")
+  T.ok(#qs >= 1 and finite(qs[1]), "appendix: steady_slow part runs and reports Q6")
 end
 
 os.execute("rm -rf " .. out)
