@@ -224,7 +224,7 @@ local function sep(a, b, L, off)
 end
 
 --- E.corr_length(pos, u, box, { rmax, dr, offset }) -> { r, C, npairs, xi }
--- pos[i] and u[i] are {x, y, z}; the mean of u is removed (δu = u − ⟨u⟩). Pairs are
+-- pos[i] and u[i] are {x, y, z}; box an edge or three edges; the mean of u is removed (δu = u − ⟨u⟩). Pairs are
 -- binned by distance in shells of width dr up to rmax (default min(L)/2); C is
 -- Σ δu_i·δu_j / (npairs ⟨|δu|²⟩) per shell. ξ is the first crossing of C = 1/e (linear
 -- interpolation between shell centres), NaN if C stays above it within rmax.
@@ -234,7 +234,7 @@ function E.corr_length(pos, u, box, o)
   if type(pos) ~= "table" or type(u) ~= "table" or #pos ~= #u or #pos < 2 then
     fail(fn, "pos and u must be lists of {x,y,z} of the same length >= 2")
   end
-  local L = { box[1] or box.x, box[2] or box.y, box[3] or box.z }
+  local L = type(box) == "number" and { box, box, box } or { box[1] or box.x, box[2] or box.y, box[3] or box.z }
   local rmax = o.rmax or 0.5 * math.min(L[1], L[2], L[3])
   local dr = o.dr or rmax / 20
   if not (dr > 0 and rmax > 0) then fail(fn, "rmax and dr must be > 0") end

@@ -34,6 +34,7 @@ local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "scripts/paper"
 package.path = here .. "/?.lua;" .. package.path
 local C = require "common"
 
+local E = require "estimators"
 local H = { C = C }
 H.E0 = C.E0 -- 1e-3 MPa
 H.scene = {
@@ -57,8 +58,8 @@ H.nan = nan
 H.finite = C.finite
 
 -- ----------------------------------------------------------------- arguments
---- H.args(arg, name) -> common.lua's options plus `replicas` (--replicas R), `n` (--n N)
--- and `reanalyse` (--reanalyse: redo the analysis from OUT/<name>_runs.dat, no simulation)
+--- H.args(arg, name) -> common.lua's options plus `replicas` (--replicas R), `n` (--n N),
+-- --lag S (the D²min lag Δt in s, H.scene.lag; default the paper's 100 s) and `reanalyse` (--reanalyse: redo the analysis from OUT/<name>_runs.dat, no simulation)
 function H.args(argv, name)
   local rest, extra = {}, {}
   local i = 1
@@ -67,6 +68,11 @@ function H.args(argv, name)
     if a == "--reanalyse" then
       extra.reanalyse = true
       i = i + 1
+    elseif a == "--lag" then
+      local v = tonumber(argv[i + 1])
+      if not v or v <= 0 then error(("%s.lua: --lag needs a time > 0 (s), got '%s'"):format(name, tostring(argv[i + 1])), 0) end
+      H.scene.lag = v
+      i = i + 2
     elseif a == "--replicas" or a == "--n" then
       local v = math.tointeger(tonumber(argv[i + 1]))
       if not v or v < 1 then error(("%s.lua: %s needs a positive integer"):format(name, a), 0) end
@@ -206,7 +212,11 @@ function H.run_condition(base, setup, o)
     config = { x = x, y = y, z = z, radius = t:radii(), class = cls, box = t:box() }
   end
   local obs = tsim.observe.d2min{ strains = { sc.d2min_strain }, lag = sc.lag, cutoff = sc.cutoff, keep = false }
-  local r = t:shear{ rate = sc.rate, strain = o.strain, dt = sc.dt, observers = { obs } }
+  local t2 = sc.d2min_strain / sc.rate
+  local fr = tsim.observe.frames{ times = { t2 - sc.lag, t2 } }
+  local g0 = t:strain()
+  local r = t:shear{ rate = sc.rate, strain = o.strain, dt = sc.dt, observers = { obs, fr } }
+  local corr = H.displacement_corr(fr, t:box(), g0 + sc.d2min_strain, sc.rate * sc.lag)
   local res = obs.results[1]
   local d2, counts = { all = {} }, { all = #sp }
   for _, name in ipairs(o.classes) do d2[name], counts[name] = {}, 0 end
@@ -225,8 +235,31 @@ function H.run_condition(base, setup, o)
     steps = r.stats.steps, substeps = r.stats.substeps, max_stability = r.stats.max_stability,
     reage_steps = a.stats.steps, reage_substeps = a.stats.substeps,
     shear_wall = r.wall, wall = tsim.clock() - c0, box = t:box(),
-    config = config,
+    config = config, xi = corr and C.finite(corr.xi) and corr.xi or nil,
+    c_nn = corr and C.finite(corr.C_nn) and corr.C_nn or nil, corr_r = corr and corr.r, corr_C = corr and corr.C,
   }
+end
+
+--- H.displacement_corr(frames, L, strain, dgamma) -> estimators.corr_length of the
+-- displacements over the D²min lag with the affine shear Δγ y x̂ removed (and the mean
+-- drift), in shells of width R̄ up to min(L/2, 8 R̄); the pair separations are those of
+-- the later frame (Lees–Edwards offset of the total strain). xi: the length where the
+-- correlation falls below 1/e — a collective-motion measure (issue 20).
+function H.displacement_corr(fr, L, strain, dgamma)
+  local a, b = fr.frames[1], fr.frames[2]
+  if not (a and b) then return nil end
+  local pos, u = {}, {}
+  for i = 1, #a do
+    pos[i] = { b[i].x, b[i].y, b[i].z }
+    u[i] = { b[i].x - a[i].x - dgamma * a[i].y, b[i].y - a[i].y, b[i].z - a[i].z }
+  end
+  local R = H.scene.radius
+  local c = E.corr_length(pos, u, L, { dr = R / 2, rmax = math.min(L / 2, 8 * R), offset = (strain * L) % L })
+  -- the nearest-neighbour correlation: pair-weighted C over r < 2.5 R̄ (contacts sit near 2 R̄)
+  local s, n = 0, 0
+  for k, r in ipairs(c.r) do if r < 2.5 * R then s, n = s + c.C[k] * c.npairs[k], n + c.npairs[k] end end
+  c.C_nn = n > 0 and s / n or 0 / 0
+  return c
 end
 
 --- H.run_all{ n, age_time, reage, seed, name, out, reanalyse, conditions = { {key,
@@ -371,6 +404,17 @@ function H.condition(R, path, runs, classes)
   end
   S.substeps, S.steps, S.substeps_per_step, S.max_stability = sub, steps, sub / steps, mx
   S.wall, S.shear_wall, S.cutoff = wall, shear_wall, runs[1].cutoff
+  -- collective motion (issue 20): correlation length of the displacements, mean ± sem over replicas
+  local xis, cnn = {}, {}
+  for _, r in ipairs(runs) do
+    if C.finite(r.xi) then xis[#xis + 1] = r.xi end
+    if C.finite(r.c_nn) then cnn[#cnn + 1] = r.c_nn end
+  end
+  S.xi, S.xi_se, S.xi_n = H.mean(xis), H.sem(xis), #xis
+  S.c_nn, S.c_nn_se = H.mean(cnn), H.sem(cnn)
+  if #xis > 0 then R:put(path .. "/xi", xis, "um") end
+  if #cnn > 0 then R:put(path .. "/corr_nn", cnn, "1") end
+  if runs[1].corr_C then R:put(path .. "/corr_r", runs[1].corr_r, "um"); R:put(path .. "/corr_C", runs[1].corr_C, "1") end
   R:put(path .. "/substeps", sub, "1")
   R:put(path .. "/steps", steps, "1")
   R:put(path .. "/max_stability", mx, "1")
@@ -390,8 +434,17 @@ function H.condition(R, path, runs, classes)
       R:put(path .. "/pdf_peak_se/" .. c, C.finite(pe) and pe or 0, "1/um^2")
       R:put(path .. "/d2min_mean/" .. c, m, "um^2")
       R:put(path .. "/d2min_mean_se/" .. c, C.finite(me) and me or 0, "um^2")
+      -- issue 20: the peak as the height of a kernel density at its mode (reflected at 0),
+      -- jackknifed over replicas like the histogram's maximum bin
+      local kp, kpe = H.jackknife(runs, function(sub)
+        local v = H.pool(sub, c)
+        if #v < 2 then return nan() end
+        local ok, k = pcall(E.kde_mode, v, { reflect0 = true })
+        return ok and k.height or nan()
+      end)
+      R:put(path .. "/pdf_peak_kde/" .. c, C.finite(kp) and kp or 0, "1/um^2")
       S.classes[c] = { peak = p, peak_se = pe, peak_at = h.peak_at, mean = m, mean_se = me, n = #vals,
-                       cells = runs[1].counts[c] }
+                       cells = runs[1].counts[c], peak_kde = kp, peak_kde_se = kpe }
     end
   end
   return S
@@ -425,6 +478,7 @@ function H.rs_series(R, say, runs, rs, act, strain, what)
   say("%6s %7s %6s %16s %14s %16s %18s %18s %18s %18s %9s %6s", "R_s", "actual", "N_core", "sigma_P (Pa)", "gamma_P",
       "sigma_w (Pa)", "<D2min> all um^2", "<D2min> core", "<D2min> surr", "peak P all 1/um^2", "subst/st", "max s")
   local sp, sps, dm, dms, pk, pks, sw, sws = {}, {}, {}, {}, {}, {}, {}, {}
+  local pkk, pkks, xis, xiss = {}, {}, {}, {}
   S.rs = {}
   for k, r_s in ipairs(rs) do
     local key = ("rs_%d"):format(k)
@@ -448,7 +502,20 @@ function H.rs_series(R, say, runs, rs, act, strain, what)
                 pdf_peak_core = c_ and H.clean(c_.peak), pdf_peak_core_se = c_ and H.clean(c_.peak_se),
                 pdf_peak_surr = s_ and H.clean(s_.peak), pdf_peak_surr_se = s_ and H.clean(s_.peak_se),
                 replicas = Sc.replicas, substeps = Sc.substeps, steps = Sc.steps, max_stability = Sc.max_stability,
-                wall = Sc.wall }
+                wall = Sc.wall, pdf_peak_kde = H.clean(a.peak_kde), pdf_peak_kde_se = H.clean(a.peak_kde_se),
+                inv_d2min_mean = H.clean(1 / a.mean), xi = H.clean(Sc.xi), xi_se = H.clean(Sc.xi_se), xi_n = Sc.xi_n,
+                corr_nn = H.clean(Sc.c_nn), corr_nn_se = H.clean(Sc.c_nn_se) }
+    pkk[k], pkks[k], xis[k], xiss[k] = a.peak_kde, a.peak_kde_se, Sc.c_nn, Sc.c_nn_se
+    say("   R_s %g: KDE peak %s /um^2, 1/<D2min> %s /um^2; displacement correlation of neighbours %s, 1/e length %s um (%d of %d replicas reach 1/e)",
+        r_s, H.pm(a.peak_kde, a.peak_kde_se), C.fmt(1 / a.mean, 3), H.pm(Sc.c_nn, Sc.c_nn_se), H.pm(Sc.xi, Sc.xi_se),
+        Sc.xi_n, Sc.replicas)
+  end
+  -- slopes against R_s of the KDE peak and ξ (issue 20), with their se and significance
+  S.trend_rs_extra = {}
+  for _, q in ipairs{ { "pdf_peak_kde", pkk, pkks }, { "corr_nn", xis, xiss } } do
+    local b, bse = H.slope(rs, q[2], q[3])
+    S.trend_rs_extra[q[1]] = { slope = H.clean(b), slope_se = H.clean(bse), sigmas = H.clean(b / bse) }
+    say("   d %s / dR_s = %s (%s sigma)", q[1], H.pm(b, bse), C.fmt(b / bse, 2))
   end
   H.series_trend(R, say, { group = "rs", key = "trend_rs", label = "R_s", xunit = "um", x = rs, sp = sp, sps = sps,
                            sw = sw, sws = sws, dm = dm, dms = dms, pk = pk, pks = pks })

@@ -135,6 +135,13 @@ T.ok(finite(d0) and finite(d1) and d1 < 0.95 * d0, "stiff_sphere: <D2min>(larges
      ("%s vs %s"):format(tostring(d1), tostring(d0)))
 T.ok(J["rs.1.substeps"] == 0 and J[("rs.%d.substeps"):format(nrs)] > 0,
      "stiff_sphere: sub-steps only with the stiff core present")
+-- issue 20: the KDE peak height, 1/<D2min> and the neighbours' displacement correlation per R_s
+for i = 1, nrs do
+  local kp, inv, cn = J[("rs.%d.pdf_peak_kde"):format(i)], J[("rs.%d.inv_d2min_mean"):format(i)], J[("rs.%d.corr_nn"):format(i)]
+  T.ok(finite(kp) and kp > 0 and finite(inv) and inv > 0, ("stiff_sphere: rs[%d] KDE peak and 1/<D2min> positive"):format(i))
+  T.ok(finite(cn) and cn > -1 and cn < 1, ("stiff_sphere: rs[%d] displacement correlation of neighbours in (-1, 1)"):format(i), cn)
+end
+T.ok(finite(J["trend_rs_extra.pdf_peak_kde.slope"]), "stiff_sphere: slope of the KDE peak against R_s")
 
 -- family 6
 J = check_family("slow_sphere", { "config", "stress", "trends", "pdf", "classes" })
