@@ -35,7 +35,8 @@ C.E0 = 1e-3
 -- --no-cache (do not reuse prepared tissues from DIR/cache), --no-plot, --only a,b (run
 -- only those parts of a script that has parts; see C.want), --radius R (mean cell
 -- radius, µm; default 8.5) and --eta-spread S (default 0.1): the scene's R̄ and η spread
--- (C.defaults), for the sensitivity runs (docs/results.md).
+-- (C.defaults), for the sensitivity runs (docs/results.md); --n N and --replicas R override
+-- the mode's cell count and replicas (C.pick; the hetero families read their own).
 function C.args(argv, name)
   local o = { mode = "full", out = "out/paper", workers = 1, cache = true, plot = true, name = name }
   local i = 1
@@ -57,12 +58,17 @@ function C.args(argv, name)
       i = i + 1
       C.defaults[a == "--radius" and "radius" or "eta_spread"] = v
     elseif a == "--no-plot" then o.plot = false
+    elseif a == "--n" or a == "--replicas" then
+      local v = math.tointeger(tonumber(argv[i + 1]))
+      if not v or v < 1 then error(("%s.lua: %s needs a positive integer, got '%s'"):format(name, a, tostring(argv[i + 1])), 0) end
+      i = i + 1
+      o[a:sub(3)] = v
     elseif a == "--only" then
       i = i + 1
       o.only = {}
       for w in assert(argv[i], "--only needs a comma-separated list of parts"):gmatch("[^,]+") do o.only[w] = true end
     else
-      error(("%s.lua: unknown argument '%s' (use --quick | --medium | --full, --out DIR, --workers K, --no-cache, --no-plot, --only PARTS, --radius R, --eta-spread S)"):format(name, a), 0)
+      error(("%s.lua: unknown argument '%s' (use --quick | --medium | --full, --out DIR, --workers K, --no-cache, --no-plot, --only PARTS, --radius R, --eta-spread S, --n N, --replicas R)"):format(name, a), 0)
     end
     i = i + 1
   end
@@ -83,6 +89,11 @@ function C.want(opt, part) return opt.only == nil or opt.only[part] == true end
 function C.pick(opt, t)
   local v = t[opt.mode]
   if v == nil and opt.mode == "medium" then v = t.full end
+  -- --n N and --replicas R (issue 20's small runs): override the mode's scene size and replicas
+  if type(v) == "table" then
+    if opt.n and type(v.scene) == "table" then v.scene.n = opt.n end
+    if opt.replicas and v.replicas then v.replicas = opt.replicas end
+  end
   return v
 end
 
