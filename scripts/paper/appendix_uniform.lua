@@ -6,14 +6,16 @@
 --   poly     Fig. Polydiseffect: ⟨σ⟩(γ) and P(D²min) over Σ; P(D²min) over the lag Δt
 --   steady   Figs. SSrelaxStress, distVisSS: steady shear — MSD (affine part removed),
 --            D⁻¹, η = σ_SS/γ̇ and τ_α vs γ̇ with power laws, σ_SS with HB fits and the
---            collapse, distributions of η with Gaussian fits
+--            collapse, distributions of η with Gaussian fits; the global Q6 of each
+--            steady state (issue 20)
+--   steady_slow  the same at 1e-6, 3e-7 and 1e-7 s⁻¹ (full), where τ_α may saturate
 --   abp      Fig. ABPDataPlot: active-Brownian cells (µ = 0) over v0 and D_r, σ_P(γ̇) with HB
 --            fits and the collapse
 --
 -- Each part writes its own DIR/appendix_<part>.h5 and .json (so parts can be rerun alone
 -- with --only sizes,steady) and its PNGs DIR/appendix_<part>*.png.
 -- Usage: tsim scripts/paper/appendix_uniform.lua [--quick|--medium|--full] [--out DIR]
---        [--workers K] [--only sizes,noshear,poly,steady,abp]
+--        [--workers K] [--only sizes,noshear,poly,steady,steady_slow,abp] [--n N] [--replicas R]
 local here = (arg and arg[0] or ""):match("^(.*)/[^/]*$") or "."
 package.path = here .. "/?.lua;" .. package.path
 local C = require "common"
