@@ -4,7 +4,7 @@
 --   E.lgamma(x)                       ln Γ(x), x > 0 (Lanczos, |error| < 1e-13)
 --   E.gennorm_mle(x)                  maximum-likelihood generalized normal
 --                                     p(x) = α/(2sΓ(1/α)) exp(−|x/s|^α): { alpha, scale, alpha_se, loglik, n }
---   E.kde_mode(x, {bw, reflect0})     mode and height of a Gaussian kernel density
+--   E.kde_mode(x, {bw, reflect0, hi}) mode and height of a Gaussian kernel density
 --   E.local_peak(x, y, {half})        vertex of a least-squares parabola through the
 --                                     2·half+1 points around the maximum of y
 --   E.bootstrap(n, B, seed, f)        f(pick) over B resamples (with replacement) of 1..n
@@ -77,7 +77,7 @@ local function sorted_copy(x)
   return s
 end
 
---- E.kde_mode(x, { bw = h, reflect0 = bool }) -> { mode, height, bw, n }
+--- E.kde_mode(x, { bw = h, reflect0 = bool, hi = x_max }) -> { mode, height, bw, n }
 -- Gaussian kernel density (bandwidth h; default Silverman's 0.9 min(sd, IQR/1.34) n^(−1/5));
 -- reflect0 mirrors the kernels at x = 0 (for data ≥ 0 such as D²min). The data are binned
 -- linearly (each value split between its two nodes, so the mean is kept) on a grid of width h/20 (the binned estimate differs from the exact one by O(1e-3)
@@ -128,7 +128,10 @@ function E.kde_mode(x, o)
     return acc * norm
   end
   local a = o.reflect0 and math.max(0, s[1]) or s[1]
-  local b = o.hi or s[n]
+  -- the mode is searched up to `hi` (default the 99.5 % quantile, so that a far outlier
+  -- does not coarsen the grid), on 400 points refined by a parabola
+  local b = o.hi or s[math.max(1, math.floor(0.995 * n))]
+  if b <= a then b = s[n] end
   local K = 400
   local best, bk, vals = -1, 0, {}
   for k = 0, K do
