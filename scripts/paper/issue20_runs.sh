@@ -10,8 +10,9 @@ mkdir -p "$O"
 run() { name=$1; shift; s=$(date +%s); TSIM_THREADS=1 "$TSIM" "$@" > "$O/$name.log" 2>&1
         echo "$name rc=$? wall=$(( $(date +%s) - s )) s: $*" >> "$O/walls.txt"; }
 run nonaffine_m scripts/paper/nonaffine.lua --medium --no-plot --n 500 --replicas 16 --out "$O/nonaffine_m"   # 117 s
-run nonaffine_m32 scripts/paper/nonaffine.lua --medium --no-plot --n 500 --replicas 32 --out "$O/nonaffine_m32" # see docs
+run nonaffine_m32 scripts/paper/nonaffine.lua --medium --no-plot --n 500 --replicas 32 --out "$O/nonaffine_m32" # 153 s
 run forms_m scripts/paper/forms.lua --medium --no-plot --n 500 --replicas 6 --out "$O/forms_m"                # 100 s
+run forms_n1000 scripts/paper/forms.lua --medium --no-plot --n 1000 --replicas 6 --out "$O/forms_n1000"      # 186 s (the full mode's sizes)
 run yielding_m scripts/paper/yielding.lua --medium --no-plot --n 500 --replicas 4 --out "$O/yielding_m"       # 83 s
 run steady_m scripts/paper/appendix_uniform.lua --medium --no-plot --only steady --n 500 --out "$O/steady_m"  # 30 s
 run steady_slow scripts/paper/appendix_uniform.lua --full --no-plot --only steady_slow --n 500 --replicas 1 --out "$O/steady_slow" # 59 s
