@@ -101,6 +101,17 @@ do
        "yielding: HB (n = 0.4) yield stress positive (> 1 se) at phi = 0.72", ("%s ± %s Pa"):format(s072, se072))
 end
 
+-- issue 20: σ_P as the mean of per-replica peaks, and HB on it; a replica's raw maximum is
+-- never below its smoothed one (a moving average cannot exceed the largest sample)
+do
+  local raw = dataset(y, "phi/1/replica_peaks/sigma_p")
+  local sm = dataset(y, "phi/1/replica_peaks/sigma_p_smoothed")
+  local ok = #raw >= 3 and #raw == #sm
+  for k = 1, #raw do ok = ok and finite(raw[k]) and raw[k] >= sm[k] - 1e-12 end
+  T.ok(ok, "yielding: mean of per-replica raw peaks finite and >= the smoothed ones", table.concat(raw, " "))
+  T.ok(finite(dataset(y, "phi/1/replica_peaks/hb04/sigma0")[1]), "yielding: HB n = 0.4 on per-replica peaks")
+end
+
 -- ------------------------------------------------------------------ nonaffine
 run("nonaffine.lua")
 local na = h5_ok("nonaffine")
@@ -122,6 +133,28 @@ do
   T.ok(#w == 2 and math.abs(w[1] + w[2] - 1) < 1e-6, "nonaffine: GMM of the scaled collapse has two weights summing to 1")
   local m = dataset(na, "map/1/d2min")
   T.ok(#m > 10, "nonaffine: D2min map has cells")
+  -- issue 20: χ4 peak (raw and parabola) with bootstrap errors at each D_c²; the χ4 curve at
+  -- D_c² = 20 µm² equals the original one; P(D²min) under three windows; the rate collapse
+  local okp = true
+  for c = 1, 3 do
+    for _, f in ipairs{ "peak_raw", "peak_fit", "peak_raw_se", "strain_fit" } do
+      local v = dataset(na, ("rate/%d/chi4_dc/%d/%s"):format(nr, c, f))[1]
+      okp = okp and finite(v) and v >= 0
+    end
+  end
+  T.ok(okp, "nonaffine: chi4 peak estimates and errors at three D_c^2 finite")
+  local c20 = dataset(na, ("rate/%d/chi4_dc/2/chi4"):format(nr))
+  local same = #c20 == #chi
+  for i = 1, #chi do same = same and math.abs(c20[i] - chi[i]) <= 1e-9 * math.max(1, chi[i]) end
+  T.ok(same, "nonaffine: chi4 at D_c^2 = 20 from the new path equals the original curve")
+  local okw = true
+  for _, w in ipairs{ "lag500", "dgamma", "ref0" } do
+    local a, b = dataset(na, ("rate/1/pd_window/%s/peak_kde"):format(w))[1], dataset(na, ("rate/1/pd_window/%s/mean"):format(w))[1]
+    okw = okw and finite(a) and a > 0 and finite(b) and b > 0
+  end
+  T.ok(okw, "nonaffine: P(D2min) at fixed lag, fixed strain window and gamma = 0 reference")
+  local ks = dataset(na, "collapse_rates/ref0/ks")
+  T.ok(#ks == nr and ks[1] >= 0 and ks[1] <= 1, "nonaffine: KS distances of the rate collapse in [0, 1]")
 end
 
 -- ------------------------------------------------------------------ forms
@@ -141,11 +174,22 @@ do
   T.ok(finite(Ng) and Ng > 0, "forms: N_g of the small-D2min form finite and positive", tostring(Ng))
   local D = dataset(fo, "E/1/large/D")[1]
   T.ok(finite(D) and D > 0, "forms: tail form C2 exp(-D x^(alpha/2)) fitted with D > 0", tostring(D))
+  -- issue 20: α at every lag by maximum likelihood and by the histogram fit, and the tail exponent free
+  local okl = true
+  for j, lag in ipairs{ 100, 500, 1000, 2000 } do
+    local l = dataset(fo, ("base/lag/%d/lag"):format(j))[1]
+    local a = dataset(fo, ("base/lag/%d/alpha_ml"):format(j))[1]
+    local h = dataset(fo, ("base/lag/%d/xna/alpha"):format(j))[1]
+    okl = okl and l == lag and finite(a) and a > 0.5 and a < 4 and finite(h)
+  end
+  T.ok(okl, "forms: alpha at lags 100, 500, 1000, 2000 s by ML and histogram, finite")
+  local k = dataset(fo, "E/1/tail_free/k")[1]
+  T.ok(finite(k) and k > 0, "forms: free tail exponent of P(D2min) finite and positive", tostring(k))
 end
 
 -- ------------------------------------------------------------------ appendix
 run("appendix_uniform.lua")
-for _, part in ipairs{ "sizes", "noshear", "poly", "steady", "abp" } do
+for _, part in ipairs{ "sizes", "noshear", "poly", "steady", "steady_slow", "abp" } do
   h5_ok("appendix_" .. part)
   json("appendix_" .. part)
 end
@@ -165,6 +209,11 @@ do
   T.ok(okf, "appendix: steady-state stresses finite")
   local eta = dataset(st, "phi/1/eta")
   T.ok(#eta > 0 and finite(eta[1]) and eta[1] > 0, "appendix: viscosity finite and positive")
+  -- issue 20: the global Q6 of every steady state, in [0, 1]
+  local q = dataset(st, "phi/1/rate/1/Q6_end")
+  T.ok(#q >= 1 and finite(q[1]) and q[1] >= 0 and q[1] <= 1, "appendix: Q6 at the end of the steady window in [0, 1]")
+  local qs = dataset(out .. "/appendix_steady_slow.h5", "phi/1/rate/1/Q6_end")
+  T.ok(#qs >= 1 and finite(qs[1]), "appendix: steady_slow part runs and reports Q6")
 end
 
 os.execute("rm -rf " .. out)
