@@ -209,6 +209,18 @@ function S.paths(c)
     end
   end
   w("")
+  w("Why the goals against the limit kernel are hard to meet here (measured with the profile below")
+  w("and by trial): (1) tsim's noise is counter-based — Philox4x32-10 and Box–Muller with its own ln")
+  w("and sincos, so a run gives the same bits on every kernel, thread count and restart — which costs")
+  w("more than the limit kernel's xoshiro + ziggurat streams (compare the RNG phases); (2) each")
+  w("row of the full list adds its contacts in partner-id order (the bitwise rule), so the limit")
+  w("kernel's half list with force scatter is not open to tsim; (3) the force pass is bound by the")
+  w("square-root and division unit — two square roots and a division per listed pair and lane, and")
+  w("about half the listed pairs are not in contact — and on this CPU a 512-bit square root or")
+  w("division costs about what a 256-bit one does, so AVX2 does half the work per instruction; packing")
+  w("the contacts before those operations (as the limit kernel's AVX2 variant does) was tried and")
+  w("was 1.28× slower in tsim's row-ordered form (paired runs, 2026-12-20).")
+  w("")
   local lim = select(function(r) return r.tool == "limit" end)
   if #lim > 0 then
     w("The limit kernel's own phases (ns per cell-step, its timers):")
@@ -468,9 +480,10 @@ local function readme_block(c)
   local function w(...) o[#o + 1] = table.concat({ ... }) end
   w(("* `make bench` → docs/performance.md (%s; %s, %s cores, CPU features %s; the default build's"):format(
     info.date or "?", info.cpu or "?", info.cores or "?", info.flags or "?"))
-  w(("  kernels this CPU runs: %s; load average %s before the run: other jobs shared the cores, so"):format(
-    info.paths or "?", info.load0 or "?"))
-  w("  compare the ratios of runs made side by side, not absolute times):")
+  local busy = (tonumber((info.load0 or ""):match("^(%S+)")) or 0) > 1
+  w(("  kernels this CPU runs: %s; load average %s before the run%s):"):format(info.paths or "?", info.load0 or "?",
+    busy and ": other jobs shared the cores, so compare the ratios of runs made side by side, not absolute times"
+         or ", a quiet machine"))
   local ns, seen = {}, {}
   for _, r in ipairs(rows) do
     if r.tool == "lammps" and not seen[r.n] then seen[r.n] = true; ns[#ns + 1] = r.n end
