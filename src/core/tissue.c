@@ -137,7 +137,7 @@ static int ensure_orient(tsim_tissue *t, tsim_err *e)
     return TSIM_OK;
 }
 
-static void update_radius_stats(tsim_tissue *t)
+void tsim_refresh_radius_stats_(tsim_tissue *t)
 {
     double rmax = 0, rsum = 0;
     for (int i = 0; i < t->n; i++) {
@@ -232,7 +232,7 @@ tsim_tissue *tsim_tissue_new(const tsim_tissue_params *p, tsim_err *e)
     for (int i = 0; i < t->n; i++)
         for (int c = 0; c < 3; c++)
             t->pos[4 * i + c] = t->L * tsim_uniform_(t->seed, (uint32_t)i, TSIM_STREAM_PLACE, (uint32_t)c);
-    update_radius_stats(t);
+    tsim_refresh_radius_stats_(t);
     tsim_refresh_friction_(t); /* read by the list build; redrawn for the new ids below */
     if (spatial_ids(t, e)) { tsim_tissue_free(t); return NULL; }
     tsim_refresh_friction_(t);
@@ -285,7 +285,7 @@ tsim_tissue *tsim_tissue_from_cells(int n, double L, const double *xyz, const do
         t->species[i] = (uint16_t)type_index[i];
         tsim_wrap_cell_(t, i);
     }
-    update_radius_stats(t);
+    tsim_refresh_radius_stats_(t);
     tsim_refresh_friction_(t);
     if (ensure_orient(t, e)) { tsim_tissue_free(t); return NULL; }
     tsim_nlist_invalidate_(t);

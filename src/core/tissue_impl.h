@@ -64,5 +64,6 @@ static inline double tsim_le_offset_(const tsim_tissue *t)
 void tsim_compute_forces_(tsim_tissue *t, const double *pos, double delta, double *f); /* force.c */
 void tsim_refresh_friction_(tsim_tissue *t);               /* tissue.c */
 void tsim_refresh_pair_table_(tsim_tissue *t);             /* tissue.c */
+void tsim_refresh_radius_stats_(tsim_tissue *t);           /* tissue.c: Rmax, Rmean */
 void tsim_wrap_cell_(tsim_tissue *t, int i);               /* tissue.c */
 #endif

@@ -75,14 +75,7 @@ int tsim_state_put_(tsim_tissue *t, const tsim_state_ *s, const char *fn, tsim_e
     t->sub_valid = s->sub_valid;
     t->nl.rebuilds = (long)s->rebuilds;
     tsim_refresh_pair_table_(t);
-    double rmax = 0, rsum = 0;
-    for (int i = 0; i < t->n; i++) {
-        double R = t->pos[4 * i + 3];
-        if (R > rmax) rmax = R;
-        rsum += R;
-    }
-    t->Rmax = rmax;
-    t->Rmean = rsum / t->n;
+    tsim_refresh_radius_stats_(t);
     tsim_refresh_friction_(t);
     return s->nl_valid ? tsim_nlist_resume_(t, e) : TSIM_OK;
 }
