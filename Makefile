@@ -189,6 +189,7 @@ robustness: deps
 accuracy: deps
 	@$(MAKE) --no-print-directory all
 	./tsim scripts/accuracy.lua
+	./tsim scripts/accuracy_protocols.lua
 
 asan:
 	$(MAKE) BUILD=build-asan OPT=-O1 ARCH= \

@@ -15,7 +15,7 @@ local function fill(path, name, text)
   local lines, first, last = {}, {}, {}
   for line in (old:sub(-1) == "\n" and old or old .. "\n"):gmatch("([^\n]*)\n") do
     lines[#lines + 1] = line
-    if line:find("^<!%-%- " .. name .. ":begin[ %-]") then first[#first + 1] = #lines end
+    if line:find("^<!%-%- " .. name:gsub("%p", "%%%0") .. ":begin[ %-]") then first[#first + 1] = #lines end
     if line == "<!-- " .. name .. ":end -->" then last[#last + 1] = #lines end
   end
   if #first ~= 1 or #last ~= 1 or last[1] < first[1] then
